@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.24)
+project(mbfuse VERSION 0.1.0 LANGUAGES CXX)
+
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MBFUSE_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
+option(MBFUSE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(MBFUSE_BUILD_BENCHMARKS "Build the benchmark executables" ${PROJECT_IS_TOP_LEVEL})
+option(MBFUSE_BUILD_TOOLS "Build the command-line tools (mbfuse_sim_bench)" ${PROJECT_IS_TOP_LEVEL})
+option(MBFUSE_WERROR "Treat warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(MbfuseHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+
+add_subdirectory(factors)
+add_subdirectory(estimator)
+add_subdirectory(simulation)
+
+if(MBFUSE_BUILD_TOOLS OR MBFUSE_BUILD_BENCHMARKS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+endif()
+if(MBFUSE_BUILD_BENCHMARKS OR MBFUSE_BUILD_TOOLS)
+  add_subdirectory(benchmarks)
+endif()
+if(MBFUSE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(MBFUSE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Package export: find_package(mbfuse) gives mbfuse::factors, mbfuse::estimator, mbfuse::simulation.
+install(EXPORT mbfuseTargets NAMESPACE mbfuse:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)
+configure_package_config_file(cmake/mbfuseConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)

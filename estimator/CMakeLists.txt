@@ -1,0 +1,11 @@
+mbfuse_add_library(estimator
+  src/chi_squared.cc
+  src/filter_fuser.cc
+  src/fuser_base.cc
+  src/fuser_factory.cc
+  src/linearization.cc
+  src/options.cc
+  src/sliding_window_smoother.cc
+  src/types.cc
+  src/validation.cc)
+target_link_libraries(mbfuse_estimator PUBLIC mbfuse::factors)

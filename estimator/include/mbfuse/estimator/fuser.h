@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "mbfuse/estimator/options.h"
+#include "mbfuse/estimator/types.h"
+
+namespace mbfuse {
+
+/// The interface of every fusion mode.
+///
+/// Input contract (all modes):
+///  - Odometry chains: each RelativePose starts at the stamp where the previous one ended
+///    (t_from_ns == previous t_to_ns) and t_to_ns > t_from_ns. Right after (re)initialisation,
+///    odometry ending at or before the initial stamp is dropped, and one that spans it is cut at it.
+///  - Absolute poses may arrive late (older stamps) or early (newer than the last odometry).
+///  - Malformed input (NaN, a covariance that is not symmetric positive definite, time going
+///    backwards, odometry that does not chain) throws std::invalid_argument and changes nothing.
+///
+/// Threading: a Fuser is single-threaded; call it from one thread, or wrap it in ThreadSafeFuser.
+class Fuser {
+ public:
+  virtual ~Fuser() = default;
+
+  /// Adds a relative pose; the estimate at t_to_ns is available from Latest() on return.
+  virtual void AddOdometry(const RelativePose& odometry) = 0;
+  /// Adds an absolute pose; the first one initialises the estimator.
+  virtual Verdict AddAbsolute(const AbsolutePose& measurement) = 0;
+  /// Forgets everything and restarts from a known pose (e.g. a user re-initialisation).
+  virtual void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) = 0;
+  /// Forgets everything; the next absolute pose initialises again.
+  virtual void Reset() = 0;
+
+  /// The estimate at the latest odometry stamp; nullopt before initialisation.
+  [[nodiscard]] virtual std::optional<PoseEstimate> Latest() const = 0;
+  /// The best estimate of every state so far, in time order.
+  [[nodiscard]] virtual std::vector<PoseEstimate> Trajectory() const = 0;
+  [[nodiscard]] virtual Diagnostics diagnostics() const = 0;
+};
+
+/// The fusion modes of DESIGN.md that need no images.
+enum class FusionMode { kOdometry, kReset, kEkf, kSmoothing, kBatch };
+
+const char* ToString(FusionMode mode);
+/// Parses "odometry", "reset", "ekf", "smoothing", "batch".
+std::optional<FusionMode> ParseFusionMode(std::string_view name);
+
+/// Creates a fuser of the given mode. Filters use only `options`; batch uses `smoother` with the
+/// window bounds removed and a sparse linear solver.
+/// @throws std::invalid_argument if the options are not valid.
+std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
+                                 const FuserOptions& options = FuserOptions(),
+                                 const SmootherOptions& smoother = SmootherOptions());
+
+}  // namespace mbfuse

@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <deque>
+#include <optional>
+
+#include "mbfuse/estimator/fuser.h"
+
+namespace mbfuse {
+
+/// What every mode does the same way: input validation, initialisation (with odometry buffered
+/// before it), chaining checks, deferral of early absolute poses, counters and the body frame.
+/// Modes implement the Do* hooks, which see only validated, chained input.
+class FuserBase : public Fuser {
+ public:
+  /// @throws std::invalid_argument if the options are not valid.
+  explicit FuserBase(const FuserOptions& options);
+
+  void AddOdometry(const RelativePose& odometry) final;
+  Verdict AddAbsolute(const AbsolutePose& measurement) final;
+  void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) final;
+  void Reset() final;
+  [[nodiscard]] Diagnostics diagnostics() const override { return diagnostics_; }
+
+  [[nodiscard]] bool initialized() const { return latest_t_ns_.has_value(); }
+  [[nodiscard]] const FuserOptions& options() const { return options_; }
+
+ protected:
+  /// Starts from this pose (the fuser has been cleared before).
+  virtual void DoInitialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) = 0;
+  /// odometry.t_from_ns is the latest state's stamp.
+  virtual void DoOdometry(const RelativePose& odometry) = 0;
+  /// measurement.t_ns <= the latest state's stamp. Returns kAccepted, kGated, kTooOld, kIgnored
+  /// or kSolveFailed.
+  virtual Verdict DoAbsolute(const AbsolutePose& measurement) = 0;
+  /// Forgets all states.
+  virtual void DoClear() = 0;
+
+  /// Builds an estimate with the body pose, its covariance and the status filled in.
+  [[nodiscard]] PoseEstimate MakeEstimate(int64_t t_ns,
+                                          const Pose3& T_M_C,
+                                          const Matrix6d& covariance) const;
+  /// Squared Mahalanobis distance above which an absolute pose is gated (infinity if disabled).
+  [[nodiscard]] double gate_threshold() const { return gate_threshold_; }
+  /// Records the Mahalanobis distance of a gate test and says whether it passes.
+  bool PassesGate(double mahalanobis_sq);
+  Diagnostics& mutable_diagnostics() { return diagnostics_; }
+
+ private:
+  void Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance);
+  Verdict Count(Verdict verdict, int64_t t_ns);
+  void ProcessDeferred();
+
+  FuserOptions options_;
+  double gate_threshold_;
+  Diagnostics diagnostics_;
+  std::optional<int64_t> latest_t_ns_;
+  /// Stamp of the last (re)initialisation while no odometry has chained from it yet.
+  std::optional<int64_t> awaiting_first_odometry_;
+  std::optional<int64_t> last_accepted_t_ns_;
+  int64_t last_odometry_t_ns_ = 0;  ///< t_to of the last odometry seen before initialisation.
+  std::deque<RelativePose> preinit_odometry_;
+  std::deque<AbsolutePose> deferred_;  ///< Sorted by stamp.
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+
+#include "mbfuse/estimator/fuser_base.h"
+#include "mbfuse/estimator/internal/linearization.h"
+
+namespace mbfuse {
+
+/// Fixed-lag smoother (mode `smoothing`; with no window bound, mode `batch`).
+///
+/// States are camera poses at odometry stamps. Factors: one RelativePoseFactor per odometry, one
+/// AbsolutePoseFactor per accepted absolute pose (an InterpolatedAbsolutePoseFactor when its stamp
+/// falls between states), user factors from AddFactor, and one MarginalizationPriorFactor that
+/// holds what the states that left the window knew.
+///
+/// Per odometry: the new state is predicted by composition and its covariance propagated; odometry
+/// alone never moves the optimum of the older states, so no solve is needed. States beyond the
+/// window bounds are marginalised (square-root, rank-revealing; the prior's linearisation point is
+/// stored and never moves).
+/// Per absolute pose: a chi-squared gate against the predicted pose and the marginal covariance
+/// of the state(s) it attaches to, then one Ceres solve, then the latest covariance from the
+/// window's information matrix. A failed solve restores the window as it was before.
+class SlidingWindowSmoother final : public FuserBase {
+ public:
+  /// @throws std::invalid_argument if either options struct is not valid.
+  SlidingWindowSmoother(const FuserOptions& options, const SmootherOptions& smoother);
+
+  [[nodiscard]] std::optional<PoseEstimate> Latest() const override;
+  /// States that left the window keep the estimate they had then; covariances are those each
+  /// state had when it was the newest (filtered), use Covariance() for the smoothed one.
+  [[nodiscard]] std::vector<PoseEstimate> Trajectory() const override;
+
+  /// Smoothed marginal covariance of the window state at t_ns; nullopt if there is none.
+  [[nodiscard]] std::optional<Matrix6d> Covariance(int64_t t_ns) const;
+  /// Adds a user factor on the window state at t_ns (a PositionFactor, a GravityDirectionFactor, a
+  /// YawFactor, ...: one Pose3 block) and solves. Returns false, keeping the window as it was, if
+  /// the solve fails.
+  /// @throws std::invalid_argument if no state has that stamp or the factor's blocks do not fit.
+  bool AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost);
+  /// Stamps of the states in the window, oldest first.
+  [[nodiscard]] std::vector<int64_t> WindowStamps() const;
+
+ private:
+  struct State {
+    int64_t t_ns = 0;
+    internal::PoseBlock x{};
+    Matrix6d filtered_covariance = Matrix6d::Zero();
+  };
+  struct Factor {
+    std::unique_ptr<ceres::CostFunction> cost;
+    std::vector<int64_t> stamps;
+    bool robust = false;
+  };
+
+  void DoInitialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) override;
+  void DoOdometry(const RelativePose& odometry) override;
+  Verdict DoAbsolute(const AbsolutePose& measurement) override;
+  void DoClear() override;
+
+  [[nodiscard]] int StateIndex(int64_t t_ns) const;  ///< -1 if no state has this stamp.
+  [[nodiscard]] bool OverWindowBounds() const;
+  /// The terms of the given factors over all window states (state i is pose i).
+  [[nodiscard]] std::vector<internal::ResidualTerm> Terms(const std::vector<const Factor*>& factors,
+                                                          const std::vector<int64_t>& order) const;
+  [[nodiscard]] std::optional<Eigen::MatrixXd> JointCovariance(
+      const std::vector<int64_t>& stamps) const;
+  /// Solves the window; on failure restores the states and returns false.
+  bool Solve();
+  void UpdateLatestCovariance();
+  void MarginalizeOldest();
+  /// Adds a factor and solves; on failure removes it again. Returns whether the solve succeeded.
+  bool AddFactorAndSolve(Factor factor);
+
+  SmootherOptions smoother_;
+  std::unique_ptr<ceres::LossFunction> loss_;
+  std::deque<State> states_;
+  std::vector<Factor> factors_;
+  std::vector<PoseEstimate> history_;  ///< Final estimates of marginalised states.
+  Matrix6d latest_covariance_ = Matrix6d::Zero();
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <mutex>
+
+#include "mbfuse/estimator/fuser.h"
+
+namespace mbfuse {
+
+/// Serialises every call to a Fuser with one mutex, for measurements that arrive from several
+/// sensor callbacks. Calls are processed in the order they take the lock; the fuser's own input
+/// contract (chained odometry, ...) still applies, so callbacks should not reorder one stream.
+class ThreadSafeFuser final : public Fuser {
+ public:
+  explicit ThreadSafeFuser(std::unique_ptr<Fuser> fuser) : fuser_(std::move(fuser)) {}
+
+  void AddOdometry(const RelativePose& odometry) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    fuser_->AddOdometry(odometry);
+  }
+  Verdict AddAbsolute(const AbsolutePose& measurement) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->AddAbsolute(measurement);
+  }
+  void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    fuser_->SetPose(t_ns, T_M_C, covariance);
+  }
+  void Reset() override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    fuser_->Reset();
+  }
+  [[nodiscard]] std::optional<PoseEstimate> Latest() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->Latest();
+  }
+  [[nodiscard]] std::vector<PoseEstimate> Trajectory() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->Trajectory();
+  }
+  [[nodiscard]] Diagnostics diagnostics() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->diagnostics();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::unique_ptr<Fuser> fuser_;
+};
+
+}  // namespace mbfuse

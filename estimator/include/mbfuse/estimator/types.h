@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+
+#include "mbfuse/factors/pose3.h"
+
+namespace mbfuse {
+
+/// Relative pose from odometry: T_from_to maps points in the camera frame at t_to into the camera
+/// frame at t_from. The covariance is over the Pose3Manifold tangent of T_from_to (DESIGN.md).
+struct RelativePose {
+  int64_t t_from_ns = 0;
+  int64_t t_to_ns = 0;
+  Pose3 T_from_to;
+  Matrix6d covariance = Matrix6d::Identity();
+};
+
+/// Absolute camera pose in the model frame (e.g. from the model-based tracker), with covariance
+/// over the Pose3Manifold tangent of T_M_C and a tracker-defined quality in [0, 1] (informative).
+struct AbsolutePose {
+  int64_t t_ns = 0;
+  Pose3 T_M_C;
+  Matrix6d covariance = Matrix6d::Identity();
+  double quality = 1.0;
+};
+
+/// Whether an estimate is backed by a recent absolute pose.
+enum class EstimateStatus {
+  kFused,         ///< An absolute pose was accepted within FuserOptions::fused_timeout_s.
+  kDeadReckoning  ///< Odometry only since then: the error grows with the distance travelled.
+};
+
+/// A fused pose with its marginal covariance, for the camera (C) and for the body (B).
+struct PoseEstimate {
+  int64_t t_ns = 0;
+  Pose3 T_M_C;
+  Matrix6d covariance = Matrix6d::Zero();  ///< Over the tangent of T_M_C.
+  Pose3 T_M_B;
+  Matrix6d covariance_body = Matrix6d::Zero();  ///< Over the tangent of T_M_B.
+  EstimateStatus status = EstimateStatus::kDeadReckoning;
+};
+
+/// What became of an absolute pose.
+enum class Verdict {
+  kInitialized,  ///< It initialised the estimator.
+  kAccepted,     ///< Fused.
+  kGated,        ///< Rejected by the chi-squared test against the prediction.
+  kTooOld,       ///< Older than the window or the replay history.
+  kDeferred,     ///< Newer than the latest odometry: held until odometry reaches its stamp.
+  kIgnored,      ///< The mode does not use absolute poses after initialisation (odometry mode).
+  kSolveFailed   ///< The optimisation failed; the previous state was kept.
+};
+
+const char* ToString(Verdict verdict);
+
+/// Counters and timings, for reports and tests.
+struct Diagnostics {
+  int64_t odometry_received = 0;
+  int64_t odometry_dropped = 0;  ///< Stale odometry before (re)initialisation.
+  int64_t absolute_received = 0;
+  int64_t absolute_accepted = 0;  ///< Including the one that initialised.
+  int64_t absolute_gated = 0;
+  int64_t absolute_too_old = 0;
+  int64_t absolute_ignored = 0;
+  int64_t absolute_deferred = 0;  ///< Deferred at arrival; their final verdict is counted too.
+  int64_t solves = 0;
+  int64_t failed_solves = 0;
+  int window_size = 0;               ///< States currently optimised (smoother) or kept (filters).
+  int marginalization_prior_rank = 0;
+  double last_solve_ms = 0.0;
+  double last_mahalanobis_sq = 0.0;  ///< Of the last absolute pose tested by the gate.
+};
+
+}  // namespace mbfuse

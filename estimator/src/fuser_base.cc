@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/estimator/fuser_base.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mbfuse/estimator/chi_squared.h"
+#include "mbfuse/estimator/validation.h"
+
+namespace mbfuse {
+namespace {
+
+constexpr double kNsPerS = 1e9;
+
+// The part of an odometry step after t_cut (t_from < t_cut < t_to), assuming constant velocity
+// over the step; the covariance of a random walk shrinks with the fraction kept.
+RelativePose CutRelativePose(const RelativePose& odometry, int64_t t_cut_ns) {
+  const double alpha = static_cast<double>(t_cut_ns - odometry.t_from_ns) /
+                       static_cast<double>(odometry.t_to_ns - odometry.t_from_ns);
+  const Pose3 T_from_cut = PoseInterpolate(Pose3::Identity(), odometry.T_from_to, alpha);
+  RelativePose cut = odometry;
+  cut.t_from_ns = t_cut_ns;
+  cut.T_from_to = T_from_cut.Inverse() * odometry.T_from_to;
+  cut.T_from_to.Normalize();
+  cut.covariance = (1.0 - alpha) * odometry.covariance;
+  return cut;
+}
+
+double GateThreshold(double quantile) {
+  return quantile >= 1.0 ? std::numeric_limits<double>::infinity()
+                         : ChiSquaredQuantile(kPoseTangentSize, quantile);
+}
+
+}  // namespace
+
+FuserBase::FuserBase(const FuserOptions& options) : options_(options), gate_threshold_(0.0) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    throw std::invalid_argument("FuserOptions: " + why);
+  }
+  gate_threshold_ = GateThreshold(options.gate_quantile);
+}
+
+void FuserBase::AddOdometry(const RelativePose& odometry_in) {
+  RelativePose odometry = ValidatedRelativePose(odometry_in);
+  if (!initialized()) {
+    if (!preinit_odometry_.empty() && odometry.t_from_ns != last_odometry_t_ns_) {
+      throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
+                                  " ns does not chain from the previous one ending at t=" +
+                                  std::to_string(last_odometry_t_ns_) + " ns");
+    }
+    ++diagnostics_.odometry_received;
+    last_odometry_t_ns_ = odometry.t_to_ns;
+    preinit_odometry_.push_back(odometry);
+    const auto history_ns = static_cast<int64_t>(options_.history_s * kNsPerS);
+    while (preinit_odometry_.front().t_to_ns < odometry.t_to_ns - history_ns) {
+      preinit_odometry_.pop_front();
+    }
+    return;
+  }
+  if (awaiting_first_odometry_) {
+    const int64_t t0 = *awaiting_first_odometry_;
+    if (odometry.t_to_ns <= t0) {
+      ++diagnostics_.odometry_received;
+      ++diagnostics_.odometry_dropped;  // Stale: it ends before the (re)initialisation.
+      return;
+    }
+    if (odometry.t_from_ns > t0) {
+      throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
+                                  " ns does not chain from the initial pose at t=" +
+                                  std::to_string(t0) + " ns");
+    }
+    if (odometry.t_from_ns < t0) {
+      odometry = CutRelativePose(odometry, t0);
+    }
+    awaiting_first_odometry_.reset();
+  } else if (odometry.t_from_ns != *latest_t_ns_) {
+    throw std::invalid_argument(
+        "odometry from t=" + std::to_string(odometry.t_from_ns) + " ns to t=" +
+        std::to_string(odometry.t_to_ns) + " ns does not chain from the latest state at t=" +
+        std::to_string(*latest_t_ns_) + " ns (time going backwards, a duplicate, or a gap)");
+  }
+  ++diagnostics_.odometry_received;
+  DoOdometry(odometry);
+  latest_t_ns_ = odometry.t_to_ns;
+  ProcessDeferred();
+}
+
+Verdict FuserBase::AddAbsolute(const AbsolutePose& measurement_in) {
+  const AbsolutePose measurement = ValidatedAbsolutePose(measurement_in);
+  ++diagnostics_.absolute_received;
+  if (!initialized()) {
+    Initialize(measurement.t_ns, measurement.T_M_C, measurement.covariance);
+    ++diagnostics_.absolute_accepted;
+    return Verdict::kInitialized;
+  }
+  if (measurement.t_ns > *latest_t_ns_) {
+    ++diagnostics_.absolute_deferred;
+    const auto position = std::upper_bound(
+        deferred_.begin(), deferred_.end(), measurement.t_ns,
+        [](int64_t t, const AbsolutePose& other) { return t < other.t_ns; });
+    deferred_.insert(position, measurement);
+    while (static_cast<int>(deferred_.size()) > options_.max_deferred_absolute) {
+      ++diagnostics_.absolute_too_old;
+      deferred_.pop_front();
+    }
+    return Verdict::kDeferred;
+  }
+  return Count(DoAbsolute(measurement), measurement.t_ns);
+}
+
+void FuserBase::SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) {
+  const Pose3 pose = ValidatedPose(T_M_C, covariance, "SetPose");
+  Initialize(t_ns, pose, covariance);
+}
+
+void FuserBase::Reset() {
+  DoClear();
+  latest_t_ns_.reset();
+  awaiting_first_odometry_.reset();
+  last_accepted_t_ns_.reset();
+  preinit_odometry_.clear();
+  deferred_.clear();
+}
+
+void FuserBase::Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) {
+  std::deque<RelativePose> buffered;
+  buffered.swap(preinit_odometry_);
+  Reset();
+  DoInitialize(t_ns, T_M_C, covariance);
+  latest_t_ns_ = t_ns;
+  awaiting_first_odometry_ = t_ns;
+  last_accepted_t_ns_ = t_ns;
+  // Replay what odometry arrived before the first absolute pose: the part after t_ns is kept.
+  for (const RelativePose& odometry : buffered) {
+    const bool chains = awaiting_first_odometry_ ? odometry.t_from_ns <= *latest_t_ns_
+                                                 : odometry.t_from_ns == *latest_t_ns_;
+    if (odometry.t_to_ns <= *latest_t_ns_ || !chains) {
+      ++diagnostics_.odometry_dropped;
+      continue;
+    }
+    --diagnostics_.odometry_received;  // Counted once already, when it was buffered.
+    AddOdometry(odometry);
+  }
+}
+
+Verdict FuserBase::Count(Verdict verdict, int64_t t_ns) {
+  switch (verdict) {
+    case Verdict::kAccepted:
+    case Verdict::kInitialized:
+      ++diagnostics_.absolute_accepted;
+      last_accepted_t_ns_ = std::max(last_accepted_t_ns_.value_or(t_ns), t_ns);
+      break;
+    case Verdict::kGated:
+      ++diagnostics_.absolute_gated;
+      break;
+    case Verdict::kTooOld:
+      ++diagnostics_.absolute_too_old;
+      break;
+    case Verdict::kIgnored:
+      ++diagnostics_.absolute_ignored;
+      break;
+    case Verdict::kSolveFailed:
+    case Verdict::kDeferred:
+      break;
+  }
+  return verdict;
+}
+
+void FuserBase::ProcessDeferred() {
+  while (!deferred_.empty() && deferred_.front().t_ns <= *latest_t_ns_) {
+    const AbsolutePose measurement = deferred_.front();
+    deferred_.pop_front();
+    Count(DoAbsolute(measurement), measurement.t_ns);
+  }
+}
+
+bool FuserBase::PassesGate(double mahalanobis_sq) {
+  diagnostics_.last_mahalanobis_sq = mahalanobis_sq;
+  return std::isfinite(mahalanobis_sq) && mahalanobis_sq <= gate_threshold_;
+}
+
+PoseEstimate FuserBase::MakeEstimate(int64_t t_ns,
+                                     const Pose3& T_M_C,
+                                     const Matrix6d& covariance) const {
+  PoseEstimate estimate;
+  estimate.t_ns = t_ns;
+  estimate.T_M_C = T_M_C;
+  estimate.covariance = covariance;
+  const Pose3 T_C_B = options_.T_B_C.Inverse();
+  estimate.T_M_B = T_M_C * T_C_B;
+  const Matrix6d J = ComposeJacobianLeft(T_M_C, T_C_B);
+  estimate.covariance_body = J * covariance * J.transpose();
+  const auto timeout_ns = static_cast<int64_t>(options_.fused_timeout_s * kNsPerS);
+  estimate.status = last_accepted_t_ns_ && t_ns - *last_accepted_t_ns_ <= timeout_ns
+                        ? EstimateStatus::kFused
+                        : EstimateStatus::kDeadReckoning;
+  return estimate;
+}
+
+}  // namespace mbfuse

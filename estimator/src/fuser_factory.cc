@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/estimator/filter_fuser.h"
+#include "mbfuse/estimator/fuser.h"
+#include "mbfuse/estimator/sliding_window_smoother.h"
+
+namespace mbfuse {
+
+const char* ToString(FusionMode mode) {
+  switch (mode) {
+    case FusionMode::kOdometry:
+      return "odometry";
+    case FusionMode::kReset:
+      return "reset";
+    case FusionMode::kEkf:
+      return "ekf";
+    case FusionMode::kSmoothing:
+      return "smoothing";
+    case FusionMode::kBatch:
+      return "batch";
+  }
+  return "unknown";
+}
+
+std::optional<FusionMode> ParseFusionMode(std::string_view name) {
+  for (const FusionMode mode : {FusionMode::kOdometry, FusionMode::kReset, FusionMode::kEkf,
+                                FusionMode::kSmoothing, FusionMode::kBatch}) {
+    if (name == ToString(mode)) {
+      return mode;
+    }
+  }
+  return std::nullopt;
+}
+
+std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
+                                 const FuserOptions& options,
+                                 const SmootherOptions& smoother) {
+  switch (mode) {
+    case FusionMode::kOdometry:
+      return std::make_unique<FilterFuser>(FilterFuser::Update::kNone, options);
+    case FusionMode::kReset:
+      return std::make_unique<FilterFuser>(FilterFuser::Update::kHardReset, options);
+    case FusionMode::kEkf:
+      return std::make_unique<FilterFuser>(FilterFuser::Update::kKalman, options);
+    case FusionMode::kSmoothing:
+      return std::make_unique<SlidingWindowSmoother>(options, smoother);
+    case FusionMode::kBatch: {
+      SmootherOptions batch = smoother;
+      batch.window_size = 0;
+      batch.window_duration_s = 0.0;
+      batch.solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      return std::make_unique<SlidingWindowSmoother>(options, batch);
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace mbfuse

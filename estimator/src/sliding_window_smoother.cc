@@ -1,0 +1,392 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/estimator/sliding_window_smoother.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include "mbfuse/factors/absolute_pose_factor.h"
+#include "mbfuse/factors/interpolated_absolute_pose_factor.h"
+#include "mbfuse/factors/marginalization_prior_factor.h"
+#include "mbfuse/factors/pose3_manifold.h"
+#include "mbfuse/factors/relative_pose_factor.h"
+#include "mbfuse/factors/sqrt_information.h"
+
+namespace mbfuse {
+namespace {
+
+Pose3 PoseOf(const internal::PoseBlock& block) { return Pose3::Map(block.data()); }
+
+internal::PoseBlock BlockOf(const Pose3& pose) {
+  internal::PoseBlock block{};
+  pose.Write(block.data());
+  return block;
+}
+
+SmootherOptions Validated(const SmootherOptions& smoother) {
+  std::string why;
+  if (!smoother.IsValid(&why)) {
+    throw std::invalid_argument("SmootherOptions: " + why);
+  }
+  return smoother;
+}
+
+}  // namespace
+
+SlidingWindowSmoother::SlidingWindowSmoother(const FuserOptions& options,
+                                             const SmootherOptions& smoother)
+    : FuserBase(options), smoother_(Validated(smoother)) {
+  if (smoother_.huber_threshold > 0.0) {
+    loss_ = std::make_unique<ceres::HuberLoss>(smoother_.huber_threshold);
+  }
+}
+
+std::optional<PoseEstimate> SlidingWindowSmoother::Latest() const {
+  if (states_.empty()) {
+    return std::nullopt;
+  }
+  return MakeEstimate(states_.back().t_ns, PoseOf(states_.back().x), latest_covariance_);
+}
+
+std::vector<PoseEstimate> SlidingWindowSmoother::Trajectory() const {
+  std::vector<PoseEstimate> trajectory = history_;
+  for (const State& state : states_) {
+    trajectory.push_back(MakeEstimate(state.t_ns, PoseOf(state.x), state.filtered_covariance));
+  }
+  return trajectory;
+}
+
+std::optional<Matrix6d> SlidingWindowSmoother::Covariance(int64_t t_ns) const {
+  if (StateIndex(t_ns) < 0) {
+    return std::nullopt;
+  }
+  const std::optional<Eigen::MatrixXd> covariance = JointCovariance({t_ns});
+  if (!covariance) {
+    return std::nullopt;
+  }
+  return Matrix6d(*covariance);
+}
+
+bool SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost) {
+  const int index = StateIndex(t_ns);
+  if (index < 0) {
+    throw std::invalid_argument("AddFactor: no window state at t=" + std::to_string(t_ns) + " ns");
+  }
+  if (cost == nullptr || cost->parameter_block_sizes() != std::vector<int32_t>{kPoseSize}) {
+    throw std::invalid_argument("AddFactor: the factor must have exactly one Pose3 block (7)");
+  }
+  Factor factor;
+  factor.cost = std::move(cost);
+  factor.stamps = {states_[index].t_ns};
+  return AddFactorAndSolve(std::move(factor));
+}
+
+std::vector<int64_t> SlidingWindowSmoother::WindowStamps() const {
+  std::vector<int64_t> stamps;
+  for (const State& state : states_) {
+    stamps.push_back(state.t_ns);
+  }
+  return stamps;
+}
+
+void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
+                                         const Pose3& T_M_C,
+                                         const Matrix6d& covariance) {
+  State first;
+  first.t_ns = t_ns;
+  first.x = BlockOf(T_M_C);
+  first.filtered_covariance = covariance;
+  states_.push_back(first);
+  Factor prior;
+  prior.cost = AbsolutePoseFactor::Create(T_M_C, SqrtInformationFromCovariance(covariance));
+  prior.stamps = {t_ns};
+  factors_.push_back(std::move(prior));
+  latest_covariance_ = covariance;
+  mutable_diagnostics().window_size = 1;
+}
+
+void SlidingWindowSmoother::DoOdometry(const RelativePose& odometry) {
+  const State& last = states_.back();
+  const Pose3 T_M_last = PoseOf(last.x);
+  Pose3 T_M_next = T_M_last * odometry.T_from_to;
+  T_M_next.Normalize();
+  const Matrix6d F = ComposeJacobianLeft(T_M_last, odometry.T_from_to);
+  const Matrix6d G = ComposeJacobianRight(T_M_last, odometry.T_from_to);
+  latest_covariance_ =
+      F * latest_covariance_ * F.transpose() + G * odometry.covariance * G.transpose();
+  latest_covariance_ = 0.5 * (latest_covariance_ + latest_covariance_.transpose()).eval();
+
+  Factor factor;
+  factor.cost = RelativePoseFactor::Create(odometry.T_from_to,
+                                           SqrtInformationFromCovariance(odometry.covariance));
+  factor.stamps = {last.t_ns, odometry.t_to_ns};
+  State next;
+  next.t_ns = odometry.t_to_ns;
+  next.x = BlockOf(T_M_next);
+  next.filtered_covariance = latest_covariance_;
+  states_.push_back(next);
+  factors_.push_back(std::move(factor));
+
+  if (smoother_.solve_on_odometry && Solve()) {
+    UpdateLatestCovariance();
+  }
+  while (OverWindowBounds()) {
+    MarginalizeOldest();
+  }
+  mutable_diagnostics().window_size = static_cast<int>(states_.size());
+}
+
+Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
+  const int64_t tolerance = smoother_.stamp_tolerance_ns;
+  if (measurement.t_ns < states_.front().t_ns - tolerance) {
+    return Verdict::kTooOld;
+  }
+  // First state not earlier than the measurement (less the tolerance).
+  const auto after = std::lower_bound(
+      states_.begin(), states_.end(), measurement.t_ns - tolerance,
+      [](const State& state, int64_t t) { return state.t_ns < t; });
+  const Matrix6d S = SqrtInformationFromCovariance(measurement.covariance);
+  Factor factor;
+  std::unique_ptr<ceres::CostFunction> unit_cost;  // Same factor, unwhitened: the innovation.
+  if (after != states_.end() && std::abs(after->t_ns - measurement.t_ns) <= tolerance) {
+    factor.stamps = {after->t_ns};
+    factor.cost = AbsolutePoseFactor::Create(measurement.T_M_C, S);
+    unit_cost = AbsolutePoseFactor::Create(measurement.T_M_C, Matrix6d::Identity());
+  } else {
+    // Between two states (the base class guarantees t <= the latest stamp).
+    const State& a = *(after - 1);
+    const State& b = *after;
+    const double alpha = static_cast<double>(measurement.t_ns - a.t_ns) /
+                         static_cast<double>(b.t_ns - a.t_ns);
+    factor.stamps = {a.t_ns, b.t_ns};
+    factor.cost = InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, S, alpha);
+    unit_cost =
+        InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, Matrix6d::Identity(), alpha);
+  }
+
+  // Gate: innovation e = h(x) [-] z, covariance J P J^T + R with P the marginal of the states.
+  std::vector<internal::PoseBlock> values;
+  internal::ResidualTerm term{unit_cost.get(), nullptr, {}};
+  for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
+    values.push_back(states_[StateIndex(factor.stamps[i])].x);
+    term.poses.push_back(static_cast<int>(i));
+  }
+  const std::optional<internal::Linearization> innovation = internal::Linearize({term}, values);
+  const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
+  const std::optional<Eigen::MatrixXd> P =
+      at_latest ? std::optional<Eigen::MatrixXd>(latest_covariance_)
+                : JointCovariance(factor.stamps);
+  if (!innovation || !P) {
+    return Verdict::kSolveFailed;
+  }
+  const Eigen::MatrixXd J = innovation->J;
+  const Matrix6d innovation_covariance = J * *P * J.transpose() + measurement.covariance;
+  const Eigen::LLT<Matrix6d> llt(innovation_covariance);
+  const Vector6d e = innovation->r;
+  if (llt.info() != Eigen::Success || !PassesGate(e.dot(llt.solve(e)))) {
+    return Verdict::kGated;
+  }
+  factor.robust = loss_ != nullptr;
+  return AddFactorAndSolve(std::move(factor)) ? Verdict::kAccepted : Verdict::kSolveFailed;
+}
+
+void SlidingWindowSmoother::DoClear() {
+  states_.clear();
+  factors_.clear();
+  history_.clear();
+  latest_covariance_.setZero();
+  mutable_diagnostics().window_size = 0;
+}
+
+int SlidingWindowSmoother::StateIndex(int64_t t_ns) const {
+  const auto it = std::lower_bound(states_.begin(), states_.end(), t_ns,
+                                   [](const State& state, int64_t t) { return state.t_ns < t; });
+  return it != states_.end() && it->t_ns == t_ns ? static_cast<int>(it - states_.begin()) : -1;
+}
+
+bool SlidingWindowSmoother::OverWindowBounds() const {
+  if (states_.size() <= 2) {
+    return false;
+  }
+  if (smoother_.window_size > 0 && static_cast<int>(states_.size()) > smoother_.window_size) {
+    return true;
+  }
+  const auto duration_ns = static_cast<int64_t>(smoother_.window_duration_s * 1e9);
+  return duration_ns > 0 && states_.back().t_ns - states_.front().t_ns > duration_ns;
+}
+
+std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
+    const std::vector<const Factor*>& factors,
+    const std::vector<int64_t>& order) const {
+  std::vector<internal::ResidualTerm> terms;
+  terms.reserve(factors.size());
+  for (const Factor* factor : factors) {
+    internal::ResidualTerm term;
+    term.cost = factor->cost.get();
+    term.loss = factor->robust ? loss_.get() : nullptr;
+    for (const int64_t t_ns : factor->stamps) {
+      term.poses.push_back(
+          static_cast<int>(std::find(order.begin(), order.end(), t_ns) - order.begin()));
+    }
+    terms.push_back(std::move(term));
+  }
+  return terms;
+}
+
+std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
+    const std::vector<int64_t>& stamps) const {
+  std::vector<const Factor*> all;
+  for (const Factor& factor : factors_) {
+    all.push_back(&factor);
+  }
+  std::vector<internal::PoseBlock> values;
+  std::vector<internal::ResidualTerm> terms;
+  terms.reserve(factors_.size());
+  for (const State& state : states_) {
+    values.push_back(state.x);
+  }
+  // Window states are sorted by stamp, so a factor's pose indices come from StateIndex.
+  for (const Factor* factor : all) {
+    internal::ResidualTerm term{factor->cost.get(), factor->robust ? loss_.get() : nullptr, {}};
+    for (const int64_t t_ns : factor->stamps) {
+      term.poses.push_back(StateIndex(t_ns));
+    }
+    terms.push_back(std::move(term));
+  }
+  const std::optional<internal::Linearization> linearization = internal::Linearize(terms, values);
+  if (!linearization) {
+    return std::nullopt;
+  }
+  std::vector<int> indices;
+  for (const int64_t t_ns : stamps) {
+    indices.push_back(StateIndex(t_ns));
+  }
+  return internal::MarginalCovariance(*linearization, indices);
+}
+
+bool SlidingWindowSmoother::Solve() {
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  Pose3Manifold manifold;
+  std::vector<internal::PoseBlock> before;
+  for (State& state : states_) {
+    before.push_back(state.x);
+    problem.AddParameterBlock(state.x.data(), kPoseSize, &manifold);
+  }
+  for (const Factor& factor : factors_) {
+    std::vector<double*> blocks;
+    for (const int64_t t_ns : factor.stamps) {
+      blocks.push_back(states_[StateIndex(t_ns)].x.data());
+    }
+    problem.AddResidualBlock(factor.cost.get(), factor.robust ? loss_.get() : nullptr, blocks);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  ceres::Solver::Summary summary;
+  ceres::Solve(smoother_.solver, &problem, &summary);
+  Diagnostics& diagnostics = mutable_diagnostics();
+  ++diagnostics.solves;
+  diagnostics.last_solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  bool usable = summary.IsSolutionUsable();
+  for (State& state : states_) {
+    usable = usable && std::all_of(state.x.begin(), state.x.end(),
+                                   [](double v) { return std::isfinite(v); });
+  }
+  if (!usable) {
+    ++diagnostics.failed_solves;
+    for (std::size_t i = 0; i < states_.size(); ++i) {
+      states_[i].x = before[i];
+    }
+    return false;
+  }
+  for (State& state : states_) {
+    Eigen::Map<Eigen::Quaterniond>(state.x.data() + 3).normalize();
+  }
+  return true;
+}
+
+void SlidingWindowSmoother::UpdateLatestCovariance() {
+  const std::optional<Eigen::MatrixXd> covariance = JointCovariance({states_.back().t_ns});
+  if (covariance) {
+    latest_covariance_ = *covariance;
+    states_.back().filtered_covariance = latest_covariance_;
+  }
+}
+
+bool SlidingWindowSmoother::AddFactorAndSolve(Factor factor) {
+  factors_.push_back(std::move(factor));
+  if (!Solve()) {
+    factors_.pop_back();
+    return false;
+  }
+  UpdateLatestCovariance();
+  return true;
+}
+
+void SlidingWindowSmoother::MarginalizeOldest() {
+  const State oldest = states_.front();
+  std::vector<const Factor*> touching;
+  std::vector<Factor> kept;
+  std::vector<int64_t> order = {oldest.t_ns};
+  for (const Factor& factor : factors_) {
+    if (std::find(factor.stamps.begin(), factor.stamps.end(), oldest.t_ns) !=
+        factor.stamps.end()) {
+      touching.push_back(&factor);
+      for (const int64_t t_ns : factor.stamps) {
+        if (std::find(order.begin(), order.end(), t_ns) == order.end()) {
+          order.push_back(t_ns);
+        }
+      }
+    }
+  }
+  std::sort(order.begin() + 1, order.end());
+  std::vector<internal::PoseBlock> values;
+  for (const int64_t t_ns : order) {
+    values.push_back(states_[StateIndex(t_ns)].x);
+  }
+  std::optional<Factor> prior;
+  if (order.size() > 1) {
+    const std::optional<internal::Linearization> linearization =
+        internal::Linearize(Terms(touching, order), values);
+    if (linearization) {
+      const internal::SquareRootPrior marginal = internal::MarginalizeLinearSystem(
+          Eigen::MatrixXd(linearization->J), linearization->r, 1,
+          smoother_.marginalization_rank_tolerance);
+      mutable_diagnostics().marginalization_prior_rank = marginal.rank;
+      if (marginal.rank > 0) {
+        std::vector<Pose3> linearization_points;
+        for (std::size_t i = 1; i < order.size(); ++i) {
+          linearization_points.push_back(PoseOf(values[i]));
+        }
+        prior.emplace();
+        prior->cost = MarginalizationPriorFactor::Create(std::move(linearization_points),
+                                                         marginal.S, marginal.b);
+        prior->stamps.assign(order.begin() + 1, order.end());
+      }
+    }
+  }
+  for (Factor& factor : factors_) {
+    if (std::find(touching.begin(), touching.end(), &factor) == touching.end()) {
+      kept.push_back(std::move(factor));
+    }
+  }
+  if (prior) {
+    kept.push_back(std::move(*prior));
+  }
+  factors_ = std::move(kept);
+  if (options().keep_trajectory) {
+    history_.push_back(MakeEstimate(oldest.t_ns, PoseOf(oldest.x), oldest.filtered_covariance));
+  }
+  states_.pop_front();
+}
+
+}  // namespace mbfuse

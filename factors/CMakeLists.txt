@@ -1,0 +1,2 @@
+mbfuse_add_library(factors src/sqrt_information.cc)
+target_link_libraries(mbfuse_factors PUBLIC Ceres::ceres Eigen3::Eigen)

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <ceres/dynamic_autodiff_cost_function.h>
+
+#include "mbfuse/factors/pose3.h"
+
+namespace mbfuse {
+
+/// Dense Gaussian prior over n poses, the result of marginalising states out of a window.
+///   d_i = x_i [-] xbar_i  (Pose3Manifold minus, exact at any x, not only at xbar)
+///   r = S * [d_1; ...; d_n] + b        (k x 1 whitened; k = rank of the prior, k <= 6n)
+/// with S^T S = H_marg and S^T b = g_marg at the linearisation point xbar, which is stored by value
+/// and never moves (first-estimate Jacobians for the marginalised information).
+/// Blocks: x_1 ... x_n, each Pose3 [tx ty tz qx qy qz qw] on Pose3Manifold.
+class MarginalizationPriorFactor {
+ public:
+  MarginalizationPriorFactor(std::vector<Pose3> linearization_points,
+                             Eigen::MatrixXd S,
+                             Eigen::VectorXd b)
+      : xbar_(std::move(linearization_points)), S_(std::move(S)), b_(std::move(b)) {}
+
+  template <typename T>
+  bool operator()(T const* const* poses, T* residuals) const {
+    const int n = static_cast<int>(xbar_.size());
+    Eigen::Matrix<T, Eigen::Dynamic, 1> d(kPoseTangentSize * n);
+    for (int i = 0; i < n; ++i) {
+      d.template segment<kPoseTangentSize>(kPoseTangentSize * i) =
+          PoseMinus<T>(Pose3T<T>::Map(poses[i]), xbar_[i].Cast<T>());
+    }
+    Eigen::Map<Eigen::Matrix<T, Eigen::Dynamic, 1>>(residuals, S_.rows()) =
+        S_.cast<T>() * d + b_.cast<T>();
+    return true;
+  }
+
+  /// @param linearization_points xbar, one per pose block.
+  /// @param S k x 6n square-root information; @param b k residual offset.
+  static std::unique_ptr<ceres::CostFunction> Create(std::vector<Pose3> linearization_points,
+                                                     Eigen::MatrixXd S,
+                                                     Eigen::VectorXd b) {
+    constexpr int kStride = 4;
+    const int n = static_cast<int>(linearization_points.size());
+    const int k = static_cast<int>(S.rows());
+    auto cost = std::make_unique<ceres::DynamicAutoDiffCostFunction<MarginalizationPriorFactor, kStride>>(
+        new MarginalizationPriorFactor(std::move(linearization_points), std::move(S), std::move(b)));
+    for (int i = 0; i < n; ++i) {
+      cost->AddParameterBlock(kPoseSize);
+    }
+    cost->SetNumResiduals(k);
+    return cost;
+  }
+
+ private:
+  std::vector<Pose3> xbar_;
+  Eigen::MatrixXd S_;
+  Eigen::VectorXd b_;
+};
+
+}  // namespace mbfuse
