@@ -21,6 +21,7 @@ find_package(Ceres 2.1 REQUIRED)
 
 add_subdirectory(factors)
 add_subdirectory(estimator)
+add_subdirectory(evaluation)
 add_subdirectory(simulation)
 
 if(MBFUSE_BUILD_TOOLS OR MBFUSE_BUILD_BENCHMARKS)

@@ -1,1 +1,37 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(mbfuse_testing INTERFACE)
+target_include_directories(mbfuse_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mbfuse_testing INTERFACE mbfuse::estimator GTest::gtest GTest::gmock GTest::gtest_main)
+
+function(mbfuse_add_test_suite name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE mbfuse_testing)
+  mbfuse_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+endfunction()
+
+mbfuse_add_test_suite(factors_test
+  factors/pose3_test.cc
+  factors/pose3_manifold_test.cc
+  factors/sqrt_information_test.cc
+  factors/pose_factors_test.cc
+  factors/partial_factors_test.cc
+  factors/marginalization_prior_factor_test.cc)
+
+mbfuse_add_test_suite(estimator_test
+  estimator/chi_squared_test.cc
+  estimator/linearization_test.cc
+  estimator/input_contract_test.cc
+  estimator/smoother_test.cc
+  estimator/filter_fuser_test.cc)
+target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
+
+mbfuse_add_test_suite(estimator_slow_test
+  estimator/consistency_test.cc
+  estimator/gating_test.cc)
+target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "")
+
+add_subdirectory(install)

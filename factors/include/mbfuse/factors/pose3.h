@@ -136,6 +136,11 @@ Pose3T<T> PosePlus(const Pose3T<T>& x, const Vector6T<T>& delta) {
                    x.rotation() * ExpSO3<T>(delta.template tail<3>()));
 }
 
+/// Non-template overload for doubles, so that Eigen expressions convert without deduction.
+inline Pose3T<double> PosePlus(const Pose3T<double>& x, const Vector6d& delta) {
+  return PosePlus<double>(x, delta);
+}
+
 /// The manifold's minus: y [-] x = [t_y - t_x; Log(q_x^-1 q_y)]. Inverse of PosePlus for rotations
 /// shorter than pi: PosePlus(x, PoseMinus(y, x)) == y up to the sign of the quaternion.
 template <typename T>

@@ -10,6 +10,16 @@
 
 namespace mbfuse {
 
+/// The axes that define a heading (see YawFactor).
+struct YawAxes {
+  /// Up direction of the model frame.
+  Eigen::Vector3d up_M = Eigen::Vector3d::UnitZ();
+  /// Direction of zero yaw, orthogonal to up_M (yaw grows counter-clockwise about up_M).
+  Eigen::Vector3d reference_M = Eigen::Vector3d::UnitX();
+  /// Camera axis whose heading is measured (the optical axis by default).
+  Eigen::Vector3d forward_C = Eigen::Vector3d::UnitZ();
+};
+
 /// Heading (yaw) of a camera axis about the model's vertical (a compass or an AHRS heading): 1-DoF.
 ///   f_M = R_M_C * f_C,  a = f_M . x_ref,  b = f_M . (up x x_ref),  yaw_pred = atan2(b, a)
 ///   e = wrap(yaw_pred - yaw_meas) = atan2(b cos(y) - a sin(y), a cos(y) + b sin(y))
@@ -20,14 +30,7 @@ class YawFactor {
  public:
   static constexpr int kNumResiduals = 1;
 
-  struct Axes {
-    /// Up direction of the model frame.
-    Eigen::Vector3d up_M = Eigen::Vector3d::UnitZ();
-    /// Direction of zero yaw, orthogonal to up_M (yaw grows counter-clockwise about up_M).
-    Eigen::Vector3d reference_M = Eigen::Vector3d::UnitX();
-    /// Camera axis whose heading is measured (the optical axis by default).
-    Eigen::Vector3d forward_C = Eigen::Vector3d::UnitZ();
-  };
+  using Axes = YawAxes;
 
   YawFactor(double yaw_meas_rad, double sigma_rad, const Axes& axes)
       : cos_yaw_(std::cos(yaw_meas_rad)),
@@ -52,7 +55,7 @@ class YawFactor {
 
   static std::unique_ptr<ceres::CostFunction> Create(double yaw_meas_rad,
                                                      double sigma_rad,
-                                                     const Axes& axes = Axes()) {
+                                                     const YawAxes& axes = YawAxes()) {
     using Cost = ceres::AutoDiffCostFunction<YawFactor, kNumResiduals, kPoseSize>;
     return std::make_unique<Cost>(new YawFactor(yaw_meas_rad, sigma_rad, axes));
   }

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mbfuse/factors/pose3.h"
+
+namespace mbfuse {
+
+/// A pose at a time, optionally with a covariance over the Pose3Manifold tangent.
+struct StampedPose {
+  int64_t t_ns = 0;
+  Pose3 T_M_C;
+  Matrix6d covariance = Matrix6d::Zero();
+};
+
+/// Errors of an estimated trajectory against ground truth, matched by exact stamp (no alignment:
+/// both are in the model frame). Estimates with no ground truth at their stamp are skipped.
+struct TrajectoryErrors {
+  int matched = 0;
+  double ate_rmse_m = 0.0;         ///< RMS of position errors.
+  double ate_max_m = 0.0;          ///< Largest position error.
+  double rotation_rmse_deg = 0.0;  ///< RMS of rotation errors.
+  /// Relative pose error between consecutive matched estimates: translation RMS and rotation RMS.
+  double rpe_trans_rmse_m = 0.0;
+  double rpe_rot_rmse_deg = 0.0;
+  /// Largest spurious step: max over consecutive estimates of |dp_est - dp_truth| (what the
+  /// estimate moved that the camera did not), metres.
+  double max_jump_m = 0.0;
+  /// Mean normalised estimation error squared, e^T P^-1 e with e = truth [-] estimate (6-DoF;
+  /// consistent estimates give 6). 0 when no estimate has a positive definite covariance.
+  double nees_mean = 0.0;
+  int nees_count = 0;
+};
+
+TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
+                                     const std::vector<StampedPose>& groundtruth);
+
+/// e^T P^-1 e for e = truth [-] estimate; negative if P is not positive definite.
+double Nees(const Pose3& truth, const Pose3& estimate, const Matrix6d& covariance);
+
+}  // namespace mbfuse
