@@ -5,14 +5,16 @@ add_library(mbfuse_testing INTERFACE)
 target_include_directories(mbfuse_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mbfuse_testing INTERFACE mbfuse::estimator GTest::gtest GTest::gmock GTest::gtest_main)
 
+# mbfuse_add_test_suite(name LABEL unit|slow SOURCES ...): one executable per module.
 function(mbfuse_add_test_suite name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE mbfuse_testing)
   mbfuse_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL})
 endfunction()
 
-mbfuse_add_test_suite(factors_test
+mbfuse_add_test_suite(factors_test LABEL unit SOURCES
   factors/pose3_test.cc
   factors/pose3_manifold_test.cc
   factors/sqrt_information_test.cc
@@ -20,7 +22,7 @@ mbfuse_add_test_suite(factors_test
   factors/partial_factors_test.cc
   factors/marginalization_prior_factor_test.cc)
 
-mbfuse_add_test_suite(estimator_test
+mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/chi_squared_test.cc
   estimator/linearization_test.cc
   estimator/input_contract_test.cc
@@ -28,10 +30,10 @@ mbfuse_add_test_suite(estimator_test
   estimator/filter_fuser_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
 
-mbfuse_add_test_suite(estimator_slow_test
+# Monte Carlo tests: seconds each, labelled slow; CI runs them too.
+mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
   estimator/consistency_test.cc
   estimator/gating_test.cc)
-target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation)
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "")
+target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation mbfuse::evaluation)
 
 add_subdirectory(install)

@@ -1,1 +1,222 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/estimator/sliding_window_smoother.h"
+
+#include <cstring>
+
 #include <gtest/gtest.h>
+
+#include "mbfuse/factors/position_factor.h"
+#include "testing/fuser_helpers.h"
+
+namespace mbfuse {
+namespace {
+
+using testing::ConsistentOptions;
+using testing::RunFuser;
+
+SimulatedSequence SmallNoiseChain(double duration_s, uint32_t seed) {
+  SimulationOptions options = ConsistentOptions();
+  options.duration_s = duration_s;
+  options.odometry_sigma_m = 1e-4;
+  options.odometry_sigma_rad = 1e-4;
+  options.absolute_sigma_lateral_m = 1e-3;
+  options.absolute_sigma_depth_m = 2e-3;
+  options.absolute_sigma_rad = 1e-3;
+  return Simulate(SimScenario::kChain, options, seed);
+}
+
+// Marginalisation is exact for a linear-Gaussian system; with small noise the problem is nearly
+// linear, so the fixed-lag estimate of the newest pose must match the full batch solution.
+TEST(SlidingWindowSmoother, NewestPoseAndCovarianceMatchBatch) {
+  const SimulatedSequence sequence = SmallNoiseChain(4.0, 42);
+  SmootherOptions window;
+  window.window_size = 10;
+  window.solver.max_num_iterations = 50;
+  window.solver.function_tolerance = 1e-16;
+  window.solver.gradient_tolerance = 1e-16;
+  window.solver.parameter_tolerance = 1e-16;
+  auto smoothing = MakeFuser(FusionMode::kSmoothing, FuserOptions(), window);
+  auto batch = MakeFuser(FusionMode::kBatch, FuserOptions(), window);
+  RunFuser(*smoothing, sequence);
+  RunFuser(*batch, sequence);
+  const PoseEstimate s = *smoothing->Latest();
+  const PoseEstimate b = *batch->Latest();
+  EXPECT_EQ(s.t_ns, b.t_ns);
+  EXPECT_LT(PoseMinus(s.T_M_C, b.T_M_C).norm(), 1e-7);
+  // Relative agreement of covariances (entries ~1e-6).
+  EXPECT_LT((s.covariance - b.covariance).norm(), 1e-4 * b.covariance.norm());
+  EXPECT_EQ(smoothing->diagnostics().window_size, 10);
+  EXPECT_GT(batch->diagnostics().window_size, 100);
+  EXPECT_EQ(smoothing->diagnostics().marginalization_prior_rank, 6);
+}
+
+TEST(SlidingWindowSmoother, WindowIsBoundedByCountAndByDuration) {
+  const SimulatedSequence sequence = SmallNoiseChain(3.0, 1);
+  SmootherOptions by_duration;
+  by_duration.window_size = 0;
+  by_duration.window_duration_s = 0.5;
+  SlidingWindowSmoother smoother(FuserOptions(), by_duration);
+  RunFuser(smoother, sequence);
+  const std::vector<int64_t> stamps = smoother.WindowStamps();
+  EXPECT_LE(stamps.back() - stamps.front(), 500'000'000);
+  EXPECT_GE(stamps.size(), 15u);
+  EXPECT_EQ(smoother.Trajectory().size(), sequence.stamps_ns.size());
+}
+
+TEST(SlidingWindowSmoother, AttachesLateAbsolutePosesAtTheirStampOrBetweenStates) {
+  SmootherOptions options;
+  options.window_size = 20;
+  SlidingWindowSmoother smoother(FuserOptions(), options);
+  const SimulatedSequence sequence = SmallNoiseChain(2.0, 3);
+  // Initialise, then odometry only.
+  smoother.AddAbsolute(sequence.events[0].absolute);
+  for (const SimEvent& event : sequence.events) {
+    if (event.kind == SimEvent::Kind::kOdometry) {
+      smoother.AddOdometry(event.odometry);
+    }
+  }
+  const std::vector<int64_t> window = smoother.WindowStamps();
+  // A late measurement exactly at a window state, and one between two states.
+  AbsolutePose late;
+  late.t_ns = window[5];
+  late.T_M_C = sequence.groundtruth[testing::FrameAt(sequence, late.t_ns)];
+  late.covariance = 1e-6 * Matrix6d::Identity();
+  EXPECT_EQ(smoother.AddAbsolute(late), Verdict::kAccepted);
+  const auto at_state = smoother.Trajectory();
+  AbsolutePose between = late;
+  between.t_ns = (window[10] + window[11]) / 2;
+  between.T_M_C = PoseInterpolate(sequence.groundtruth[testing::FrameAt(sequence, window[10])],
+                                  sequence.groundtruth[testing::FrameAt(sequence, window[11])], 0.5);
+  EXPECT_EQ(smoother.AddAbsolute(between), Verdict::kAccepted);
+  // The pose at window[5] moved onto the measurement (sigma 1 mm against ~mm drift).
+  const auto trajectory = smoother.Trajectory();
+  for (const PoseEstimate& estimate : trajectory) {
+    if (estimate.t_ns == window[5]) {
+      EXPECT_LT((estimate.T_M_C.translation() - late.T_M_C.translation()).norm(), 2e-3);
+    }
+  }
+  AbsolutePose too_old = late;
+  too_old.t_ns = window.front() - 1'000'000;
+  EXPECT_EQ(smoother.AddAbsolute(too_old), Verdict::kTooOld);
+  EXPECT_EQ(smoother.diagnostics().absolute_too_old, 1);
+}
+
+TEST(SlidingWindowSmoother, DefersAbsolutePosesNewerThanOdometry) {
+  SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
+  const SimulatedSequence sequence = SmallNoiseChain(1.0, 4);
+  smoother.AddAbsolute(sequence.events[0].absolute);
+  AbsolutePose early;
+  early.t_ns = sequence.stamps_ns[3];
+  early.T_M_C = sequence.groundtruth[3];
+  early.covariance = 1e-6 * Matrix6d::Identity();
+  EXPECT_EQ(smoother.AddAbsolute(early), Verdict::kDeferred);
+  int odometry = 0;
+  for (const SimEvent& event : sequence.events) {
+    if (event.kind == SimEvent::Kind::kOdometry && odometry++ < 3) {
+      smoother.AddOdometry(event.odometry);
+    }
+  }
+  EXPECT_EQ(smoother.diagnostics().absolute_deferred, 1);
+  EXPECT_EQ(smoother.diagnostics().absolute_accepted, 2);  // The initial one and the deferred one.
+}
+
+TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
+  const SimulatedSequence sequence = Simulate(SimScenario::kHallway, SimulationOptions(), 7);
+  auto first = MakeFuser(FusionMode::kSmoothing);
+  auto second = MakeFuser(FusionMode::kSmoothing);
+  RunFuser(*first, sequence);
+  RunFuser(*second, sequence);
+  const auto a = first->Trajectory();
+  const auto b = second->Trajectory();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto va = a[i].T_M_C.ToVector();
+    const auto vb = b[i].T_M_C.ToVector();
+    EXPECT_EQ(std::memcmp(va.data(), vb.data(), sizeof(double) * kPoseSize), 0) << "state " << i;
+    EXPECT_EQ(std::memcmp(a[i].covariance.data(), b[i].covariance.data(), sizeof(double) * 36), 0);
+  }
+}
+
+// A factor that cannot be evaluated makes the solve fail: the window must be kept as it was.
+class FailingCost final : public ceres::SizedCostFunction<1, kPoseSize> {
+ public:
+  bool Evaluate(double const* const* /*parameters*/, double* /*residuals*/,
+                double** /*jacobians*/) const override {
+    return false;
+  }
+};
+
+TEST(SlidingWindowSmoother, KeepsThePreviousWindowWhenASolveFails) {
+  SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
+  RunFuser(smoother, SmallNoiseChain(1.0, 5));
+  const PoseEstimate before = *smoother.Latest();
+  EXPECT_FALSE(smoother.AddFactor(before.t_ns, std::make_unique<FailingCost>()));
+  EXPECT_EQ(smoother.diagnostics().failed_solves, 1);
+  const PoseEstimate after = *smoother.Latest();
+  EXPECT_EQ(PoseMinus(after.T_M_C, before.T_M_C).norm(), 0.0);
+  // And it keeps working.
+  EXPECT_TRUE(smoother.AddFactor(
+      before.t_ns, PositionFactor::Create(before.T_M_C.translation() + Eigen::Vector3d(0.01, 0, 0),
+                                          Eigen::Matrix3d::Identity() / 0.001)));
+  // Pulled towards the 1 mm position fix, weighed against the state's own ~1 mm uncertainty.
+  const double moved = smoother.Latest()->T_M_C.translation().x() - before.T_M_C.translation().x();
+  EXPECT_GT(moved, 0.003);
+  EXPECT_LT(moved, 0.01);
+  EXPECT_THROW(smoother.AddFactor(before.t_ns + 1, PositionFactor::Create(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity())),
+               std::invalid_argument);
+}
+
+TEST(SlidingWindowSmoother, CovarianceOfAnyWindowStateIsAvailable) {
+  SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
+  RunFuser(smoother, SmallNoiseChain(1.0, 6));
+  const std::vector<int64_t> window = smoother.WindowStamps();
+  const auto newest = smoother.Covariance(window.back());
+  ASSERT_TRUE(newest.has_value());
+  EXPECT_LT((*newest - smoother.Latest()->covariance).norm(), 1e-9 * newest->norm());
+  EXPECT_TRUE(smoother.Covariance(window.front()).has_value());
+  EXPECT_FALSE(smoother.Covariance(window.back() + 1).has_value());
+}
+
+TEST(Fuser, ReportsTheBodyPoseThroughTheExtrinsic) {
+  FuserOptions options;
+  options.T_B_C = Pose3(Eigen::Vector3d(0.1, 0.0, 0.2), ExpSO3<double>(Eigen::Vector3d(0, 0, 0.3)));
+  for (const FusionMode mode : {FusionMode::kReset, FusionMode::kEkf, FusionMode::kSmoothing}) {
+    auto fuser = MakeFuser(mode, options);
+    RunFuser(*fuser, SmallNoiseChain(0.5, 8));
+    const PoseEstimate latest = *fuser->Latest();
+    const Pose3 expected = latest.T_M_C * options.T_B_C.Inverse();
+    EXPECT_LT(PoseMinus(latest.T_M_B, expected).norm(), 1e-12) << ToString(mode);
+    EXPECT_TRUE(latest.covariance_body.allFinite());
+    // The rotation block is only re-expressed in B: its trace is unchanged.
+    // Reference: the covariance pushed through a numeric Jacobian of T -> T * T_C_B.
+    const Pose3 T_C_B = options.T_B_C.Inverse();
+    Matrix6d J = Matrix6d::Zero();
+    for (int i = 0; i < 6; ++i) {
+      const Vector6d d = 1e-6 * Vector6d::Unit(i);
+      J.col(i) = (PoseMinus(PosePlus(latest.T_M_C, d) * T_C_B, latest.T_M_B) -
+                  PoseMinus(PosePlus(latest.T_M_C, Vector6d(-d)) * T_C_B, latest.T_M_B)) /
+                 2e-6;
+    }
+    const Matrix6d expected_covariance = J * latest.covariance * J.transpose();
+    EXPECT_LT((latest.covariance_body - expected_covariance).norm(), 1e-6 * expected_covariance.norm());
+  }
+}
+
+TEST(Fuser, SetPoseRestartsAndResetForgets) {
+  for (const FusionMode mode : {FusionMode::kOdometry, FusionMode::kReset, FusionMode::kEkf,
+                                FusionMode::kSmoothing, FusionMode::kBatch}) {
+    auto fuser = MakeFuser(mode);
+    const SimulatedSequence sequence = SmallNoiseChain(0.5, 9);
+    RunFuser(*fuser, sequence);
+    const Pose3 pose(Eigen::Vector3d(5, 6, 7), Eigen::Quaterniond::Identity());
+    fuser->SetPose(sequence.stamps_ns.back(), pose, 1e-4 * Matrix6d::Identity());
+    EXPECT_LT(PoseMinus(fuser->Latest()->T_M_C, pose).norm(), 1e-12) << ToString(mode);
+    EXPECT_EQ(fuser->Trajectory().size(), 1u);
+    fuser->Reset();
+    EXPECT_FALSE(fuser->Latest().has_value());
+    EXPECT_EQ(fuser->AddAbsolute(sequence.events[0].absolute), Verdict::kInitialized);
+  }
+}
+
+}  // namespace
+}  // namespace mbfuse
