@@ -37,7 +37,7 @@ bool FuserOptions::IsValid(std::string* why) const {
 
 ceres::Solver::Options DefaultSmootherSolverOptions() {
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   options.max_num_iterations = 10;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;

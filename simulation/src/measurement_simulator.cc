@@ -19,7 +19,7 @@ double DefaultDuration(SimScenario scenario) {
     case SimScenario::kDoorSweep:
       return 20.0;
     case SimScenario::kLong:
-      return 300.0;
+      return 360.0;
     case SimScenario::kChain:
       return 10.0;
   }

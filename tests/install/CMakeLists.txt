@@ -1,1 +1,9 @@
-
+add_test(NAME install.ConsumerBuildsAgainstInstalledPackage
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DEXAMPLE_SOURCE=${PROJECT_SOURCE_DIR}/examples/embed_estimator/main.cc
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install.ConsumerBuildsAgainstInstalledPackage PROPERTIES LABELS "unit" TIMEOUT 300)

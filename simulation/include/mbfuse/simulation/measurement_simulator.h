@@ -18,7 +18,7 @@ enum class SimScenario {
                ///< door is 0.5-5 m ahead, so sightings alternate with 2 s gaps.
   kDoorSweep,  ///< 3 m in front of a door, turn away to +-80 deg yaw and back, twice; the model is
                ///< seen only within 25 deg of facing the door (seconds without it each turn).
-  kLong,       ///< 300 s around a 20 m x 10 m corridor loop (10,000+ updates), 4 s seen / 3 s not.
+  kLong,       ///< 360 s around a 20 m x 10 m corridor loop (10,000+ updates), 4 s seen / 3 s not.
   kChain       ///< 10 s straight walk with the model always in view (for tests).
 };
 

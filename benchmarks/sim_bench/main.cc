@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// mbfuse_sim_bench: every fusion mode on identical simulated measurements (no images), many seeds.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/evaluation/tum_trajectory.h"
+#include "sim_bench_runner.h"
+
+namespace {
+
+using mbfuse::FusionMode;
+using mbfuse::ModeSummary;
+
+std::vector<std::string> Split(const std::string& list) {
+  std::vector<std::string> items;
+  std::stringstream stream(list);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (!item.empty()) {
+      items.push_back(item);
+    }
+  }
+  return items;
+}
+
+nlohmann::json ToJson(const ModeSummary& s) {
+  return {{"ate_rmse_m", s.ate_rmse_m},
+          {"ate_max_m", s.ate_max_m},
+          {"online_ate_rmse_m", s.online_ate_rmse_m},
+          {"rpe_trans_rmse_m", s.rpe_trans_rmse_m},
+          {"rpe_rot_rmse_deg", s.rpe_rot_rmse_deg},
+          {"max_jump_m", s.max_jump_m},
+          {"online_max_jump_m", s.online_max_jump_m},
+          {"nees_mean", s.nees_mean},
+          {"update_ms_median", s.update_ms_median},
+          {"update_ms_p95", s.update_ms_p95},
+          {"update_ms_max", s.update_ms_max},
+          {"absolute_accepted_per_run", s.accepted},
+          {"absolute_gated_per_run", s.gated}};
+}
+
+void PrintTable(const std::string& scenario,
+                int seeds,
+                const std::vector<FusionMode>& modes,
+                const std::map<FusionMode, ModeSummary>& summaries) {
+  std::printf("\n## %s (%d seeds)\n\n", scenario.c_str(), seeds);
+  std::printf("| mode | ATE rmse [m] | ATE max [m] | online ATE [m] | RPE [m] | RPE [deg] | max jump [m] "
+              "| online jump [m] | NEES | update median [ms] | p95 [ms] | accepted | gated |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const FusionMode mode : modes) {
+    const ModeSummary& s = summaries.at(mode);
+    std::printf("| %s | %.4f | %.4f | %.4f | %.5f | %.4f | %.4f | %.4f | %.2f | %.4f | %.4f | %.1f | %.1f |\n",
+                mbfuse::ToString(mode), s.ate_rmse_m, s.ate_max_m, s.online_ate_rmse_m,
+                s.rpe_trans_rmse_m, s.rpe_rot_rmse_deg, s.max_jump_m, s.online_max_jump_m, s.nees_mean,
+                s.update_ms_median, s.update_ms_p95, s.accepted, s.gated);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mbfuse_sim_bench: runs fusion modes on identical simulated odometry (30 Hz, drifting) and "
+      "model-based poses (5 Hz, with dropouts and outliers) and prints ATE (model frame, no "
+      "alignment), RPE, largest jump, NEES and per-update time per mode."};
+  std::string scenarios = "hallway,door_sweep";
+  std::string modes_list = "odometry,reset,ekf,smoothing,batch";
+  int seeds = 10;
+  uint32_t first_seed = 1;
+  std::string json_path;
+  std::string out_dir;
+  app.add_option("--scenario,--scenarios", scenarios,
+                 "comma-separated: hallway, door_sweep, long, chain")
+      ->capture_default_str();
+  app.add_option("--modes", modes_list, "comma-separated: odometry, reset, ekf, smoothing, batch")
+      ->capture_default_str();
+  app.add_option("--seeds", seeds, "number of seeds per scenario")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--first-seed", first_seed, "first seed")->capture_default_str();
+  app.add_option("--json", json_path, "write results as JSON (one scenario: DESIGN.md's keys)");
+  app.add_option("--out", out_dir, "write groundtruth.txt and MODE.txt (TUM) for the first seed");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<FusionMode> modes;
+  for (const std::string& name : Split(modes_list)) {
+    const auto mode = mbfuse::ParseFusionMode(name);
+    if (!mode) {
+      std::cerr << "mbfuse_sim_bench: unknown mode '" << name
+                << "' (expected odometry, reset, ekf, smoothing, batch)\n";
+      return 2;
+    }
+    modes.push_back(*mode);
+  }
+  std::vector<mbfuse::SimScenario> scenario_list;
+  for (const std::string& name : Split(scenarios)) {
+    const auto scenario = mbfuse::ParseSimScenario(name);
+    if (!scenario) {
+      std::cerr << "mbfuse_sim_bench: unknown scenario '" << name
+                << "' (expected hallway, door_sweep, long, chain)\n";
+      return 2;
+    }
+    scenario_list.push_back(*scenario);
+  }
+
+  nlohmann::json all = nlohmann::json::array();
+  try {
+    for (const mbfuse::SimScenario scenario : scenario_list) {
+      std::map<FusionMode, ModeSummary> summaries;
+      std::map<FusionMode, std::vector<double>> update_ms;
+      for (int i = 0; i < seeds; ++i) {
+        const uint32_t seed = first_seed + static_cast<uint32_t>(i);
+        std::fprintf(stderr, "\r%s: seed %d/%d", mbfuse::ToString(scenario), i + 1, seeds);
+        const mbfuse::SimulatedSequence sequence =
+            mbfuse::Simulate(scenario, mbfuse::SimulationOptions(), seed);
+        const std::vector<mbfuse::StampedPose> groundtruth = mbfuse::Groundtruth(sequence);
+        if (i == 0 && !out_dir.empty()) {
+          std::filesystem::create_directories(out_dir);
+          mbfuse::WriteTumTrajectory(out_dir + "/groundtruth.txt", groundtruth);
+        }
+        for (const FusionMode mode : modes) {
+          const mbfuse::ModeRun run = mbfuse::RunMode(mode, sequence);
+          const auto best = mbfuse::CompareTrajectories(run.trajectory, groundtruth);
+          const auto online = mbfuse::CompareTrajectories(run.online, groundtruth);
+          ModeSummary& s = summaries[mode];
+          s.ate_rmse_m += best.ate_rmse_m / seeds;
+          s.ate_max_m = std::max(s.ate_max_m, best.ate_max_m);
+          s.online_ate_rmse_m += online.ate_rmse_m / seeds;
+          s.rpe_trans_rmse_m += best.rpe_trans_rmse_m / seeds;
+          s.rpe_rot_rmse_deg += best.rpe_rot_rmse_deg / seeds;
+          s.max_jump_m = std::max(s.max_jump_m, best.max_jump_m);
+          s.online_max_jump_m = std::max(s.online_max_jump_m, online.max_jump_m);
+          s.nees_mean += online.nees_mean / seeds;
+          s.accepted += static_cast<double>(run.diagnostics.absolute_accepted) / seeds;
+          s.gated += static_cast<double>(run.diagnostics.absolute_gated) / seeds;
+          auto& times = update_ms[mode];
+          times.insert(times.end(), run.update_ms.begin(), run.update_ms.end());
+          if (i == 0 && !out_dir.empty()) {
+            mbfuse::WriteTumTrajectory(out_dir + "/" + mbfuse::ToString(mode) + ".txt",
+                                       run.trajectory);
+          }
+        }
+      }
+      std::fprintf(stderr, "\n");
+      nlohmann::json result = {{"scenario", mbfuse::ToString(scenario)},
+                               {"seeds", seeds},
+                               {"modes", nlohmann::json::object()}};
+      for (const FusionMode mode : modes) {
+        const mbfuse::SampleSummary t = mbfuse::Summarize(update_ms[mode]);
+        summaries[mode].update_ms_median = t.median;
+        summaries[mode].update_ms_p95 = t.p95;
+        summaries[mode].update_ms_max = t.max;
+        result["modes"][mbfuse::ToString(mode)] = ToJson(summaries[mode]);
+      }
+      PrintTable(mbfuse::ToString(scenario), seeds, modes, summaries);
+      all.push_back(result);
+    }
+    if (!json_path.empty()) {
+      std::ofstream out(json_path);
+      if (!out) {
+        std::cerr << "mbfuse_sim_bench: cannot write " << json_path << "\n";
+        return 1;
+      }
+      out << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "mbfuse_sim_bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "sim_bench_runner.h"
+
+#include <chrono>
+
+namespace mbfuse {
+namespace {
+
+StampedPose Stamped(const PoseEstimate& estimate) {
+  return StampedPose{estimate.t_ns, estimate.T_M_C, estimate.covariance};
+}
+
+}  // namespace
+
+ModeRun RunMode(FusionMode mode, const SimulatedSequence& sequence) {
+  ModeRun run;
+  const auto fuser = MakeFuser(mode);
+  run.update_ms.reserve(sequence.events.size());
+  for (const SimEvent& event : sequence.events) {
+    const auto start = std::chrono::steady_clock::now();
+    if (event.kind == SimEvent::Kind::kOdometry) {
+      fuser->AddOdometry(event.odometry);
+    } else {
+      fuser->AddAbsolute(event.absolute);
+    }
+    run.update_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (event.kind == SimEvent::Kind::kOdometry) {
+      if (const auto latest = fuser->Latest()) {
+        run.online.push_back(Stamped(*latest));
+      }
+    }
+  }
+  for (const PoseEstimate& estimate : fuser->Trajectory()) {
+    run.trajectory.push_back(Stamped(estimate));
+  }
+  run.diagnostics = fuser->diagnostics();
+  return run;
+}
+
+std::vector<StampedPose> Groundtruth(const SimulatedSequence& sequence) {
+  std::vector<StampedPose> poses;
+  for (std::size_t k = 0; k < sequence.stamps_ns.size(); ++k) {
+    poses.push_back(StampedPose{sequence.stamps_ns[k], sequence.groundtruth[k], Matrix6d::Zero()});
+  }
+  return poses;
+}
+
+}  // namespace mbfuse
