@@ -90,6 +90,12 @@ int main(int argc, char** argv) {
   app.add_option("--first-seed", first_seed, "first seed")->capture_default_str();
   app.add_option("--json", json_path, "write results as JSON (one scenario: DESIGN.md's keys)");
   app.add_option("--out", out_dir, "write groundtruth.txt and MODE.txt (TUM) for the first seed");
+  mbfuse::SmootherOptions smoother;
+  app.add_option("--window-size", smoother.window_size, "smoothing: states in the window (0: no bound)")
+      ->capture_default_str();
+  app.add_option("--window-duration", smoother.window_duration_s,
+                 "smoothing: window span [s] (0: no bound)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::vector<FusionMode> modes;
@@ -129,7 +135,7 @@ int main(int argc, char** argv) {
           mbfuse::WriteTumTrajectory(out_dir + "/groundtruth.txt", groundtruth);
         }
         for (const FusionMode mode : modes) {
-          const mbfuse::ModeRun run = mbfuse::RunMode(mode, sequence);
+          const mbfuse::ModeRun run = mbfuse::RunMode(mode, smoother, sequence);
           const auto best = mbfuse::CompareTrajectories(run.trajectory, groundtruth);
           const auto online = mbfuse::CompareTrajectories(run.online, groundtruth);
           ModeSummary& s = summaries[mode];

@@ -12,9 +12,9 @@ StampedPose Stamped(const PoseEstimate& estimate) {
 
 }  // namespace
 
-ModeRun RunMode(FusionMode mode, const SimulatedSequence& sequence) {
+ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedSequence& sequence) {
   ModeRun run;
-  const auto fuser = MakeFuser(mode);
+  const auto fuser = MakeFuser(mode, FuserOptions(), smoother);
   run.update_ms.reserve(sequence.events.size());
   for (const SimEvent& event : sequence.events) {
     const auto start = std::chrono::steady_clock::now();

@@ -18,7 +18,7 @@ struct ModeRun {
   Diagnostics diagnostics;
 };
 
-ModeRun RunMode(FusionMode mode, const SimulatedSequence& sequence);
+ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedSequence& sequence);
 
 /// Per-mode metrics, averaged over seeds (maxima: the largest over seeds).
 struct ModeSummary {

@@ -31,15 +31,17 @@ struct FuserOptions {
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
 
-/// Solver options the smoother starts from: Levenberg-Marquardt, dense normal Cholesky, at most
+/// Solver options the smoother starts from: Levenberg-Marquardt, sparse normal Cholesky, at most
 /// 10 iterations, one thread, silent.
 ceres::Solver::Options DefaultSmootherSolverOptions();
 
 /// Options of the sliding-window smoother (and of batch, which is the same with no bound).
 struct SmootherOptions {
   /// Maximum number of states (poses at odometry stamps) in the window; 0 means no bound.
-  /// With both bounds at 0 nothing is marginalised: that is the batch mode.
-  int window_size = 30;
+  /// With both bounds at 0 nothing is marginalised: that is the batch mode. The default, 3 s at
+  /// 30 Hz, spans the model-out-of-view gaps of the benchmarks (see benchmarks/README.md for the
+  /// accuracy/time trade-off against 10-150 states).
+  int window_size = 90;
   /// Maximum time span of the window [s]; 0 means no bound. Both bounds apply when both are set.
   double window_duration_s = 0.0;
   /// Huber threshold on the whitened absolute-pose residual norm [sigma]; <= 0 disables the loss.
