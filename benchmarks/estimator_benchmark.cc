@@ -43,7 +43,11 @@ void BM_SmoothingUpdateVsWindowSize(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kBlock);
 }
-BENCHMARK(BM_SmoothingUpdateVsWindowSize)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SmoothingUpdateVsWindowSize)
+    ->Arg(10)
+    ->Arg(30)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond);
 
 // Per-update time after n updates (30-pose window): fixed-lag cost must not grow with time.
 void BM_SmoothingUpdateAfterNUpdates(benchmark::State& state) {
@@ -51,9 +55,11 @@ void BM_SmoothingUpdateAfterNUpdates(benchmark::State& state) {
   const auto start = static_cast<std::size_t>(state.range(0));
   mbfuse::FuserOptions options;
   options.keep_trajectory = false;
+  mbfuse::SmootherOptions window;
+  window.window_size = 30;
   for (auto _ : state) {
     state.PauseTiming();
-    auto fuser = mbfuse::MakeFuser(mbfuse::FusionMode::kSmoothing, options);
+    auto fuser = mbfuse::MakeFuser(mbfuse::FusionMode::kSmoothing, options, window);
     for (std::size_t i = 0; i < start; ++i) {
       Apply(*fuser, events[i]);
     }
@@ -64,7 +70,11 @@ void BM_SmoothingUpdateAfterNUpdates(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kBlock);
 }
-BENCHMARK(BM_SmoothingUpdateAfterNUpdates)->Arg(100)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_SmoothingUpdateAfterNUpdates)
+    ->Arg(100)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 }  // namespace
 

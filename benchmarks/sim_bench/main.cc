@@ -55,15 +55,28 @@ void PrintTable(const std::string& scenario,
                 const std::vector<FusionMode>& modes,
                 const std::map<FusionMode, ModeSummary>& summaries) {
   std::printf("\n## %s (%d seeds)\n\n", scenario.c_str(), seeds);
-  std::printf("| mode | ATE rmse [m] | ATE max [m] | online ATE [m] | RPE [m] | RPE [deg] | max jump [m] "
-              "| online jump [m] | NEES | update median [ms] | p95 [ms] | accepted | gated |\n");
+  std::printf(
+      "| mode | ATE rmse [m] | ATE max [m] | online ATE [m] | RPE [m] | RPE [deg] | max jump [m] "
+      "| online jump [m] | NEES | update median [ms] | p95 [ms] | accepted | gated |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const FusionMode mode : modes) {
     const ModeSummary& s = summaries.at(mode);
-    std::printf("| %s | %.4f | %.4f | %.4f | %.5f | %.4f | %.4f | %.4f | %.2f | %.4f | %.4f | %.1f | %.1f |\n",
-                mbfuse::ToString(mode), s.ate_rmse_m, s.ate_max_m, s.online_ate_rmse_m,
-                s.rpe_trans_rmse_m, s.rpe_rot_rmse_deg, s.max_jump_m, s.online_max_jump_m, s.nees_mean,
-                s.update_ms_median, s.update_ms_p95, s.accepted, s.gated);
+    std::printf(
+        "| %s | %.4f | %.4f | %.4f | %.5f | %.4f | %.4f | %.4f | %.2f | %.4f | %.4f | %.1f | %.1f "
+        "|\n",
+        mbfuse::ToString(mode),
+        s.ate_rmse_m,
+        s.ate_max_m,
+        s.online_ate_rmse_m,
+        s.rpe_trans_rmse_m,
+        s.rpe_rot_rmse_deg,
+        s.max_jump_m,
+        s.online_max_jump_m,
+        s.nees_mean,
+        s.update_ms_median,
+        s.update_ms_p95,
+        s.accepted,
+        s.gated);
   }
   std::fflush(stdout);
 }
@@ -81,19 +94,23 @@ int main(int argc, char** argv) {
   uint32_t first_seed = 1;
   std::string json_path;
   std::string out_dir;
-  app.add_option("--scenario,--scenarios", scenarios,
-                 "comma-separated: hallway, door_sweep, long, chain")
+  app.add_option(
+         "--scenario,--scenarios", scenarios, "comma-separated: hallway, door_sweep, long, chain")
       ->capture_default_str();
   app.add_option("--modes", modes_list, "comma-separated: odometry, reset, ekf, smoothing, batch")
       ->capture_default_str();
-  app.add_option("--seeds", seeds, "number of seeds per scenario")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--seeds", seeds, "number of seeds per scenario")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--first-seed", first_seed, "first seed")->capture_default_str();
   app.add_option("--json", json_path, "write results as JSON (one scenario: DESIGN.md's keys)");
   app.add_option("--out", out_dir, "write groundtruth.txt and MODE.txt (TUM) for the first seed");
   mbfuse::SmootherOptions smoother;
-  app.add_option("--window-size", smoother.window_size, "smoothing: states in the window (0: no bound)")
+  app.add_option(
+         "--window-size", smoother.window_size, "smoothing: states in the window (0: no bound)")
       ->capture_default_str();
-  app.add_option("--window-duration", smoother.window_duration_s,
+  app.add_option("--window-duration",
+                 smoother.window_duration_s,
                  "smoothing: window span [s] (0: no bound)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

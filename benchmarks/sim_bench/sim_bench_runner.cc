@@ -12,7 +12,9 @@ StampedPose Stamped(const PoseEstimate& estimate) {
 
 }  // namespace
 
-ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedSequence& sequence) {
+ModeRun RunMode(FusionMode mode,
+                const SmootherOptions& smoother,
+                const SimulatedSequence& sequence) {
   ModeRun run;
   const auto fuser = MakeFuser(mode, FuserOptions(), smoother);
   run.update_ms.reserve(sequence.events.size());
@@ -24,7 +26,8 @@ ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const Simulate
       fuser->AddAbsolute(event.absolute);
     }
     run.update_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     if (event.kind == SimEvent::Kind::kOdometry) {
       if (const auto latest = fuser->Latest()) {
         run.online.push_back(Stamped(*latest));

@@ -18,11 +18,13 @@ struct ModeRun {
   Diagnostics diagnostics;
 };
 
-ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedSequence& sequence);
+ModeRun RunMode(FusionMode mode,
+                const SmootherOptions& smoother,
+                const SimulatedSequence& sequence);
 
 /// Per-mode metrics, averaged over seeds (maxima: the largest over seeds).
 struct ModeSummary {
-  double ate_rmse_m = 0.0;         ///< Of the mode's best estimate of every frame.
+  double ate_rmse_m = 0.0;  ///< Of the mode's best estimate of every frame.
   double ate_max_m = 0.0;
   double online_ate_rmse_m = 0.0;  ///< Of the online estimate.
   double rpe_trans_rmse_m = 0.0;   ///< Frame to frame, best estimate.

@@ -72,7 +72,8 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
   // The stored step nearest the measurement's stamp (steps are sorted by time).
   std::size_t k = 0;
   for (std::size_t i = 1; i < recent_.size(); ++i) {
-    if (std::abs(recent_[i].t_ns - measurement.t_ns) < std::abs(recent_[k].t_ns - measurement.t_ns)) {
+    if (std::abs(recent_[i].t_ns - measurement.t_ns) <
+        std::abs(recent_[k].t_ns - measurement.t_ns)) {
       k = i;
     }
   }
@@ -93,8 +94,8 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
     step.x = PosePlus<double>(step.x, K * innovation);
     step.x.Normalize();
     const Matrix6d I_minus_K = Matrix6d::Identity() - K;
-    step.P = I_minus_K * step.P * I_minus_K.transpose() +
-             K * measurement.covariance * K.transpose();
+    step.P =
+        I_minus_K * step.P * I_minus_K.transpose() + K * measurement.covariance * K.transpose();
     step.P = 0.5 * (step.P + step.P.transpose()).eval();
   }
   for (std::size_t i = k + 1; i < recent_.size(); ++i) {

@@ -69,9 +69,9 @@ void FuserBase::AddOdometry(const RelativePose& odometry_in) {
       return;
     }
     if (odometry.t_from_ns > t0) {
-      throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
-                                  " ns does not chain from the initial pose at t=" +
-                                  std::to_string(t0) + " ns");
+      throw std::invalid_argument(
+          "odometry from t=" + std::to_string(odometry.t_from_ns) +
+          " ns does not chain from the initial pose at t=" + std::to_string(t0) + " ns");
     }
     if (odometry.t_from_ns < t0) {
       odometry = CutRelativePose(odometry, t0);
@@ -79,9 +79,10 @@ void FuserBase::AddOdometry(const RelativePose& odometry_in) {
     awaiting_first_odometry_.reset();
   } else if (odometry.t_from_ns != *latest_t_ns_) {
     throw std::invalid_argument(
-        "odometry from t=" + std::to_string(odometry.t_from_ns) + " ns to t=" +
-        std::to_string(odometry.t_to_ns) + " ns does not chain from the latest state at t=" +
-        std::to_string(*latest_t_ns_) + " ns (time going backwards, a duplicate, or a gap)");
+        "odometry from t=" + std::to_string(odometry.t_from_ns) +
+        " ns to t=" + std::to_string(odometry.t_to_ns) +
+        " ns does not chain from the latest state at t=" + std::to_string(*latest_t_ns_) +
+        " ns (time going backwards, a duplicate, or a gap)");
   }
   ++diagnostics_.odometry_received;
   DoOdometry(odometry);
@@ -99,9 +100,11 @@ Verdict FuserBase::AddAbsolute(const AbsolutePose& measurement_in) {
   }
   if (measurement.t_ns > *latest_t_ns_) {
     ++diagnostics_.absolute_deferred;
-    const auto position = std::upper_bound(
-        deferred_.begin(), deferred_.end(), measurement.t_ns,
-        [](int64_t t, const AbsolutePose& other) { return t < other.t_ns; });
+    const auto position =
+        std::upper_bound(deferred_.begin(),
+                         deferred_.end(),
+                         measurement.t_ns,
+                         [](int64_t t, const AbsolutePose& other) { return t < other.t_ns; });
     deferred_.insert(position, measurement);
     while (static_cast<int>(deferred_.size()) > options_.max_deferred_absolute) {
       ++diagnostics_.absolute_too_old;

@@ -22,8 +22,11 @@ const char* ToString(FusionMode mode) {
 }
 
 std::optional<FusionMode> ParseFusionMode(std::string_view name) {
-  for (const FusionMode mode : {FusionMode::kOdometry, FusionMode::kReset, FusionMode::kEkf,
-                                FusionMode::kSmoothing, FusionMode::kBatch}) {
+  for (const FusionMode mode : {FusionMode::kOdometry,
+                                FusionMode::kReset,
+                                FusionMode::kEkf,
+                                FusionMode::kSmoothing,
+                                FusionMode::kBatch}) {
     if (name == ToString(mode)) {
       return mode;
     }

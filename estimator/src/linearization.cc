@@ -72,8 +72,7 @@ std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& lineariza
   const auto k = static_cast<Eigen::Index>(poses.size());
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(H.rows(), kPoseTangentSize * k);
   for (Eigen::Index i = 0; i < k; ++i) {
-    rhs.block<kPoseTangentSize, kPoseTangentSize>(kPoseTangentSize * poses[i],
-                                                  kPoseTangentSize * i)
+    rhs.block<kPoseTangentSize, kPoseTangentSize>(kPoseTangentSize * poses[i], kPoseTangentSize * i)
         .setIdentity();
   }
   const Eigen::MatrixXd columns = llt.solve(rhs);

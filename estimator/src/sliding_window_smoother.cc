@@ -148,9 +148,10 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
     return Verdict::kTooOld;
   }
   // First state not earlier than the measurement (less the tolerance).
-  const auto after = std::lower_bound(
-      states_.begin(), states_.end(), measurement.t_ns - tolerance,
-      [](const State& state, int64_t t) { return state.t_ns < t; });
+  const auto after = std::lower_bound(states_.begin(),
+                                      states_.end(),
+                                      measurement.t_ns - tolerance,
+                                      [](const State& state, int64_t t) { return state.t_ns < t; });
   const Matrix6d S = SqrtInformationFromCovariance(measurement.covariance);
   Factor factor;
   std::unique_ptr<ceres::CostFunction> unit_cost;  // Same factor, unwhitened: the innovation.
@@ -162,8 +163,8 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
     // Between two states (the base class guarantees t <= the latest stamp).
     const State& a = *(after - 1);
     const State& b = *after;
-    const double alpha = static_cast<double>(measurement.t_ns - a.t_ns) /
-                         static_cast<double>(b.t_ns - a.t_ns);
+    const double alpha =
+        static_cast<double>(measurement.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
     factor.stamps = {a.t_ns, b.t_ns};
     factor.cost = InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, S, alpha);
     unit_cost =
@@ -179,9 +180,9 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
   }
   const std::optional<internal::Linearization> innovation = internal::Linearize({term}, values);
   const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
-  const std::optional<Eigen::MatrixXd> P =
-      at_latest ? std::optional<Eigen::MatrixXd>(latest_covariance_)
-                : JointCovariance(factor.stamps);
+  const std::optional<Eigen::MatrixXd> P = at_latest
+                                               ? std::optional<Eigen::MatrixXd>(latest_covariance_)
+                                               : JointCovariance(factor.stamps);
   if (!innovation || !P) {
     return Verdict::kSolveFailed;
   }
@@ -205,8 +206,10 @@ void SlidingWindowSmoother::DoClear() {
 }
 
 int SlidingWindowSmoother::StateIndex(int64_t t_ns) const {
-  const auto it = std::lower_bound(states_.begin(), states_.end(), t_ns,
-                                   [](const State& state, int64_t t) { return state.t_ns < t; });
+  const auto it =
+      std::lower_bound(states_.begin(), states_.end(), t_ns, [](const State& state, int64_t t) {
+        return state.t_ns < t;
+      });
   return it != states_.end() && it->t_ns == t_ns ? static_cast<int>(it - states_.begin()) : -1;
 }
 
@@ -222,8 +225,7 @@ bool SlidingWindowSmoother::OverWindowBounds() const {
 }
 
 std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
-    const std::vector<const Factor*>& factors,
-    const std::vector<int64_t>& order) const {
+    const std::vector<const Factor*>& factors, const std::vector<int64_t>& order) const {
   std::vector<internal::ResidualTerm> terms;
   terms.reserve(factors.size());
   for (const Factor* factor : factors) {
@@ -241,10 +243,6 @@ std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
 
 std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
     const std::vector<int64_t>& stamps) const {
-  std::vector<const Factor*> all;
-  for (const Factor& factor : factors_) {
-    all.push_back(&factor);
-  }
   std::vector<internal::PoseBlock> values;
   std::vector<internal::ResidualTerm> terms;
   terms.reserve(factors_.size());
@@ -252,9 +250,9 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
     values.push_back(state.x);
   }
   // Window states are sorted by stamp, so a factor's pose indices come from StateIndex.
-  for (const Factor* factor : all) {
-    internal::ResidualTerm term{factor->cost.get(), factor->robust ? loss_.get() : nullptr, {}};
-    for (const int64_t t_ns : factor->stamps) {
+  for (const Factor& factor : factors_) {
+    internal::ResidualTerm term{factor.cost.get(), factor.robust ? loss_.get() : nullptr, {}};
+    for (const int64_t t_ns : factor.stamps) {
       term.poses.push_back(StateIndex(t_ns));
     }
     terms.push_back(std::move(term));
@@ -298,8 +296,8 @@ bool SlidingWindowSmoother::Solve() {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   bool usable = summary.IsSolutionUsable();
   for (State& state : states_) {
-    usable = usable && std::all_of(state.x.begin(), state.x.end(),
-                                   [](double v) { return std::isfinite(v); });
+    usable = usable &&
+             std::all_of(state.x.begin(), state.x.end(), [](double v) { return std::isfinite(v); });
   }
   if (!usable) {
     ++diagnostics.failed_solves;
@@ -338,8 +336,7 @@ void SlidingWindowSmoother::MarginalizeOldest() {
   std::vector<Factor> kept;
   std::vector<int64_t> order = {oldest.t_ns};
   for (const Factor& factor : factors_) {
-    if (std::find(factor.stamps.begin(), factor.stamps.end(), oldest.t_ns) !=
-        factor.stamps.end()) {
+    if (std::find(factor.stamps.begin(), factor.stamps.end(), oldest.t_ns) != factor.stamps.end()) {
       touching.push_back(&factor);
       for (const int64_t t_ns : factor.stamps) {
         if (std::find(order.begin(), order.end(), t_ns) == order.end()) {
@@ -358,9 +355,11 @@ void SlidingWindowSmoother::MarginalizeOldest() {
     const std::optional<internal::Linearization> linearization =
         internal::Linearize(Terms(touching, order), values);
     if (linearization) {
-      const internal::SquareRootPrior marginal = internal::MarginalizeLinearSystem(
-          Eigen::MatrixXd(linearization->J), linearization->r, 1,
-          smoother_.marginalization_rank_tolerance);
+      const internal::SquareRootPrior marginal =
+          internal::MarginalizeLinearSystem(Eigen::MatrixXd(linearization->J),
+                                            linearization->r,
+                                            1,
+                                            smoother_.marginalization_rank_tolerance);
       mutable_diagnostics().marginalization_prior_rank = marginal.rank;
       if (marginal.rank > 0) {
         std::vector<Pose3> linearization_points;
@@ -368,8 +367,8 @@ void SlidingWindowSmoother::MarginalizeOldest() {
           linearization_points.push_back(PoseOf(values[i]));
         }
         prior.emplace();
-        prior->cost = MarginalizationPriorFactor::Create(std::move(linearization_points),
-                                                         marginal.S, marginal.b);
+        prior->cost = MarginalizationPriorFactor::Create(
+            std::move(linearization_points), marginal.S, marginal.b);
         prior->stamps.assign(order.begin() + 1, order.end());
       }
     }

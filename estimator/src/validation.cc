@@ -15,8 +15,8 @@ Pose3 ValidatedPose(const Pose3& pose, const Matrix6d& covariance, const char* w
   }
   const double norm = pose.rotation().norm();
   if (std::abs(norm - 1.0) > 1e-3) {
-    throw std::invalid_argument(std::string(what) + ": quaternion norm is " +
-                                std::to_string(norm) + ", not 1");
+    throw std::invalid_argument(std::string(what) + ": quaternion norm is " + std::to_string(norm) +
+                                ", not 1");
   }
   std::string why;
   if (!IsValidCovariance(covariance, &why)) {
@@ -30,8 +30,8 @@ Pose3 ValidatedPose(const Pose3& pose, const Matrix6d& covariance, const char* w
 RelativePose ValidatedRelativePose(const RelativePose& odometry) {
   if (odometry.t_to_ns <= odometry.t_from_ns) {
     throw std::invalid_argument("relative pose: t_to_ns (" + std::to_string(odometry.t_to_ns) +
-                                ") must be after t_from_ns (" +
-                                std::to_string(odometry.t_from_ns) + ")");
+                                ") must be after t_from_ns (" + std::to_string(odometry.t_from_ns) +
+                                ")");
   }
   RelativePose valid = odometry;
   valid.T_from_to = ValidatedPose(odometry.T_from_to, odometry.covariance, "relative pose");

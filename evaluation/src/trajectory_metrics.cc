@@ -37,8 +37,9 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
   const StampedPose* previous_truth = nullptr;
   for (const StampedPose& est : estimate) {
     const auto it = std::lower_bound(
-        groundtruth.begin(), groundtruth.end(), est.t_ns,
-        [](const StampedPose& gt, int64_t t) { return gt.t_ns < t; });
+        groundtruth.begin(), groundtruth.end(), est.t_ns, [](const StampedPose& gt, int64_t t) {
+          return gt.t_ns < t;
+        });
     if (it == groundtruth.end() || it->t_ns != est.t_ns) {
       continue;
     }

@@ -13,7 +13,8 @@ int main() {
   auto fuser = mbfuse::MakeFuser(mbfuse::FusionMode::kSmoothing);
 
   // The first model-based pose initialises the estimator (camera 1.5 m up, at the origin).
-  mbfuse::AbsolutePose fix{0, Pose3(Eigen::Vector3d(0, 0, 1.5), Eigen::Quaterniond::Identity()),
+  mbfuse::AbsolutePose fix{0,
+                           Pose3(Eigen::Vector3d(0, 0, 1.5), Eigen::Quaterniond::Identity()),
                            1e-4 * Matrix6d::Identity()};
   fuser->AddAbsolute(fix);
 
@@ -30,7 +31,8 @@ int main() {
   }
   const mbfuse::PoseEstimate latest = *fuser->Latest();
   std::printf("latest z = %.3f m, sigma_z = %.4f m, window = %d states\n",
-              latest.T_M_C.translation().z(), std::sqrt(latest.covariance(2, 2)),
+              latest.T_M_C.translation().z(),
+              std::sqrt(latest.covariance(2, 2)),
               fuser->diagnostics().window_size);
   return latest.status == mbfuse::EstimateStatus::kFused ? 0 : 1;
 }

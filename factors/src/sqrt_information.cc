@@ -29,7 +29,8 @@ bool IsValidCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance, std:
     return fail(s.str());
   }
   const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
-  if (llt.info() != Eigen::Success || !(llt.matrixL().toDenseMatrix().diagonal().array() > 0).all()) {
+  if (llt.info() != Eigen::Success ||
+      !(llt.matrixL().toDenseMatrix().diagonal().array() > 0).all()) {
     return fail("covariance is not positive definite");
   }
   return true;

@@ -54,7 +54,8 @@ Pose3 TruthAt(SimScenario scenario, double t) {
     case SimScenario::kDoorSweep: {
       // The door is at +x; the camera turns away to +80 deg and -80 deg, with a 10 s period.
       const double yaw = 80.0 * kDegToRad * std::sin(2.0 * M_PI * t / 10.0);
-      return CameraPose(Eigen::Vector3d(0.1 * std::sin(0.3 * t), 0.1 * sway, 1.5), yaw, pitch, roll);
+      return CameraPose(
+          Eigen::Vector3d(0.1 * std::sin(0.3 * t), 0.1 * sway, 1.5), yaw, pitch, roll);
     }
     case SimScenario::kLong: {
       // Around a 20 x 10 m rectangle at 1 m/s (60 m per lap), turning smoothly at the corners.
@@ -171,8 +172,8 @@ SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& option
   for (std::size_t k = 0; k < sequence.groundtruth.size(); ++k) {
     sequence.stamps_ns.push_back(static_cast<int64_t>(std::llround(k * dt * 1e9)));
   }
-  const int absolute_every =
-      std::max(1, static_cast<int>(std::lround(options.odometry_rate_hz / options.absolute_rate_hz)));
+  const int absolute_every = std::max(
+      1, static_cast<int>(std::lround(options.odometry_rate_hz / options.absolute_rate_hz)));
 
   Matrix6d odometry_covariance = Matrix6d::Zero();
   odometry_covariance.topLeftCorner<3, 3>() =
@@ -219,9 +220,10 @@ SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& option
     // Drift: scale error on translation, yaw bias about the model vertical (in the camera frame).
     const Eigen::Vector3d up_C =
         sequence.groundtruth[k].rotation().conjugate() * Eigen::Vector3d::UnitZ();
-    const Pose3 biased(truth_step.translation() * (1.0 + options.odometry_scale_error),
-                       truth_step.rotation() *
-                           ExpSO3<double>(Eigen::Vector3d(options.odometry_yaw_bias_rad_per_s * dt * up_C)));
+    const Pose3 biased(
+        truth_step.translation() * (1.0 + options.odometry_scale_error),
+        truth_step.rotation() *
+            ExpSO3<double>(Eigen::Vector3d(options.odometry_yaw_bias_rad_per_s * dt * up_C)));
     SimEvent odometry;
     odometry.kind = SimEvent::Kind::kOdometry;
     odometry.odometry.t_from_ns = sequence.stamps_ns[k - 1];

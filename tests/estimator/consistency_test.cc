@@ -47,7 +47,9 @@ TEST_P(Consistency, MonteCarloNeesIsInsideTheChiSquaredBand) {
 INSTANTIATE_TEST_SUITE_P(Modes,
                          Consistency,
                          ::testing::Values(FusionMode::kSmoothing, FusionMode::kEkf),
-                         [](const auto& info) { return std::string(ToString(info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(ToString(param_info.param));
+                         });
 
 }  // namespace
 }  // namespace mbfuse

@@ -70,7 +70,8 @@ TEST(FilterFuser, ReplaysOdometryAfterALateMeasurement) {
   }
   const Pose3 corrected(Eigen::Vector3d(1.0, 0, 0.2), Eigen::Quaterniond::Identity());
   FuserOptions no_gate;
-  EXPECT_EQ(reset.AddAbsolute(Absolute(20, corrected, 1e-4 * Matrix6d::Identity())), Verdict::kGated);
+  EXPECT_EQ(reset.AddAbsolute(Absolute(20, corrected, 1e-4 * Matrix6d::Identity())),
+            Verdict::kGated);
   FilterFuser ungated(FilterFuser::Update::kHardReset, [] {
     FuserOptions options;
     options.gate_quantile = 1.0;
@@ -80,7 +81,8 @@ TEST(FilterFuser, ReplaysOdometryAfterALateMeasurement) {
   for (int k = 0; k < 5; ++k) {
     ungated.AddOdometry(Step(k * 10, (k + 1) * 10, forward, Q));
   }
-  EXPECT_EQ(ungated.AddAbsolute(Absolute(20, corrected, 1e-4 * Matrix6d::Identity())), Verdict::kAccepted);
+  EXPECT_EQ(ungated.AddAbsolute(Absolute(20, corrected, 1e-4 * Matrix6d::Identity())),
+            Verdict::kAccepted);
   // Three steps of 0.1 after t = 20.
   EXPECT_LT((ungated.Latest()->T_M_C.translation() - Eigen::Vector3d(1.0, 0, 0.5)).norm(), 1e-12);
   const auto trajectory = ungated.Trajectory();

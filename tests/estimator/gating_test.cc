@@ -36,10 +36,11 @@ TEST_P(Gating, RejectsOutliersAndKeepsInliers) {
   EXPECT_GE(inliers_accepted, 0.98 * inliers) << inliers_accepted << " of " << inliers;
 }
 
-INSTANTIATE_TEST_SUITE_P(Modes,
-                         Gating,
-                         ::testing::Values(FusionMode::kSmoothing, FusionMode::kEkf, FusionMode::kReset),
-                         [](const auto& info) { return std::string(ToString(info.param)); });
+INSTANTIATE_TEST_SUITE_P(
+    Modes,
+    Gating,
+    ::testing::Values(FusionMode::kSmoothing, FusionMode::kEkf, FusionMode::kReset),
+    [](const auto& param_info) { return std::string(ToString(param_info.param)); });
 
 }  // namespace
 }  // namespace mbfuse

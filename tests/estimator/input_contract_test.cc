@@ -119,7 +119,9 @@ INSTANTIATE_TEST_SUITE_P(AllModes,
                                            FusionMode::kEkf,
                                            FusionMode::kSmoothing,
                                            FusionMode::kBatch),
-                         [](const auto& info) { return std::string(ToString(info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(ToString(param_info.param));
+                         });
 
 TEST(FuserOptions, InvalidOptionsAreRejectedAtConstruction) {
   FuserOptions bad_gate;
@@ -127,10 +129,12 @@ TEST(FuserOptions, InvalidOptionsAreRejectedAtConstruction) {
   EXPECT_THROW(MakeFuser(FusionMode::kEkf, bad_gate), std::invalid_argument);
   SmootherOptions bad_window;
   bad_window.window_size = 1;
-  EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, FuserOptions(), bad_window), std::invalid_argument);
+  EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, FuserOptions(), bad_window),
+               std::invalid_argument);
   SmootherOptions bad_solver;
   bad_solver.solver.max_num_iterations = -1;
-  EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, FuserOptions(), bad_solver), std::invalid_argument);
+  EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, FuserOptions(), bad_solver),
+               std::invalid_argument);
   EXPECT_FALSE(ParseFusionMode("kalman").has_value());
   EXPECT_EQ(ParseFusionMode("smoothing"), FusionMode::kSmoothing);
 }
@@ -156,7 +160,8 @@ TEST(Fuser, ReplaysOdometryThatArrivedBeforeInitialization) {
   EXPECT_EQ(fuser->AddAbsolute(first), Verdict::kInitialized);
   EXPECT_EQ(fuser->Latest()->t_ns, sequence.stamps_ns[10]);
   EXPECT_EQ(fuser->diagnostics().odometry_dropped, 4);
-  EXPECT_LT((fuser->Latest()->T_M_C.translation() - sequence.groundtruth[10].translation()).norm(), 0.02);
+  EXPECT_LT((fuser->Latest()->T_M_C.translation() - sequence.groundtruth[10].translation()).norm(),
+            0.02);
 }
 
 }  // namespace

@@ -30,8 +30,8 @@ TEST(MarginalizeLinearSystem, MatchesTheDenseSchurComplement) {
     const Eigen::MatrixXd H = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * r;
     const Eigen::MatrixXd H_mm_inv = H.topLeftCorner(6, 6).inverse();  // Reference only.
-    const Eigen::MatrixXd H_schur =
-        H.bottomRightCorner(12, 12) - H.bottomLeftCorner(12, 6) * H_mm_inv * H.topRightCorner(6, 12);
+    const Eigen::MatrixXd H_schur = H.bottomRightCorner(12, 12) -
+                                    H.bottomLeftCorner(12, 6) * H_mm_inv * H.topRightCorner(6, 12);
     const Eigen::VectorXd g_schur = g.tail(12) - H.bottomLeftCorner(12, 6) * H_mm_inv * g.head(6);
     EXPECT_EQ(prior.rank, 12);
     EXPECT_LT((prior.S.transpose() * prior.S - H_schur).norm(), 1e-9 * H_schur.norm());
@@ -68,7 +68,8 @@ TEST(MarginalizeLinearSystem, HandlesAnUnconstrainedMarginalizedDirection) {
   const Eigen::MatrixXd H = J.transpose() * J;
   const Eigen::MatrixXd H_mm = H.block(1, 1, 5, 5);
   const Eigen::MatrixXd H_km = H.block(6, 1, 6, 5);
-  const Eigen::MatrixXd H_schur = H.bottomRightCorner(6, 6) - H_km * H_mm.inverse() * H_km.transpose();
+  const Eigen::MatrixXd H_schur =
+      H.bottomRightCorner(6, 6) - H_km * H_mm.inverse() * H_km.transpose();
   EXPECT_LT((prior.S.transpose() * prior.S - H_schur).norm(), 1e-8 * H_schur.norm());
 }
 

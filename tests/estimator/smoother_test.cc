@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/estimator/sliding_window_smoother.h"
-
 #include <cstring>
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/estimator/sliding_window_smoother.h"
 #include "mbfuse/factors/position_factor.h"
 #include "testing/fuser_helpers.h"
 
@@ -86,7 +85,8 @@ TEST(SlidingWindowSmoother, AttachesLateAbsolutePosesAtTheirStampOrBetweenStates
   AbsolutePose between = late;
   between.t_ns = (window[10] + window[11]) / 2;
   between.T_M_C = PoseInterpolate(sequence.groundtruth[testing::FrameAt(sequence, window[10])],
-                                  sequence.groundtruth[testing::FrameAt(sequence, window[11])], 0.5);
+                                  sequence.groundtruth[testing::FrameAt(sequence, window[11])],
+                                  0.5);
   EXPECT_EQ(smoother.AddAbsolute(between), Verdict::kAccepted);
   // The pose at window[5] moved onto the measurement (sigma 1 mm against ~mm drift).
   const auto trajectory = smoother.Trajectory();
@@ -140,7 +140,8 @@ TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
 // A factor that cannot be evaluated makes the solve fail: the window must be kept as it was.
 class FailingCost final : public ceres::SizedCostFunction<1, kPoseSize> {
  public:
-  bool Evaluate(double const* const* /*parameters*/, double* /*residuals*/,
+  bool Evaluate(double const* const* /*parameters*/,
+                double* /*residuals*/,
                 double** /*jacobians*/) const override {
     return false;
   }
@@ -156,13 +157,16 @@ TEST(SlidingWindowSmoother, KeepsThePreviousWindowWhenASolveFails) {
   EXPECT_EQ(PoseMinus(after.T_M_C, before.T_M_C).norm(), 0.0);
   // And it keeps working.
   EXPECT_TRUE(smoother.AddFactor(
-      before.t_ns, PositionFactor::Create(before.T_M_C.translation() + Eigen::Vector3d(0.01, 0, 0),
-                                          Eigen::Matrix3d::Identity() / 0.001)));
+      before.t_ns,
+      PositionFactor::Create(before.T_M_C.translation() + Eigen::Vector3d(0.01, 0, 0),
+                             Eigen::Matrix3d::Identity() / 0.001)));
   // Pulled towards the 1 mm position fix, weighed against the state's own ~1 mm uncertainty.
   const double moved = smoother.Latest()->T_M_C.translation().x() - before.T_M_C.translation().x();
   EXPECT_GT(moved, 0.003);
   EXPECT_LT(moved, 0.01);
-  EXPECT_THROW(smoother.AddFactor(before.t_ns + 1, PositionFactor::Create(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity())),
+  EXPECT_THROW(smoother.AddFactor(
+                   before.t_ns + 1,
+                   PositionFactor::Create(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity())),
                std::invalid_argument);
 }
 
@@ -198,13 +202,17 @@ TEST(Fuser, ReportsTheBodyPoseThroughTheExtrinsic) {
                  2e-6;
     }
     const Matrix6d expected_covariance = J * latest.covariance * J.transpose();
-    EXPECT_LT((latest.covariance_body - expected_covariance).norm(), 1e-6 * expected_covariance.norm());
+    EXPECT_LT((latest.covariance_body - expected_covariance).norm(),
+              1e-6 * expected_covariance.norm());
   }
 }
 
 TEST(Fuser, SetPoseRestartsAndResetForgets) {
-  for (const FusionMode mode : {FusionMode::kOdometry, FusionMode::kReset, FusionMode::kEkf,
-                                FusionMode::kSmoothing, FusionMode::kBatch}) {
+  for (const FusionMode mode : {FusionMode::kOdometry,
+                                FusionMode::kReset,
+                                FusionMode::kEkf,
+                                FusionMode::kSmoothing,
+                                FusionMode::kBatch}) {
     auto fuser = MakeFuser(mode);
     const SimulatedSequence sequence = SmallNoiseChain(0.5, 9);
     RunFuser(*fuser, sequence);

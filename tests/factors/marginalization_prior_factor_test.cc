@@ -57,11 +57,12 @@ TEST(MarginalizationPriorFactor, JacobiansMatchNumericAwayFromLinearizationPoint
     if (trial < 6) {
       xbar[0] = testing::EdgePoses()[trial];
     }
-    const auto cost = MarginalizationPriorFactor::Create(xbar, RandomMatrix(rng, 12, 12),
-                                                         RandomMatrix(rng, 12, 1));
+    const auto cost = MarginalizationPriorFactor::Create(
+        xbar, RandomMatrix(rng, 12, 12), RandomMatrix(rng, 12, 1));
     Vector6d push;
     push << 0.5, -0.3, 0.2, 0.6, -0.4, 0.3;
-    testing::ExpectJacobiansMatchNumeric(*cost, {PosePlus(xbar[0], push), PosePlus(xbar[1], Vector6d(-push))});
+    testing::ExpectJacobiansMatchNumeric(
+        *cost, {PosePlus(xbar[0], push), PosePlus(xbar[1], Vector6d(-push))});
     testing::ExpectJacobiansMatchNumeric(*cost, xbar);
   }
 }
@@ -73,7 +74,8 @@ TEST(MarginalizationPriorFactor, SolveRecoversTheLinearizationPointShiftedByB) {
   Eigen::VectorXd b(6);
   b << 0.1, 0.2, -0.1, 0.05, 0.0, -0.05;
   const auto cost = MarginalizationPriorFactor::Create({xbar}, S, b);
-  const Pose3 solved = testing::SolveSinglePose({cost.get()}, PosePlus(xbar, Vector6d::Constant(0.2)));
+  const Pose3 solved =
+      testing::SolveSinglePose({cost.get()}, PosePlus(xbar, Vector6d::Constant(0.2)));
   // Minimum at S d + b = 0: d = -b / 10.
   const Vector6d d = PoseMinus(solved, xbar);
   EXPECT_LT((d + b / 10.0).norm(), 1e-9);

@@ -48,13 +48,15 @@ TEST(PositionFactor, ResidualIsZeroAtMeasurementAndWhitens) {
     const Pose3 x = RandomPose(rng);
     const Eigen::Vector3d lever = RandomVector(rng, 0.2);
     const Eigen::Matrix3d Sigma = 1e-4 * testing::RandomCovariance<3>(rng);
-    const auto cost = PositionFactor::Create(x * lever, SqrtInformationFromCovariance(Sigma), lever);
+    const auto cost =
+        PositionFactor::Create(x * lever, SqrtInformationFromCovariance(Sigma), lever);
     EXPECT_LT(Residuals(*cost, {x}).norm(), 1e-12);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(Sigma);
     for (int i = 0; i < 3; ++i) {
-      const Eigen::Vector3d one_sigma = std::sqrt(eigen.eigenvalues()(i)) * eigen.eigenvectors().col(i);
-      const auto shifted =
-          PositionFactor::Create(x * lever + one_sigma, SqrtInformationFromCovariance(Sigma), lever);
+      const Eigen::Vector3d one_sigma =
+          std::sqrt(eigen.eigenvalues()(i)) * eigen.eigenvectors().col(i);
+      const auto shifted = PositionFactor::Create(
+          x * lever + one_sigma, SqrtInformationFromCovariance(Sigma), lever);
       EXPECT_NEAR(Residuals(*shifted, {x}).norm(), 1.0, 1e-9);
     }
   }
@@ -63,9 +65,10 @@ TEST(PositionFactor, ResidualIsZeroAtMeasurementAndWhitens) {
 TEST(PositionFactor, JacobiansMatchNumeric) {
   std::mt19937 rng(1);
   for (const Pose3& x : States(rng)) {
-    const auto cost = PositionFactor::Create(RandomVector(rng, 3.0),
-                                             SqrtInformationFromCovariance(testing::RandomCovariance<3>(rng)),
-                                             RandomVector(rng, 0.3));
+    const auto cost =
+        PositionFactor::Create(RandomVector(rng, 3.0),
+                               SqrtInformationFromCovariance(testing::RandomCovariance<3>(rng)),
+                               RandomVector(rng, 0.3));
     ExpectJacobiansMatchNumeric(*cost, {x});
   }
 }
@@ -73,7 +76,8 @@ TEST(PositionFactor, JacobiansMatchNumeric) {
 TEST(PositionFactor, SolveRecoversPositionAndLeavesRotationFree) {
   const Pose3 truth(Eigen::Vector3d(1, -2, 3), ExpSO3<double>(Eigen::Vector3d(0.1, 0.2, 0.3)));
   const auto cost = PositionFactor::Create(truth.translation(), Eigen::Matrix3d::Identity() / 0.01);
-  const Pose3 solved = testing::SolveSinglePose({cost.get()}, PosePlus(truth, Vector6d::Constant(0.2)));
+  const Pose3 solved =
+      testing::SolveSinglePose({cost.get()}, PosePlus(truth, Vector6d::Constant(0.2)));
   EXPECT_LT(testing::TranslationError(solved, truth), 1e-8);
 }
 
@@ -87,21 +91,26 @@ TEST(GravityDirectionFactor, ResidualIsZeroAtMeasurementAndWhitens) {
     EXPECT_LT(Residuals(*GravityDirectionFactor::Create(g_C, sigma), {x}).norm(), 1e-12);
     // Tilting the camera by sigma about any horizontal axis gives a unit residual; about the
     // vertical (yaw) it gives none.
-    const Eigen::Vector3d horizontal_C = x.rotation().conjugate() * Eigen::Vector3d(1, 1, 0).normalized();
+    const Eigen::Vector3d horizontal_C =
+        x.rotation().conjugate() * Eigen::Vector3d(1, 1, 0).normalized();
     Vector6d tilt = Vector6d::Zero();
     tilt.tail<3>() = sigma * horizontal_C;
-    EXPECT_NEAR(Residuals(*GravityDirectionFactor::Create(g_C, sigma), {PosePlus(x, tilt)}).norm(), 1.0, 1e-4);
+    EXPECT_NEAR(Residuals(*GravityDirectionFactor::Create(g_C, sigma), {PosePlus(x, tilt)}).norm(),
+                1.0,
+                1e-4);
     Vector6d yaw = Vector6d::Zero();
     yaw.tail<3>() = 0.3 * g_C;
-    EXPECT_LT(Residuals(*GravityDirectionFactor::Create(g_C, sigma), {PosePlus(x, yaw)}).norm(), 1e-9);
+    EXPECT_LT(Residuals(*GravityDirectionFactor::Create(g_C, sigma), {PosePlus(x, yaw)}).norm(),
+              1e-9);
   }
 }
 
 TEST(GravityDirectionFactor, JacobiansMatchNumeric) {
   std::mt19937 rng(3);
   for (const Pose3& x : States(rng)) {
-    for (const Eigen::Vector3d& g_C : {Eigen::Vector3d(x.rotation().conjugate() * -Eigen::Vector3d::UnitZ()),
-                                       Eigen::Vector3d(RandomVector(rng, 1.0).normalized())}) {
+    for (const Eigen::Vector3d& g_C :
+         {Eigen::Vector3d(x.rotation().conjugate() * -Eigen::Vector3d::UnitZ()),
+          Eigen::Vector3d(RandomVector(rng, 1.0).normalized())}) {
       ExpectJacobiansMatchNumeric(*GravityDirectionFactor::Create(g_C, 0.02), {x});
     }
   }
@@ -126,7 +135,8 @@ TEST(YawFactor, ResidualIsZeroAtMeasurementAndWhitens) {
     const double sigma = 0.02;
     EXPECT_LT(Residuals(*YawFactor::Create(yaw, sigma), {x}).norm(), 1e-12);
     // Rotating the camera by sigma about the model's vertical changes the yaw by sigma.
-    const Pose3 turned(x.translation(), ExpSO3<double>(Eigen::Vector3d(0, 0, sigma)) * x.rotation());
+    const Pose3 turned(x.translation(),
+                       ExpSO3<double>(Eigen::Vector3d(0, 0, sigma)) * x.rotation());
     EXPECT_NEAR(Residuals(*YawFactor::Create(yaw, sigma), {turned}).norm(), 1.0, 1e-9);
     // The error wraps: measuring yaw + 2 pi is the same as yaw.
     EXPECT_LT(Residuals(*YawFactor::Create(yaw + 2 * M_PI, sigma), {x}).norm(), 1e-9);
@@ -166,7 +176,8 @@ TEST(YawFactor, SolveRecoversHeading) {
                     Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ()) *
                                        Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY())));
   const auto cost = YawFactor::Create(TrueYaw(level), 0.01);
-  const Pose3 turned(level.translation(), ExpSO3<double>(Eigen::Vector3d(0, 0, 0.4)) * level.rotation());
+  const Pose3 turned(level.translation(),
+                     ExpSO3<double>(Eigen::Vector3d(0, 0, 0.4)) * level.rotation());
   const Pose3 solved = testing::SolveSinglePose({cost.get()}, turned);
   EXPECT_NEAR(TrueYaw(solved), TrueYaw(level), 1e-8);
 }

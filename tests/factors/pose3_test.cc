@@ -92,10 +92,12 @@ TEST(Pose3, CompositionJacobiansMatchNumeric) {
     const Matrix6d J_B = ComposeJacobianRight(A, B);
     for (int i = 0; i < kPoseTangentSize; ++i) {
       const Vector6d d = kStep * Vector6d::Unit(i);
-      const Vector6d num_A = (PoseMinus(PosePlus(A, d) * B, C) - PoseMinus(PosePlus(A, Vector6d(-d)) * B, C)) /
-                             (2 * kStep);
-      const Vector6d num_B = (PoseMinus(A * PosePlus(B, d), C) - PoseMinus(A * PosePlus(B, Vector6d(-d)), C)) /
-                             (2 * kStep);
+      const Vector6d num_A =
+          (PoseMinus(PosePlus(A, d) * B, C) - PoseMinus(PosePlus(A, Vector6d(-d)) * B, C)) /
+          (2 * kStep);
+      const Vector6d num_B =
+          (PoseMinus(A * PosePlus(B, d), C) - PoseMinus(A * PosePlus(B, Vector6d(-d)), C)) /
+          (2 * kStep);
       const double scale = 1.0 + A.translation().norm() + B.translation().norm();
       EXPECT_LT((num_A - J_A.col(i)).norm(), 1e-5 * scale);
       EXPECT_LT((num_B - J_B.col(i)).norm(), 1e-5 * scale);

@@ -39,7 +39,8 @@ TEST(AbsolutePoseFactor, ResidualIsZeroAtMeasurement) {
   std::mt19937 rng(42);
   for (int trial = 0; trial < kNumTrials; ++trial) {
     const Pose3 z = RandomPose(rng);
-    const auto cost = AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+    const auto cost =
+        AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
     EXPECT_LT(Residuals(*cost, {z}).norm(), 1e-12);
   }
 }
@@ -67,7 +68,8 @@ TEST(AbsolutePoseFactor, JacobiansMatchNumeric) {
   }
   for (const Pose3& x : states) {
     for (const Pose3& z : {NearbyMeasurement(rng, x), x, PosePlus(x, Vector6d::Constant(1e-8))}) {
-      const auto cost = AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+      const auto cost =
+          AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
       ExpectJacobiansMatchNumeric(*cost, {x});
     }
   }
@@ -77,7 +79,8 @@ TEST(AbsolutePoseFactor, SolveRecoversPerturbedPose) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     const Pose3 z = RandomPose(rng);
-    const auto cost = AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+    const auto cost =
+        AbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
     Vector6d push;
     push << 0.3, -0.2, 0.5, 0.4, -0.3, 0.2;
     const Pose3 solved = testing::SolveSinglePose({cost.get()}, PosePlus(z, push));
@@ -91,8 +94,8 @@ TEST(RelativePoseFactor, ResidualIsZeroAtMeasurement) {
   for (int trial = 0; trial < kNumTrials; ++trial) {
     const Pose3 a = RandomPose(rng);
     const Pose3 b = RandomPose(rng);
-    const auto cost =
-        RelativePoseFactor::Create(a.Inverse() * b, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+    const auto cost = RelativePoseFactor::Create(
+        a.Inverse() * b, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
     EXPECT_LT(Residuals(*cost, {a, b}).norm(), 1e-9);
   }
 }
@@ -126,7 +129,8 @@ TEST(RelativePoseFactor, JacobiansMatchNumeric) {
   }
   for (const auto& [a, b] : cases) {
     for (const Pose3& z : {NearbyMeasurement(rng, a.Inverse() * b), a.Inverse() * b}) {
-      const auto cost = RelativePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+      const auto cost =
+          RelativePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
       ExpectJacobiansMatchNumeric(*cost, {a, b});
     }
   }
@@ -137,7 +141,8 @@ TEST(RelativePoseFactor, SolveRecoversPerturbedPose) {
   for (int trial = 0; trial < 20; ++trial) {
     const Pose3 a = RandomPose(rng);
     const Pose3 z = RandomPose(rng, 1.0);
-    auto relative = RelativePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
+    auto relative =
+        RelativePoseFactor::Create(z, SqrtInformationFromCovariance(RandomCovariance<6>(rng)));
     // Hold a with a tight absolute factor, solve for b from a perturbed start.
     ceres::Problem problem;
     Pose3Manifold* manifold = new Pose3Manifold;
@@ -165,7 +170,9 @@ TEST(InterpolatedAbsolutePoseFactor, ResidualIsZeroAtInterpolatedMeasurement) {
     const Pose3 b = a * RandomPose(rng, 0.3);
     const double alpha = (trial % 11) / 10.0;
     const auto cost = InterpolatedAbsolutePoseFactor::Create(
-        PoseInterpolate(a, b, alpha), SqrtInformationFromCovariance(RandomCovariance<6>(rng)), alpha);
+        PoseInterpolate(a, b, alpha),
+        SqrtInformationFromCovariance(RandomCovariance<6>(rng)),
+        alpha);
     EXPECT_LT(Residuals(*cost, {a, b}).norm(), 1e-8);
   }
 }
@@ -176,7 +183,8 @@ TEST(InterpolatedAbsolutePoseFactor, WhiteningMatchesCovariance) {
   const Pose3 a = RandomPose(rng);
   const Pose3 b = a * RandomPose(rng, 0.3);
   const Pose3 z = PoseInterpolate(a, b, 0.25);
-  const auto cost = InterpolatedAbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(Sigma), 0.25);
+  const auto cost =
+      InterpolatedAbsolutePoseFactor::Create(z, SqrtInformationFromCovariance(Sigma), 0.25);
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(Sigma);
   for (int i = 0; i < 6; ++i) {
     const Vector6d one_sigma = std::sqrt(eigen.eigenvalues()(i)) * eigen.eigenvectors().col(i);
@@ -196,13 +204,15 @@ TEST(InterpolatedAbsolutePoseFactor, JacobiansMatchNumeric) {
   }
   for (const Pose3& edge : EdgePoses()) {
     cases.emplace_back(edge, edge);
-    cases.emplace_back(edge, edge * Pose3(Eigen::Vector3d(0.1, 0, 0), ExpSO3<double>(Eigen::Vector3d(0, 0, 0.2))));
+    cases.emplace_back(
+        edge, edge * Pose3(Eigen::Vector3d(0.1, 0, 0), ExpSO3<double>(Eigen::Vector3d(0, 0, 0.2))));
   }
   for (const auto& [a, b] : cases) {
     for (const double alpha : {0.0, 0.3, 1.0}) {
       const auto cost = InterpolatedAbsolutePoseFactor::Create(
           NearbyMeasurement(rng, PoseInterpolate(a, b, alpha)),
-          SqrtInformationFromCovariance(RandomCovariance<6>(rng)), alpha);
+          SqrtInformationFromCovariance(RandomCovariance<6>(rng)),
+          alpha);
       ExpectJacobiansMatchNumeric(*cost, {a, b});
     }
   }

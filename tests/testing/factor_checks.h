@@ -19,9 +19,9 @@ inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
                                         double tolerance = 1e-7) {
   const Pose3Manifold manifold;
   const std::vector<const ceres::Manifold*> manifolds(poses.size(), &manifold);
-  ceres::NumericDiffOptions numeric;
-  numeric.ridders_relative_initial_step_size = 1e-3;
-  const ceres::GradientChecker checker(&cost, &manifolds, numeric);
+  ceres::NumericDiffOptions numeric_options;
+  numeric_options.ridders_relative_initial_step_size = 1e-3;
+  const ceres::GradientChecker checker(&cost, &manifolds, numeric_options);
   std::vector<Eigen::Matrix<double, kPoseSize, 1>> blocks;
   std::vector<const double*> parameters;
   blocks.reserve(poses.size());
@@ -43,7 +43,8 @@ inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
     const Eigen::MatrixXd& numeric = results.local_numeric_jacobians[i];
     const double scale = std::max(1.0, analytic.cwiseAbs().maxCoeff());
     EXPECT_LE((analytic - numeric).cwiseAbs().maxCoeff(), tolerance * scale)
-        << "block " << i << "\n" << results.error_log;
+        << "block " << i << "\n"
+        << results.error_log;
   }
 }
 
@@ -65,7 +66,8 @@ inline Eigen::VectorXd Residuals(const ceres::CostFunction& cost, const std::vec
 
 /// Starts from `start`, solves with the factors given (each over the single pose), returns the
 /// solution.
-inline Pose3 SolveSinglePose(const std::vector<const ceres::CostFunction*>& costs, const Pose3& start) {
+inline Pose3 SolveSinglePose(const std::vector<const ceres::CostFunction*>& costs,
+                             const Pose3& start) {
   ceres::Problem::Options options;
   options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;

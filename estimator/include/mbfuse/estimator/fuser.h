@@ -16,7 +16,8 @@ namespace mbfuse {
 /// Input contract (all modes):
 ///  - Odometry chains: each RelativePose starts at the stamp where the previous one ended
 ///    (t_from_ns == previous t_to_ns) and t_to_ns > t_from_ns. Right after (re)initialisation,
-///    odometry ending at or before the initial stamp is dropped, and one that spans it is cut at it.
+///    odometry ending at or before the initial stamp is dropped, and one that spans it is cut at
+///    it.
 ///  - Absolute poses may arrive late (older stamps) or early (newer than the last odometry).
 ///  - Malformed input (NaN, a covariance that is not symmetric positive definite, time going
 ///    backwards, odometry that does not chain) throws std::invalid_argument and changes nothing.

@@ -66,7 +66,7 @@ struct Diagnostics {
   int64_t absolute_deferred = 0;  ///< Deferred at arrival; their final verdict is counted too.
   int64_t solves = 0;
   int64_t failed_solves = 0;
-  int window_size = 0;               ///< States currently optimised (smoother) or kept (filters).
+  int window_size = 0;  ///< States currently optimised (smoother) or kept (filters).
   int marginalization_prior_rank = 0;
   double last_solve_ms = 0.0;
   double last_mahalanobis_sq = 0.0;  ///< Of the last absolute pose tested by the gate.

@@ -11,7 +11,8 @@ namespace mbfuse {
 
 /// Absolute pose measurement of one pose (e.g. the model-based tracker's T_M_C).
 ///   e = T_M_C [-] T_M_C_meas = [ t - t_meas ; Log(q_meas^-1 * q) ]
-///   r = S * e      (6x1; [m m m rad rad rad]; S^T S = Sigma^-1, Sigma over the Pose3Manifold tangent)
+///   r = S * e      (6x1; [m m m rad rad rad]; S^T S = Sigma^-1, Sigma over the Pose3Manifold
+///   tangent)
 /// Blocks: T_M_C, Pose3 [tx ty tz qx qy qz qw] on Pose3Manifold.
 class AbsolutePoseFactor {
  public:

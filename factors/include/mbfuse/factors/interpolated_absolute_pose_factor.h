@@ -26,8 +26,7 @@ class InterpolatedAbsolutePoseFactor {
     const Pose3T<T> interpolated =
         PoseInterpolate<T>(Pose3T<T>::Map(T_M_a), Pose3T<T>::Map(T_M_b), T(alpha_));
     Eigen::Map<Vector6T<T>> residuals_map(residuals);
-    residuals_map =
-        S_.cast<T>() * PoseMinus<T>(interpolated, T_meas_.Cast<T>());
+    residuals_map = S_.cast<T>() * PoseMinus<T>(interpolated, T_meas_.Cast<T>());
     return true;
   }
 

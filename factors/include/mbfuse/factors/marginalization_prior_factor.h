@@ -45,8 +45,10 @@ class MarginalizationPriorFactor {
     constexpr int kStride = 4;
     const int n = static_cast<int>(linearization_points.size());
     const int k = static_cast<int>(S.rows());
-    auto cost = std::make_unique<ceres::DynamicAutoDiffCostFunction<MarginalizationPriorFactor, kStride>>(
-        new MarginalizationPriorFactor(std::move(linearization_points), std::move(S), std::move(b)));
+    auto cost =
+        std::make_unique<ceres::DynamicAutoDiffCostFunction<MarginalizationPriorFactor, kStride>>(
+            new MarginalizationPriorFactor(
+                std::move(linearization_points), std::move(S), std::move(b)));
     for (int i = 0; i < n; ++i) {
       cost->AddParameterBlock(kPoseSize);
     }

@@ -10,7 +10,8 @@ namespace mbfuse {
 
 /// Size of a pose parameter block: [tx ty tz qx qy qz qw] (Eigen's coefficient order).
 constexpr int kPoseSize = 7;
-/// Size of the pose tangent: [dp (metres, in the parent frame); dtheta (radians, in the child frame)].
+/// Size of the pose tangent: [dp (metres, in the parent frame); dtheta (radians, in the child
+/// frame)].
 constexpr int kPoseTangentSize = 6;
 
 template <typename T>
@@ -41,8 +42,8 @@ Eigen::Quaternion<T> ExpSO3(const Vector3T<T>& w) {
   return Eigen::Quaternion<T>(real, imag_factor * w.x(), imag_factor * w.y(), imag_factor * w.z());
 }
 
-/// Log map of SO(3): the rotation vector of q, with angle in [0, pi] (q and -q give the same result).
-/// The quaternion need not be exactly unit; its norm cancels.
+/// Log map of SO(3): the rotation vector of q, with angle in [0, pi] (q and -q give the same
+/// result). The quaternion need not be exactly unit; its norm cancels.
 template <typename T>
 Vector3T<T> LogSO3(const Eigen::Quaternion<T>& q_in) {
   using std::atan2;
@@ -108,9 +109,7 @@ class Pose3T {
     const Eigen::Quaternion<T> q_inv = q_.conjugate();
     return Pose3T(-(q_inv * t_), q_inv);
   }
-  Pose3T operator*(const Pose3T& other) const {
-    return Pose3T(t_ + q_ * other.t_, q_ * other.q_);
-  }
+  Pose3T operator*(const Pose3T& other) const { return Pose3T(t_ + q_ * other.t_, q_ * other.q_); }
   Vector3T<T> operator*(const Vector3T<T>& p) const { return t_ + q_ * p; }
 
   template <typename U>
