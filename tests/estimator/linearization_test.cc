@@ -6,19 +6,12 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "testing/random_poses.h"
+
 namespace mbfuse::internal {
 namespace {
 
-Eigen::MatrixXd RandomMatrix(std::mt19937& rng, int rows, int cols) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) {
-      m(i, j) = n(rng);
-    }
-  }
-  return m;
-}
+using mbfuse::testing::RandomMatrix;
 
 // The exact reference: H' = H_kk - H_km H_mm^-1 H_mk, g' = g_k - H_km H_mm^-1 g_m.
 TEST(MarginalizeLinearSystem, MatchesTheDenseSchurComplement) {

@@ -14,16 +14,7 @@ namespace {
 using testing::RandomPose;
 using testing::Residuals;
 
-Eigen::MatrixXd RandomMatrix(std::mt19937& rng, int rows, int cols) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) {
-      m(i, j) = n(rng);
-    }
-  }
-  return m;
-}
+using testing::RandomMatrix;
 
 TEST(MarginalizationPriorFactor, ResidualIsBAtTheLinearizationPoint) {
   std::mt19937 rng(42);

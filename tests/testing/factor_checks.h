@@ -13,6 +13,25 @@
 
 namespace mbfuse::testing {
 
+/// Poses as Ceres parameter blocks, kept alive with the pointers to them.
+class PoseBlocks {
+ public:
+  explicit PoseBlocks(const std::vector<Pose3>& poses) {
+    blocks_.reserve(poses.size());
+    for (const Pose3& pose : poses) {
+      blocks_.push_back(pose.ToVector());
+    }
+    for (const auto& block : blocks_) {
+      pointers_.push_back(block.data());
+    }
+  }
+  const double* const* parameters() const { return pointers_.data(); }
+
+ private:
+  std::vector<Eigen::Matrix<double, kPoseSize, 1>> blocks_;
+  std::vector<const double*> pointers_;
+};
+
 /// Numeric (Ridders) against automatic Jacobians, through the Pose3Manifold of every block.
 inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
                                         const std::vector<Pose3>& poses,
@@ -22,17 +41,10 @@ inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
   ceres::NumericDiffOptions numeric_options;
   numeric_options.ridders_relative_initial_step_size = 1e-3;
   const ceres::GradientChecker checker(&cost, &manifolds, numeric_options);
-  std::vector<Eigen::Matrix<double, kPoseSize, 1>> blocks;
-  std::vector<const double*> parameters;
-  blocks.reserve(poses.size());
-  for (const Pose3& pose : poses) {
-    blocks.push_back(pose.ToVector());
-  }
-  for (const auto& block : blocks) {
-    parameters.push_back(block.data());
-  }
+  const PoseBlocks blocks(poses);
+  const double* const* parameters = blocks.parameters();
   ceres::GradientChecker::ProbeResults results;
-  if (checker.Probe(parameters.data(), tolerance, &results)) {
+  if (checker.Probe(parameters, tolerance, &results)) {
     return;
   }
   // Ceres's criterion is purely relative, so an entry that is zero analytically but 1e-21 by
@@ -50,17 +62,10 @@ inline void ExpectJacobiansMatchNumeric(const ceres::CostFunction& cost,
 
 /// Evaluates a cost function's residuals at the given poses.
 inline Eigen::VectorXd Residuals(const ceres::CostFunction& cost, const std::vector<Pose3>& poses) {
-  std::vector<Eigen::Matrix<double, kPoseSize, 1>> blocks;
-  std::vector<const double*> parameters;
-  blocks.reserve(poses.size());
-  for (const Pose3& pose : poses) {
-    blocks.push_back(pose.ToVector());
-  }
-  for (const auto& block : blocks) {
-    parameters.push_back(block.data());
-  }
+  const PoseBlocks blocks(poses);
+  const double* const* parameters = blocks.parameters();
   Eigen::VectorXd r(cost.num_residuals());
-  EXPECT_TRUE(cost.Evaluate(parameters.data(), r.data(), nullptr));
+  EXPECT_TRUE(cost.Evaluate(parameters, r.data(), nullptr));
   return r;
 }
 

@@ -42,6 +42,18 @@ inline std::vector<Pose3> EdgePoses() {
   return poses;
 }
 
+/// A matrix of independent standard normal entries.
+inline Eigen::MatrixXd RandomMatrix(std::mt19937& rng, int rows, int cols) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::MatrixXd m(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      m(i, j) = n(rng);
+    }
+  }
+  return m;
+}
+
 /// Random SPD covariance with standard deviations between 1e-3 and 0.3 and random correlations.
 template <int N>
 Eigen::Matrix<double, N, N> RandomCovariance(std::mt19937& rng) {
