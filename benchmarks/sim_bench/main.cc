@@ -6,8 +6,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -30,6 +32,24 @@ std::vector<std::string> Split(const std::string& list) {
     if (!item.empty()) {
       items.push_back(item);
     }
+  }
+  return items;
+}
+
+// Parses a comma-separated list with `parse`; prints one clear line and returns nullopt on an
+// unknown name.
+template <typename Parse>
+auto ParseList(const std::string& list, Parse parse, const char* what, const char* expected)
+    -> std::optional<std::vector<typename decltype(parse(std::string_view()))::value_type>> {
+  std::vector<typename decltype(parse(std::string_view()))::value_type> items;
+  for (const std::string& name : Split(list)) {
+    const auto item = parse(name);
+    if (!item) {
+      std::cerr << "mbfuse_sim_bench: unknown " << what << " '" << name << "' (expected "
+                << expected << ")\n";
+      return std::nullopt;
+    }
+    items.push_back(*item);
   }
   return items;
 }
@@ -115,30 +135,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<FusionMode> modes;
-  for (const std::string& name : Split(modes_list)) {
-    const auto mode = mbfuse::ParseFusionMode(name);
-    if (!mode) {
-      std::cerr << "mbfuse_sim_bench: unknown mode '" << name
-                << "' (expected odometry, reset, ekf, smoothing, batch)\n";
-      return 2;
-    }
-    modes.push_back(*mode);
+  const auto parsed_modes = ParseList(
+      modes_list, mbfuse::ParseFusionMode, "mode", "odometry, reset, ekf, smoothing, batch");
+  const auto parsed_scenarios = ParseList(
+      scenarios, mbfuse::ParseSimScenario, "scenario", "hallway, door_sweep, long, chain");
+  if (!parsed_modes || !parsed_scenarios) {
+    return 2;
   }
-  std::vector<mbfuse::SimScenario> scenario_list;
-  for (const std::string& name : Split(scenarios)) {
-    const auto scenario = mbfuse::ParseSimScenario(name);
-    if (!scenario) {
-      std::cerr << "mbfuse_sim_bench: unknown scenario '" << name
-                << "' (expected hallway, door_sweep, long, chain)\n";
-      return 2;
-    }
-    scenario_list.push_back(*scenario);
-  }
+  const std::vector<FusionMode>& modes = *parsed_modes;
 
   nlohmann::json all = nlohmann::json::array();
   try {
-    for (const mbfuse::SimScenario scenario : scenario_list) {
+    for (const mbfuse::SimScenario scenario : *parsed_scenarios) {
       std::map<FusionMode, ModeSummary> summaries;
       std::map<FusionMode, std::vector<double>> update_ms;
       for (int i = 0; i < seeds; ++i) {

@@ -45,7 +45,7 @@ FuserBase::FuserBase(const FuserOptions& options) : options_(options), gate_thre
 }
 
 void FuserBase::AddOdometry(const RelativePose& odometry_in) {
-  RelativePose odometry = ValidatedRelativePose(odometry_in);
+  const RelativePose odometry = ValidatedRelativePose(odometry_in);
   if (!initialized()) {
     if (!preinit_odometry_.empty() && odometry.t_from_ns != last_odometry_t_ns_) {
       throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
@@ -61,33 +61,39 @@ void FuserBase::AddOdometry(const RelativePose& odometry_in) {
     }
     return;
   }
+  if (!ApplyOdometry(odometry)) {
+    const int64_t t_expected = awaiting_first_odometry_.value_or(*latest_t_ns_);
+    throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
+                                " ns to t=" + std::to_string(odometry.t_to_ns) +
+                                " ns does not chain from the " +
+                                (awaiting_first_odometry_ ? "initial pose" : "latest state") +
+                                " at t=" + std::to_string(t_expected) +
+                                " ns (time going backwards, a duplicate, or a gap)");
+  }
+  ++diagnostics_.odometry_received;
+}
+
+bool FuserBase::ApplyOdometry(RelativePose odometry) {
   if (awaiting_first_odometry_) {
     const int64_t t0 = *awaiting_first_odometry_;
     if (odometry.t_to_ns <= t0) {
-      ++diagnostics_.odometry_received;
       ++diagnostics_.odometry_dropped;  // Stale: it ends before the (re)initialisation.
-      return;
+      return true;
     }
     if (odometry.t_from_ns > t0) {
-      throw std::invalid_argument(
-          "odometry from t=" + std::to_string(odometry.t_from_ns) +
-          " ns does not chain from the initial pose at t=" + std::to_string(t0) + " ns");
+      return false;
     }
     if (odometry.t_from_ns < t0) {
       odometry = CutRelativePose(odometry, t0);
     }
     awaiting_first_odometry_.reset();
   } else if (odometry.t_from_ns != *latest_t_ns_) {
-    throw std::invalid_argument(
-        "odometry from t=" + std::to_string(odometry.t_from_ns) +
-        " ns to t=" + std::to_string(odometry.t_to_ns) +
-        " ns does not chain from the latest state at t=" + std::to_string(*latest_t_ns_) +
-        " ns (time going backwards, a duplicate, or a gap)");
+    return false;
   }
-  ++diagnostics_.odometry_received;
   DoOdometry(odometry);
   latest_t_ns_ = odometry.t_to_ns;
   ProcessDeferred();
+  return true;
 }
 
 Verdict FuserBase::AddAbsolute(const AbsolutePose& measurement_in) {
@@ -137,16 +143,12 @@ void FuserBase::Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& cov
   latest_t_ns_ = t_ns;
   awaiting_first_odometry_ = t_ns;
   last_accepted_t_ns_ = t_ns;
-  // Replay what odometry arrived before the first absolute pose: the part after t_ns is kept.
+  // Replay what odometry arrived before the first absolute pose (counted when it was buffered):
+  // the part after t_ns is kept; what does not chain from it is dropped.
   for (const RelativePose& odometry : buffered) {
-    const bool chains = awaiting_first_odometry_ ? odometry.t_from_ns <= *latest_t_ns_
-                                                 : odometry.t_from_ns == *latest_t_ns_;
-    if (odometry.t_to_ns <= *latest_t_ns_ || !chains) {
+    if (!ApplyOdometry(odometry)) {
       ++diagnostics_.odometry_dropped;
-      continue;
     }
-    --diagnostics_.odometry_received;  // Counted once already, when it was buffered.
-    AddOdometry(odometry);
   }
 }
 

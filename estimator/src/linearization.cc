@@ -7,19 +7,22 @@
 #include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 #include <ceres/crs_matrix.h>
-#include <ceres/problem.h>
 
 #include "mbfuse/factors/pose3_manifold.h"
 
 namespace mbfuse::internal {
 
+ceres::Problem::Options NonOwningProblemOptions() {
+  ceres::Problem::Options options;
+  options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return options;
+}
+
 std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
                                        const std::vector<PoseBlock>& poses) {
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
+  ceres::Problem problem(NonOwningProblemOptions());
   Pose3Manifold manifold;
   // Ceres wants mutable blocks; Evaluate does not change them, but work on a copy regardless.
   std::vector<PoseBlock> values = poses;

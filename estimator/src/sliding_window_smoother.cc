@@ -234,7 +234,7 @@ std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
     term.loss = factor->robust ? loss_.get() : nullptr;
     for (const int64_t t_ns : factor->stamps) {
       term.poses.push_back(
-          static_cast<int>(std::find(order.begin(), order.end(), t_ns) - order.begin()));
+          static_cast<int>(std::lower_bound(order.begin(), order.end(), t_ns) - order.begin()));
     }
     terms.push_back(std::move(term));
   }
@@ -244,19 +244,15 @@ std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
 std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
     const std::vector<int64_t>& stamps) const {
   std::vector<internal::PoseBlock> values;
-  std::vector<internal::ResidualTerm> terms;
-  terms.reserve(factors_.size());
   for (const State& state : states_) {
     values.push_back(state.x);
   }
-  // Window states are sorted by stamp, so a factor's pose indices come from StateIndex.
+  std::vector<const Factor*> all;
+  all.reserve(factors_.size());
   for (const Factor& factor : factors_) {
-    internal::ResidualTerm term{factor.cost.get(), factor.robust ? loss_.get() : nullptr, {}};
-    for (const int64_t t_ns : factor.stamps) {
-      term.poses.push_back(StateIndex(t_ns));
-    }
-    terms.push_back(std::move(term));
+    all.push_back(&factor);
   }
+  const std::vector<internal::ResidualTerm> terms = Terms(all, WindowStamps());
   const std::optional<internal::Linearization> linearization = internal::Linearize(terms, values);
   if (!linearization) {
     return std::nullopt;
@@ -269,11 +265,7 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
 }
 
 bool SlidingWindowSmoother::Solve() {
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
+  ceres::Problem problem(internal::NonOwningProblemOptions());
   Pose3Manifold manifold;
   std::vector<internal::PoseBlock> before;
   for (State& state : states_) {
@@ -345,6 +337,8 @@ void SlidingWindowSmoother::MarginalizeOldest() {
       }
     }
   }
+  // The oldest state first (its columns are eliminated), then its blanket; all sorted by stamp,
+  // since the oldest stamp is the smallest.
   std::sort(order.begin() + 1, order.end());
   std::vector<internal::PoseBlock> values;
   for (const int64_t t_ns : order) {

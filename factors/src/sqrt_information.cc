@@ -7,8 +7,12 @@
 #include <Eigen/Cholesky>
 
 namespace mbfuse {
+namespace {
 
-bool IsValidCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance, std::string* why) {
+// The checks of IsValidCovariance; on success *llt holds the Cholesky factor, for reuse.
+bool CheckCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance,
+                     std::string* why,
+                     Eigen::LLT<Eigen::MatrixXd>* llt) {
   auto fail = [why](const std::string& reason) {
     if (why != nullptr) {
       *why = reason;
@@ -28,21 +32,28 @@ bool IsValidCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance, std:
     s << "covariance is not symmetric (max |S - S^T| = " << asymmetry << ")";
     return fail(s.str());
   }
-  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
-  if (llt.info() != Eigen::Success ||
-      !(llt.matrixL().toDenseMatrix().diagonal().array() > 0).all()) {
+  llt->compute(covariance);
+  if (llt->info() != Eigen::Success ||
+      !(llt->matrixL().toDenseMatrix().diagonal().array() > 0).all()) {
     return fail("covariance is not positive definite");
   }
   return true;
 }
 
+}  // namespace
+
+bool IsValidCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance, std::string* why) {
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  return CheckCovariance(covariance, why, &llt);
+}
+
 Eigen::MatrixXd SqrtInformationFromCovariance(const Eigen::Ref<const Eigen::MatrixXd>& covariance) {
   std::string why;
-  if (!IsValidCovariance(covariance, &why)) {
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  if (!CheckCovariance(covariance, &why, &llt)) {
     throw std::invalid_argument("SqrtInformationFromCovariance: " + why);
   }
   // Sigma = L L^T  =>  Sigma^-1 = L^-T L^-1, so S = L^-1 satisfies S^T S = Sigma^-1.
-  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
   Eigen::MatrixXd S = Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols());
   llt.matrixL().solveInPlace(S);
   return S;

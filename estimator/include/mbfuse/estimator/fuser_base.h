@@ -40,19 +40,20 @@ class FuserBase : public Fuser {
   [[nodiscard]] PoseEstimate MakeEstimate(int64_t t_ns,
                                           const Pose3& T_M_C,
                                           const Matrix6d& covariance) const;
-  /// Squared Mahalanobis distance above which an absolute pose is gated (infinity if disabled).
-  [[nodiscard]] double gate_threshold() const { return gate_threshold_; }
   /// Records the Mahalanobis distance of a gate test and says whether it passes.
   bool PassesGate(double mahalanobis_sq);
   Diagnostics& mutable_diagnostics() { return diagnostics_; }
 
  private:
   void Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance);
+  /// Applies validated odometry after initialisation: cuts it at the initial stamp or drops it as
+  /// stale right after (re)initialisation. Returns false, changing nothing, if it does not chain.
+  bool ApplyOdometry(RelativePose odometry);
   Verdict Count(Verdict verdict, int64_t t_ns);
   void ProcessDeferred();
 
   FuserOptions options_;
-  double gate_threshold_;
+  double gate_threshold_;  ///< Squared Mahalanobis distance gated above (inf: disabled).
   Diagnostics diagnostics_;
   std::optional<int64_t> latest_t_ns_;
   /// Stamp of the last (re)initialisation while no odometry has chained from it yet.

@@ -66,7 +66,7 @@ class SlidingWindowSmoother final : public FuserBase {
 
   [[nodiscard]] int StateIndex(int64_t t_ns) const;  ///< -1 if no state has this stamp.
   [[nodiscard]] bool OverWindowBounds() const;
-  /// The terms of the given factors over all window states (state i is pose i).
+  /// The terms of the given factors over the poses at `order` (sorted stamps; pose i is order[i]).
   [[nodiscard]] std::vector<internal::ResidualTerm> Terms(const std::vector<const Factor*>& factors,
                                                           const std::vector<int64_t>& order) const;
   [[nodiscard]] std::optional<Eigen::MatrixXd> JointCovariance(

@@ -9,12 +9,17 @@
 #include <Eigen/SparseCore>
 #include <ceres/cost_function.h>
 #include <ceres/loss_function.h>
+#include <ceres/problem.h>
 
 #include "mbfuse/factors/pose3.h"
 
 namespace mbfuse::internal {
 
 using PoseBlock = std::array<double, kPoseSize>;
+
+/// Problem options for a problem that borrows its cost functions, losses and manifolds: the
+/// factors live in the estimator and outlive every problem built over them.
+ceres::Problem::Options NonOwningProblemOptions();
 
 /// A residual block over some of a set of poses, by index into that set. Non-owning.
 struct ResidualTerm {
