@@ -37,3 +37,10 @@ mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
 target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation mbfuse::evaluation)
 
 add_subdirectory(install)
+
+if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(frontends_test LABEL unit SOURCES
+    frontends/geometry_test.cc
+    frontends/scenario_test.cc)
+  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model)
+endif()

@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/evaluation/tum_trajectory.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <cmath>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace mbfuse {
@@ -27,6 +30,79 @@ void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>&
   if (!out) {
     throw std::runtime_error("error while writing " + path);
   }
+}
+
+bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
+  // Parse digits exactly instead of through a double: 1.7e9 s has only ~7 digits left after the
+  // decimal point in a double, so round trips of nanosecond stamps would not be exact.
+  size_t i = 0;
+  int64_t seconds = 0;
+  int64_t fraction_ns = 0;
+  bool any_digit = false;
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
+    if (seconds > 9'000'000'000LL) return false;  // Beyond int64 nanoseconds.
+    seconds = seconds * 10 + (text[i] - '0');
+    any_digit = true;
+    ++i;
+  }
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    int64_t scale = 100'000'000;
+    int64_t round_digit = -1;
+    while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
+      if (scale > 0) {
+        fraction_ns += (text[i] - '0') * scale;
+        scale /= 10;
+      } else if (round_digit < 0) {
+        round_digit = text[i] - '0';
+      }
+      any_digit = true;
+      ++i;
+    }
+    if (round_digit >= 5) ++fraction_ns;
+  }
+  if (!any_digit || i != text.size()) return false;
+  *t_ns = seconds * 1'000'000'000 + fraction_ns;
+  return true;
+}
+
+std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  std::vector<StampedPose> poses;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::string at = path + ":" + std::to_string(line_number) + ": ";
+    std::istringstream words(line);
+    std::string stamp;
+    double v[7];
+    words >> stamp;
+    for (double& x : v) words >> x;
+    std::string extra;
+    if (!words || (words >> extra)) {
+      throw std::runtime_error(at + "expected 'timestamp tx ty tz qx qy qz qw'");
+    }
+    StampedPose pose;
+    if (!ParseSecondsToNs(stamp, &pose.t_ns)) {
+      throw std::runtime_error(at + "bad timestamp '" + stamp + "'");
+    }
+    for (double x : v) {
+      if (!std::isfinite(x)) throw std::runtime_error(at + "non-finite value");
+    }
+    Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+    if (q.norm() < 1e-6) throw std::runtime_error(at + "zero quaternion");
+    q.normalize();
+    pose.T_M_C = Pose3(Eigen::Vector3d(v[0], v[1], v[2]), q);
+    if (!poses.empty() && pose.t_ns <= poses.back().t_ns) {
+      throw std::runtime_error(at + "timestamp " + stamp + " is not after the previous one");
+    }
+    poses.push_back(pose);
+  }
+  return poses;
 }
 
 }  // namespace mbfuse

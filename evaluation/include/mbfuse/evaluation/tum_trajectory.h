@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,5 +13,15 @@ namespace mbfuse {
 /// which evo and the TUM tools read.
 /// @throws std::runtime_error naming the path if the file cannot be written.
 void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses);
+
+/// Reads a TUM trajectory (what WriteTumTrajectory, evo and TUM's groundtruth.txt hold). '#' lines
+/// and blank lines are skipped; the quaternion is normalised. Stamps are rounded to nanoseconds.
+/// @throws std::runtime_error naming the file and line for a missing file, a line that is not 8
+/// numbers, a non-finite value, a zero quaternion, or a stamp not after the previous one.
+std::vector<StampedPose> ReadTumTrajectory(const std::string& path);
+
+/// Seconds (as in TUM files, possibly with more or fewer than 9 decimals) to nanoseconds, exactly
+/// for up to 9 decimals. Returns false if the text is not a non-negative decimal number.
+bool ParseSecondsToNs(const std::string& text, int64_t* t_ns);
 
 }  // namespace mbfuse

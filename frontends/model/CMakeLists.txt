@@ -1,0 +1,3 @@
+# Polygon (wireframe) models and their ViSP files; TIN -> polygon conversion joins here.
+mbfuse_add_library(model src/polygon_model.cc)
+target_link_libraries(mbfuse_model PUBLIC Eigen3::Eigen)

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace mbfuse {
+
+/// A planar polygon of a wireframe model. Vertices are ordered counter-clockwise seen from the side
+/// the camera can be on (ViSP's visibility test uses the right-hand normal).
+struct PolygonFace {
+  std::vector<int> vertices;
+  std::string name;  ///< Optional; written as ViSP's `name=...`.
+};
+
+/// A polygon (wireframe) model in the model frame M: what ViSP's model-based tracker follows.
+struct PolygonModel {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<PolygonFace> faces;
+  /// Free 3D segments that belong to no face (point index pairs).
+  std::vector<std::array<int, 2>> lines;
+
+  /// Unit normal of face i by Newell's method (robust for any planar polygon).
+  Eigen::Vector3d Normal(size_t i) const;
+  /// Every face edge and free line once, as point index pairs (smaller index first).
+  std::vector<std::array<int, 2>> Edges() const;
+};
+
+/// Throws std::invalid_argument if an index is out of range or a face has fewer than 3 vertices.
+void ValidatePolygonModel(const PolygonModel& model, const std::string& where);
+
+/// Writes ViSP's `.cao` V1 format (points, lines, no faces from lines, faces from points, no
+/// cylinders, no circles).
+void WriteCao(const std::string& path, const PolygonModel& model);
+/// Reads the subset of `.cao` V1 that WriteCao writes plus faces from lines; `load(...)`,
+/// cylinders and circles are rejected with an error naming the file and line.
+PolygonModel ReadCao(const std::string& path);
+
+/// ViSP's initClick file: the 3D points a user clicks in the first image (metres, frame M).
+void WriteVispInitFile(const std::string& path, const std::vector<Eigen::Vector3d>& points);
+std::vector<Eigen::Vector3d> ReadVispInitFile(const std::string& path);
+/// The matching 2D image positions, one "u v" (pixels: column, row) per line.
+void WriteImagePoints(const std::string& path, const std::vector<Eigen::Vector2d>& points);
+std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path);
+
+}  // namespace mbfuse

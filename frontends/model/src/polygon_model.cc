@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/model/polygon_model.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+namespace mbfuse {
+
+Eigen::Vector3d PolygonModel::Normal(size_t i) const {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  const auto& face = faces[i].vertices;
+  for (size_t k = 0; k < face.size(); ++k) {
+    n += points[face[k]].cross(points[face[(k + 1) % face.size()]]);
+  }
+  const double norm = n.norm();
+  return norm > 0.0 ? Eigen::Vector3d(n / norm) : Eigen::Vector3d::Zero();
+}
+
+std::vector<std::array<int, 2>> PolygonModel::Edges() const {
+  std::set<std::array<int, 2>> edges;
+  auto add = [&](int a, int b) { edges.insert({std::min(a, b), std::max(a, b)}); };
+  for (const PolygonFace& face : faces) {
+    for (size_t k = 0; k < face.vertices.size(); ++k) {
+      add(face.vertices[k], face.vertices[(k + 1) % face.vertices.size()]);
+    }
+  }
+  for (const auto& line : lines) add(line[0], line[1]);
+  return {edges.begin(), edges.end()};
+}
+
+void ValidatePolygonModel(const PolygonModel& model, const std::string& where) {
+  const int n = static_cast<int>(model.points.size());
+  auto check = [&](int index, const std::string& what) {
+    if (index < 0 || index >= n) {
+      throw std::invalid_argument(where + ": " + what + " uses point " + std::to_string(index) +
+                                  " (model has " + std::to_string(n) + " points)");
+    }
+  };
+  for (size_t f = 0; f < model.faces.size(); ++f) {
+    if (model.faces[f].vertices.size() < 3) {
+      throw std::invalid_argument(where + ": face " + std::to_string(f) +
+                                  " has fewer than 3 vertices");
+    }
+    for (int v : model.faces[f].vertices) check(v, "face " + std::to_string(f));
+  }
+  for (size_t l = 0; l < model.lines.size(); ++l) {
+    check(model.lines[l][0], "line " + std::to_string(l));
+    check(model.lines[l][1], "line " + std::to_string(l));
+  }
+}
+
+namespace {
+
+std::ofstream OpenForWriting(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  out << std::setprecision(9);
+  return out;
+}
+
+/// Reads non-empty lines with '#' comments stripped, remembering line numbers for messages.
+class CommentedLineReader {
+ public:
+  explicit CommentedLineReader(const std::string& path) : path_(path), in_(path) {
+    if (!in_) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  }
+
+  bool Next(std::istringstream* words) {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_number_;
+      line = line.substr(0, line.find('#'));
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      words->clear();
+      words->str(line);
+      return true;
+    }
+    return false;
+  }
+
+  std::istringstream NextOrThrow(const std::string& what) {
+    std::istringstream words;
+    if (!Next(&words)) throw Error("file ends before " + what);
+    return words;
+  }
+
+  int ReadCount(const std::string& what) {
+    std::istringstream words = NextOrThrow(what);
+    int count = -1;
+    if (!(words >> count) || count < 0) throw Error("expected the number of " + what);
+    return count;
+  }
+
+  std::runtime_error Error(const std::string& what) const {
+    return std::runtime_error(path_ + ":" + std::to_string(line_number_) + ": " + what);
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  int line_number_ = 0;
+};
+
+}  // namespace
+
+void WriteCao(const std::string& path, const PolygonModel& model) {
+  ValidatePolygonModel(model, path);
+  std::ofstream out = OpenForWriting(path);
+  out << "V1\n# 3D points (metres, model frame)\n" << model.points.size() << "\n";
+  for (size_t i = 0; i < model.points.size(); ++i) {
+    const auto& p = model.points[i];
+    out << p.x() << ' ' << p.y() << ' ' << p.z() << "  # " << i << '\n';
+  }
+  out << "# 3D lines\n" << model.lines.size() << "\n";
+  for (const auto& line : model.lines) out << line[0] << ' ' << line[1] << '\n';
+  out << "# faces from lines\n0\n# faces from points (counter-clockwise seen from the camera side)\n"
+      << model.faces.size() << "\n";
+  for (const PolygonFace& face : model.faces) {
+    out << face.vertices.size();
+    for (int v : face.vertices) out << ' ' << v;
+    if (!face.name.empty()) out << " name=" << face.name;
+    out << '\n';
+  }
+  out << "# cylinders\n0\n# circles\n0\n";
+  if (!out) throw std::runtime_error("error while writing " + path);
+}
+
+PolygonModel ReadCao(const std::string& path) {
+  CommentedLineReader reader(path);
+  {
+    std::istringstream words = reader.NextOrThrow("the V1 header");
+    std::string header;
+    words >> header;
+    if (header != "V1") throw reader.Error("expected 'V1', found '" + header + "'");
+  }
+  PolygonModel model;
+  std::istringstream words = reader.NextOrThrow("the point count");
+  if (words.str().find("load(") != std::string::npos) {
+    throw reader.Error("load(...) of sub-models is not supported; flatten the model");
+  }
+  int count = -1;
+  if (!(words >> count) || count < 0) throw reader.Error("expected the number of points");
+  for (int i = 0; i < count; ++i) {
+    std::istringstream point = reader.NextOrThrow("point " + std::to_string(i));
+    Eigen::Vector3d p;
+    if (!(point >> p.x() >> p.y() >> p.z())) throw reader.Error("malformed point");
+    model.points.push_back(p);
+  }
+  const int line_count = reader.ReadCount("lines");
+  for (int i = 0; i < line_count; ++i) {
+    std::istringstream line = reader.NextOrThrow("line " + std::to_string(i));
+    std::array<int, 2> l{};
+    if (!(line >> l[0] >> l[1])) throw reader.Error("malformed line");
+    model.lines.push_back(l);
+  }
+  const int faces_from_lines = reader.ReadCount("faces from lines");
+  for (int i = 0; i < faces_from_lines; ++i) {
+    std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
+    int n = 0;
+    if (!(face >> n) || n < 3) throw reader.Error("malformed face from lines");
+    // Chain the face's lines into a vertex loop: each line shares a point with the next.
+    std::vector<std::array<int, 2>> edges;
+    for (int k = 0; k < n; ++k) {
+      int index = -1;
+      if (!(face >> index) || index < 0 || index >= line_count) {
+        throw reader.Error("face uses a line that does not exist");
+      }
+      edges.push_back(model.lines[index]);
+    }
+    PolygonFace polygon;
+    int current = edges[0][1];
+    polygon.vertices.push_back(edges[0][0]);
+    for (int k = 1; k < n; ++k) {
+      polygon.vertices.push_back(current);
+      const auto& e = edges[k];
+      if (e[0] == current) {
+        current = e[1];
+      } else if (e[1] == current) {
+        current = e[0];
+      } else {
+        throw reader.Error("face lines do not form a loop");
+      }
+    }
+    model.faces.push_back(polygon);
+  }
+  const int faces_from_points = reader.ReadCount("faces from points");
+  for (int i = 0; i < faces_from_points; ++i) {
+    std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
+    int n = 0;
+    if (!(face >> n) || n < 3) throw reader.Error("malformed face from points");
+    PolygonFace polygon;
+    for (int k = 0; k < n; ++k) {
+      int index = -1;
+      if (!(face >> index)) throw reader.Error("face has fewer indices than its count");
+      polygon.vertices.push_back(index);
+    }
+    std::string option;
+    while (face >> option) {
+      if (option.rfind("name=", 0) == 0) polygon.name = option.substr(5);
+    }
+    model.faces.push_back(polygon);
+  }
+  std::istringstream rest;
+  if (reader.Next(&rest)) {
+    int cylinders = 0;
+    if (!(rest >> cylinders)) throw reader.Error("expected the number of cylinders");
+    if (cylinders != 0) throw reader.Error("cylinders are not supported");
+    if (reader.Next(&rest)) {
+      int circles = 0;
+      if (!(rest >> circles)) throw reader.Error("expected the number of circles");
+      if (circles != 0) throw reader.Error("circles are not supported");
+    }
+  }
+  try {
+    ValidatePolygonModel(model, path);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  return model;
+}
+
+void WriteVispInitFile(const std::string& path, const std::vector<Eigen::Vector3d>& points) {
+  std::ofstream out = OpenForWriting(path);
+  out << points.size() << "  # 3D points to click in the first image (metres, model frame)\n";
+  for (const auto& p : points) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+  if (!out) throw std::runtime_error("error while writing " + path);
+}
+
+std::vector<Eigen::Vector3d> ReadVispInitFile(const std::string& path) {
+  CommentedLineReader reader(path);
+  const int count = reader.ReadCount("3D points");
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < count; ++i) {
+    std::istringstream words = reader.NextOrThrow("point " + std::to_string(i));
+    Eigen::Vector3d p;
+    if (!(words >> p.x() >> p.y() >> p.z())) throw reader.Error("malformed 3D point");
+    points.push_back(p);
+  }
+  return points;
+}
+
+void WriteImagePoints(const std::string& path, const std::vector<Eigen::Vector2d>& points) {
+  std::ofstream out = OpenForWriting(path);
+  out << "# u v (pixels: column, row) of the .init points in the first image, same order\n";
+  for (const auto& p : points) out << p.x() << ' ' << p.y() << '\n';
+  if (!out) throw std::runtime_error("error while writing " + path);
+}
+
+std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path) {
+  CommentedLineReader reader(path);
+  std::vector<Eigen::Vector2d> points;
+  std::istringstream words;
+  while (reader.Next(&words)) {
+    Eigen::Vector2d p;
+    if (!(words >> p.x() >> p.y())) throw reader.Error("expected 'u v'");
+    points.push_back(p);
+  }
+  return points;
+}
+
+}  // namespace mbfuse

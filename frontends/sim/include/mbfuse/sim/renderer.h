@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "mbfuse/factors/pose3.h"
+#include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/geometry/triangle_index.h"
+#include "mbfuse/sim/building.h"
+#include "mbfuse/sim/texture.h"
+
+namespace mbfuse {
+
+/// Kinect-like depth errors (rgbd_eval.md section 5): axial Gaussian noise growing with z^2
+/// (Khoshelham & Elberink 2012), quantisation in the disparity domain, no depth outside the range,
+/// at grazing angles and on the far side of depth discontinuities.
+struct DepthNoiseOptions {
+  double axial_sigma_coefficient = 1.425e-3;  ///< sigma_z = c z^2 (metres).
+  /// Disparity quantisation: z = k / round(k / z) with k = subpixel_steps * f * baseline.
+  double baseline_m = 0.075;
+  double disparity_subpixel_steps = 8.0;
+  double min_depth_m = 0.4;
+  double max_depth_m = 5.0;
+  /// Depth drops out with probability rising from 0 to 1 between these angles of incidence.
+  double grazing_start_deg = 70.0;
+  double grazing_end_deg = 80.0;
+  /// A pixel farther than a 4-neighbour by this much is in the projector's shadow...
+  double discontinuity_m = 0.08;
+  /// ...and is dropped with this probability.
+  double discontinuity_dropout = 0.7;
+};
+
+struct RenderOptions {
+  bool noise = true;              ///< Off: ideal colour and exact depth (for tests).
+  double image_noise_sigma = 2.0; ///< Gaussian noise on each 8-bit channel.
+  DepthNoiseOptions depth;
+  /// Motion blur: average this many renders spread over the exposure (1 = none).
+  int motion_blur_samples = 1;
+  uint64_t texture_seed = 0;
+};
+
+/// One rendered frame: colour (CV_8UC3, BGR as OpenCV stores it), depth in metres (CV_32FC1, 0 = no
+/// depth) and, on request, the triangle seen at each pixel (CV_32SC1, -1 = nothing).
+struct RenderedFrame {
+  cv::Mat bgr;
+  cv::Mat depth_m;
+  cv::Mat triangle_ids;
+};
+
+/// CPU ray caster over the building's mesh (Embree BVH, packets of 8 rays along image rows).
+/// Single-threaded and deterministic for a seed.
+class Renderer {
+ public:
+  Renderer(const Building& building, const PinholeCamera& camera, const RenderOptions& options);
+
+  /// Renders the view from T_M_C. `exposure_poses` (optional) are poses spread over the exposure for
+  /// motion blur; depth always comes from T_M_C. `seed` drives every noise draw of this frame.
+  RenderedFrame Render(const Pose3& T_M_C, uint64_t seed, bool with_triangle_ids = false,
+                       const std::vector<Pose3>& exposure_poses = {}) const;
+
+  const PinholeCamera& camera() const { return camera_; }
+  const TriangleIndex& index() const { return *index_; }
+
+ private:
+  /// Ideal colour (linear, [0, 1] floats, CV_32FC3), depth, triangle ids and the cosine of the
+  /// angle of incidence from one pose.
+  struct Trace {
+    cv::Mat color;
+    cv::Mat depth;
+    cv::Mat ids;
+    cv::Mat cos_incidence;
+  };
+  void TraceView(const Pose3& T_M_C, Trace* trace) const;
+  void AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Mat* depth) const;
+
+  PinholeCamera camera_;
+  RenderOptions options_;
+  std::unique_ptr<TriangleIndex> index_;
+  std::vector<Eigen::Vector3d> normals_;
+  std::vector<Material> materials_;
+  SurfaceTexture texture_;
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/sim/building.h"
+#include "mbfuse/sim/renderer.h"
+#include "mbfuse/sim/scenario.h"
+
+namespace mbfuse {
+
+struct GeneratorOptions {
+  std::string scenario = "door_sweep";
+  int frames = 0;  ///< 0: the whole scenario at rate_hz; fewer cuts it short.
+  uint64_t seed = 1;
+  double rate_hz = 30.0;
+  PinholeCamera camera = KinectCamera();
+  BuildingOptions building;
+  RenderOptions render;
+  double exposure_s = 0.015;  ///< Used when render.motion_blur_samples > 1.
+};
+
+struct GenerationReport {
+  int frames = 0;
+  std::vector<double> render_ms;  ///< Per frame, rendering only (no PNG writing).
+  std::vector<double> frame_ms;   ///< Per frame, rendering and writing.
+};
+
+/// The model files of a scene, as DESIGN.md's sequence folder holds them in model/: building.ply
+/// (the triangle mesh, labels = materials), building.cao (ViSP wireframe), door.init (3D corners of
+/// the scenario's first door, ViSP's initClick format) and door.2d.txt (their pixels in frame 0).
+void WriteModelFolder(const Building& building, const Scenario& scenario, const Pose3& T_M_C0,
+                      const PinholeCamera& camera, const std::string& model_folder);
+
+/// Pixel positions of a door's corners seen from T_M_C; throws std::logic_error if a corner is
+/// behind the camera, outside the image or hidden (a scenario whose first frame cannot be clicked).
+std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building, const Door& door,
+                                                const Pose3& T_M_C, const PinholeCamera& camera);
+
+/// Renders a scenario into `folder` (TUM layout, DESIGN.md): rgb/ depth/ rgb.txt depth.txt
+/// groundtruth.txt camera.yaml model/ scenario.json. Frame i is stamped i / rate_hz seconds (whole
+/// microseconds). `progress(done, total)` is called after each frame.
+GenerationReport GenerateSequence(const GeneratorOptions& options, const std::string& folder,
+                                  const std::function<void(int, int)>& progress = {});
+
+/// Stamp of frame i at rate_hz, rounded to whole microseconds (so text files round-trip exactly).
+int64_t FrameStampNs(int i, double rate_hz);
+
+}  // namespace mbfuse

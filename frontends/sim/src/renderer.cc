@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/sim/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "mbfuse/sim/random.h"
+
+namespace mbfuse {
+
+Renderer::Renderer(const Building& building, const PinholeCamera& camera,
+                   const RenderOptions& options)
+    : camera_(camera),
+      options_(options),
+      index_(std::make_unique<TriangleIndex>(building.mesh)),
+      texture_(options.texture_seed) {
+  ValidateCamera(camera, "Renderer");
+  for (size_t i = 0; i < building.mesh.triangles.size(); ++i) {
+    normals_.push_back(building.mesh.Normal(i));
+    materials_.push_back(static_cast<Material>(building.mesh.labels[i]));
+  }
+}
+
+void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
+  const int width = camera_.width;
+  const int height = camera_.height;
+  trace->color.create(height, width, CV_32FC3);
+  trace->depth.create(height, width, CV_32FC1);
+  trace->ids.create(height, width, CV_32SC1);
+  trace->cos_incidence.create(height, width, CV_32FC1);
+  const Eigen::Matrix3d R_M_C = T_M_C.rotation().toRotationMatrix();
+  const Eigen::Vector3d origin = T_M_C.translation();
+  constexpr double kMaxDistance = 1e3;
+  Eigen::Matrix<double, 3, 8> directions;
+  RayHit hits[8];
+  for (int v = 0; v < height; ++v) {
+    auto* color_row = trace->color.ptr<cv::Vec3f>(v);
+    auto* depth_row = trace->depth.ptr<float>(v);
+    auto* id_row = trace->ids.ptr<int>(v);
+    auto* cos_row = trace->cos_incidence.ptr<float>(v);
+    for (int u0 = 0; u0 < width; u0 += 8) {
+      const int count = std::min(8, width - u0);
+      // Camera rays have z = 1, so the hit distance along them is the depth z.
+      for (int k = 0; k < count; ++k) directions.col(k) = R_M_C * camera_.Ray(u0 + k, v);
+      index_->Intersect8(origin, directions, count, kMaxDistance, hits);
+      for (int k = 0; k < count; ++k) {
+        const int u = u0 + k;
+        const RayHit& hit = hits[k];
+        if (!hit.hit) {
+          color_row[u] = cv::Vec3f(0.0f, 0.0f, 0.0f);
+          depth_row[u] = 0.0f;
+          id_row[u] = -1;
+          cos_row[u] = 0.0f;
+          continue;
+        }
+        const Eigen::Vector3d& n = normals_[hit.triangle];
+        const Eigen::Vector3d d = directions.col(k);
+        const double range_per_depth = d.norm();
+        const double cos_incidence = std::abs(n.dot(d)) / range_per_depth;
+        // Size of one pixel on the surface: range / focal length, stretched at grazing angles.
+        const double footprint =
+            hit.distance * range_per_depth / camera_.fx / std::max(cos_incidence, 0.1);
+        const Eigen::Vector3d p = origin + hit.distance * d;
+        const Eigen::Vector3f rgb =
+            texture_.Albedo(materials_[hit.triangle], p, n, footprint) * Shade(n);
+        color_row[u] = cv::Vec3f(rgb.z(), rgb.y(), rgb.x());  // OpenCV's BGR order.
+        depth_row[u] = static_cast<float>(hit.distance);
+        id_row[u] = hit.triangle;
+        cos_row[u] = static_cast<float>(cos_incidence);
+      }
+    }
+  }
+}
+
+void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Mat* depth) const {
+  const DepthNoiseOptions& o = options_.depth;
+  SplitMix64 rng(MixBits(seed ^ 0xDE9748ull));
+  const cv::Mat ideal = depth->clone();
+  const double k = o.disparity_subpixel_steps * camera_.fx * o.baseline_m;
+  const double cos_start = std::cos(o.grazing_start_deg * M_PI / 180.0);
+  const double cos_end = std::cos(o.grazing_end_deg * M_PI / 180.0);
+  const int rows = depth->rows;
+  const int cols = depth->cols;
+  for (int v = 0; v < rows; ++v) {
+    const float* z_row = ideal.ptr<float>(v);
+    const float* cos_row = cos_incidence.ptr<float>(v);
+    float* out = depth->ptr<float>(v);
+    for (int u = 0; u < cols; ++u) {
+      const double z = z_row[u];
+      // Every pixel draws the same numbers whatever happens to it, so one pixel's fate never
+      // shifts another's noise.
+      const double gaussian = rng.Gaussian();
+      const double grazing_draw = rng.Uniform();
+      const double edge_draw = rng.Uniform();
+      if (!(z >= o.min_depth_m && z <= o.max_depth_m)) {
+        out[u] = 0.0f;
+        continue;
+      }
+      // Grazing angles: no depth with a probability rising from 0 to 1 over [start, end].
+      const double grazing = std::clamp((cos_start - cos_row[u]) / (cos_start - cos_end), 0.0, 1.0);
+      if (grazing_draw < grazing) {
+        out[u] = 0.0f;
+        continue;
+      }
+      // The far side of a depth discontinuity is in the projector's shadow.
+      bool behind_edge = false;
+      const int du[4] = {-1, 1, 0, 0};
+      const int dv[4] = {0, 0, -1, 1};
+      for (int n = 0; n < 4; ++n) {
+        const int uu = u + du[n];
+        const int vv = v + dv[n];
+        if (uu < 0 || vv < 0 || uu >= cols || vv >= rows) continue;
+        const float neighbour = ideal.ptr<float>(vv)[uu];
+        if (neighbour > 0.0f && z - neighbour > o.discontinuity_m) behind_edge = true;
+      }
+      if (behind_edge && edge_draw < o.discontinuity_dropout) {
+        out[u] = 0.0f;
+        continue;
+      }
+      const double noisy = z + o.axial_sigma_coefficient * z * z * gaussian;
+      // Disparity is measured in 1/subpixel_steps pixel steps: quantise there, not in depth.
+      out[u] = static_cast<float>(k / std::max(1.0, std::round(k / noisy)));
+    }
+  }
+}
+
+RenderedFrame Renderer::Render(const Pose3& T_M_C, uint64_t seed, bool with_triangle_ids,
+                               const std::vector<Pose3>& exposure_poses) const {
+  Trace trace;
+  TraceView(T_M_C, &trace);
+  cv::Mat color = trace.color;
+  if (!exposure_poses.empty()) {
+    // Motion blur: average the views over the exposure (the depth sensor is not blurred).
+    color = cv::Mat::zeros(trace.color.size(), CV_32FC3);
+    Trace sub;
+    for (const Pose3& pose : exposure_poses) {
+      TraceView(pose, &sub);
+      color += sub.color;
+    }
+    color /= static_cast<double>(exposure_poses.size());
+  }
+  RenderedFrame frame;
+  frame.bgr.create(color.size(), CV_8UC3);
+  SplitMix64 rng(MixBits(seed ^ 0xC0102ull));
+  const double sigma = options_.noise ? options_.image_noise_sigma : 0.0;
+  for (int v = 0; v < color.rows; ++v) {
+    const auto* in = color.ptr<cv::Vec3f>(v);
+    auto* out = frame.bgr.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < color.cols; ++u) {
+      for (int c = 0; c < 3; ++c) {
+        const double value = 255.0 * in[u][c] + (sigma > 0.0 ? sigma * rng.Gaussian() : 0.0);
+        out[u][c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+      }
+    }
+  }
+  frame.depth_m = trace.depth;
+  if (options_.noise) AddDepthNoise(trace.cos_incidence, seed, &frame.depth_m);
+  if (with_triangle_ids) frame.triangle_ids = trace.ids;
+  return frame;
+}
+
+}  // namespace mbfuse

@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/sim/sequence_generator.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/sim/random.h"
+
+namespace mbfuse {
+namespace fs = std::filesystem;
+
+int64_t FrameStampNs(int i, double rate_hz) {
+  return std::llround(i * 1e6 / rate_hz) * 1000;
+}
+
+std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building, const Door& door,
+                                                const Pose3& T_M_C, const PinholeCamera& camera) {
+  const TriangleIndex index(building.mesh);
+  const Pose3 T_C_M = T_M_C.Inverse();
+  std::vector<Eigen::Vector2d> pixels;
+  for (const Eigen::Vector3d& corner_M : door.corners) {
+    const Eigen::Vector3d p_C = T_C_M.rotation() * corner_M + T_C_M.translation();
+    const Eigen::Vector2d uv = camera.Project(p_C);
+    constexpr double kMarginPx = 5.0;
+    if (p_C.z() <= 0.1 || uv.x() < kMarginPx || uv.y() < kMarginPx ||
+        uv.x() > camera.width - 1 - kMarginPx || uv.y() > camera.height - 1 - kMarginPx) {
+      throw std::logic_error(door.name + " is not fully in view in the first frame");
+    }
+    // Visible if the ray towards the corner hits nothing clearly in front of it.
+    const Eigen::Vector3d direction = corner_M - T_M_C.translation();
+    const RayHit hit = index.Intersect(T_M_C.translation(), direction, 2.0);
+    if (hit.hit && hit.distance < 1.0 - 0.02 / direction.norm()) {
+      throw std::logic_error(door.name + " has a hidden corner in the first frame");
+    }
+    pixels.push_back(uv);
+  }
+  return pixels;
+}
+
+void WriteModelFolder(const Building& building, const Scenario& scenario, const Pose3& T_M_C0,
+                      const PinholeCamera& camera, const std::string& model_folder) {
+  fs::create_directories(model_folder);
+  const fs::path dir(model_folder);
+  WritePly((dir / "building.ply").string(), building.mesh);
+  WriteCao((dir / "building.cao").string(), building.wireframe);
+  const Door& door = building.doors.at(static_cast<size_t>(scenario.init_door));
+  WriteVispInitFile((dir / "door.init").string(), {door.corners.begin(), door.corners.end()});
+  WriteImagePoints((dir / "door.2d.txt").string(),
+                   DoorCornersInImage(building, door, T_M_C0, camera));
+}
+
+namespace {
+
+nlohmann::json DescribeRun(const GeneratorOptions& o, const Scenario& scenario, int frames,
+                           const Building& building) {
+  const RenderOptions& r = o.render;
+  const DepthNoiseOptions& d = r.depth;
+  const BuildingOptions& b = o.building;
+  const PinholeCamera& c = o.camera;
+  nlohmann::json doors = nlohmann::json::array();
+  for (const Door& door : building.doors) {
+    nlohmann::json corners = nlohmann::json::array();
+    for (const auto& p : door.corners) corners.push_back({p.x(), p.y(), p.z()});
+    doors.push_back({{"name", door.name}, {"corners_m", corners}});
+  }
+  return {
+      {"generator", "mbfuse_gen"},
+      {"scenario", scenario.name},
+      {"description", scenario.description},
+      {"seed", o.seed},
+      {"frames", frames},
+      {"rate_hz", o.rate_hz},
+      {"duration_s", frames / o.rate_hz},
+      {"frame_convention", "groundtruth.txt holds T_M_C (camera optical frame in the model frame)"},
+      {"camera",
+       {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx},
+        {"cy", c.cy}, {"depth_scale", c.depth_scale}}},
+      {"building",
+       {{"length_m", b.length_m}, {"width_m", b.width_m}, {"corridor_width_m", b.corridor_width_m},
+        {"height_m", b.height_m}, {"door_width_m", b.door_width_m},
+        {"door_height_m", b.door_height_m}, {"door_depth_m", b.door_depth_m},
+        {"triangles", building.mesh.triangles.size()}, {"doors", doors}}},
+      {"init_door", building.doors.at(static_cast<size_t>(scenario.init_door)).name},
+      {"render",
+       {{"noise", r.noise}, {"image_noise_sigma", r.image_noise_sigma},
+        {"motion_blur_samples", r.motion_blur_samples}, {"exposure_s", o.exposure_s},
+        {"texture_seed", r.texture_seed},
+        {"depth_noise",
+         {{"model", "sigma_z = c z^2 (Khoshelham & Elberink 2012), disparity quantisation"},
+          {"axial_sigma_coefficient", d.axial_sigma_coefficient}, {"baseline_m", d.baseline_m},
+          {"disparity_subpixel_steps", d.disparity_subpixel_steps},
+          {"min_depth_m", d.min_depth_m}, {"max_depth_m", d.max_depth_m},
+          {"grazing_start_deg", d.grazing_start_deg}, {"grazing_end_deg", d.grazing_end_deg},
+          {"discontinuity_m", d.discontinuity_m},
+          {"discontinuity_dropout", d.discontinuity_dropout}}}}},
+      {"files",
+       {{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"},
+        {"init_points_3d", "model/door.init"}, {"init_points_2d", "model/door.2d.txt"}}},
+  };
+}
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+GenerationReport GenerateSequence(const GeneratorOptions& o, const std::string& folder,
+                                  const std::function<void(int, int)>& progress) {
+  if (!(o.rate_hz > 0.0)) throw std::invalid_argument("rate_hz must be positive");
+  if (o.frames < 0) throw std::invalid_argument("frames must not be negative");
+  const Building building = MakeBuilding(o.building);
+  const Scenario scenario = MakeScenario(o.scenario, building);
+  const int whole = static_cast<int>(std::floor(scenario.duration_s() * o.rate_hz)) + 1;
+  const int frames = o.frames > 0 ? std::min(o.frames, whole) : whole;
+
+  const Renderer renderer(building, o.camera, o.render);
+  TumSequenceWriter writer(folder, o.camera);
+  WriteModelFolder(building, scenario, ScenarioPose(scenario, 0.0, o.seed), o.camera,
+                   (fs::path(folder) / "model").string());
+  std::ofstream(fs::path(folder) / "scenario.json")
+      << DescribeRun(o, scenario, frames, building).dump(2) << '\n';
+
+  GenerationReport report;
+  std::vector<StampedPose> groundtruth;
+  for (int i = 0; i < frames; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const int64_t t_ns = FrameStampNs(i, o.rate_hz);
+    const double t = t_ns * 1e-9;
+    const Pose3 T_M_C = ScenarioPose(scenario, t, o.seed);
+    std::vector<Pose3> exposure;
+    for (int k = 0; o.render.motion_blur_samples > 1 && k < o.render.motion_blur_samples; ++k) {
+      const double offset = (k / (o.render.motion_blur_samples - 1.0) - 0.5) * o.exposure_s;
+      exposure.push_back(ScenarioPose(scenario, t + offset, o.seed));
+    }
+    const RenderedFrame frame =
+        renderer.Render(T_M_C, MixBits(o.seed * 1000003 + static_cast<uint64_t>(i)), false,
+                        exposure);
+    report.render_ms.push_back(MillisecondsSince(start));
+    writer.Write(t_ns, frame.bgr, frame.depth_m);
+    groundtruth.push_back({t_ns, T_M_C, Matrix6d::Zero()});
+    report.frame_ms.push_back(MillisecondsSince(start));
+    if (progress) progress(i + 1, frames);
+  }
+  writer.WriteGroundTruth(groundtruth);
+  report.frames = frames;
+  return report;
+}
+
+}  // namespace mbfuse

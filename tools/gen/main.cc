@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// mbfuse_gen: renders a synthetic RGB-D sequence of a camera moving through a building whose model
+// is known, with exact ground truth (DESIGN.md, "Executables").
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/sim/sequence_generator.h"
+
+int main(int argc, char** argv) {
+  mbfuse::GeneratorOptions options;
+  std::string out;
+  bool no_noise = false;
+  bool quiet = false;
+  std::string names;
+  for (const std::string& n : mbfuse::ScenarioNames()) names += (names.empty() ? "" : ", ") + n;
+  CLI::App app{"Render a synthetic RGB-D sequence (TUM layout, exact ground truth, ViSP model)."};
+  app.add_option("--scenario", options.scenario, "One of: " + names)->required();
+  app.add_option("--out", out, "Output folder (created)")->required();
+  app.add_option("--frames", options.frames, "Frames to render (default: the whole scenario)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", options.seed, "Seed of every noise draw and of the hand-held shake");
+  app.add_option("--rate", options.rate_hz, "Frame rate, Hz")->check(CLI::PositiveNumber);
+  app.add_option("--motion-blur", options.render.motion_blur_samples,
+                 "Renders averaged over the exposure (1 = no blur)")
+      ->check(CLI::Range(1, 32));
+  app.add_flag("--no-noise", no_noise, "Ideal images and exact depth (for tests)");
+  app.add_flag("--quiet", quiet, "No progress line");
+  CLI11_PARSE(app, argc, argv);
+  options.render.noise = !no_noise;
+  try {
+    const mbfuse::GenerationReport report = mbfuse::GenerateSequence(
+        options, out, [&](int done, int total) {
+          if (quiet) return;
+          if (done % 10 == 0 || done == total) {
+            std::fprintf(stderr, "\rmbfuse_gen: %s frame %d/%d", options.scenario.c_str(), done,
+                         total);
+            if (done == total) std::fprintf(stderr, "\n");
+          }
+        });
+    const mbfuse::SampleSummary render = mbfuse::Summarize(report.render_ms);
+    std::printf("%s: %d frames in %s; render ms median %.1f p95 %.1f\n", options.scenario.c_str(),
+                report.frames, out.c_str(), render.median, render.p95);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbfuse_gen: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
