@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mbfuse needs, only those that are missing. Needs root (or sudo).
 set -euo pipefail
-packages=(cmake ninja-build g++ ccache libceres-dev libeigen3-dev libsuitesparse-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev)
+# Estimator: Ceres, Eigen, SuiteSparse. Frontends: OpenCV (images, features, contrib's rgbd
+# odometry), ViSP and its dataset, OpenNI2, Embree (ray casts and closest points). Tools and tests:
+# CLI11, nlohmann-json, GoogleTest, Google Benchmark.
+packages=(cmake ninja-build g++ ccache pkg-config libceres-dev libeigen3-dev libsuitesparse-dev
+          libopencv-dev libopencv-contrib-dev libvisp-dev visp-images-data libopenni2-dev
+          libembree-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
+          nlohmann-json3-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

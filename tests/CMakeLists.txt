@@ -41,6 +41,23 @@ add_subdirectory(install)
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(frontends_test LABEL unit SOURCES
     frontends/geometry_test.cc
-    frontends/scenario_test.cc)
-  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model)
+    frontends/io_test.cc
+    frontends/renderer_test.cc
+    frontends/scenario_test.cc
+    frontends/sequence_test.cc)
+  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model opencv_imgcodecs
+    opencv_imgproc)
+endif()
+
+if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
+  mbfuse_add_test_suite(openni2_test LABEL unit SOURCES frontends/openni2_test.cc)
+  target_link_libraries(openni2_test PRIVATE mbfuse::openni2)
+endif()
+
+# ViSP checks of our files (the model tracker frontend builds on them).
+if(MBFUSE_BUILD_FRONTENDS)
+  find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_mbt)
+  mbfuse_add_test_suite(visp_model_test LABEL unit SOURCES frontends/visp_model_test.cc)
+  target_link_libraries(visp_model_test PRIVATE mbfuse::sim mbfuse::evaluation visp_core visp_mbt
+    opencv_imgproc)
 endif()

@@ -29,8 +29,6 @@ struct OpenNI2Source::Impl {
   openni::VideoStream depth;
   openni::VideoStream color;
   bool has_color = false;
-  bool initialized = false;
-  bool dummy = false;
   PinholeCamera camera;
   int frames = -1;  // Known for recordings.
   int next = 0;
@@ -46,18 +44,17 @@ struct OpenNI2Source::Impl {
       color.destroy();
     }
     if (device.isValid()) device.close();
-    // OpenNI2's Dummy driver never joins its stream threads, so unloading it in shutdown() crashes
-    // the process (measured: SIGSEGV after a clean close); leave OpenNI2 loaded for it.
-    if (initialized && !dummy) openni::OpenNI::shutdown();
+    // No OpenNI::shutdown(): it unloads every driver, and OpenNI2's Dummy driver never joins its
+    // stream threads, so any shutdown after a Dummy device was opened crashes the process
+    // (measured: SIGSEGV, even from a later source). Closing the device frees the sensor; the
+    // library itself stays loaded until exit, and initialize() is safe to call again.
   }
 };
 
 OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.options = options;
-  s.dummy = options.uri == "Dummy" || options.uri == "Oz" || options.uri == "PingPong";
   Check(openni::OpenNI::initialize(), "initialize");
-  s.initialized = true;
   if (options.uri.empty()) {
     openni::Array<openni::DeviceInfo> devices;
     openni::OpenNI::enumerateDevices(&devices);

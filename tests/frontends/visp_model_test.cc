@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The generator's wireframe as ViSP itself sees it: vpMbGenericTracker loads the .cao and, at the
+// ground-truth pose, projects it onto the rendered image's edges.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+#include <visp3/mbt/vpMbGenericTracker.h>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/sim/sequence_generator.h"
+#include "testing/temp_dir.h"
+
+namespace mbfuse {
+namespace {
+
+vpHomogeneousMatrix ToVisp(const Pose3& T) {
+  vpHomogeneousMatrix M;
+  const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) M[r][c] = R(r, c);
+    M[r][3] = T.translation()[r];
+  }
+  return M;
+}
+
+struct Projection {
+  int segments = 0;
+  std::vector<double> offsets_px;  // |image edge - projected segment| at samples with contrast.
+};
+
+Projection ProjectWithVisp(const std::string& cao, const Pose3& T_M_C, const cv::Mat& bgr,
+                           const PinholeCamera& camera) {
+  vpMbGenericTracker tracker(1, vpMbGenericTracker::EDGE_TRACKER);
+  vpCameraParameters cam;
+  cam.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
+  tracker.setCameraParameters(cam);
+  tracker.setNearClippingDistance(0.1);
+  tracker.setFarClippingDistance(30.0);
+  tracker.setClipping(tracker.getClipping() | vpPolygon3D::FOV_CLIPPING);
+  tracker.loadModel(cao);
+  cv::Mat gray;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  vpImage<unsigned char> I;
+  vpImageConvert::convert(gray, I);
+  const vpHomogeneousMatrix cMo = ToVisp(T_M_C.Inverse());
+  tracker.initFromPose(I, cMo);
+  cv::Mat g;
+  gray.convertTo(g, CV_32F);
+  Projection projection;
+  for (const std::vector<double>& item : tracker.getModelForDisplay(camera.width, camera.height, cMo, cam)) {
+    if (item.empty() || item[0] != 0) continue;  // Lines only: {0, i1, j1, i2, j2}.
+    ++projection.segments;
+    const Eigen::Vector2d a(item[2], item[1]);
+    const Eigen::Vector2d b(item[4], item[3]);
+    const double length = (b - a).norm();
+    if (length < 20) continue;
+    const Eigen::Vector2d d = (b - a) / length;
+    const Eigen::Vector2d n(-d.y(), d.x());
+    for (double s = 6; s < length - 6; s += 3) {
+      const Eigen::Vector2d p = a + s * d;
+      double best = 0, best_offset = 0;
+      for (double o = -3; o <= 3; o += 0.25) {
+        const Eigen::Vector2d q1 = p + (o - 0.5) * n;
+        const Eigen::Vector2d q2 = p + (o + 0.5) * n;
+        if (q1.minCoeff() < 1 || q2.minCoeff() < 1 || q1.x() > camera.width - 2 ||
+            q2.x() > camera.width - 2 || q1.y() > camera.height - 2 || q2.y() > camera.height - 2) {
+          continue;
+        }
+        cv::Mat patch1, patch2;
+        cv::getRectSubPix(g, cv::Size(1, 1), cv::Point2f(q1.x(), q1.y()), patch1);
+        cv::getRectSubPix(g, cv::Size(1, 1), cv::Point2f(q2.x(), q2.y()), patch2);
+        const double step = std::abs(patch2.at<float>(0, 0) - patch1.at<float>(0, 0));
+        if (step > best) {
+          best = step;
+          best_offset = o;
+        }
+      }
+      if (best > 12.0) projection.offsets_px.push_back(std::abs(best_offset));
+    }
+  }
+  return projection;
+}
+
+double FractionWithin(const std::vector<double>& values, double limit) {
+  int within = 0;
+  for (double v : values) within += v <= limit;
+  return values.empty() ? 0.0 : within / static_cast<double>(values.size());
+}
+
+TEST(VispModelTest, TrackerLoadsTheCaoAndProjectsItOntoTheRenderedEdges) {
+  testing::TempDir dir;
+  const Building building = MakeBuilding();
+  const PinholeCamera camera = KinectCamera();
+  WriteCao(dir / "building.cao", building.wireframe);
+  RenderOptions options;
+  options.noise = false;
+  const Renderer renderer(building, camera, options);
+  for (const std::string& name : {"door_sweep", "hallway"}) {
+    SCOPED_TRACE(name);
+    const Pose3 pose = ScenarioPose(MakeScenario(name, building), 0.0, 1);
+    const cv::Mat image = renderer.Render(pose, 1).bgr;
+    const Projection at_truth = ProjectWithVisp(dir / "building.cao", pose, image, camera);
+    EXPECT_GE(at_truth.segments, 6);
+    ASSERT_GT(at_truth.offsets_px.size(), 100u);
+    EXPECT_LE(Percentile(at_truth.offsets_px, 50), 0.5);
+    const double aligned = FractionWithin(at_truth.offsets_px, 0.5);
+    EXPECT_GT(aligned, 0.8);
+    // Negative control: turned by 1 degree sideways and 0.5 up, the projection moves by about
+    // (9, 4.5) px and misses horizontal and vertical edges alike.
+    const Eigen::Vector3d w = Eigen::Vector3d(0.5, 1.0, 0.0) * M_PI / 180.0;
+    const Pose3 off(pose.translation(),
+                    pose.rotation() * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized())));
+    const double misaligned =
+        FractionWithin(ProjectWithVisp(dir / "building.cao", off, image, camera).offsets_px, 0.5);
+    EXPECT_LT(misaligned, aligned - 0.5);
+  }
+}
+
+}  // namespace
+}  // namespace mbfuse
