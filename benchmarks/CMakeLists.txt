@@ -9,3 +9,10 @@ if(MBFUSE_BUILD_BENCHMARKS)
   target_link_libraries(smoother_benchmark PRIVATE mbfuse::estimator mbfuse::simulation benchmark::benchmark)
   mbfuse_set_warnings(smoother_benchmark)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  add_executable(mbfuse_render_bench render_bench.cc)
+  target_link_libraries(mbfuse_render_bench PRIVATE mbfuse::sim mbfuse::evaluation CLI11::CLI11
+    nlohmann_json::nlohmann_json opencv_core)
+  mbfuse_set_warnings(mbfuse_render_bench)
+endif()

@@ -51,7 +51,8 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
   mbfuse_add_test_suite(openni2_test LABEL unit SOURCES frontends/openni2_test.cc)
-  target_link_libraries(openni2_test PRIVATE mbfuse::openni2)
+  target_include_directories(openni2_test PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(openni2_test PRIVATE mbfuse::openni2 ${MBFUSE_OPENNI2_LIBRARIES})
 endif()
 
 # ViSP checks of our files (the model tracker frontend builds on them).

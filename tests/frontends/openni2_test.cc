@@ -2,6 +2,7 @@
 // OpenNI2 without hardware: its "Dummy" driver exercises the streaming path.
 #include "mbfuse/io/openni2_source.h"
 
+#include <OpenNI.h>
 #include <gtest/gtest.h>
 
 #include "testing/temp_dir.h"
@@ -36,6 +37,42 @@ TEST(OpenNI2SourceTest, NoDeviceOrNoFileIsOneClearError) {
   }
   MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({"/nonexistent/recording.oni", 500}), std::runtime_error,
                            "recording.oni");
+}
+
+TEST(OpenNI2SourceTest, UnplayableRecordingIsRefusedInsteadOfBlocking) {
+  // OpenNI2 records its Dummy device without the cropping property, and its player then delivers
+  // no frame and blocks in readFrame (measured). Opening such a file must fail at once.
+  testing::TempDir dir;
+  const std::string path = dir / "dummy.oni";
+  ASSERT_EQ(openni::OpenNI::initialize(), openni::STATUS_OK);
+  {
+    openni::Device device;
+    ASSERT_EQ(device.open("Dummy"), openni::STATUS_OK);
+    openni::VideoStream depth, color;
+    ASSERT_EQ(depth.create(device, openni::SENSOR_DEPTH), openni::STATUS_OK);
+    ASSERT_EQ(color.create(device, openni::SENSOR_COLOR), openni::STATUS_OK);
+    depth.start();
+    color.start();
+    openni::Recorder recorder;
+    ASSERT_EQ(recorder.create(path.c_str()), openni::STATUS_OK);
+    recorder.attach(depth, false);
+    recorder.attach(color, false);
+    recorder.start();
+    openni::VideoFrameRef frame;
+    for (int i = 0; i < 3; ++i) {
+      depth.readFrame(&frame);
+      color.readFrame(&frame);
+    }
+    recorder.stop();
+    recorder.destroy();
+    depth.stop();
+    color.stop();
+    depth.destroy();
+    color.destroy();
+    device.close();
+  }
+  MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({path, 500}), std::runtime_error, "dummy.oni",
+                           "cropping");
 }
 
 }  // namespace

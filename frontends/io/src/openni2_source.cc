@@ -82,6 +82,15 @@ OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_un
     playback->setSpeed(-1.0f);  // Manual: one frame per readFrame.
     playback->setRepeatEnabled(false);
     s.frames = playback->getNumberOfFrames(s.depth);
+    // OpenNI2's player drops every frame of a stream whose recording lacks the cropping property
+    // (recordings of its Dummy device are like that), and readFrame then blocks forever: refuse.
+    OniCropping cropping;
+    if (s.depth.getProperty(ONI_STREAM_PROPERTY_CROPPING, &cropping) != openni::STATUS_OK ||
+        s.color.getProperty(ONI_STREAM_PROPERTY_CROPPING, &cropping) != openni::STATUS_OK) {
+      throw std::runtime_error("OpenNI2: " + options.uri +
+                               ": the recording lacks the stream cropping property, so OpenNI2 "
+                               "cannot play its frames back (recorded from a Dummy device?)");
+    }
   }
   Check(s.depth.start(), "cannot start the depth stream");
   Check(s.color.start(), "cannot start the colour stream");

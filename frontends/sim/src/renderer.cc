@@ -150,7 +150,7 @@ RenderedFrame Renderer::Render(const Pose3& T_M_C, uint64_t seed, bool with_tria
     auto* out = frame.bgr.ptr<cv::Vec3b>(v);
     for (int u = 0; u < color.cols; ++u) {
       for (int c = 0; c < 3; ++c) {
-        const double value = 255.0 * in[u][c] + (sigma > 0.0 ? sigma * rng.Gaussian() : 0.0);
+        const double value = 255.0 * in[u][c] + (sigma > 0.0 ? sigma * rng.FastGaussian() : 0.0);
         out[u][c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
       }
     }

@@ -13,8 +13,8 @@ namespace {
 
 // Value noise in [0, 1]: hashed values on the integer lattice, smoothly interpolated.
 float LatticeValue(int64_t i, int64_t j, uint64_t seed) {
-  const uint64_t h = MixBits(seed ^ MixBits(static_cast<uint64_t>(i) * 0x8CB92BA72F3D8DD7ull +
-                                            static_cast<uint64_t>(j)));
+  const uint64_t h = MixBits(seed ^ (static_cast<uint64_t>(i) * 0x8CB92BA72F3D8DD7ull) ^
+                             (static_cast<uint64_t>(j) * 0xD6E8FEB86659FD93ull));
   return static_cast<float>(h >> 40) * (1.0f / 16777216.0f);
 }
 

@@ -25,6 +25,16 @@ class SplitMix64 {
   }
   /// Uniform in [0, 1).
   double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+  /// Approximately standard normal, cheaply: the sum of four 16-bit uniforms (Irwin-Hall), scaled
+  /// to unit variance. Tails end at +-3.5 sigma; good enough for image noise, which needs millions
+  /// of draws per frame.
+  double FastGaussian() {
+    const uint64_t bits = Next();
+    const double sum = static_cast<double>((bits & 0xFFFF) + ((bits >> 16) & 0xFFFF) +
+                                           ((bits >> 32) & 0xFFFF) + (bits >> 48)) /
+                       65536.0;
+    return (sum - 2.0) * 1.7320508075688772;  // Var of the sum of 4 U(0,1) is 1/3.
+  }
   /// Standard normal (Box-Muller; one of the pair is kept for the next call).
   double Gaussian() {
     if (has_spare_) {
