@@ -16,3 +16,10 @@ if(MBFUSE_BUILD_FRONTENDS)
     nlohmann_json::nlohmann_json opencv_core)
   mbfuse_set_warnings(mbfuse_render_bench)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  add_executable(mbfuse_tracker_bench tracker_bench.cc)
+  target_link_libraries(mbfuse_tracker_bench PRIVATE mbfuse::model_tracker mbfuse::model
+    mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
+  mbfuse_set_warnings(mbfuse_tracker_bench)
+endif()

@@ -1,8 +1,9 @@
 # Frontends: everything that touches images, SDKs and files (DESIGN.md, "Layout").
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(embree 3 REQUIRED)
 
 add_subdirectory(geometry)
 add_subdirectory(model)
 add_subdirectory(io)
 add_subdirectory(sim)
+add_subdirectory(model_tracker)

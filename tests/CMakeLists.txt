@@ -62,3 +62,8 @@ if(MBFUSE_BUILD_FRONTENDS)
   target_link_libraries(visp_model_test PRIVATE mbfuse::sim mbfuse::evaluation visp_core visp_mbt
     opencv_imgproc)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc)
+  target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)
+endif()

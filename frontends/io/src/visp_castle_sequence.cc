@@ -175,4 +175,55 @@ FrameResult VispCastleSequence::Next() {
   return result;
 }
 
+Pose3 ReadVispPoseFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  double v[6];
+  for (double& x : v) {
+    if (!(in >> x) || !std::isfinite(x)) {
+      throw std::runtime_error(path + ": expected 6 numbers (tx ty tz thetaux thetauy thetauz)");
+    }
+  }
+  const Eigen::Vector3d theta_u(v[3], v[4], v[5]);
+  const double angle = theta_u.norm();
+  const Eigen::Quaterniond q = angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta_u / angle))
+                                           : Eigen::Quaterniond::Identity();
+  return Pose3(Eigen::Vector3d(v[0], v[1], v[2]), q);
+}
+
+VispImageSequence::VispImageSequence(const std::string& pattern, int first_index,
+                                     const std::string& camera_xml, double rate_hz)
+    : pattern_(pattern), first_index_(first_index), rate_hz_(rate_hz) {
+  while (fs::exists(Numbered(pattern, first_index + frames_))) ++frames_;
+  if (frames_ == 0) throw std::runtime_error(Numbered(pattern, first_index) + ": no such image");
+  const cv::Mat first = cv::imread(Numbered(pattern, first_index), cv::IMREAD_GRAYSCALE);
+  if (first.empty()) throw std::runtime_error(Numbered(pattern, first_index) + ": unreadable image");
+  camera_ = ReadVispCameraXml(camera_xml, first.cols, first.rows);
+  camera_.depth_scale = 1000.0;
+}
+
+std::string VispImageSequence::description() const {
+  return "ViSP images " + pattern_ + ": " + std::to_string(frames_) + " frames, no depth";
+}
+
+FrameResult VispImageSequence::Next() {
+  FrameResult result;
+  if (next_ >= frames_) return result;
+  const int i = next_++;
+  const std::string path = Numbered(pattern_, first_index_ + i);
+  result.frame.index = i;
+  result.frame.t_ns = static_cast<int64_t>(std::llround(i * 1e9 / rate_hz_));
+  result.frame.camera = camera_;
+  const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (gray.empty()) {
+    result.status = FrameStatus::kSkipped;
+    result.message = path + ": missing or unreadable image";
+    return result;
+  }
+  cv::cvtColor(gray, result.frame.bgr, cv::COLOR_GRAY2BGR);
+  result.frame.depth_m = cv::Mat::zeros(gray.size(), CV_32FC1);
+  result.status = FrameStatus::kFrame;
+  return result;
+}
+
 }  // namespace mbfuse

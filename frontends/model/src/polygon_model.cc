@@ -111,6 +111,16 @@ class CommentedLineReader {
 
 }  // namespace
 
+void AppendModel(const PolygonModel& other, PolygonModel* model) {
+  const int offset = static_cast<int>(model->points.size());
+  model->points.insert(model->points.end(), other.points.begin(), other.points.end());
+  for (PolygonFace face : other.faces) {
+    for (int& v : face.vertices) v += offset;
+    model->faces.push_back(face);
+  }
+  for (auto line : other.lines) model->lines.push_back({line[0] + offset, line[1] + offset});
+}
+
 void WriteCao(const std::string& path, const PolygonModel& model) {
   ValidatePolygonModel(model, path);
   std::ofstream out = OpenForWriting(path);
@@ -143,23 +153,35 @@ PolygonModel ReadCao(const std::string& path) {
   }
   PolygonModel model;
   std::istringstream words = reader.NextOrThrow("the point count");
-  if (words.str().find("load(") != std::string::npos) {
-    throw reader.Error("load(...) of sub-models is not supported; flatten the model");
+  // load("part.cao") lines include sub-models, relative to this file's folder.
+  while (words.str().find("load(") != std::string::npos) {
+    const std::string line = words.str();
+    const size_t open = line.find('"');
+    const size_t close = line.find('"', open + 1);
+    if (open == std::string::npos || close == std::string::npos) {
+      throw reader.Error("expected load(\"file.cao\")");
+    }
+    const std::string part = line.substr(open + 1, close - open - 1);
+    const size_t slash = path.find_last_of('/');
+    const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    AppendModel(ReadCao(folder + part), &model);
+    words = reader.NextOrThrow("the point count");
   }
+  PolygonModel own;
   int count = -1;
   if (!(words >> count) || count < 0) throw reader.Error("expected the number of points");
   for (int i = 0; i < count; ++i) {
     std::istringstream point = reader.NextOrThrow("point " + std::to_string(i));
     Eigen::Vector3d p;
     if (!(point >> p.x() >> p.y() >> p.z())) throw reader.Error("malformed point");
-    model.points.push_back(p);
+    own.points.push_back(p);
   }
   const int line_count = reader.ReadCount("lines");
   for (int i = 0; i < line_count; ++i) {
     std::istringstream line = reader.NextOrThrow("line " + std::to_string(i));
     std::array<int, 2> l{};
     if (!(line >> l[0] >> l[1])) throw reader.Error("malformed line");
-    model.lines.push_back(l);
+    own.lines.push_back(l);
   }
   const int faces_from_lines = reader.ReadCount("faces from lines");
   for (int i = 0; i < faces_from_lines; ++i) {
@@ -173,7 +195,7 @@ PolygonModel ReadCao(const std::string& path) {
       if (!(face >> index) || index < 0 || index >= line_count) {
         throw reader.Error("face uses a line that does not exist");
       }
-      edges.push_back(model.lines[index]);
+      edges.push_back(own.lines[index]);
     }
     PolygonFace polygon;
     int current = edges[0][1];
@@ -189,7 +211,7 @@ PolygonModel ReadCao(const std::string& path) {
         throw reader.Error("face lines do not form a loop");
       }
     }
-    model.faces.push_back(polygon);
+    own.faces.push_back(polygon);
   }
   const int faces_from_points = reader.ReadCount("faces from points");
   for (int i = 0; i < faces_from_points; ++i) {
@@ -206,7 +228,7 @@ PolygonModel ReadCao(const std::string& path) {
     while (face >> option) {
       if (option.rfind("name=", 0) == 0) polygon.name = option.substr(5);
     }
-    model.faces.push_back(polygon);
+    own.faces.push_back(polygon);
   }
   std::istringstream rest;
   if (reader.Next(&rest)) {
@@ -219,6 +241,7 @@ PolygonModel ReadCao(const std::string& path) {
       if (circles != 0) throw reader.Error("circles are not supported");
     }
   }
+  AppendModel(own, &model);
   try {
     ValidatePolygonModel(model, path);
   } catch (const std::invalid_argument& e) {

@@ -43,8 +43,8 @@ struct Look {
 
 Look LookOf(Material material) {
   switch (material) {
-    case Material::kWall: return {{0.86f, 0.82f, 0.74f}, 0.6f, 0.35f, 2.0, 7};
-    case Material::kFloor: return {{0.58f, 0.47f, 0.36f}, 0.7f, 0.35f, 2.0, 7};
+    case Material::kWall: return {{0.86f, 0.82f, 0.74f}, 0.4f, 0.2f, 2.0, 7};
+    case Material::kFloor: return {{0.58f, 0.47f, 0.36f}, 0.5f, 0.25f, 2.0, 7};
     case Material::kCeiling: return {{0.92f, 0.92f, 0.90f}, 0.5f, 0.3f, 1.0, 6};
     case Material::kDoorLeaf: return {{0.50f, 0.31f, 0.17f}, 0.8f, 0.4f, 3.0, 6};
     case Material::kDoorFrame: return {{0.30f, 0.31f, 0.36f}, 0.3f, 0.0f, 4.0, 4};

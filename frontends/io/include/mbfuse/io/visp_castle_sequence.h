@@ -49,6 +49,31 @@ class VispCastleSequence final : public FrameSource {
   std::vector<StampedPose> groundtruth_;
 };
 
+/// A ViSP image sequence without depth or ground truth (e.g. mbt/cube/image%04d.pgm, or the real
+/// castel sequence's colour images): grey images by printf pattern from `first_index` until one is
+/// missing, intrinsics from a ViSP tracker XML, stamped at rate_hz. Depth is all zero (none).
+class VispImageSequence final : public FrameSource {
+ public:
+  VispImageSequence(const std::string& pattern, int first_index, const std::string& camera_xml,
+                    double rate_hz = 30.0);
+  FrameResult Next() override;
+  const PinholeCamera& camera() const override { return camera_; }
+  int size() const override { return frames_; }
+  std::string description() const override;
+
+ private:
+  std::string pattern_;
+  int first_index_;
+  double rate_hz_;
+  PinholeCamera camera_;
+  int frames_ = 0;
+  int next_ = 0;
+};
+
+/// Reads a ViSP `.pos` file: the pose vector of cMo, "tx ty tz thetaux thetauy thetauz" (metres,
+/// radians; one number a line or all on one), as a Pose3 (= T_C_M).
+Pose3 ReadVispPoseFile(const std::string& path);
+
 /// Installed location of ViSP's dataset (`/usr/share/visp-images-data/ViSP-images`), or the
 /// VISP_INPUT_IMAGE_PATH environment variable's ViSP-images folder when set.
 std::string VispImagesRoot();

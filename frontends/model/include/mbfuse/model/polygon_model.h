@@ -35,8 +35,11 @@ void ValidatePolygonModel(const PolygonModel& model, const std::string& where);
 /// Writes ViSP's `.cao` V1 format (points, lines, no faces from lines, faces from points, no
 /// cylinders, no circles).
 void WriteCao(const std::string& path, const PolygonModel& model);
-/// Reads the subset of `.cao` V1 that WriteCao writes plus faces from lines; `load(...)`,
-/// cylinders and circles are rejected with an error naming the file and line.
+/// Appends `other` to `model`, re-indexing its faces and lines.
+void AppendModel(const PolygonModel& other, PolygonModel* model);
+/// Reads `.cao` V1: points, lines, faces from lines, faces from points, and load("part.cao")
+/// sub-models (relative to the file, flattened). Cylinders and circles are rejected with an error
+/// naming the file and line, as is anything malformed.
 PolygonModel ReadCao(const std::string& path);
 
 /// ViSP's initClick file: the 3D points a user clicks in the first image (metres, frame M).

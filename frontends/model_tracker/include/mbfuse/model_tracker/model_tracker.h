@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mbfuse/estimator/types.h"
+#include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/io/frame_source.h"
+
+namespace mbfuse {
+
+/// Settings of the model-based tracker. ViSP's own defaults are given where ours differ (ViSP 3.5,
+/// vpMbTracker/vpMe constructors); see ../shared/notes/visp35.md for what each does.
+struct ModelTrackerOptions {
+  // Features. Moving edges always; dense depth (point-to-plane on the registered depth) optional.
+  bool use_depth = false;
+  bool use_klt = false;  ///< KLT points on the model faces (ViSP: off unless asked).
+
+  // Moving edges (vpMe). ViSP defaults: mask 5, 180 masks, range 4, threshold 10000, mu 0.5/0.5,
+  // sample step 10.
+  int me_mask_size = 5;
+  int me_mask_number = 180;
+  int me_range_px = 8;         ///< Search range along the edge normal: how far off a hint may be.
+  double me_threshold = 5000;  ///< ViSP 3.5's raw contrast threshold (not 3.6's normalised one).
+  double me_mu1 = 0.5;
+  double me_mu2 = 0.5;
+  double me_sample_step_px = 4;
+  double good_moving_edges_ratio = 0.4;  ///< ViSP's testTracking ratio (default 0.4).
+
+  // Visibility. ViSP defaults: NO clipping, near 0.001 m, far 100 m, angles 89/89 deg, no scanline
+  // test. Ours clip at a near plane and to the field of view, so that model parts behind the
+  // camera are never projected (the paper's fault). The scanline occlusion test is off by default
+  // (ViSP's too): it costs 2-7 ms a frame here; turn it on where walls hide each other.
+  bool clipping = true;  ///< false: ViSP's default NO_CLIPPING (only to show the fault in tests).
+  double near_clip_m = 0.1;
+  double far_clip_m = 25.0;
+  bool fov_clipping = true;
+  bool scanline_visibility = false;
+  double angle_appear_deg = 70.0;
+  double angle_disappear_deg = 80.0;
+  int depth_sampling_step_px = 4;  ///< Dense depth: every n-th pixel (ViSP default 2).
+
+  // Validity: a frame is "no measurement" unless all of these hold.
+  double min_visible_model_px = 150.0;  ///< Total projected length of model edges at the start pose.
+  int min_edge_features = 40;
+  double max_projection_error_deg = 35.0;  ///< Absolute ceiling (45 = random alignment).
+  /// Above the sequence's own baseline (25th percentile of the last accepted frames) by more.
+  double projection_error_margin_deg = 5.0;
+  int baseline_frames = 60;
+  /// From the hint within one frame: a tracker started from a good prediction that ends farther
+  /// away has locked onto the wrong edges (measured on hallway: all false-valid frames).
+  double max_jump_m = 0.08;
+  double max_jump_deg = 3.0;
+  /// Without a hint the start is the previous pose, and the camera's own motion counts too.
+  double max_unhinted_jump_m = 0.3;
+  double max_unhinted_jump_deg = 15.0;
+
+  // Covariance (DESIGN.md's tangent: dp in M, dtheta in C): the inverse of the Gauss-Newton
+  // information of 1-px point-to-line errors sampled along the visible model edges at the tracked
+  // pose, times `information_inflation` (calibrated so its NEES against ground truth is near 6,
+  // see benchmarks/README.md), plus floors. A view whose edges leave some direction weaker than
+  // the max_sigma limits (a corridor seen only as long parallel lines says nothing about motion
+  // along it) is "no measurement" (kDegenerate) rather than a confident wrong pose.
+  double information_inflation = 7.0;
+  double sigma_position_floor_m = 0.003;
+  double sigma_rotation_floor_rad = 0.002;
+  double max_sigma_position_m = 0.10;
+  double max_sigma_rotation_deg = 3.0;
+};
+
+/// Why a frame gave no measurement.
+enum class TrackStatus {
+  kValid,
+  kNotInitialized,
+  kModelNotInView,
+  kLost,              ///< ViSP threw (too few features, rank deficiency, ...).
+  kNonFinitePose,
+  kTooFewFeatures,
+  kProjectionError,   ///< Edges do not fit the image well enough.
+  kJump,
+  kDegenerate,        ///< The visible model does not pin the pose down (see max_sigma_*).
+  kBadInput,          ///< Frame of the wrong size or type.
+};
+const char* ToString(TrackStatus status);
+
+struct TrackResult {
+  TrackStatus status = TrackStatus::kNotInitialized;
+  std::string reason;                 ///< Human-readable detail for anything but kValid.
+  std::optional<AbsolutePose> pose;   ///< Set when valid: T_M_C with its covariance.
+  Pose3 tracked_T_M_C;                ///< What ViSP ended at (also when rejected), for diagnostics.
+  double projection_error_deg = 90.0;
+  double baseline_deg = 0.0;          ///< The running baseline the error was judged against.
+  int edge_features = 0;
+  int depth_features = 0;
+  bool reinitialized = false;         ///< Started from initFromPose (after a failure) this frame.
+  double time_ms = 0.0;
+
+  bool valid() const { return status == TrackStatus::kValid; }
+};
+
+/// ViSP's vpMbGenericTracker behind our types: a wireframe (.cao or .wrl) in frame M, frames in,
+/// absolute poses T_M_C with calibrated covariances out, or "no measurement" and why. Never throws
+/// from Track(); ViSP exceptions and its silent NaN poses become statuses.
+class ModelTracker {
+ public:
+  /// Throws std::runtime_error naming the file if the model cannot be loaded.
+  ModelTracker(const std::string& model_path, const PinholeCamera& camera,
+               const ModelTrackerOptions& options = {});
+  ~ModelTracker();
+  ModelTracker(const ModelTracker&) = delete;
+  ModelTracker& operator=(const ModelTracker&) = delete;
+
+  /// Initialises from a known pose (e.g. ground truth, or the estimator's).
+  void InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C);
+  /// Initialises from >= 4 2D-3D correspondences (pixels u,v of model points), as a user clicking
+  /// the first door does; returns the pose found. Throws std::invalid_argument for fewer than 4
+  /// points or mismatched lists, std::runtime_error if ViSP finds no pose.
+  Pose3 InitFromPoints(const RgbdFrame& frame, const std::vector<Eigen::Vector3d>& points_M,
+                       const std::vector<Eigen::Vector2d>& pixels);
+
+  /// Tracks one frame, starting from `hint_T_M_C` (the estimator's prediction, the paper's
+  /// object_position_hint) when given, else from the last tracked pose. After a failed frame the
+  /// tracker re-initialises from the hint (or the last good pose), so a model that comes back
+  /// into view is re-acquired without a manual re-initialisation.
+  TrackResult Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C = std::nullopt);
+
+  bool initialized() const;
+  /// The model's edges as ViSP projects them from T_M_C (after visibility and clipping), pixels.
+  /// With the scanline test on, only right at the last tracked pose.
+  std::vector<std::array<Eigen::Vector2d, 2>> ProjectedModel(const Pose3& T_M_C) const;
+  /// Pixels of the moving-edge sites ViSP sampled in the last Track() (for tests and overlays).
+  std::vector<Eigen::Vector2d> MovingEdgeSites() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,531 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/model_tracker/model_tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <visp3/core/vpImageConvert.h>
+#include <visp3/core/vpTrackingException.h>
+#include <visp3/mbt/vpMbGenericTracker.h>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/model/polygon_model.h"
+
+namespace mbfuse {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+// ViSP names a one-camera tracker "Camera" and an n-camera one "Camera1".."Cameran"; the
+// alphabetically first is the reference (colour) camera.
+const char* const kDepthCamera = "Camera2";
+
+vpHomogeneousMatrix ToVisp(const Pose3& T) {
+  vpHomogeneousMatrix M;
+  const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) M[r][c] = R(r, c);
+    M[r][3] = T.translation()[r];
+  }
+  return M;
+}
+
+Pose3 FromVisp(const vpHomogeneousMatrix& M) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = M[r][c];
+    t[r] = M[r][3];
+  }
+  return Pose3(t, Eigen::Quaterniond(R).normalized());
+}
+
+bool IsFinite(const vpHomogeneousMatrix& M) {
+  for (unsigned r = 0; r < 4; ++r) {
+    for (unsigned c = 0; c < 4; ++c) {
+      if (!std::isfinite(M[r][c])) return false;
+    }
+  }
+  return true;
+}
+
+double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return a.angularDistance(b) / kDegToRad;
+}
+
+/// Clips the segment a-b (pixels) to the image rectangle (Liang-Barsky); false if nothing is left.
+bool ClipToImage(Eigen::Vector2d* a, Eigen::Vector2d* b, double width, double height) {
+  double t0 = 0.0, t1 = 1.0;
+  const Eigen::Vector2d d = *b - *a;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a->x(), width - 1 - a->x(), a->y(), height - 1 - a->y()};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0.0) {
+      if (q[i] < 0.0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0.0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+  }
+  if (t0 > t1) return false;
+  const Eigen::Vector2d start = *a;
+  *a = start + t0 * d;
+  *b = start + t1 * d;
+  return true;
+}
+
+}  // namespace
+
+const char* ToString(TrackStatus status) {
+  switch (status) {
+    case TrackStatus::kValid: return "valid";
+    case TrackStatus::kNotInitialized: return "not_initialized";
+    case TrackStatus::kModelNotInView: return "model_not_in_view";
+    case TrackStatus::kLost: return "lost";
+    case TrackStatus::kNonFinitePose: return "non_finite_pose";
+    case TrackStatus::kTooFewFeatures: return "too_few_features";
+    case TrackStatus::kProjectionError: return "projection_error";
+    case TrackStatus::kJump: return "jump";
+    case TrackStatus::kDegenerate: return "degenerate";
+    case TrackStatus::kBadInput: return "bad_input";
+  }
+  return "unknown";
+}
+
+struct ModelTracker::Impl {
+  PinholeCamera camera;
+  ModelTrackerOptions options;
+  std::unique_ptr<vpMbGenericTracker> tracker;
+  std::string color_name;
+  vpCameraParameters cam;
+  vpImage<unsigned char> image;
+  std::vector<vpColVector> cloud;  // Reused: building 307k vpColVectors per frame costs ~10 ms.
+  bool initialized = false;
+  bool need_reinit = false;  // The last frame failed: start the next from initFromPose.
+  Pose3 last_T_M_C;
+  std::deque<double> accepted_errors;
+  std::optional<PolygonModel> model;  // Our own copy (.cao only) for visibility at any pose.
+
+  void SetImage(const RgbdFrame& frame) {
+    cv::Mat gray;
+    cv::cvtColor(frame.bgr, gray, cv::COLOR_BGR2GRAY);
+    vpImageConvert::convert(gray, image);
+    if (!options.use_depth) return;
+    const int w = frame.depth_m.cols;
+    const int h = frame.depth_m.rows;
+    if (cloud.size() != static_cast<size_t>(w * h)) cloud.assign(static_cast<size_t>(w * h), vpColVector(3, 0.0));
+    for (int v = 0; v < h; ++v) {
+      const float* row = frame.depth_m.ptr<float>(v);
+      for (int u = 0; u < w; ++u) {
+        vpColVector& p = cloud[static_cast<size_t>(v * w + u)];
+        const double z = row[u] > 0.0f ? row[u] : 0.0;  // ViSP ignores points with z <= 0.
+        p[0] = (u - camera.cx) / camera.fx * z;
+        p[1] = (v - camera.cy) / camera.fy * z;
+        p[2] = z;
+      }
+    }
+  }
+
+  std::map<std::string, const vpImage<unsigned char>*> Images() {
+    std::map<std::string, const vpImage<unsigned char>*> images{{color_name, &image}};
+    if (options.use_depth) images[kDepthCamera] = &image;  // ViSP dereferences every entry.
+    return images;
+  }
+
+  void StartFrom(const Pose3& T_M_C, bool reinit) {
+    const vpHomogeneousMatrix cMo = ToVisp(T_M_C.Inverse());
+    if (reinit) {
+      tracker->initFromPose(image, cMo);
+    } else {
+      std::map<std::string, vpHomogeneousMatrix> poses{{color_name, cMo}};
+      if (options.use_depth) poses[kDepthCamera] = cMo;  // Depth is registered to colour.
+      tracker->setPose(Images(), poses);
+    }
+  }
+
+  void TrackImage() {
+    if (!options.use_depth) {
+      tracker->track(image);
+      return;
+    }
+    std::map<std::string, const vpImage<unsigned char>*> images{{color_name, &image}};
+    std::map<std::string, const std::vector<vpColVector>*> clouds{{kDepthCamera, &cloud}};
+    std::map<std::string, unsigned int> widths{{kDepthCamera, image.getWidth()}};
+    std::map<std::string, unsigned int> heights{{kDepthCamera, image.getHeight()}};
+    tracker->track(images, clouds, widths, heights);
+  }
+
+  /// Calls visit(a_C, b_C, pa, pb) for every edge of a face turned towards the camera, clipped at
+  /// the near plane (3D, camera frame) and to the image (pixels); occlusion ignored. Computed here,
+  /// not by ViSP, because ViSP's getModelForDisplay reuses the scanline z-buffer of the last
+  /// tracked pose (measured: 0 px of model at the next frame's true pose).
+  template <typename Visit>
+  void ForEachVisibleEdge(const Pose3& T_M_C, Visit&& visit) const {
+    const Pose3 T_C_M = T_M_C.Inverse();
+    const double near = options.near_clip_m;
+    for (size_t f = 0; f < model->faces.size(); ++f) {
+      const auto& vertices = model->faces[f].vertices;
+      const Eigen::Vector3d& p0 = model->points[vertices[0]];
+      if (model->Normal(f).dot(T_M_C.translation() - p0) <= 0.0) continue;  // Seen from behind.
+      for (size_t k = 0; k < vertices.size(); ++k) {
+        Eigen::Vector3d a = T_C_M.rotation() * model->points[vertices[k]] + T_C_M.translation();
+        Eigen::Vector3d b =
+            T_C_M.rotation() * model->points[vertices[(k + 1) % vertices.size()]] + T_C_M.translation();
+        if (a.z() < near && b.z() < near) continue;
+        if (a.z() < near) a = a + (near - a.z()) / (b.z() - a.z()) * (b - a);
+        if (b.z() < near) b = b + (near - b.z()) / (a.z() - b.z()) * (a - b);
+        const Eigen::Vector2d pa_full = camera.Project(a);
+        const Eigen::Vector2d pb_full = camera.Project(b);
+        Eigen::Vector2d pa = pa_full;
+        Eigen::Vector2d pb = pb_full;
+        if (!ClipToImage(&pa, &pb, camera.width, camera.height)) continue;
+        visit(a, b, pa, pb);
+      }
+    }
+  }
+
+  double VisibleModelLength(const Pose3& T_M_C) {
+    double length = 0.0;
+    if (!model) {  // A .wrl model: ViSP's projection, right at least at the tracked pose.
+      for (const auto& segment : Project(T_M_C)) length += (segment[1] - segment[0]).norm();
+      return length;
+    }
+    ForEachVisibleEdge(T_M_C, [&](const Eigen::Vector3d&, const Eigen::Vector3d&,
+                                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb) {
+      length += (pb - pa).norm();
+    });
+    return length;
+  }
+
+  /// Gauss-Newton information (in DESIGN.md's tangent: dp in M, dtheta in C) of point-to-line
+  /// distances sampled along the visible model edges every me_sample_step_px, each with sigma 1 px:
+  /// what an edge tracker can know about the pose from this view. Long corridor lines say nothing
+  /// about motion along themselves, and this matrix shows it.
+  Matrix6d EdgeInformation(const Pose3& T_M_C) const {
+    Matrix6d H = Matrix6d::Zero();
+    const Eigen::Matrix3d R_C_M = T_M_C.rotation().toRotationMatrix().transpose();
+    ForEachVisibleEdge(T_M_C, [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb) {
+      const Eigen::Vector2d d = pb - pa;
+      const double length = d.norm();
+      if (length < 1.0) return;
+      const Eigen::Vector2d n(-d.y() / length, d.x() / length);
+      const int samples = std::max(1, static_cast<int>(length / options.me_sample_step_px));
+      // Sample in the image and lift each sample to the 3D edge (ray-line closest point).
+      const Eigen::Vector3d line = b - a;
+      for (int i = 0; i < samples; ++i) {
+        const Eigen::Vector2d uv = pa + (i + 0.5) / samples * d;
+        const Eigen::Vector3d ray = camera.Ray(uv.x(), uv.y());
+        // Solve a + s * line ~ t * ray for s (least squares over s, t).
+        const Eigen::Matrix<double, 3, 2> A = (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
+        const Eigen::Vector2d st = A.colPivHouseholderQr().solve(-a);
+        const Eigen::Vector3d P = a + std::clamp(st.x(), 0.0, 1.0) * line;
+        if (P.z() <= 1e-3) continue;
+        Eigen::Matrix<double, 2, 3> J_uv_P;
+        J_uv_P << camera.fx / P.z(), 0, -camera.fx * P.x() / (P.z() * P.z()), 0, camera.fy / P.z(),
+            -camera.fy * P.y() / (P.z() * P.z());
+        Eigen::Matrix<double, 3, 6> J_P_x;  // P_C = R^T (P_M - p): d/dp = -R^T, d/dtheta = [P_C]x.
+        J_P_x.leftCols<3>() = -R_C_M;
+        J_P_x.rightCols<3>() << 0, -P.z(), P.y(), P.z(), 0, -P.x(), -P.y(), P.x(), 0;
+        const Eigen::Matrix<double, 1, 6> J = n.transpose() * J_uv_P * J_P_x;
+        H += J.transpose() * J;
+      }
+    });
+    return H;
+  }
+
+  std::vector<std::array<Eigen::Vector2d, 2>> Project(const Pose3& T_M_C) {
+    std::vector<std::array<Eigen::Vector2d, 2>> segments;
+    const auto model = tracker->getModelForDisplay(static_cast<unsigned>(camera.width),
+                                                   static_cast<unsigned>(camera.height),
+                                                   ToVisp(T_M_C.Inverse()), cam);
+    for (const std::vector<double>& item : model) {
+      if (item.size() == 5 && item[0] == 0) {  // A line: {0, i1, j1, i2, j2} (i = row).
+        segments.push_back({Eigen::Vector2d(item[2], item[1]), Eigen::Vector2d(item[4], item[3])});
+      }
+    }
+    return segments;
+  }
+
+  std::vector<Eigen::Vector2d> Sites() {
+    std::vector<Eigen::Vector2d> sites;
+    std::map<std::string, std::vector<std::vector<double>>> features;
+    tracker->getFeaturesForDisplay(features);
+    for (const std::vector<double>& item : features[color_name]) {
+      // Moving-edge sites: {0, i, j, state}; state 0 is a site used by the optimisation.
+      if (item.size() >= 4 && item[0] == 0 && item[3] == 0) sites.emplace_back(item[2], item[1]);
+    }
+    return sites;
+  }
+
+  double MedianDepthAtSites(const RgbdFrame& frame) {
+    std::vector<double> depths;
+    for (const Eigen::Vector2d& s : Sites()) {
+      const int u = static_cast<int>(std::lround(s.x()));
+      const int v = static_cast<int>(std::lround(s.y()));
+      if (u < 0 || v < 0 || u >= frame.depth_m.cols || v >= frame.depth_m.rows) continue;
+      const float z = frame.depth_m.at<float>(v, u);
+      if (z > 0.0f) depths.push_back(z);
+    }
+    return depths.size() >= 10 ? Percentile(depths, 50) : 2.0;
+  }
+
+  /// For models we cannot read ourselves (.wrl): a diagonal guess growing with the depth z of the
+  /// tracked edges and with fewer features, axes in C rotated into M.
+  Matrix6d HeuristicCovariance(const Pose3& T_M_C, int features, double depth_m) const {
+    const double scale = std::sqrt(std::max(1.0, 200.0 / std::max(1.0, 1.0 * features)));
+    const double lateral = std::max(options.sigma_position_floor_m, 0.004 * depth_m) * scale;
+    const double axial = std::max(options.sigma_position_floor_m, 0.012 * depth_m) * scale;
+    const double rotation = std::max(options.sigma_rotation_floor_rad, 0.004) * scale;
+    const Eigen::Matrix3d R_M_C = T_M_C.rotation().toRotationMatrix();
+    const Eigen::Vector3d variances_C(lateral * lateral, lateral * lateral, axial * axial);
+    Matrix6d covariance = Matrix6d::Zero();
+    covariance.topLeftCorner<3, 3>() = R_M_C * variances_C.asDiagonal() * R_M_C.transpose();
+    covariance.bottomRightCorner<3, 3>() = rotation * rotation * Eigen::Matrix3d::Identity();
+    return covariance;
+  }
+
+  /// Covariance from the edge information, inflated by options.information_inflation (moving
+  /// edges along one line are not independent, and they miss by more than 1 px), with floors.
+  /// Returns false when even the inflated covariance leaves a direction unconstrained.
+  bool Covariance(const Pose3& T_M_C, Matrix6d* covariance, std::string* why) const {
+    const Matrix6d H = EdgeInformation(T_M_C);
+    Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (H + H.transpose()));
+    const double floor = 1e-12;
+    Vector6d inverse = Vector6d::Zero();
+    for (int i = 0; i < 6; ++i) inverse[i] = 1.0 / std::max(eigen.eigenvalues()[i], floor);
+    Matrix6d sigma = eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
+    sigma *= options.information_inflation;
+    const double fl_p = options.sigma_position_floor_m * options.sigma_position_floor_m;
+    const double fl_r = options.sigma_rotation_floor_rad * options.sigma_rotation_floor_rad;
+    sigma.topLeftCorner<3, 3>() += fl_p * Eigen::Matrix3d::Identity();
+    sigma.bottomRightCorner<3, 3>() += fl_r * Eigen::Matrix3d::Identity();
+    *covariance = 0.5 * (sigma + sigma.transpose());
+    const double worst_position =
+        std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->topLeftCorner<3, 3>())
+                      .eigenvalues()
+                      .maxCoeff());
+    const double worst_rotation =
+        std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->bottomRightCorner<3, 3>())
+                      .eigenvalues()
+                      .maxCoeff());
+    if (worst_position > options.max_sigma_position_m || worst_rotation > options.max_sigma_rotation_deg * kDegToRad) {
+      *why = "the visible model leaves the pose weakly constrained (sigma " + std::to_string(worst_position) +
+             " m, " + std::to_string(worst_rotation / kDegToRad) + " deg)";
+      return false;
+    }
+    return true;
+  }
+};
+
+ModelTracker::~ModelTracker() = default;
+
+ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& camera,
+                           const ModelTrackerOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  ValidateCamera(camera, "ModelTracker");
+  s.camera = camera;
+  s.options = options;
+  int color_type = vpMbGenericTracker::EDGE_TRACKER;
+  if (options.use_klt) color_type |= vpMbGenericTracker::KLT_TRACKER;
+  if (options.use_depth) {
+    s.tracker = std::make_unique<vpMbGenericTracker>(
+        std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER});
+  } else {
+    s.tracker = std::make_unique<vpMbGenericTracker>(1, color_type);
+  }
+  vpMbGenericTracker& t = *s.tracker;
+  s.color_name = t.getReferenceCameraName();
+  s.cam.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
+  if (options.use_depth) {
+    t.setCameraParameters(s.cam, s.cam);
+    t.setCameraTransformationMatrix(kDepthCamera, vpHomogeneousMatrix());  // Registered depth.
+    t.setDepthDenseSamplingStep(static_cast<unsigned>(options.depth_sampling_step_px),
+                                static_cast<unsigned>(options.depth_sampling_step_px));
+  } else {
+    t.setCameraParameters(s.cam);
+  }
+  vpMe me;
+  me.setMaskSize(static_cast<unsigned>(options.me_mask_size));
+  me.setMaskNumber(static_cast<unsigned>(options.me_mask_number));
+  me.setRange(static_cast<unsigned>(options.me_range_px));
+  me.setThreshold(options.me_threshold);
+  me.setMu1(options.me_mu1);
+  me.setMu2(options.me_mu2);
+  me.setSampleStep(options.me_sample_step_px);
+  t.setMovingEdge(me);
+  t.setAngleAppear(options.angle_appear_deg * kDegToRad);
+  t.setAngleDisappear(options.angle_disappear_deg * kDegToRad);
+  t.setGoodMovingEdgesRatioThreshold(options.good_moving_edges_ratio);
+  t.setScanLineVisibilityTest(options.scanline_visibility);
+  t.setProjectionErrorComputation(true);
+  t.setDisplayFeatures(true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
+
+  try {
+    t.loadModel(model_path);
+  } catch (const vpException& e) {
+    throw std::runtime_error(model_path + ": ViSP cannot load the model: " + e.getStringMessage());
+  }
+  if (t.getNbPolygon() == 0) throw std::runtime_error(model_path + ": the model has no faces");
+  if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {
+    s.model = ReadCao(model_path);
+  }
+  // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
+  if (options.clipping) {
+    t.setNearClippingDistance(options.near_clip_m);
+    t.setFarClippingDistance(options.far_clip_m);
+    if (options.fov_clipping) t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
+  }
+}
+
+
+bool ModelTracker::initialized() const { return impl_->initialized; }
+
+void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
+  Impl& s = *impl_;
+  s.SetImage(frame);
+  s.tracker->initFromPose(s.image, ToVisp(T_M_C.Inverse()));
+  s.last_T_M_C = T_M_C;
+  s.initialized = true;
+  s.need_reinit = false;
+  s.accepted_errors.clear();
+}
+
+Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame, const std::vector<Eigen::Vector3d>& points_M,
+                                   const std::vector<Eigen::Vector2d>& pixels) {
+  if (points_M.size() < 4 || points_M.size() != pixels.size()) {
+    throw std::invalid_argument("InitFromPoints: need at least 4 3D points with one pixel each (got " +
+                                std::to_string(points_M.size()) + " and " +
+                                std::to_string(pixels.size()) + ")");
+  }
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (size_t i = 0; i < points_M.size(); ++i) {
+    object.emplace_back(points_M[i].x(), points_M[i].y(), points_M[i].z());
+    image.emplace_back(pixels[i].x(), pixels[i].y());
+  }
+  const PinholeCamera& c = impl_->camera;
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+  cv::Mat rvec, tvec;
+  // IPPE for coplanar points (a door's corners), the iterative solver otherwise.
+  const Eigen::Vector3d n = (points_M[1] - points_M[0]).cross(points_M[2] - points_M[0]).normalized();
+  bool coplanar = true;
+  for (const auto& p : points_M) coplanar = coplanar && std::abs(n.dot(p - points_M[0])) < 1e-6;
+  const bool ok = cv::solvePnP(object, image, K, cv::noArray(), rvec, tvec, false,
+                               coplanar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
+  if (!ok || !cv::checkRange(rvec) || !cv::checkRange(tvec)) {
+    throw std::runtime_error("InitFromPoints: no pose fits the given points");
+  }
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Matrix3d R_C_M;
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) R_C_M(r, k) = R.at<double>(r, k);
+  }
+  const Pose3 T_C_M(Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)),
+                    Eigen::Quaterniond(R_C_M).normalized());
+  const Pose3 T_M_C = T_C_M.Inverse();
+  InitFromPose(frame, T_M_C);
+  return T_M_C;
+}
+
+std::vector<std::array<Eigen::Vector2d, 2>> ModelTracker::ProjectedModel(const Pose3& T_M_C) const {
+  return impl_->Project(T_M_C);
+}
+
+std::vector<Eigen::Vector2d> ModelTracker::MovingEdgeSites() const { return impl_->Sites(); }
+
+TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C) {
+  Impl& s = *impl_;
+  const ModelTrackerOptions& o = s.options;
+  const auto start_time = std::chrono::steady_clock::now();
+  TrackResult result;
+  auto finish = [&](TrackStatus status, const std::string& reason) {
+    result.status = status;
+    result.reason = reason;
+    if (status != TrackStatus::kValid) s.need_reinit = true;
+    result.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time).count();
+    return result;
+  };
+  if (!s.initialized) return finish(TrackStatus::kNotInitialized, "call InitFromPose or InitFromPoints first");
+  if (frame.bgr.type() != CV_8UC3 || frame.bgr.cols != s.camera.width || frame.bgr.rows != s.camera.height ||
+      (o.use_depth && (frame.depth_m.type() != CV_32FC1 || frame.depth_m.size() != frame.bgr.size()))) {
+    return finish(TrackStatus::kBadInput, "frame size or type differs from the tracker's camera");
+  }
+  const Pose3 start = hint_T_M_C.value_or(s.last_T_M_C);
+  try {
+    s.SetImage(frame);
+    if (s.VisibleModelLength(start) < o.min_visible_model_px) {
+      return finish(TrackStatus::kModelNotInView, "too little of the model projects into the image");
+    }
+    result.reinitialized = s.need_reinit;
+    s.StartFrom(start, s.need_reinit);
+    s.TrackImage();
+  } catch (const vpException& e) {
+    // ViSP throws vpTrackingException and plain vpException with tracking codes alike.
+    return finish(TrackStatus::kLost, e.getStringMessage());
+  } catch (const std::exception& e) {
+    // ViSP's dense-depth tracker lets std::length_error out on faces clipped to < 3 points
+    // (measured on the building model).
+    return finish(TrackStatus::kLost, std::string("ViSP failed: ") + e.what());
+  }
+  const vpHomogeneousMatrix cMo = s.tracker->getPose();
+  if (!IsFinite(cMo)) return finish(TrackStatus::kNonFinitePose, "ViSP returned a non-finite pose");
+  const Pose3 T_M_C = FromVisp(cMo).Inverse();
+  result.tracked_T_M_C = T_M_C;
+  result.edge_features = static_cast<int>(s.tracker->getNbFeaturesEdge());
+  result.depth_features = o.use_depth ? static_cast<int>(s.tracker->getNbFeaturesDepthDense()) : 0;
+  result.projection_error_deg = s.tracker->getProjectionError();
+  std::vector<double> window(s.accepted_errors.begin(), s.accepted_errors.end());
+  // A low percentile, so that frames accepted near the margin do not drag the baseline upwards.
+  result.baseline_deg = window.size() >= 5 ? Percentile(window, 25) : 0.0;
+  if (result.edge_features < o.min_edge_features) {
+    return finish(TrackStatus::kTooFewFeatures, std::to_string(result.edge_features) + " moving edges");
+  }
+  const bool above_ceiling = result.projection_error_deg > o.max_projection_error_deg;
+  const bool above_baseline =
+      window.size() >= 5 && result.projection_error_deg > result.baseline_deg + o.projection_error_margin_deg;
+  if (above_ceiling || above_baseline) {
+    return finish(TrackStatus::kProjectionError,
+                  std::to_string(result.projection_error_deg) + " deg (baseline " +
+                      std::to_string(result.baseline_deg) + ")");
+  }
+  const double jump_m = (T_M_C.translation() - start.translation()).norm();
+  const double jump_deg = AngleDeg(T_M_C.rotation(), start.rotation());
+  const bool hinted = hint_T_M_C.has_value();
+  if (jump_m > (hinted ? o.max_jump_m : o.max_unhinted_jump_m) ||
+      jump_deg > (hinted ? o.max_jump_deg : o.max_unhinted_jump_deg)) {
+    return finish(TrackStatus::kJump, std::to_string(jump_m) + " m / " + std::to_string(jump_deg) +
+                                          " deg from the start pose");
+  }
+  s.accepted_errors.push_back(result.projection_error_deg);
+  while (static_cast<int>(s.accepted_errors.size()) > o.baseline_frames) s.accepted_errors.pop_front();
+  s.last_T_M_C = T_M_C;
+  s.need_reinit = false;
+  AbsolutePose pose;
+  if (s.model) {
+    std::string why;
+    if (!s.Covariance(T_M_C, &pose.covariance, &why)) return finish(TrackStatus::kDegenerate, why);
+  } else {
+    pose.covariance = s.HeuristicCovariance(T_M_C, result.edge_features, s.MedianDepthAtSites(frame));
+  }
+  pose.t_ns = frame.t_ns;
+  pose.T_M_C = T_M_C;
+  pose.quality = std::max(0.0, 1.0 - result.projection_error_deg / 45.0);
+  result.pose = pose;
+  return finish(TrackStatus::kValid, "");
+}
+
+}  // namespace mbfuse

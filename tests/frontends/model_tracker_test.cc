@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/model_tracker/model_tracker.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/io/visp_castle_sequence.h"
+#include "mbfuse/sim/sequence_generator.h"
+#include "testing/temp_dir.h"
+
+namespace mbfuse {
+namespace {
+
+using testing::TempDir;
+
+RgbdFrame Render(const Renderer& renderer, const Pose3& pose, int64_t t_ns = 0) {
+  RgbdFrame frame;
+  const RenderedFrame r = renderer.Render(pose, static_cast<uint64_t>(t_ns % 1000003));
+  frame.t_ns = t_ns;
+  frame.bgr = r.bgr;
+  frame.depth_m = r.depth_m;
+  frame.camera = renderer.camera();
+  return frame;
+}
+
+double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double t = std::clamp((p - a).dot(d) / std::max(d.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * d - p).norm();
+}
+
+// Projected model edges that lie in front of the camera (clipped at z = 0.1 m), from our geometry.
+std::vector<std::array<Eigen::Vector2d, 2>> FrontSegments(const PolygonModel& model, const Pose3& T_M_C,
+                                                          const PinholeCamera& camera) {
+  std::vector<std::array<Eigen::Vector2d, 2>> segments;
+  const Pose3 T_C_M = T_M_C.Inverse();
+  for (const auto& edge : model.Edges()) {
+    Eigen::Vector3d a = T_C_M.rotation() * model.points[edge[0]] + T_C_M.translation();
+    Eigen::Vector3d b = T_C_M.rotation() * model.points[edge[1]] + T_C_M.translation();
+    if (a.z() < 0.1 && b.z() < 0.1) continue;
+    if (a.z() < 0.1) a += (0.1 - a.z()) / (b.z() - a.z()) * (b - a);
+    if (b.z() < 0.1) b += (0.1 - b.z()) / (a.z() - b.z()) * (a - b);
+    segments.push_back({camera.Project(a), camera.Project(b)});
+  }
+  return segments;
+}
+
+// The fraction of moving-edge sites that lie on no in-front model edge.
+double SitesOffFrontEdges(const ModelTracker& tracker, const PolygonModel& model, const Pose3& pose,
+                          const PinholeCamera& camera, int* sites) {
+  const auto front = FrontSegments(model, pose, camera);
+  const std::vector<Eigen::Vector2d> all = tracker.MovingEdgeSites();
+  *sites = static_cast<int>(all.size());
+  int off = 0;
+  for (const Eigen::Vector2d& site : all) {
+    double best = 1e9;
+    for (const auto& s : front) best = std::min(best, DistanceToSegment(site, s[0], s[1]));
+    off += best > 10.0;  // Beyond the search range of a correct edge.
+  }
+  return all.empty() ? 0.0 : off / static_cast<double>(all.size());
+}
+
+TEST(ModelTrackerTest, NoEdgeBehindTheCameraIsSampled) {
+  // In the south corridor looking east towards the doors: the west end is 6 m behind the camera.
+  TempDir dir;
+  const Building building = MakeBuilding();
+  WriteCao(dir / "building.cao", building.wireframe);
+  const PinholeCamera camera = KinectCamera();
+  RenderOptions render;
+  render.noise = false;
+  const Renderer renderer(building, camera, render);
+  const Pose3 pose(Eigen::Vector3d(6.0, 1.6, 1.4), LookRotation(-30.0, -5.0));
+  const RgbdFrame frame = Render(renderer, pose);
+
+  ModelTracker clipped(dir / "building.cao", camera);
+  clipped.InitFromPose(frame, pose);
+  const TrackResult result = clipped.Track(frame, pose);
+  EXPECT_TRUE(result.valid()) << ToString(result.status) << ": " << result.reason;
+  int sites = 0;
+  EXPECT_EQ(SitesOffFrontEdges(clipped, building.wireframe, pose, camera, &sites), 0.0);
+  EXPECT_GT(sites, 100);
+
+  // The fault, reproduced with ViSP's defaults (no clipping): sites on ghosts of the edges behind.
+  ModelTrackerOptions visp_defaults;
+  visp_defaults.clipping = false;
+  ModelTracker unclipped(dir / "building.cao", camera, visp_defaults);
+  unclipped.InitFromPose(frame, pose);
+  unclipped.Track(frame, pose);
+  EXPECT_GT(SitesOffFrontEdges(unclipped, building.wireframe, pose, camera, &sites), 0.05);
+}
+
+TEST(ModelTrackerTest, InitialisesFromTheClickedDoorCorners) {
+  TempDir dir;
+  GeneratorOptions options;
+  options.scenario = "hallway";
+  options.frames = 1;
+  options.render.noise = false;
+  GenerateSequence(options, dir.str());
+  const std::vector<Eigen::Vector3d> corners = ReadVispInitFile(dir / "model/door.init");
+  const std::vector<Eigen::Vector2d> clicks = ReadImagePoints(dir / "model/door.2d.txt");
+  const Building building = MakeBuilding();
+  const Pose3 truth = ScenarioPose(MakeScenario("hallway", building), 0.0, options.seed);
+  RenderOptions render;
+  render.noise = false;
+  const Renderer renderer(building, KinectCamera(), render);
+  const RgbdFrame frame = Render(renderer, truth);
+  ModelTracker tracker(dir / "model/building.cao", KinectCamera());
+  const Pose3 found = tracker.InitFromPoints(frame, corners, clicks);
+  EXPECT_LT((found.translation() - truth.translation()).norm(), 0.01);
+  EXPECT_LT(found.rotation().angularDistance(truth.rotation()), 0.2 * M_PI / 180.0);
+  const TrackResult result = tracker.Track(frame);
+  ASSERT_TRUE(result.valid()) << result.reason;
+  EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.02);
+  MBFUSE_EXPECT_THROW_WITH(tracker.InitFromPoints(frame, {corners[0]}, {clicks[0]}), std::invalid_argument,
+                           "at least 4");
+}
+
+TEST(ModelTrackerTest, BadFramesGiveAStatusNeverAnException) {
+  TempDir dir;
+  const Building building = MakeBuilding();
+  WriteCao(dir / "building.cao", building.wireframe);
+  const PinholeCamera camera = KinectCamera();
+  ModelTracker tracker(dir / "building.cao", camera);
+  RgbdFrame black;
+  black.bgr = cv::Mat::zeros(camera.height, camera.width, CV_8UC3);
+  black.depth_m = cv::Mat::zeros(camera.height, camera.width, CV_32FC1);
+  EXPECT_EQ(tracker.Track(black).status, TrackStatus::kNotInitialized);
+  const Pose3 pose(Eigen::Vector3d(6.0, 1.2, 1.4), LookRotation(-30.0, 0.0));
+  tracker.InitFromPose(black, pose);
+  const TrackResult lost = tracker.Track(black, pose);
+  EXPECT_FALSE(lost.valid());
+  EXPECT_FALSE(lost.reason.empty());
+  RgbdFrame small;
+  small.bgr = cv::Mat::zeros(240, 320, CV_8UC3);
+  EXPECT_EQ(tracker.Track(small, pose).status, TrackStatus::kBadInput);
+  // Facing the plain west wall from 1.2 m: nothing of the model in view.
+  const Pose3 blank(Eigen::Vector3d(1.2, 6.0, 1.4), LookRotation(180.0, 0.0));
+  EXPECT_EQ(tracker.Track(black, blank).status, TrackStatus::kModelNotInView);
+  MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / "missing.cao", camera), std::runtime_error, "missing.cao");
+}
+
+TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
+  // door_sweep: the door leaves the view around t = 4 s and returns around t = 9.5 s. Hints are
+  // ground truth plus a fuser-sized error, as the pipeline gives them.
+  TempDir dir;
+  const Building building = MakeBuilding();
+  WriteCao(dir / "building.cao", building.wireframe);
+  const PinholeCamera camera = KinectCamera();
+  const Renderer renderer(building, camera, RenderOptions{});
+  const Scenario scenario = MakeScenario("door_sweep", building);
+  ModelTracker tracker(dir / "building.cao", camera);
+  tracker.InitFromPose(Render(renderer, ScenarioPose(scenario, 0.0, 1)), ScenarioPose(scenario, 0.0, 1));
+  int invalid = 0;
+  double reacquired_at = -1.0;
+  bool was_lost = false;
+  for (double t = 0.0; t < 12.0; t += 0.2) {
+    const Pose3 truth = ScenarioPose(scenario, t, 1);
+    const Pose3 hint = PosePlus(truth, (Vector6d() << 0.01, -0.005, 0.008, 0.003, -0.002, 0.004).finished());
+    const TrackResult result = tracker.Track(Render(renderer, truth, static_cast<int64_t>(t * 1e9)), hint);
+    invalid += !result.valid();
+    if (!result.valid() && t > 3.0) was_lost = true;
+    if (result.valid() && was_lost && reacquired_at < 0.0) reacquired_at = t;
+    if (result.valid()) {
+      EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.10) << "t = " << t;
+    }
+  }
+  EXPECT_GT(invalid, 10);  // About 3-10 s: the door is out of view, no pose is claimed.
+  EXPECT_GT(reacquired_at, 8.0);
+  EXPECT_LT(reacquired_at, 11.0);
+}
+
+TEST(ModelTrackerTest, TracksVispsCastleSequence) {
+  VispCastleSequence sequence(VispImagesRoot() + "/mbt-depth/Castle-simu");
+  const std::vector<StampedPose> truth = sequence.groundtruth();
+  ModelTracker tracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao", sequence.camera());
+  int valid = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const FrameResult frame = sequence.Next();
+    ASSERT_EQ(frame.status, FrameStatus::kFrame);
+    if (i == 0) tracker.InitFromPose(frame.frame, truth[0].T_M_C);
+    const TrackResult result = tracker.Track(frame.frame, truth[i].T_M_C);
+    if (!result.valid()) continue;
+    ++valid;
+    EXPECT_LT((result.pose->T_M_C.translation() - truth[i].T_M_C.translation()).norm(), 0.03) << i;
+  }
+  EXPECT_GE(valid, 25);
+}
+
+}  // namespace
+}  // namespace mbfuse
