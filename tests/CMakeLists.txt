@@ -27,7 +27,8 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/linearization_test.cc
   estimator/input_contract_test.cc
   estimator/smoother_test.cc
-  estimator/filter_fuser_test.cc)
+  estimator/filter_fuser_test.cc
+  estimator/loop_closure_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
 
 # Monte Carlo tests: seconds each, labelled slow; CI runs them too.

@@ -11,6 +11,7 @@
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include "mbfuse/estimator/validation.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
 #include "mbfuse/factors/interpolated_absolute_pose_factor.h"
 #include "mbfuse/factors/marginalization_prior_factor.h"
@@ -85,6 +86,17 @@ bool SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostF
   factor.cost = std::move(cost);
   factor.stamps = {states_[index].t_ns};
   return AddFactorAndSolve(std::move(factor));
+}
+
+Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
+  const RelativePose valid = ValidatedRelativePose(closure);
+  if (StateIndex(valid.t_from_ns) < 0 || StateIndex(valid.t_to_ns) < 0) return Verdict::kTooOld;
+  Factor factor;
+  factor.cost = RelativePoseFactor::Create(valid.T_from_to,
+                                           SqrtInformationFromCovariance(valid.covariance));
+  factor.stamps = {valid.t_from_ns, valid.t_to_ns};
+  factor.robust = true;
+  return AddFactorAndSolve(std::move(factor)) ? Verdict::kAccepted : Verdict::kSolveFailed;
 }
 
 std::vector<int64_t> SlidingWindowSmoother::WindowStamps() const {

@@ -31,6 +31,15 @@ class Fuser {
   virtual void AddOdometry(const RelativePose& odometry) = 0;
   /// Adds an absolute pose; the first one initialises the estimator.
   virtual Verdict AddAbsolute(const AbsolutePose& measurement) = 0;
+  /// Adds a relative pose between two earlier states that odometry did not chain (a small loop
+  /// closure against a keyframe: t_from_ns an older state, t_to_ns any state up to the latest).
+  /// Modes that keep no past states ignore it (kIgnored); the smoother fuses it when both stamps
+  /// are states of its window (kAccepted), else kTooOld.
+  /// @throws std::invalid_argument for malformed input (NaN, non-SPD covariance, t_from >= t_to).
+  virtual Verdict AddLoopClosure(const RelativePose& closure) {
+    (void)closure;
+    return Verdict::kIgnored;
+  }
   /// Forgets everything and restarts from a known pose (e.g. a user re-initialisation).
   virtual void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) = 0;
   /// Forgets everything; the next absolute pose initialises again.

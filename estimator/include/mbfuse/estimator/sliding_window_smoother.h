@@ -44,6 +44,9 @@ class SlidingWindowSmoother final : public FuserBase {
   /// the solve fails.
   /// @throws std::invalid_argument if no state has that stamp or the factor's blocks do not fit.
   bool AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost);
+  /// A RelativePoseFactor (Huber-robust when the smoother is) between two window states, then a
+  /// solve. kTooOld if either stamp is not a window state, kSolveFailed if the solve fails.
+  Verdict AddLoopClosure(const RelativePose& closure) override;
   /// Stamps of the states in the window, oldest first.
   [[nodiscard]] std::vector<int64_t> WindowStamps() const;
 

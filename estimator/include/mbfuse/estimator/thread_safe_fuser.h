@@ -23,6 +23,10 @@ class ThreadSafeFuser final : public Fuser {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->AddAbsolute(measurement);
   }
+  Verdict AddLoopClosure(const RelativePose& closure) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->AddLoopClosure(closure);
+  }
   void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     fuser_->SetPose(t_ns, T_M_C, covariance);
