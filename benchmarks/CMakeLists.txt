@@ -23,3 +23,10 @@ if(MBFUSE_BUILD_FRONTENDS)
     mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
   mbfuse_set_warnings(mbfuse_tracker_bench)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  add_executable(mbfuse_odometry_bench odometry_bench.cc)
+  target_link_libraries(mbfuse_odometry_bench PRIVATE mbfuse::odometry mbfuse::evaluation
+    CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core)
+  mbfuse_set_warnings(mbfuse_odometry_bench)
+endif()

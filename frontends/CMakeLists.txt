@@ -1,5 +1,5 @@
 # Frontends: everything that touches images, SDKs and files (DESIGN.md, "Layout").
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d rgbd)
 find_package(embree 3 REQUIRED)
 
 add_subdirectory(geometry)
@@ -7,3 +7,4 @@ add_subdirectory(model)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(model_tracker)
+add_subdirectory(odometry)

@@ -68,3 +68,8 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc)
   target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc)
+  target_link_libraries(odometry_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
+endif()

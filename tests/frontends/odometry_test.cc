@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/odometry/rgbd_odometry.h"
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/sim/renderer.h"
+#include "mbfuse/sim/scenario.h"
+
+namespace mbfuse {
+namespace {
+
+class OdometryTest : public ::testing::Test {
+ protected:
+  OdometryTest() : building_(MakeBuilding()), renderer_(building_, KinectCamera(), RenderOptions{}) {}
+
+  RgbdFrame Frame(const Pose3& T_M_C, int64_t t_ns) const {
+    const RenderedFrame r = renderer_.Render(T_M_C, static_cast<uint64_t>(t_ns / 1000 + 7));
+    RgbdFrame frame;
+    frame.t_ns = t_ns;
+    frame.bgr = r.bgr;
+    frame.depth_m = r.depth_m;
+    frame.camera = renderer_.camera();
+    return frame;
+  }
+
+  Building building_;
+  Renderer renderer_;
+};
+
+double TranslationError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
+double RotationErrorDeg(const Pose3& a, const Pose3& b) {
+  return a.rotation().angularDistance(b.rotation()) * 180.0 / M_PI;
+}
+
+TEST_F(OdometryTest, RecoversAKnownMotionWithAnHonestCovariance) {
+  for (const std::string& features : {"orb", "sift"}) {
+    SCOPED_TRACE(features);
+    OdometryOptions options;
+    options.features = features;
+    auto odometry = MakeFeatureOdometry(KinectCamera(), options);
+    const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));
+    const Pose3 b(Eigen::Vector3d(8.03, 1.49, 1.41), LookRotation(-38.5, -5.3));
+    EXPECT_FALSE(odometry->Process(Frame(a, 0)).odometry);  // First frame.
+    const OdometryResult result = odometry->Process(Frame(b, 33'000'000));
+    ASSERT_TRUE(result.odometry) << result.failure;
+    const Pose3 truth = a.Inverse() * b;
+    EXPECT_EQ(result.odometry->t_from_ns, 0);
+    EXPECT_EQ(result.odometry->t_to_ns, 33'000'000);
+    EXPECT_LT(TranslationError(result.odometry->T_from_to, truth), 0.005);
+    EXPECT_LT(RotationErrorDeg(result.odometry->T_from_to, truth), 0.2);
+    EXPECT_GT(result.inliers, 100);
+    // One sample of a chi-squared(6) variable: beyond 22.5 has probability 1e-3.
+    EXPECT_LT(Nees(truth, result.odometry->T_from_to, result.odometry->covariance), 22.5);
+    EXPECT_GT(result.odometry->covariance.diagonal().minCoeff(), 0.0);
+  }
+}
+
+TEST_F(OdometryTest, BlankWallAndEmptyFramesGiveNoMeasurementAndAReason) {
+  auto odometry = MakeFeatureOdometry(KinectCamera());
+  const Pose3 a(Eigen::Vector3d(1.2, 5.0, 1.4), LookRotation(180.0, 0.0));  // The plain west wall.
+  const Pose3 b(Eigen::Vector3d(1.2, 5.05, 1.4), LookRotation(180.0, 0.0));
+  odometry->Process(Frame(a, 0));
+  const OdometryResult blank = odometry->Process(Frame(b, 33'000'000));
+  EXPECT_FALSE(blank.odometry);
+  EXPECT_NE(blank.failure.find("too few"), std::string::npos) << blank.failure;
+
+  RgbdFrame black = Frame(b, 66'000'000);
+  black.bgr.setTo(cv::Scalar(0, 0, 0));
+  EXPECT_FALSE(odometry->Process(black).odometry);
+  const OdometryResult stale = odometry->Process(Frame(b, 0));  // Older than the reference.
+  EXPECT_FALSE(stale.odometry);
+  EXPECT_NE(stale.failure.find("not after"), std::string::npos);
+  RgbdFrame small;
+  small.bgr = cv::Mat::zeros(240, 320, CV_8UC3);
+  small.depth_m = cv::Mat::zeros(240, 320, CV_32FC1);
+  const OdometryResult wrong = odometry->Process(small);
+  EXPECT_FALSE(wrong.odometry);
+  EXPECT_NE(wrong.failure.find("size"), std::string::npos);
+  OdometryOptions bad;
+  bad.features = "surf";
+  EXPECT_THROW(MakeFeatureOdometry(KinectCamera(), bad), std::invalid_argument);
+}
+
+TEST_F(OdometryTest, ChainsPastAFailedFrameAndClosesSmallLoopsAgainstKeyframes) {
+  OdometryOptions options;
+  options.loop_every_n_frames = 3;
+  auto odometry = MakeFeatureOdometry(KinectCamera(), options);
+  const Scenario hallway = MakeScenario("hallway", building_);
+  int closures = 0;
+  int64_t last_to = -1;
+  for (int i = 0; i < 40; ++i) {
+    const int64_t t_ns = 1'000'000'000 + int64_t{66'000'000} * i;  // 15 Hz from t = 1 s.
+    RgbdFrame frame = Frame(ScenarioPose(hallway, t_ns * 1e-9, 1), t_ns);
+    if (i == 20) frame.depth_m.setTo(0.0f);  // A frame without depth.
+    const OdometryResult result = odometry->Process(frame);
+    if (i == 20) {
+      EXPECT_FALSE(result.odometry);
+      continue;
+    }
+    if (i == 0) continue;
+    ASSERT_TRUE(result.odometry) << i << ": " << result.failure;
+    EXPECT_EQ(result.odometry->t_from_ns, last_to < 0 ? 1'000'000'000 : last_to);  // Chains past frame 20.
+    last_to = result.odometry->t_to_ns;
+    {
+      const Pose3 truth = ScenarioPose(hallway, result.odometry->t_from_ns * 1e-9, 1).Inverse() *
+                          ScenarioPose(hallway, result.odometry->t_to_ns * 1e-9, 1);
+      EXPECT_LT(TranslationError(result.odometry->T_from_to, truth), 0.01) << "odometry " << i << " from " << result.odometry->t_from_ns << " est " << result.odometry->T_from_to.translation().transpose() << " truth " << truth.translation().transpose() << " inliers " << result.inliers;
+    }
+    for (const RelativePose& c : result.loop_closures) {
+      ++closures;
+      EXPECT_LT(c.t_from_ns, result.odometry->t_from_ns);
+      const Pose3 truth = ScenarioPose(hallway, c.t_from_ns * 1e-9, 1).Inverse() * ScenarioPose(hallway, c.t_to_ns * 1e-9, 1);
+      EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02) << c.t_from_ns << " -> " << c.t_to_ns << " est " << c.T_from_to.translation().transpose() << " truth " << truth.translation().transpose();
+    }
+  }
+  EXPECT_GT(closures, 3);
+}
+
+TEST_F(OdometryTest, DeterministicForTheSameInput) {
+  const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));
+  const Pose3 b(Eigen::Vector3d(8.03, 1.49, 1.41), LookRotation(-38.5, -5.3));
+  const RgbdFrame fa = Frame(a, 0), fb = Frame(b, 33'000'000);
+  auto one = MakeFeatureOdometry(KinectCamera());
+  auto two = MakeFeatureOdometry(KinectCamera());
+  one->Process(fa);
+  two->Process(fa);
+  const OdometryResult r1 = one->Process(fb);
+  const OdometryResult r2 = two->Process(fb);
+  ASSERT_TRUE(r1.odometry && r2.odometry);
+  EXPECT_EQ(r1.odometry->T_from_to.translation(), r2.odometry->T_from_to.translation());
+  EXPECT_EQ(r1.odometry->covariance, r2.odometry->covariance);
+}
+
+TEST_F(OdometryTest, OpenCvDenseOdometryRuns) {
+  auto dense = MakeDenseOdometry(KinectCamera(), "rgbd");
+  const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));
+  const Pose3 b(Eigen::Vector3d(8.02, 1.5, 1.4), LookRotation(-39.5, -5.0));
+  dense->Process(Frame(a, 0));
+  const OdometryResult result = dense->Process(Frame(b, 33'000'000));
+  ASSERT_TRUE(result.odometry) << result.failure;
+  EXPECT_LT(TranslationError(result.odometry->T_from_to, a.Inverse() * b), 0.01);
+  EXPECT_THROW(MakeDenseOdometry(KinectCamera(), "kinfu"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mbfuse
