@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, and compare every fusion mode (reset vs smoothing
-# and the rest) on simulated hallway and door_sweep measurements. Extra arguments go to
-# mbfuse_sim_bench (see its --help).
+# The main job: install what is missing, build, render the synthetic hallway and door_sweep
+# sequences (once; they are kept), and run the whole pipeline on them in every online mode with
+# mbfuse_bench: model tracker alone, odometry, reset (the paper), ekf, smoothing (ours). Prints the
+# table; results.md / results.json and per-run trajectories go to ${OUT_DIR:-out/main_job}/bench.
+# Extra arguments go to mbfuse_bench (see its --help), e.g. --modes reset,smoothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_dependencies.sh
 scripts/build.sh
-out=${OUT_DIR:-out/sim_bench}
-mkdir -p "$out"
-"${BUILD_DIR:-build}"/benchmarks/mbfuse_sim_bench --scenario hallway,door_sweep \
-  --modes odometry,reset,ekf,smoothing,batch --seeds 10 --json "$out/results.json" --out "$out" "$@"
-echo "results: $out/results.json, TUM trajectories of the first seed in $out/"
+out=${OUT_DIR:-out/main_job}
+build=${BUILD_DIR:-build}
+for scenario in hallway door_sweep; do
+  if [ ! -f "$out/data/$scenario/groundtruth.txt" ]; then
+    "$build"/tools/mbfuse_gen --scenario "$scenario" --out "$out/data/$scenario"
+  fi
+done
+"$build"/tools/mbfuse_bench --sequences "$out/data/hallway" "$out/data/door_sweep" \
+  --modes model,odometry,reset,ekf,smoothing --out "$out/bench" "$@"

@@ -73,3 +73,8 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc)
   target_link_libraries(odometry_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc)
+  target_link_libraries(pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim)
+endif()

@@ -1,3 +1,11 @@
 add_executable(mbfuse_gen gen/main.cc)
 target_link_libraries(mbfuse_gen PRIVATE mbfuse::sim mbfuse::evaluation CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_gen)
+
+add_executable(mbfuse_run run/main.cc)
+target_link_libraries(mbfuse_run PRIVATE mbfuse::pipeline mbfuse::evaluation CLI11::CLI11 opencv_core)
+mbfuse_set_warnings(mbfuse_run)
+
+add_executable(mbfuse_bench bench/main.cc)
+target_link_libraries(mbfuse_bench PRIVATE mbfuse::pipeline mbfuse::evaluation CLI11::CLI11 opencv_core)
+mbfuse_set_warnings(mbfuse_bench)

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <iostream>
+#include <sstream>
 #include <map>
 #include <stdexcept>
 
@@ -372,11 +374,17 @@ ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& c
   t.setProjectionErrorComputation(true);
   t.setDisplayFeatures(true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
 
+  // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
+  // our tools' output clean (std::cout is silenced only while the model loads).
+  std::ostringstream parser_chatter;
+  std::streambuf* cout_buffer = std::cout.rdbuf(parser_chatter.rdbuf());
   try {
     t.loadModel(model_path);
   } catch (const vpException& e) {
+    std::cout.rdbuf(cout_buffer);
     throw std::runtime_error(model_path + ": ViSP cannot load the model: " + e.getStringMessage());
   }
+  std::cout.rdbuf(cout_buffer);
   if (t.getNbPolygon() == 0) throw std::runtime_error(model_path + ": the model has no faces");
   if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {
     s.model = ReadCao(model_path);

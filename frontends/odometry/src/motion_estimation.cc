@@ -156,7 +156,8 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
   // Residuals are whitened: an a-posteriori variance factor above 1 says the noise was larger.
   const double dof = 3.0 * best.size() - 6.0;
   const double variance_factor = std::max(1.0, 2.0 * summary.final_cost / dof);
-  sigma = 0.5 * (sigma + sigma.transpose()) * variance_factor * o.covariance_inflation;
+  const Matrix6d symmetric = 0.5 * (sigma + sigma.transpose());  // Not in place: Eigen aliasing.
+  sigma = symmetric * (variance_factor * o.covariance_inflation);
   sigma.topLeftCorner<3, 3>().diagonal().array() += o.sigma_position_floor_m * o.sigma_position_floor_m;
   sigma.bottomRightCorner<3, 3>().diagonal().array() += o.sigma_rotation_floor_rad * o.sigma_rotation_floor_rad;
   const double worst_p = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mbfuse/estimator/fuser.h"
+#include "mbfuse/model_tracker/model_tracker.h"
+#include "mbfuse/odometry/rgbd_odometry.h"
+
+namespace mbfuse {
+
+/// How the tracker gets its first pose.
+enum class InitMode {
+  kPoints,       ///< From the sequence's model/door.init + door.2d.txt (what a user clicks).
+  kGroundTruth,  ///< From the first ground-truth pose (benchmarks; reports say so).
+  kPose,         ///< From PipelineOptions::init_pose.
+};
+
+struct PipelineOptions {
+  /// "model" (tracker alone), "odometry", "reset", "ekf", "smoothing" or "batch".
+  std::string mode = "smoothing";
+  FuserOptions fuser;
+  SmootherOptions smoother;
+  OdometryOptions odometry;
+  ModelTrackerOptions tracker;
+  /// Run the model tracker on every n-th frame only (the paper's correction-rate experiment).
+  int tracker_every_n_frames = 1;
+  /// When odometry does not chain (it restarted after repeated failures), bridge the gap with an
+  /// identity motion this uncertain (variance per frame of the gap), so fusion goes on.
+  double bridge_sigma_m = 0.05;
+  double bridge_sigma_rad = 0.05;
+};
+
+/// What one frame gave.
+struct PipelineFrame {
+  int64_t t_ns = 0;
+  std::optional<PoseEstimate> estimate;  ///< The estimate at this frame's stamp, if there is one.
+  bool odometry_ok = false;
+  std::string odometry_failure;
+  TrackResult track;                     ///< status kNotInitialized when the tracker did not run.
+  bool tracked = false;                  ///< Whether the tracker ran this frame.
+  std::optional<Verdict> verdict;        ///< The fuser's verdict on the tracker's pose.
+  int loop_closures_accepted = 0;
+  double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0;
+};
+
+/// DESIGN.md's data flow: frame -> odometry and model tracker (started from the fuser's
+/// prediction) -> fuser -> estimate. One pipeline runs every mode.
+class Pipeline {
+ public:
+  /// Throws std::invalid_argument for an unknown mode, std::runtime_error if the model cannot load.
+  Pipeline(const std::string& model_path, const PinholeCamera& camera, const PipelineOptions& options);
+  ~Pipeline();
+
+  /// Sets how the first frame initialises the tracker (before the first Process()).
+  void SetInitialization(InitMode mode, const std::vector<Eigen::Vector3d>& points_M = {},
+                         const std::vector<Eigen::Vector2d>& pixels = {},
+                         const std::optional<Pose3>& pose = std::nullopt);
+
+  /// Processes one frame. Bad input in a frame gives a frame without a pose, never an exception.
+  PipelineFrame Process(const RgbdFrame& frame);
+
+  /// The best estimate of every frame that has one (smoothed where the mode smooths).
+  std::vector<PoseEstimate> Trajectory() const;
+  Diagnostics diagnostics() const;
+  const std::string& mode() const { return options_.mode; }
+  /// How many times odometry gaps were bridged with an uncertain motion-less step.
+  int bridges() const { return bridges_; }
+
+ private:
+  void Initialize(const RgbdFrame& frame);
+  void Bridge(int64_t t_ns);
+
+  PipelineOptions options_;
+  PinholeCamera camera_;
+  std::unique_ptr<Fuser> fuser_;  // Null in "model" mode.
+  std::unique_ptr<RgbdOdometry> odometry_;
+  std::unique_ptr<ModelTracker> tracker_;
+  InitMode init_mode_ = InitMode::kPoints;
+  std::vector<Eigen::Vector3d> init_points_;
+  std::vector<Eigen::Vector2d> init_pixels_;
+  std::optional<Pose3> init_pose_;
+  int frames_ = 0;
+  int bridges_ = 0;
+  std::vector<PoseEstimate> model_only_;  // "model" mode's trajectory.
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/pipeline/pipeline.h"
+
+namespace mbfuse {
+
+struct RunOptions {
+  PipelineOptions pipeline;
+  InitMode init = InitMode::kPoints;
+  std::string model_path;  ///< Default: <sequence>/model/building.cao.
+  int max_frames = 0;      ///< 0: all.
+};
+
+struct RunOutput {
+  nlohmann::json report;              ///< DESIGN.md's report.json keys (and more).
+  std::vector<StampedPose> trajectory;  ///< Best estimates (what trajectory.txt holds).
+  std::vector<StampedPose> online;      ///< The estimate each frame had when it was processed.
+};
+
+/// Runs the pipeline over a TUM-layout sequence folder (an mbfuse_gen output or a real TUM folder
+/// with a model/ folder). Throws std::runtime_error with one clear message when the sequence, its
+/// model or its initialisation files are unusable; single bad frames are skipped and counted.
+/// `progress(done, total)` is called after every frame.
+RunOutput RunSequence(const std::string& folder, const RunOptions& options,
+                      const std::function<void(int, int)>& progress = {});
+
+/// Parses a mode-independent init name: "points", "groundtruth".
+InitMode ParseInitMode(const std::string& name);
+
+}  // namespace mbfuse

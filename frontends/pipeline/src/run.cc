@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/pipeline/run.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/model/polygon_model.h"
+
+namespace mbfuse {
+namespace fs = std::filesystem;
+namespace {
+
+nlohmann::json Timing(const std::vector<double>& ms) {
+  const SampleSummary s = Summarize(ms);
+  return {{"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+}
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes.
+}
+
+/// Ground truth at each estimate's stamp: the nearest pose within 10 ms (exact for synthetic
+/// sequences, nearest mocap sample for real TUM ones), re-stamped to the estimate.
+std::vector<StampedPose> AssociatedTruth(const std::vector<StampedPose>& estimates,
+                                         const std::vector<StampedPose>& truth) {
+  std::vector<StampedPose> matched;
+  for (const StampedPose& e : estimates) {
+    auto it = std::lower_bound(truth.begin(), truth.end(), e.t_ns,
+                               [](const StampedPose& p, int64_t t) { return p.t_ns < t; });
+    const StampedPose* best = nullptr;
+    for (auto candidate : {it, it == truth.begin() ? it : it - 1}) {
+      if (candidate == truth.end()) continue;
+      if (!best || std::llabs(candidate->t_ns - e.t_ns) < std::llabs(best->t_ns - e.t_ns)) best = &*candidate;
+    }
+    if (best && std::llabs(best->t_ns - e.t_ns) <= 10'000'000) {
+      StampedPose p = *best;
+      p.t_ns = e.t_ns;
+      matched.push_back(p);
+    }
+  }
+  return matched;
+}
+
+StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
+
+/// Median frame time of each quarter of the run: flat when the cost does not grow with length.
+std::vector<double> QuarterMedians(const std::vector<double>& ms) {
+  std::vector<double> medians;
+  for (int q = 0; q < 4; ++q) {
+    const size_t begin = ms.size() * q / 4;
+    const size_t end = ms.size() * (q + 1) / 4;
+    medians.push_back(Percentile(std::vector<double>(ms.begin() + begin, ms.begin() + end), 50));
+  }
+  return medians;
+}
+
+}  // namespace
+
+InitMode ParseInitMode(const std::string& name) {
+  if (name == "points") return InitMode::kPoints;
+  if (name == "groundtruth") return InitMode::kGroundTruth;
+  throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth)");
+}
+
+RunOutput RunSequence(const std::string& folder, const RunOptions& options,
+                      const std::function<void(int, int)>& progress) {
+  TumSequence sequence(folder);
+  const std::vector<StampedPose> truth = sequence.groundtruth();
+  const std::string model = options.model_path.empty() ? (fs::path(folder) / "model/building.cao").string()
+                                                       : options.model_path;
+  if (!fs::exists(model)) throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
+  Pipeline pipeline(model, sequence.camera(), options.pipeline);
+  if (options.init == InitMode::kPoints) {
+    const std::string init = (fs::path(model).parent_path() / "door.init").string();
+    const std::string clicks = (fs::path(model).parent_path() / "door.2d.txt").string();
+    pipeline.SetInitialization(InitMode::kPoints, ReadVispInitFile(init), ReadImagePoints(clicks));
+  } else {
+    if (truth.empty()) throw std::runtime_error(folder + ": --init groundtruth needs groundtruth.txt");
+    const std::vector<StampedPose> first = AssociatedTruth({{sequence.stamp_ns(0), Pose3(), Matrix6d::Zero()}}, truth);
+    if (first.empty()) throw std::runtime_error(folder + ": no ground truth at the first frame");
+    pipeline.SetInitialization(InitMode::kPose, {}, {}, first[0].T_M_C);
+  }
+
+  RunOutput out;
+  const int total = options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
+  std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms;
+  int frames = 0, skipped = 0, with_pose = 0, lost_events = 0, reacquired_events = 0, closures = 0;
+  int tracked = 0, valid = 0;
+  std::map<std::string, int> track_statuses, skip_reasons;
+  double longest_gap_s = 0.0;
+  int64_t last_pose_t = -1, first_t = -1;
+  bool was_valid = false, lost = false;
+  for (int i = 0; i < total; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    FrameResult read = sequence.Next();
+    if (read.status == FrameStatus::kEnd) break;
+    ++frames;
+    if (read.status == FrameStatus::kSkipped) {
+      ++skipped;
+      ++skip_reasons[read.message];
+      if (progress) progress(i + 1, total);
+      continue;
+    }
+    const PipelineFrame f = pipeline.Process(read.frame);
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    odometry_ms.push_back(f.odometry_ms);
+    if (f.tracked) tracker_ms.push_back(f.tracker_ms);
+    fuser_ms.push_back(f.fuser_ms);
+    closures += f.loop_closures_accepted;
+    if (first_t < 0) first_t = f.t_ns;
+    if (f.tracked) {
+      ++tracked;
+      ++track_statuses[ToString(f.track.status)];
+      valid += f.track.valid();
+      if (was_valid && !f.track.valid()) {
+        ++lost_events;
+        lost = true;
+      }
+      if (lost && f.track.valid()) {
+        ++reacquired_events;
+        lost = false;
+      }
+      was_valid = f.track.valid();
+    }
+    if (f.estimate) {
+      ++with_pose;
+      out.online.push_back(ToStamped(*f.estimate));
+      const int64_t since = last_pose_t < 0 ? f.t_ns - first_t : f.t_ns - last_pose_t;
+      longest_gap_s = std::max(longest_gap_s, since * 1e-9);
+      last_pose_t = f.t_ns;
+    }
+    if (progress) progress(i + 1, total);
+  }
+  if (frames == 0) throw std::runtime_error(folder + ": the sequence has no frames");
+  for (const PoseEstimate& e : pipeline.Trajectory()) out.trajectory.push_back(ToStamped(e));
+
+  nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
+                            {"longest_gap_s", longest_gap_s}};
+  if (!truth.empty()) {
+    const TrajectoryErrors best = CompareTrajectories(out.trajectory, AssociatedTruth(out.trajectory, truth));
+    const TrajectoryErrors online = CompareTrajectories(out.online, AssociatedTruth(out.online, truth));
+    metrics.update({{"ate_rmse_m", best.ate_rmse_m}, {"ate_max_m", best.ate_max_m},
+                    {"rpe_trans_rmse_m", best.rpe_trans_rmse_m}, {"rpe_rot_rmse_deg", best.rpe_rot_rmse_deg},
+                    {"max_jump_m", best.max_jump_m}, {"online_ate_rmse_m", online.ate_rmse_m},
+                    {"online_max_jump_m", online.max_jump_m}, {"nees_mean", online.nees_mean},
+                    {"matched", best.matched}});
+  }
+  const Diagnostics d = pipeline.diagnostics();
+  out.report = {
+      {"sequence", fs::path(folder).lexically_normal().filename().string()},
+      {"mode", options.pipeline.mode},
+      {"frames", frames},
+      {"skipped_frames", skipped},
+      {"skip_reasons", skip_reasons},
+      {"init", options.init == InitMode::kPoints ? "points (model/door.init + door.2d.txt)" : "first ground-truth pose"},
+      {"tracker_every_n_frames", options.pipeline.tracker_every_n_frames},
+      {"metrics", metrics},
+      {"absolute",
+       {{"received", d.absolute_received}, {"accepted", d.absolute_accepted}, {"gated", d.absolute_gated},
+        {"tracked_frames", tracked}, {"valid_frames", valid}, {"statuses", track_statuses}}},
+      {"events", {{"lost", lost_events}, {"reacquired", reacquired_events}, {"loop_closures_accepted", closures}}},
+      {"timing_ms",
+       {{"odometry", Timing(odometry_ms)}, {"tracker", Timing(tracker_ms)}, {"fuser", Timing(fuser_ms)},
+        {"frame", Timing(frame_ms)}}},
+      {"peak_rss_mb", PeakRssMb()},
+      {"frame_ms_median_by_quarter", QuarterMedians(frame_ms)},
+  };
+  return out;
+}
+
+}  // namespace mbfuse

@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/pipeline/run.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/sim/sequence_generator.h"
+#include "testing/temp_dir.h"
+
+namespace mbfuse {
+namespace {
+
+using testing::TempDir;
+
+// 45 frames of hallway (1.5 s) rendered once for the suite.
+class PipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    folder_ = new std::string((std::filesystem::temp_directory_path() /
+                               ("mbfuse_pipeline_test_" + std::to_string(::getpid())))
+                                  .string());
+    GeneratorOptions options;
+    options.scenario = "hallway";
+    options.frames = 45;
+    GenerateSequence(options, *folder_);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*folder_);
+    delete folder_;
+  }
+  static std::string* folder_;
+};
+std::string* PipelineTest::folder_ = nullptr;
+
+TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
+  for (const std::string& mode : {"model", "odometry", "reset", "ekf", "smoothing", "batch"}) {
+    SCOPED_TRACE(mode);
+    RunOptions options;
+    options.pipeline.mode = mode;
+    const RunOutput run = RunSequence(*folder_, options);
+    const auto& m = run.report["metrics"];
+    EXPECT_EQ(run.report["frames"].get<int>(), 45);
+    EXPECT_EQ(run.report["mode"].get<std::string>(), mode);
+    for (const char* key : {"ate_rmse_m", "ate_max_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "availability",
+                            "longest_gap_s", "max_jump_m"}) {
+      EXPECT_TRUE(m.contains(key)) << key;
+    }
+    for (const char* stage : {"odometry", "tracker", "fuser", "frame"}) {
+      EXPECT_TRUE(run.report["timing_ms"][stage].contains("p95")) << stage;
+    }
+    EXPECT_GT(run.report["peak_rss_mb"].get<double>(), 0.0);
+    if (mode != std::string("model")) {
+      EXPECT_EQ(m["availability"].get<double>(), 1.0);
+      EXPECT_LT(m["ate_rmse_m"].get<double>(), 0.05);  // Initialised from the clicked door.
+    }
+  }
+}
+
+TEST_F(PipelineTest, SmoothingBeatsResetOnTheSameFrames) {
+  RunOptions options;
+  options.pipeline.mode = "reset";
+  const double reset = RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
+  options.pipeline.mode = "smoothing";
+  const double smoothing = RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
+  EXPECT_LT(smoothing, reset);
+}
+
+TEST_F(PipelineTest, BadInputGivesOneClearErrorOrASkippedFrame) {
+  TempDir dir;
+  RunOptions options;
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(dir / "nothing", options), std::runtime_error, "nothing");
+  // A copy of the sequence with one colour image missing and one depth image truncated.
+  const std::string copy = dir / "copy";
+  std::filesystem::copy(*folder_, copy, std::filesystem::copy_options::recursive);
+  std::vector<std::filesystem::path> rgb, depth;
+  for (const auto& e : std::filesystem::directory_iterator(copy + "/rgb")) rgb.push_back(e.path());
+  for (const auto& e : std::filesystem::directory_iterator(copy + "/depth")) depth.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  std::sort(depth.begin(), depth.end());
+  std::filesystem::remove(rgb[10]);
+  std::filesystem::resize_file(depth[20], 100);
+  const RunOutput run = RunSequence(copy, options);
+  EXPECT_EQ(run.report["skipped_frames"].get<int>(), 2);
+  EXPECT_EQ(run.report["frames"].get<int>(), 45);
+  // No model: one error naming it.
+  std::filesystem::remove(copy + "/model/building.cao");
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(copy, options), std::runtime_error, "building.cao");
+  // No frames at all.
+  const std::string empty = dir / "empty";
+  std::filesystem::create_directories(empty + "/model");
+  testing::WriteText(empty + "/rgb.txt", "# nothing\n");
+  testing::WriteText(empty + "/depth.txt", "# nothing\n");
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(empty, options), std::runtime_error, "empty");
+  options.pipeline.mode = "kalman";
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(*folder_, options), std::invalid_argument, "kalman");
+}
+
+}  // namespace
+}  // namespace mbfuse

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// mbfuse_bench: sequences x modes through the whole pipeline; results.json (a list of report.json
+// objects), results.md (one table), and per-run trajectories.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+
+#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/pipeline/run.h"
+
+namespace {
+
+std::vector<std::string> Split(const std::string& list) {
+  std::vector<std::string> items;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+std::string Cell(const nlohmann::json& j, const char* key, const char* format) {
+  if (!j.contains(key)) return "–";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, j[key].get<double>());
+  return buffer;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> sequences;
+  std::string modes = "model,odometry,reset,ekf,smoothing,batch", out, init = "points";
+  mbfuse::RunOptions options;
+  CLI::App app{"Run every mode on every sequence and tabulate who wins."};
+  app.add_option("--sequences", sequences, "Sequence folders")->required();
+  app.add_option("--modes", modes, "Comma-separated modes");
+  app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")->required();
+  app.add_option("--init", init, "points or groundtruth")->check(CLI::IsMember({"points", "groundtruth"}));
+  app.add_option("--tracker-every", options.pipeline.tracker_every_n_frames, "Model tracker on every n-th frame");
+  app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
+  CLI11_PARSE(app, argc, argv);
+  // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
+  cv::setNumThreads(1);
+  try {
+    options.init = mbfuse::ParseInitMode(init);
+    nlohmann::json results = nlohmann::json::array();
+    for (const std::string& sequence : sequences) {
+      for (const std::string& mode : Split(modes)) {
+        options.pipeline.mode = mode;
+        std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
+        const mbfuse::RunOutput run = mbfuse::RunSequence(sequence, options, [&](int done, int total) {
+          if (done % 60 == 0 || done == total) std::fprintf(stderr, "\r  %d/%d frames", done, total);
+          if (done == total) std::fprintf(stderr, "\n");
+        });
+        const std::string dir = out + "/" + run.report["sequence"].get<std::string>() + "/" + mode;
+        std::filesystem::create_directories(dir);
+        mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
+        std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
+        results.push_back(run.report);
+      }
+    }
+    std::filesystem::create_directories(out);
+    std::ofstream(out + "/results.json") << results.dump(2) << '\n';
+    std::ostringstream md;
+    md << "| sequence | mode | frames | availability | longest gap [s] | ATE rmse [m] | ATE max [m] | max jump [m] "
+          "| online jump [m] | accepted / received | lost / re-acquired | frame median [ms] | p95 [ms] |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : results) {
+      const auto& m = r["metrics"];
+      const auto& a = r["absolute"];
+      md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>() << " | "
+         << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
+         << Cell(m, "longest_gap_s", "%.2f") << " | " << Cell(m, "ate_rmse_m", "%.4f") << " | "
+         << Cell(m, "ate_max_m", "%.4f") << " | " << Cell(m, "max_jump_m", "%.4f") << " | "
+         << Cell(m, "online_max_jump_m", "%.4f") << " | " << a["accepted"].get<int64_t>() << " / "
+         << a["received"].get<int64_t>() << " | " << r["events"]["lost"].get<int>() << " / "
+         << r["events"]["reacquired"].get<int>() << " | "
+         << Cell(r["timing_ms"]["frame"], "median", "%.1f") << " | " << Cell(r["timing_ms"]["frame"], "p95", "%.1f")
+         << " |\n";
+    }
+    std::ofstream(out + "/results.md") << md.str();
+    std::printf("%s", md.str().c_str());
+    std::printf("results: %s/results.md, %s/results.json\n", out.c_str(), out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mbfuse_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
