@@ -45,9 +45,11 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/io_test.cc
     frontends/renderer_test.cc
     frontends/scenario_test.cc
-    frontends/sequence_test.cc)
-  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model opencv_imgcodecs
-    opencv_imgproc)
+    frontends/sequence_test.cc
+    frontends/pipeline_config_test.cc)
+  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::pipeline
+    opencv_imgcodecs opencv_imgproc)
+  target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)

@@ -3,9 +3,10 @@ target_link_libraries(mbfuse_gen PRIVATE mbfuse::sim mbfuse::evaluation CLI11::C
 mbfuse_set_warnings(mbfuse_gen)
 
 add_executable(mbfuse_run run/main.cc)
-target_link_libraries(mbfuse_run PRIVATE mbfuse::pipeline mbfuse::evaluation CLI11::CLI11 opencv_core)
+target_link_libraries(mbfuse_run PRIVATE mbfuse::pipeline mbfuse::model mbfuse::evaluation CLI11::CLI11 opencv_core
+  opencv_imgproc opencv_imgcodecs opencv_videoio)
 mbfuse_set_warnings(mbfuse_run)
 
-add_executable(mbfuse_bench bench/main.cc)
-target_link_libraries(mbfuse_bench PRIVATE mbfuse::pipeline mbfuse::evaluation CLI11::CLI11 opencv_core)
+add_executable(mbfuse_bench bench/main.cc bench/plots.cc)
+target_link_libraries(mbfuse_bench PRIVATE mbfuse::pipeline mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
 mbfuse_set_warnings(mbfuse_bench)

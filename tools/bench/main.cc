@@ -12,7 +12,10 @@
 #include <opencv2/core.hpp>
 
 #include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
+#include "plots.h"
 
 namespace {
 
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sequences;
   std::string modes = "model,odometry,reset,ekf,smoothing,batch", out, init = "points";
   mbfuse::RunOptions options;
+  std::string config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
   app.add_option("--sequences", sequences, "Sequence folders")->required();
   app.add_option("--modes", modes, "Comma-separated modes");
@@ -45,13 +49,26 @@ int main(int argc, char** argv) {
   app.add_option("--init", init, "points or groundtruth")->check(CLI::IsMember({"points", "groundtruth"}));
   app.add_option("--tracker-every", options.pipeline.tracker_every_n_frames, "Model tracker on every n-th frame");
   app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
+  app.add_option("--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
   CLI11_PARSE(app, argc, argv);
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
   try {
-    options.init = mbfuse::ParseInitMode(init);
+    if (!config.empty()) {
+      // The file first, then whatever the command line set explicitly.
+      const mbfuse::RunOptions from_command_line = options;
+      mbfuse::ReadPipelineConfig(config, &options);
+      if (app.count("--mode")) options.pipeline.mode = from_command_line.pipeline.mode;
+      if (app.count("--tracker-every")) {
+        options.pipeline.tracker_every_n_frames = from_command_line.pipeline.tracker_every_n_frames;
+      }
+    }
+    if (config.empty() || app.count("--init")) options.init = mbfuse::ParseInitMode(init);
     nlohmann::json results = nlohmann::json::array();
+    std::vector<std::string> plots;
     for (const std::string& sequence : sequences) {
+      std::vector<mbfuse::PlotSeries> best, online;
+      std::string name;
       for (const std::string& mode : Split(modes)) {
         options.pipeline.mode = mode;
         std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
@@ -64,7 +81,20 @@ int main(int argc, char** argv) {
         mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
         std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
         results.push_back(run.report);
+        name = run.report["sequence"].get<std::string>();
+        best.push_back({mode, run.trajectory});
+        online.push_back({mode, run.online});
       }
+      // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
+      const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
+      const std::string dir = out + "/" + name;
+      mbfuse::WriteTopDownSvg(dir + "/trajectories.svg", name + ": trajectories from above", truth, best);
+      mbfuse::WriteErrorSvg(dir + "/error.svg", name + ": position error of the best estimate", truth, best);
+      if (!truth.empty()) {
+        mbfuse::WriteAvailabilitySvg(dir + "/availability.svg", name + ": frames with a pose (online)",
+                                     truth.front().t_ns, truth.back().t_ns, online);
+      }
+      for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"}) plots.push_back(dir + "/" + plot);
     }
     std::filesystem::create_directories(out);
     std::ofstream(out + "/results.json") << results.dump(2) << '\n';
@@ -87,7 +117,9 @@ int main(int argc, char** argv) {
     }
     std::ofstream(out + "/results.md") << md.str();
     std::printf("%s", md.str().c_str());
-    std::printf("results: %s/results.md, %s/results.json\n", out.c_str(), out.c_str());
+    std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
+    for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
+    std::printf("\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_bench: %s\n", e.what());
     return 1;

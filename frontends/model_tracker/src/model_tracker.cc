@@ -19,6 +19,7 @@
 
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/model/polygon_model.h"
+#include "model_edges.h"
 
 namespace mbfuse {
 namespace {
@@ -59,31 +60,6 @@ bool IsFinite(const vpHomogeneousMatrix& M) {
 
 double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b) / kDegToRad;
-}
-
-/// Clips the segment a-b (pixels) to the image rectangle (Liang-Barsky); false if nothing is left.
-bool ClipToImage(Eigen::Vector2d* a, Eigen::Vector2d* b, double width, double height) {
-  double t0 = 0.0, t1 = 1.0;
-  const Eigen::Vector2d d = *b - *a;
-  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
-  const double q[4] = {a->x(), width - 1 - a->x(), a->y(), height - 1 - a->y()};
-  for (int i = 0; i < 4; ++i) {
-    if (p[i] == 0.0) {
-      if (q[i] < 0.0) return false;
-      continue;
-    }
-    const double t = q[i] / p[i];
-    if (p[i] < 0.0) {
-      t0 = std::max(t0, t);
-    } else {
-      t1 = std::min(t1, t);
-    }
-  }
-  if (t0 > t1) return false;
-  const Eigen::Vector2d start = *a;
-  *a = start + t0 * d;
-  *b = start + t1 * d;
-  return true;
 }
 
 }  // namespace
@@ -167,83 +143,13 @@ struct ModelTracker::Impl {
     tracker->track(images, clouds, widths, heights);
   }
 
-  /// Calls visit(a_C, b_C, pa, pb) for every edge of a face turned towards the camera, clipped at
-  /// the near plane (3D, camera frame) and to the image (pixels); occlusion ignored. Computed here,
-  /// not by ViSP, because ViSP's getModelForDisplay reuses the scanline z-buffer of the last
-  /// tracked pose (measured: 0 px of model at the next frame's true pose).
-  template <typename Visit>
-  void ForEachVisibleEdge(const Pose3& T_M_C, Visit&& visit) const {
-    const Pose3 T_C_M = T_M_C.Inverse();
-    const double near = options.near_clip_m;
-    for (size_t f = 0; f < model->faces.size(); ++f) {
-      const auto& vertices = model->faces[f].vertices;
-      const Eigen::Vector3d& p0 = model->points[vertices[0]];
-      if (model->Normal(f).dot(T_M_C.translation() - p0) <= 0.0) continue;  // Seen from behind.
-      for (size_t k = 0; k < vertices.size(); ++k) {
-        Eigen::Vector3d a = T_C_M.rotation() * model->points[vertices[k]] + T_C_M.translation();
-        Eigen::Vector3d b =
-            T_C_M.rotation() * model->points[vertices[(k + 1) % vertices.size()]] + T_C_M.translation();
-        if (a.z() < near && b.z() < near) continue;
-        if (a.z() < near) a = a + (near - a.z()) / (b.z() - a.z()) * (b - a);
-        if (b.z() < near) b = b + (near - b.z()) / (a.z() - b.z()) * (a - b);
-        const Eigen::Vector2d pa_full = camera.Project(a);
-        const Eigen::Vector2d pb_full = camera.Project(b);
-        Eigen::Vector2d pa = pa_full;
-        Eigen::Vector2d pb = pb_full;
-        if (!ClipToImage(&pa, &pb, camera.width, camera.height)) continue;
-        visit(a, b, pa, pb);
-      }
-    }
-  }
-
   double VisibleModelLength(const Pose3& T_M_C) {
-    double length = 0.0;
-    if (!model) {  // A .wrl model: ViSP's projection, right at least at the tracked pose.
+    if (!model) {
+      double length = 0.0;  // A .wrl model: ViSP's projection, right at least at the tracked pose.
       for (const auto& segment : Project(T_M_C)) length += (segment[1] - segment[0]).norm();
       return length;
     }
-    ForEachVisibleEdge(T_M_C, [&](const Eigen::Vector3d&, const Eigen::Vector3d&,
-                                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb) {
-      length += (pb - pa).norm();
-    });
-    return length;
-  }
-
-  /// Gauss-Newton information (in DESIGN.md's tangent: dp in M, dtheta in C) of point-to-line
-  /// distances sampled along the visible model edges every me_sample_step_px, each with sigma 1 px:
-  /// what an edge tracker can know about the pose from this view. Long corridor lines say nothing
-  /// about motion along themselves, and this matrix shows it.
-  Matrix6d EdgeInformation(const Pose3& T_M_C) const {
-    Matrix6d H = Matrix6d::Zero();
-    const Eigen::Matrix3d R_C_M = T_M_C.rotation().toRotationMatrix().transpose();
-    ForEachVisibleEdge(T_M_C, [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb) {
-      const Eigen::Vector2d d = pb - pa;
-      const double length = d.norm();
-      if (length < 1.0) return;
-      const Eigen::Vector2d n(-d.y() / length, d.x() / length);
-      const int samples = std::max(1, static_cast<int>(length / options.me_sample_step_px));
-      // Sample in the image and lift each sample to the 3D edge (ray-line closest point).
-      const Eigen::Vector3d line = b - a;
-      for (int i = 0; i < samples; ++i) {
-        const Eigen::Vector2d uv = pa + (i + 0.5) / samples * d;
-        const Eigen::Vector3d ray = camera.Ray(uv.x(), uv.y());
-        // Solve a + s * line ~ t * ray for s (least squares over s, t).
-        const Eigen::Matrix<double, 3, 2> A = (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
-        const Eigen::Vector2d st = A.colPivHouseholderQr().solve(-a);
-        const Eigen::Vector3d P = a + std::clamp(st.x(), 0.0, 1.0) * line;
-        if (P.z() <= 1e-3) continue;
-        Eigen::Matrix<double, 2, 3> J_uv_P;
-        J_uv_P << camera.fx / P.z(), 0, -camera.fx * P.x() / (P.z() * P.z()), 0, camera.fy / P.z(),
-            -camera.fy * P.y() / (P.z() * P.z());
-        Eigen::Matrix<double, 3, 6> J_P_x;  // P_C = R^T (P_M - p): d/dp = -R^T, d/dtheta = [P_C]x.
-        J_P_x.leftCols<3>() = -R_C_M;
-        J_P_x.rightCols<3>() << 0, -P.z(), P.y(), P.z(), 0, -P.x(), -P.y(), P.x(), 0;
-        const Eigen::Matrix<double, 1, 6> J = n.transpose() * J_uv_P * J_P_x;
-        H += J.transpose() * J;
-      }
-    });
-    return H;
+    return internal::VisibleEdgeLength(*model, camera, options.near_clip_m, T_M_C);
   }
 
   std::vector<std::array<Eigen::Vector2d, 2>> Project(const Pose3& T_M_C) {
@@ -301,7 +207,7 @@ struct ModelTracker::Impl {
   /// edges along one line are not independent, and they miss by more than 1 px), with floors.
   /// Returns false when even the inflated covariance leaves a direction unconstrained.
   bool Covariance(const Pose3& T_M_C, Matrix6d* covariance, std::string* why) const {
-    const Matrix6d H = EdgeInformation(T_M_C);
+    const Matrix6d H = internal::EdgeInformation(*model, camera, options.near_clip_m, options.me_sample_step_px, T_M_C);
     Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (H + H.transpose()));
     const double floor = 1e-12;
     Vector6d inverse = Vector6d::Zero();

@@ -112,6 +112,7 @@ RunOutput RunSequence(const std::string& folder, const RunOptions& options,
       continue;
     }
     const PipelineFrame f = pipeline.Process(read.frame);
+    if (options.on_frame) options.on_frame(read.frame, f);
     frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     odometry_ms.push_back(f.odometry_ms);
     if (f.tracked) tracker_ms.push_back(f.tracker_ms);

@@ -17,6 +17,8 @@ struct RunOptions {
   InitMode init = InitMode::kPoints;
   std::string model_path;  ///< Default: <sequence>/model/building.cao.
   int max_frames = 0;      ///< 0: all.
+  /// Called after every processed frame (overlays, live displays).
+  std::function<void(const RgbdFrame&, const PipelineFrame&)> on_frame;
 };
 
 struct RunOutput {

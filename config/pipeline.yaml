@@ -1,0 +1,37 @@
+%YAML:1.0
+# mbfuse_run / mbfuse_bench configuration (--config FILE). Every key is optional; the values here
+# are the defaults. Command-line options given explicitly win over the file.
+mode: "smoothing"             # model | odometry | reset | ekf | smoothing | batch
+init: "points"                # points (model/door.init + door.2d.txt) | groundtruth
+tracker_every_n_frames: 1     # run the model tracker on every n-th frame
+bridge_sigma_m: 0.05          # odometry gaps are bridged by a motion-less step this uncertain per frame
+bridge_sigma_rad: 0.05
+fuser:
+  gate_quantile: 0.999        # chi-squared gate of absolute poses
+  fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
+smoother:
+  window_size: 90             # states in the fixed-lag window (3 s at 30 Hz)
+  window_duration_s: 0.0      # 0: no bound by time
+  huber_threshold: 0.0        # 0: no robust loss on absolute poses
+odometry:
+  features: "orb"             # orb | sift
+  max_features: 1000
+  ratio: 0.8                  # Lowe's ratio test
+  min_inliers: 20
+  covariance_inflation: 1.0
+  keyframes: 10               # kept for small loop closures (the paper kept 10)
+  loop_every_n_frames: 5
+  max_loop_candidates: 2
+tracker:
+  use_depth: 0                # ViSP dense depth features (see benchmarks/README.md before enabling)
+  use_klt: 0
+  scanline_visibility: 0      # ViSP's occlusion test: 2-7 ms per frame
+  near_clip_m: 0.1            # clipping: no model part behind the camera is ever projected
+  far_clip_m: 25.0
+  me_range_px: 8              # moving-edge search range
+  me_threshold: 5000          # ViSP 3.5's raw contrast threshold
+  max_projection_error_deg: 35.0
+  projection_error_margin_deg: 5.0
+  max_jump_m: 0.08            # largest move from the fuser's prediction
+  max_jump_deg: 3.0
+  information_inflation: 7.0  # covariance = 7 x inverse edge information (calibrated)

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mbfuse/factors/pose3.h"
+#include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/model/polygon_model.h"
+
+namespace mbfuse {
+
+/// An edge of the model seen from a camera: its 3D ends in the camera frame after clipping at the
+/// near plane, and its pixels after clipping to the image.
+struct VisibleEdge {
+  Eigen::Vector3d a_C;
+  Eigen::Vector3d b_C;
+  Eigen::Vector2d a_px;
+  Eigen::Vector2d b_px;
+};
+
+/// Edges of the faces turned towards the camera at T_M_C, clipped at z = near_m (so nothing behind
+/// the camera is ever projected) and to the image; occlusion is ignored. For visibility checks,
+/// information matrices and overlays.
+std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model, const PinholeCamera& camera, double near_m,
+                                      const Pose3& T_M_C);
+
+}  // namespace mbfuse

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/pipeline/config.h"
+
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+
+namespace mbfuse {
+namespace {
+
+using Setter = std::function<void(const cv::FileNode&)>;
+
+Setter Number(double* target) {
+  return [target](const cv::FileNode& n) {
+    if (!n.isReal() && !n.isInt()) throw std::invalid_argument("expected a number");
+    *target = static_cast<double>(n);
+  };
+}
+Setter Integer(int* target) {
+  return [target](const cv::FileNode& n) {
+    if (!n.isInt()) throw std::invalid_argument("expected an integer");
+    *target = static_cast<int>(n);
+  };
+}
+Setter Flag(bool* target) {
+  return [target](const cv::FileNode& n) {
+    if (!n.isInt()) throw std::invalid_argument("expected 0 or 1");
+    *target = static_cast<int>(n) != 0;
+  };
+}
+Setter Text(std::string* target) {
+  return [target](const cv::FileNode& n) {
+    if (!n.isString()) throw std::invalid_argument("expected a string");
+    *target = static_cast<std::string>(n);
+  };
+}
+
+}  // namespace
+
+void ReadPipelineConfig(const std::string& path, RunOptions* options) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n" + yaml;  // OpenCV insists on it.
+  cv::FileStorage fs;
+  try {
+    fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(path + ": not valid YAML (" + e.msg + ")");
+  }
+  PipelineOptions& p = options->pipeline;
+  std::string init;
+  const std::map<std::string, std::map<std::string, Setter>> sections = {
+      {"",
+       {{"mode", Text(&p.mode)},
+        {"init", Text(&init)},
+        {"tracker_every_n_frames", Integer(&p.tracker_every_n_frames)},
+        {"bridge_sigma_m", Number(&p.bridge_sigma_m)},
+        {"bridge_sigma_rad", Number(&p.bridge_sigma_rad)}}},
+      {"fuser", {{"gate_quantile", Number(&p.fuser.gate_quantile)}, {"fused_timeout_s", Number(&p.fuser.fused_timeout_s)}}},
+      {"smoother",
+       {{"window_size", Integer(&p.smoother.window_size)},
+        {"window_duration_s", Number(&p.smoother.window_duration_s)},
+        {"huber_threshold", Number(&p.smoother.huber_threshold)}}},
+      {"odometry",
+       {{"features", Text(&p.odometry.features)},
+        {"max_features", Integer(&p.odometry.max_features)},
+        {"ratio", Number(&p.odometry.ratio)},
+        {"min_inliers", Integer(&p.odometry.min_inliers)},
+        {"covariance_inflation", Number(&p.odometry.covariance_inflation)},
+        {"keyframes", Integer(&p.odometry.keyframes)},
+        {"loop_every_n_frames", Integer(&p.odometry.loop_every_n_frames)},
+        {"max_loop_candidates", Integer(&p.odometry.max_loop_candidates)}}},
+      {"tracker",
+       {{"use_depth", Flag(&p.tracker.use_depth)},
+        {"use_klt", Flag(&p.tracker.use_klt)},
+        {"scanline_visibility", Flag(&p.tracker.scanline_visibility)},
+        {"near_clip_m", Number(&p.tracker.near_clip_m)},
+        {"far_clip_m", Number(&p.tracker.far_clip_m)},
+        {"me_range_px", Integer(&p.tracker.me_range_px)},
+        {"me_threshold", Number(&p.tracker.me_threshold)},
+        {"max_projection_error_deg", Number(&p.tracker.max_projection_error_deg)},
+        {"projection_error_margin_deg", Number(&p.tracker.projection_error_margin_deg)},
+        {"max_jump_m", Number(&p.tracker.max_jump_m)},
+        {"max_jump_deg", Number(&p.tracker.max_jump_deg)},
+        {"information_inflation", Number(&p.tracker.information_inflation)}}},
+  };
+  auto apply = [&](const std::string& section, const cv::FileNode& node) {
+    for (const std::string& key : node.keys()) {
+      const std::string where = section.empty() ? key : section + "." + key;
+      const cv::FileNode value = node[key];
+      if (section.empty() && value.isMap() && sections.count(key)) continue;  // Handled below.
+      const auto& setters = sections.at(section);
+      const auto it = setters.find(key);
+      if (it == setters.end()) throw std::runtime_error(path + ": unknown key '" + where + "'");
+      try {
+        it->second(value);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(path + ": '" + where + "': " + e.what());
+      }
+    }
+  };
+  apply("", fs.root());
+  for (const auto& [section, setters] : sections) {
+    if (!section.empty() && !fs[section].empty()) apply(section, fs[section]);
+  }
+  if (!init.empty()) {
+    try {
+      options->init = ParseInitMode(init);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(path + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace mbfuse

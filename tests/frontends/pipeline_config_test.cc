@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/pipeline/config.h"
+
+#include <gtest/gtest.h>
+
+#include "testing/temp_dir.h"
+
+namespace mbfuse {
+namespace {
+
+TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
+  RunOptions options;
+  options.pipeline.mode = "reset";  // Changed, so the file must set it back.
+  options.pipeline.smoother.window_size = 3;
+  ReadPipelineConfig(MBFUSE_SOURCE_DIR "/config/pipeline.yaml", &options);
+  const PipelineOptions defaults;
+  EXPECT_EQ(options.pipeline.mode, defaults.mode);
+  EXPECT_EQ(options.pipeline.smoother.window_size, defaults.smoother.window_size);
+  EXPECT_EQ(options.pipeline.tracker_every_n_frames, defaults.tracker_every_n_frames);
+  EXPECT_EQ(options.pipeline.odometry.features, defaults.odometry.features);
+  EXPECT_EQ(options.pipeline.odometry.max_features, defaults.odometry.max_features);
+  EXPECT_EQ(options.pipeline.tracker.max_jump_m, defaults.tracker.max_jump_m);
+  EXPECT_EQ(options.pipeline.tracker.information_inflation, defaults.tracker.information_inflation);
+  EXPECT_EQ(options.pipeline.tracker.me_threshold, defaults.tracker.me_threshold);
+  EXPECT_EQ(options.pipeline.tracker.use_depth, defaults.tracker.use_depth);
+  EXPECT_EQ(options.pipeline.fuser.gate_quantile, defaults.fuser.gate_quantile);
+  EXPECT_EQ(options.init, InitMode::kPoints);
+}
+
+TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
+  testing::TempDir dir;
+  RunOptions options;
+  testing::WriteText(dir / "a.yaml", "mode: \"ekf\"\nsmoother:\n  window_size: 30\n");
+  ReadPipelineConfig(dir / "a.yaml", &options);
+  EXPECT_EQ(options.pipeline.mode, "ekf");
+  EXPECT_EQ(options.pipeline.smoother.window_size, 30);
+  testing::WriteText(dir / "b.yaml", "tracker:\n  max_jump: 0.1\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "b.yaml", &options), std::runtime_error, "b.yaml",
+                           "tracker.max_jump");
+  testing::WriteText(dir / "c.yaml", "smoother:\n  window_size: \"big\"\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "c.yaml", &options), std::runtime_error, "c.yaml",
+                           "smoother.window_size", "integer");
+  testing::WriteText(dir / "d.yaml", "init: \"clicks\"\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "d.yaml", &options), std::runtime_error, "d.yaml", "clicks");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "none.yaml", &options), std::runtime_error, "none.yaml");
+}
+
+}  // namespace
+}  // namespace mbfuse
