@@ -38,6 +38,7 @@ mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
 target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation mbfuse::evaluation)
 
 add_subdirectory(install)
+add_subdirectory(tools)
 
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(frontends_test LABEL unit SOURCES

@@ -10,3 +10,7 @@ mbfuse_set_warnings(mbfuse_run)
 add_executable(mbfuse_bench bench/main.cc bench/plots.cc)
 target_link_libraries(mbfuse_bench PRIVATE mbfuse::pipeline mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
 mbfuse_set_warnings(mbfuse_bench)
+
+add_executable(mbfuse_eval eval/main.cc)
+target_link_libraries(mbfuse_eval PRIVATE mbfuse::evaluation CLI11::CLI11)
+mbfuse_set_warnings(mbfuse_eval)

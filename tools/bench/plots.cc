@@ -33,8 +33,10 @@ std::string Header(const std::string& title, const Frame& f, const std::string& 
   for (int i = 0; i <= 4; ++i) {
     const double x = f.x0 + (f.x1 - f.x0) * i / 4, y = f.y0 + (f.y1 - f.y0) * i / 4;
     s << "<text x='" << f.X(x) << "' y='" << kHeight - kMargin + 16 << "' text-anchor='middle'>" << std::round(x * 100) / 100
-      << "</text>\n<text x='" << kMargin - 6 << "' y='" << f.Y(y) + 4 << "' text-anchor='end'>"
-      << std::round(y * 1000) / 1000 << "</text>\n";
+      << "</text>\n";
+    if (y_label == "mode") continue;  // Rows, not a scale.
+    s << "<text x='" << kMargin - 6 << "' y='" << f.Y(y) + 4 << "' text-anchor='end'>" << std::round(y * 1000) / 1000
+      << "</text>\n";
   }
   return s.str();
 }
