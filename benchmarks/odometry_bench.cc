@@ -28,10 +28,12 @@ int main(int argc, char** argv) {
   std::string json_path;
   OdometryOptions options;
   CLI::App app{"Run RGB-D odometry alone on a sequence with ground truth and measure it."};
-  app.add_option("--sequence", sequence_arg, "A TUM folder with groundtruth.txt, or castle-simu")->required();
+  app.add_option("--sequence", sequence_arg, "A TUM folder with groundtruth.txt, or castle-simu")
+      ->required();
   app.add_option("--method", method, "orb, sift (features) or rgbd, icp, rgbd_icp (OpenCV dense)")
       ->check(CLI::IsMember({"orb", "sift", "rgbd", "icp", "rgbd_icp"}));
-  app.add_option("--inflation", options.covariance_inflation, "Covariance inflation (feature methods)");
+  app.add_option(
+      "--inflation", options.covariance_inflation, "Covariance inflation (feature methods)");
   app.add_option("--max-features", options.max_features, "Features per frame");
   app.add_option("--json", json_path, "Write the numbers as JSON");
   CLI11_PARSE(app, argc, argv);
@@ -47,7 +49,8 @@ int main(int argc, char** argv) {
     }
     std::map<int64_t, Pose3> truth;
     for (const StampedPose& p : source->groundtruth()) truth[p.t_ns] = p.T_M_C;
-    if (truth.empty()) throw std::runtime_error("the sequence has no ground truth");
+    if (truth.empty())
+      throw std::runtime_error("the sequence has no ground truth");
     std::unique_ptr<RgbdOdometry> odometry;
     if (method == "orb" || method == "sift") {
       options.features = method;
@@ -60,7 +63,8 @@ int main(int argc, char** argv) {
     int frames = 0, failures = 0, closures = 0, restarts = 0;
     std::map<std::string, int> reasons;
     for (FrameResult r = source->Next(); r.status != FrameStatus::kEnd; r = source->Next()) {
-      if (r.status != FrameStatus::kFrame) continue;
+      if (r.status != FrameStatus::kFrame)
+        continue;
       const OdometryResult result = odometry->Process(r.frame);
       ++frames;
       if (frames == 1) {
@@ -75,12 +79,15 @@ int main(int argc, char** argv) {
         continue;
       }
       const RelativePose& o = *result.odometry;
-      if (!estimate.count(o.t_from_ns)) continue;  // After a restart the chain has no anchor.
+      if (!estimate.count(o.t_from_ns))
+        continue;  // After a restart the chain has no anchor.
       estimate[o.t_to_ns] = estimate[o.t_from_ns] * o.T_from_to;
-      nees.push_back(Nees(truth.at(o.t_from_ns).Inverse() * truth.at(o.t_to_ns), o.T_from_to, o.covariance));
+      nees.push_back(
+          Nees(truth.at(o.t_from_ns).Inverse() * truth.at(o.t_to_ns), o.T_from_to, o.covariance));
       for (const RelativePose& c : result.loop_closures) {
         ++closures;
-        closure_nees.push_back(Nees(truth.at(c.t_from_ns).Inverse() * truth.at(c.t_to_ns), c.T_from_to, c.covariance));
+        closure_nees.push_back(
+            Nees(truth.at(c.t_from_ns).Inverse() * truth.at(c.t_to_ns), c.T_from_to, c.covariance));
       }
     }
     // Drift: relative errors over 1 s (all overlapping pairs of estimated frames).
@@ -89,7 +96,8 @@ int main(int argc, char** argv) {
     double err_t = 0, err_r = 0, dist = 0;
     for (size_t i = 0, j = 0; i < stamps.size(); ++i) {
       while (j < stamps.size() && stamps[j] < stamps[i] + 1'000'000'000) ++j;
-      if (j >= stamps.size()) break;
+      if (j >= stamps.size())
+        break;
       const Pose3 gt = truth.at(stamps[i]).Inverse() * truth.at(stamps[j]);
       const Pose3 es = estimate.at(stamps[i]).Inverse() * estimate.at(stamps[j]);
       const Pose3 e = gt.Inverse() * es;
@@ -106,7 +114,8 @@ int main(int argc, char** argv) {
     double ate = 0.0;
     if (stamps.size() >= 3) {
       const Eigen::Matrix4d S = Eigen::umeyama(est, gt, false);
-      const Eigen::Matrix3Xd aligned = (S.topLeftCorner<3, 3>() * est).colwise() + S.topRightCorner<3, 1>();
+      const Eigen::Matrix3Xd aligned =
+          (S.topLeftCorner<3, 3>() * est).colwise() + S.topRightCorner<3, 1>();
       ate = std::sqrt((aligned - gt).colwise().squaredNorm().mean());
     }
     const SampleSummary t = Summarize(times);
@@ -114,21 +123,47 @@ int main(int argc, char** argv) {
     const SampleSummary cn = Summarize(closure_nees);
     const double drift_pct = dist > 0 ? 100.0 * err_t / dist : 0.0;
     const double drift_deg_m = dist > 0 ? err_r / dist : 0.0;
-    std::printf("%s %s: %d frames, failures %.3f, restarts %d; drift %.2f %% of distance, %.3f deg/m; ATE (SE3) %.4f m; "
-                "NEES mean %.2f median %.2f; closures %d (NEES mean %.2f); time median %.1f ms p95 %.1f ms\n",
-                name.c_str(), method.c_str(), frames, frames > 1 ? failures / double(frames - 1) : 0.0, restarts,
-                drift_pct, drift_deg_m, ate, n.mean, n.median, closures, cn.mean, t.median, t.p95);
+    std::printf(
+        "%s %s: %d frames, failures %.3f, restarts %d; drift %.2f %% of distance, %.3f deg/m; ATE "
+        "(SE3) %.4f m; "
+        "NEES mean %.2f median %.2f; closures %d (NEES mean %.2f); time median %.1f ms p95 %.1f "
+        "ms\n",
+        name.c_str(),
+        method.c_str(),
+        frames,
+        frames > 1 ? failures / double(frames - 1) : 0.0,
+        restarts,
+        drift_pct,
+        drift_deg_m,
+        ate,
+        n.mean,
+        n.median,
+        closures,
+        cn.mean,
+        t.median,
+        t.p95);
     std::string why;
     for (const auto& [reason, count] : reasons) why += " [" + reason + "]=" + std::to_string(count);
-    if (!why.empty()) std::printf("  failures:%s\n", why.c_str());
+    if (!why.empty())
+      std::printf("  failures:%s\n", why.c_str());
     if (!json_path.empty()) {
-      std::ofstream(json_path) << nlohmann::json{
-          {"sequence", name}, {"method", method}, {"frames", frames},
-          {"failure_rate", frames > 1 ? failures / double(frames - 1) : 0.0}, {"restarts", restarts},
-          {"drift_percent", drift_pct}, {"drift_deg_per_m", drift_deg_m}, {"ate_se3_m", ate},
-          {"nees_mean", n.mean}, {"nees_median", n.median}, {"loop_closures", closures},
-          {"loop_closure_nees_mean", cn.mean}, {"time_ms", {{"median", t.median}, {"p95", t.p95}, {"max", t.max}}},
-          {"failures", reasons}}.dump(2) << '\n';
+      std::ofstream(json_path)
+          << nlohmann::json{{"sequence", name},
+                            {"method", method},
+                            {"frames", frames},
+                            {"failure_rate", frames > 1 ? failures / double(frames - 1) : 0.0},
+                            {"restarts", restarts},
+                            {"drift_percent", drift_pct},
+                            {"drift_deg_per_m", drift_deg_m},
+                            {"ate_se3_m", ate},
+                            {"nees_mean", n.mean},
+                            {"nees_median", n.median},
+                            {"loop_closures", closures},
+                            {"loop_closure_nees_mean", cn.mean},
+                            {"time_ms", {{"median", t.median}, {"p95", t.p95}, {"max", t.max}}},
+                            {"failures", reasons}}
+                 .dump(2)
+          << '\n';
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_odometry_bench: %s\n", e.what());

@@ -20,8 +20,10 @@ int main(int argc, char** argv) {
   int blur = 1;
   std::string json_path;
   CLI::App app{"Time the synthetic renderer (one thread) on frames spread over each scenario."};
-  app.add_option("--frames", frames, "Frames per scenario, evenly spread")->check(CLI::PositiveNumber);
-  app.add_option("--motion-blur", blur, "Renders per frame for motion blur")->check(CLI::Range(1, 32));
+  app.add_option("--frames", frames, "Frames per scenario, evenly spread")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--motion-blur", blur, "Renders per frame for motion blur")
+      ->check(CLI::Range(1, 32));
   app.add_option("--json", json_path, "Write the numbers as JSON");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);
@@ -43,17 +45,23 @@ int main(int argc, char** argv) {
         exposure.push_back(mbfuse::ScenarioPose(scenario, t + 0.015 * (k / (blur - 1.0) - 0.5), 1));
       }
       const auto start = std::chrono::steady_clock::now();
-      const mbfuse::RenderedFrame frame = renderer.Render(pose, static_cast<uint64_t>(i), false, exposure);
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-      if (frame.bgr.empty()) return 1;
+      const mbfuse::RenderedFrame frame =
+          renderer.Render(pose, static_cast<uint64_t>(i), false, exposure);
+      ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
+      if (frame.bgr.empty())
+        return 1;
     }
     const mbfuse::SampleSummary s = mbfuse::Summarize(ms);
-    std::printf("%-12s %7d %7.1f ms %7.1f ms %7.1f ms\n", name.c_str(), frames, s.median, s.p95, s.max);
-    results[name] = {{"frames", frames}, {"median_ms", s.median}, {"p95_ms", s.p95}, {"max_ms", s.max}};
+    std::printf(
+        "%-12s %7d %7.1f ms %7.1f ms %7.1f ms\n", name.c_str(), frames, s.median, s.p95, s.max);
+    results[name] = {
+        {"frames", frames}, {"median_ms", s.median}, {"p95_ms", s.p95}, {"max_ms", s.max}};
   }
   if (!json_path.empty()) {
-    std::ofstream(json_path) << nlohmann::json{{"motion_blur_samples", blur}, {"scenarios", results}}.dump(2)
-                             << '\n';
+    std::ofstream(json_path)
+        << nlohmann::json{{"motion_blur_samples", blur}, {"scenarios", results}}.dump(2) << '\n';
   }
   return 0;
 }

@@ -38,12 +38,14 @@ Sequence Open(const std::string& what) {
   Sequence s;
   s.name = what;
   if (what == "cube") {
-    s.source = std::make_unique<VispImageSequence>(visp + "/mbt/cube/image%04d.pgm", 0, visp + "/mbt/cube.xml");
+    s.source = std::make_unique<VispImageSequence>(
+        visp + "/mbt/cube/image%04d.pgm", 0, visp + "/mbt/cube.xml");
     s.model = visp + "/mbt/cube.cao";
     s.init_pose = ReadVispPoseFile(visp + "/mbt/cube.0.pos").Inverse();
   } else if (what == "castel") {
     const std::string root = visp + "/mbt-depth/castel";
-    s.source = std::make_unique<VispImageSequence>(root + "/castel/image_%04d.pgm", 0, root + "/chateau.xml");
+    s.source = std::make_unique<VispImageSequence>(
+        root + "/castel/image_%04d.pgm", 0, root + "/chateau.xml");
     s.model = root + "/chateau.cao";
     s.init_pose = ReadVispPoseFile(root + "/chateau.0.pos").Inverse();
   } else if (what == "castle-simu") {
@@ -63,7 +65,8 @@ Sequence Open(const std::string& what) {
     s.source = std::make_unique<TumSequence>(what);
     s.model = (fs::path(what) / "model/building.cao").string();
     s.name = fs::path(what).lexically_normal().filename().string();
-    if (s.name.empty()) s.name = fs::path(what).parent_path().filename().string();
+    if (s.name.empty())
+      s.name = fs::path(what).parent_path().filename().string();
     const fs::path init = fs::path(what) / "model/door.init";
     if (fs::exists(init)) {
       s.init_3d = ReadVispInitFile(init.string());
@@ -88,25 +91,39 @@ int main(int argc, char** argv) {
   double hint_sigma_m = 0.005;
   double hint_sigma_deg = 0.3;
   CLI::App app{"Run the ViSP model tracker alone on a sequence and measure it."};
-  app.add_option("--sequence", sequence_arg, "A TUM folder with model/ (mbfuse_gen), or cube, castel, castle-simu")
+  app.add_option("--sequence",
+                 sequence_arg,
+                 "A TUM folder with model/ (mbfuse_gen), or cube, castel, castle-simu")
       ->required();
-  app.add_option("--hint", hint, "none (track from the last pose) or truth (ground truth + noise, as a fuser's prediction)")
+  app.add_option(
+         "--hint",
+         hint,
+         "none (track from the last pose) or truth (ground truth + noise, as a fuser's prediction)")
       ->check(CLI::IsMember({"none", "truth"}));
-  app.add_option("--init", init, "auto (ground truth, else the .pos), truth, or points (the .init clicks)")
+  app.add_option(
+         "--init", init, "auto (ground truth, else the .pos), truth, or points (the .init clicks)")
       ->check(CLI::IsMember({"auto", "truth", "points"}));
   app.add_option("--hint-sigma-m", hint_sigma_m, "Hint noise, metres");
   app.add_option("--hint-sigma-deg", hint_sigma_deg, "Hint noise, degrees");
   app.add_flag("--depth", depth, "Add ViSP's dense depth features");
   ModelTrackerOptions options;
-  app.add_option("--me-threshold", options.me_threshold, "Moving-edge contrast threshold (ViSP 3.5 raw)");
+  app.add_option(
+      "--me-threshold", options.me_threshold, "Moving-edge contrast threshold (ViSP 3.5 raw)");
   app.add_option("--me-range", options.me_range_px, "Moving-edge search range, px");
-  app.add_option("--max-jump-m", options.max_jump_m, "Largest accepted move from the start pose, m");
-  app.add_option("--max-jump-deg", options.max_jump_deg, "Largest accepted turn from the start pose, deg");
+  app.add_option(
+      "--max-jump-m", options.max_jump_m, "Largest accepted move from the start pose, m");
+  app.add_option(
+      "--max-jump-deg", options.max_jump_deg, "Largest accepted turn from the start pose, deg");
   app.add_flag("--scanline", options.scanline_visibility, "ViSP's scanline occlusion test");
   app.add_option("--far-clip-m", options.far_clip_m, "Far clipping distance, m");
-  app.add_option("--max-sigma-m", options.max_sigma_position_m, "Degenerate above this position sigma, m");
-  app.add_option("--inflation", options.information_inflation, "Covariance inflation over the edge information");
-  app.add_option("--margin-deg", options.projection_error_margin_deg, "Projection error margin over the baseline");
+  app.add_option(
+      "--max-sigma-m", options.max_sigma_position_m, "Degenerate above this position sigma, m");
+  app.add_option("--inflation",
+                 options.information_inflation,
+                 "Covariance inflation over the edge information");
+  app.add_option("--margin-deg",
+                 options.projection_error_margin_deg,
+                 "Projection error margin over the baseline");
   app.add_option("--json", json_path, "Write the numbers as JSON");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "List every false-valid frame");
@@ -114,14 +131,16 @@ int main(int argc, char** argv) {
   try {
     Sequence seq = Open(sequence_arg);
     const std::vector<StampedPose> truth = seq.source->groundtruth();
-    if (hint == "truth" && truth.empty()) throw std::runtime_error("--hint truth needs ground truth");
+    if (hint == "truth" && truth.empty())
+      throw std::runtime_error("--hint truth needs ground truth");
     options.use_depth = depth;
     ModelTracker tracker(seq.model, seq.source->camera(), options);
     std::mt19937 rng(1);
     std::normal_distribution<double> gauss(0.0, 1.0);
     auto truth_at = [&](int64_t t_ns) -> std::optional<Pose3> {
       for (const StampedPose& p : truth) {
-        if (p.t_ns == t_ns) return p.T_M_C;
+        if (p.t_ns == t_ns)
+          return p.T_M_C;
       }
       return std::nullopt;
     };
@@ -131,7 +150,8 @@ int main(int argc, char** argv) {
     std::vector<int> reacquire_frames;
     int out_of_view_run = 0;
     int waiting_since = -1;  // Frame at which the model came back into view (ground truth).
-    for (FrameResult r = seq.source->Next(); r.status != FrameStatus::kEnd; r = seq.source->Next()) {
+    for (FrameResult r = seq.source->Next(); r.status != FrameStatus::kEnd;
+         r = seq.source->Next()) {
       if (r.status == FrameStatus::kSkipped) {
         ++skipped;
         continue;
@@ -139,7 +159,8 @@ int main(int argc, char** argv) {
       const RgbdFrame& frame = r.frame;
       const std::optional<Pose3> gt = truth_at(frame.t_ns);
       if (!tracker.initialized()) {
-        if ((init == "points") || (init == "auto" && !gt && !seq.init_pose && !seq.init_3d.empty())) {
+        if ((init == "points") ||
+            (init == "auto" && !gt && !seq.init_pose && !seq.init_3d.empty())) {
           tracker.InitFromPoints(frame, seq.init_3d, seq.init_2d);
         } else if (gt && init != "points") {
           tracker.InitFromPose(frame, *gt);
@@ -151,9 +172,12 @@ int main(int argc, char** argv) {
       }
       std::optional<Pose3> hint_pose;
       if (hint == "truth" && gt) {
-        const Vector6d noise = (Vector6d() << hint_sigma_m * gauss(rng), hint_sigma_m * gauss(rng),
-                                hint_sigma_m * gauss(rng), hint_sigma_deg * M_PI / 180 * gauss(rng),
-                                hint_sigma_deg * M_PI / 180 * gauss(rng), hint_sigma_deg * M_PI / 180 * gauss(rng))
+        const Vector6d noise = (Vector6d() << hint_sigma_m * gauss(rng),
+                                hint_sigma_m * gauss(rng),
+                                hint_sigma_m * gauss(rng),
+                                hint_sigma_deg * M_PI / 180 * gauss(rng),
+                                hint_sigma_deg * M_PI / 180 * gauss(rng),
+                                hint_sigma_deg * M_PI / 180 * gauss(rng))
                                    .finished();
         hint_pose = PosePlus(*gt, noise);
       }
@@ -171,10 +195,12 @@ int main(int argc, char** argv) {
       if (!in_view) {
         ++out_of_view_run;
       } else {
-        if (out_of_view_run >= 15) waiting_since = frames;
+        if (out_of_view_run >= 15)
+          waiting_since = frames;
         out_of_view_run = 0;
       }
-      if (!result.valid()) continue;
+      if (!result.valid())
+        continue;
       ++valid;
       if (waiting_since >= 0) {
         reacquire_frames.push_back(frames - waiting_since);
@@ -188,8 +214,15 @@ int main(int argc, char** argv) {
         const bool wrong = e_p > 0.10 || e_r > 5.0;
         false_valid += wrong;
         if (wrong && verbose) {
-          std::printf("  false-valid frame %d: %.3f m %.2f deg, projection error %.1f (baseline %.1f), %d edges\n",
-                      frames - 1, e_p, e_r, result.projection_error_deg, result.baseline_deg, result.edge_features);
+          std::printf(
+              "  false-valid frame %d: %.3f m %.2f deg, projection error %.1f (baseline %.1f), %d "
+              "edges\n",
+              frames - 1,
+              e_p,
+              e_r,
+              result.projection_error_deg,
+              result.baseline_deg,
+              result.edge_features);
         }
         nees.push_back(Nees(*gt, result.pose->T_M_C, result.pose->covariance));
       }
@@ -200,22 +233,45 @@ int main(int argc, char** argv) {
     const SampleSummary t = Summarize(times);
     std::string reacquire;
     for (int f : reacquire_frames) reacquire += (reacquire.empty() ? "" : ",") + std::to_string(f);
-    std::printf("%s (%s%s, hint %s): %d frames, valid %.3f, false-valid %d; error median %.4f m %.3f deg, "
-                "max %.4f m %.3f deg; NEES mean %.2f median %.2f; re-acquire [%s] frames; time median %.2f ms "
-                "p95 %.2f ms\n",
-                seq.name.c_str(), depth ? "edges+depth" : "edges", "", hint.c_str(), frames,
-                frames ? valid / double(frames) : 0.0, false_valid, p.median, rot.median, p.max, rot.max, n.mean,
-                n.median, reacquire.c_str(), t.median, t.p95);
+    std::printf(
+        "%s (%s%s, hint %s): %d frames, valid %.3f, false-valid %d; error median %.4f m %.3f deg, "
+        "max %.4f m %.3f deg; NEES mean %.2f median %.2f; re-acquire [%s] frames; time median %.2f "
+        "ms "
+        "p95 %.2f ms\n",
+        seq.name.c_str(),
+        depth ? "edges+depth" : "edges",
+        "",
+        hint.c_str(),
+        frames,
+        frames ? valid / double(frames) : 0.0,
+        false_valid,
+        p.median,
+        rot.median,
+        p.max,
+        rot.max,
+        n.mean,
+        n.median,
+        reacquire.c_str(),
+        t.median,
+        t.p95);
     std::string status_line;
-    for (const auto& [name, count] : statuses) status_line += " " + name + "=" + std::to_string(count);
+    for (const auto& [name, count] : statuses)
+      status_line += " " + name + "=" + std::to_string(count);
     std::printf("  statuses:%s; skipped frames %d\n", status_line.c_str(), skipped);
     if (!json_path.empty()) {
-      nlohmann::json j = {{"sequence", seq.name}, {"features", depth ? "edges+depth" : "edges"},
-                          {"hint", hint}, {"frames", frames}, {"valid_fraction", frames ? valid / double(frames) : 0.0},
-                          {"false_valid", false_valid}, {"position_error_m", {{"median", p.median}, {"p95", p.p95}, {"max", p.max}}},
-                          {"rotation_error_deg", {{"median", rot.median}, {"p95", rot.p95}, {"max", rot.max}}},
-                          {"nees", {{"mean", n.mean}, {"median", n.median}}}, {"reacquire_frames", reacquire_frames},
-                          {"time_ms", {{"median", t.median}, {"p95", t.p95}, {"max", t.max}}}, {"statuses", statuses}};
+      nlohmann::json j = {
+          {"sequence", seq.name},
+          {"features", depth ? "edges+depth" : "edges"},
+          {"hint", hint},
+          {"frames", frames},
+          {"valid_fraction", frames ? valid / double(frames) : 0.0},
+          {"false_valid", false_valid},
+          {"position_error_m", {{"median", p.median}, {"p95", p.p95}, {"max", p.max}}},
+          {"rotation_error_deg", {{"median", rot.median}, {"p95", rot.p95}, {"max", rot.max}}},
+          {"nees", {{"mean", n.mean}, {"median", n.median}}},
+          {"reacquire_frames", reacquire_frames},
+          {"time_ms", {{"median", t.median}, {"p95", t.p95}, {"max", t.max}}},
+          {"statuses", statuses}};
       std::ofstream(json_path) << j.dump(2) << '\n';
     }
   } catch (const std::exception& e) {

@@ -90,10 +90,11 @@ bool SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostF
 
 Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
   const RelativePose valid = ValidatedRelativePose(closure);
-  if (StateIndex(valid.t_from_ns) < 0 || StateIndex(valid.t_to_ns) < 0) return Verdict::kTooOld;
+  if (StateIndex(valid.t_from_ns) < 0 || StateIndex(valid.t_to_ns) < 0)
+    return Verdict::kTooOld;
   Factor factor;
-  factor.cost = RelativePoseFactor::Create(valid.T_from_to,
-                                           SqrtInformationFromCovariance(valid.covariance));
+  factor.cost =
+      RelativePoseFactor::Create(valid.T_from_to, SqrtInformationFromCovariance(valid.covariance));
   factor.stamps = {valid.t_from_ns, valid.t_to_ns};
   factor.robust = true;
   return AddFactorAndSolve(std::move(factor)) ? Verdict::kAccepted : Verdict::kSolveFailed;

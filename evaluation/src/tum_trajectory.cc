@@ -3,9 +3,9 @@
 
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
-#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -40,7 +40,8 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
   int64_t fraction_ns = 0;
   bool any_digit = false;
   while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
-    if (seconds > 9'000'000'000LL) return false;  // Beyond int64 nanoseconds.
+    if (seconds > 9'000'000'000LL)
+      return false;  // Beyond int64 nanoseconds.
     seconds = seconds * 10 + (text[i] - '0');
     any_digit = true;
     ++i;
@@ -59,23 +60,27 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
       any_digit = true;
       ++i;
     }
-    if (round_digit >= 5) ++fraction_ns;
+    if (round_digit >= 5)
+      ++fraction_ns;
   }
-  if (!any_digit || i != text.size()) return false;
+  if (!any_digit || i != text.size())
+    return false;
   *t_ns = seconds * 1'000'000'000 + fraction_ns;
   return true;
 }
 
 std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   std::vector<StampedPose> poses;
   std::string line;
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
     const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
+    if (first == std::string::npos || line[first] == '#')
+      continue;
     const std::string at = path + ":" + std::to_string(line_number) + ": ";
     std::istringstream words(line);
     std::string stamp;
@@ -91,10 +96,12 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
       throw std::runtime_error(at + "bad timestamp '" + stamp + "'");
     }
     for (double x : v) {
-      if (!std::isfinite(x)) throw std::runtime_error(at + "non-finite value");
+      if (!std::isfinite(x))
+        throw std::runtime_error(at + "non-finite value");
     }
     Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (q.norm() < 1e-6) throw std::runtime_error(at + "zero quaternion");
+    if (q.norm() < 1e-6)
+      throw std::runtime_error(at + "zero quaternion");
     q.normalize();
     pose.T_M_C = Pose3(Eigen::Vector3d(v[0], v[1], v[2]), q);
     if (!poses.empty() && pose.t_ns <= poses.back().t_ns) {

@@ -21,13 +21,19 @@ int main(int argc, char** argv) {
     pipeline.SetInitialization(mbfuse::InitMode::kPoints,
                                mbfuse::ReadVispInitFile(folder + "/model/door.init"),
                                mbfuse::ReadImagePoints(folder + "/model/door.2d.txt"));
-    for (mbfuse::FrameResult r = frames.Next(); r.status != mbfuse::FrameStatus::kEnd; r = frames.Next()) {
-      if (r.status == mbfuse::FrameStatus::kSkipped) continue;  // r.message says why.
+    for (mbfuse::FrameResult r = frames.Next(); r.status != mbfuse::FrameStatus::kEnd;
+         r = frames.Next()) {
+      if (r.status == mbfuse::FrameStatus::kSkipped)
+        continue;  // r.message says why.
       const mbfuse::PipelineFrame out = pipeline.Process(r.frame);
       if (out.estimate && r.frame.index % 30 == 0) {
         const auto& p = out.estimate->T_M_C.translation();
-        std::printf("t=%.2f s  camera at (%.3f, %.3f, %.3f) m  sigma_x %.3f m  %s\n", out.t_ns * 1e-9, p.x(), p.y(),
-                    p.z(), std::sqrt(out.estimate->covariance(0, 0)),
+        std::printf("t=%.2f s  camera at (%.3f, %.3f, %.3f) m  sigma_x %.3f m  %s\n",
+                    out.t_ns * 1e-9,
+                    p.x(),
+                    p.y(),
+                    p.z(),
+                    std::sqrt(out.estimate->covariance(0, 0)),
                     out.track.valid() ? "model in view" : "odometry only");
       }
     }

@@ -19,21 +19,30 @@ int main(int argc, char** argv) {
     std::ifstream pose_file(argv[2]);
     double v[7];
     for (double& x : v) {
-      if (!(pose_file >> x)) throw std::runtime_error(std::string(argv[2]) + ": expected tx ty tz qx qy qz qw");
+      if (!(pose_file >> x))
+        throw std::runtime_error(std::string(argv[2]) + ": expected tx ty tz qx qy qz qw");
     }
-    const mbfuse::Pose3 T_M_C0(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized());
+    const mbfuse::Pose3 T_M_C0(Eigen::Vector3d(v[0], v[1], v[2]),
+                               Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized());
     mbfuse::OpenNI2Source sensor({argc > 3 ? argv[3] : "", 2000});  // Throws "no device connected".
     std::printf("%s\n", sensor.description().c_str());
     mbfuse::Pipeline pipeline(argv[1], sensor.camera(), mbfuse::PipelineOptions{});
     pipeline.SetInitialization(mbfuse::InitMode::kPose, {}, {}, T_M_C0);
     for (int i = 0; i < 300; ++i) {
       const mbfuse::FrameResult r = sensor.Next();
-      if (r.status == mbfuse::FrameStatus::kEnd) break;
-      if (r.status == mbfuse::FrameStatus::kSkipped) continue;
+      if (r.status == mbfuse::FrameStatus::kEnd)
+        break;
+      if (r.status == mbfuse::FrameStatus::kSkipped)
+        continue;
       const mbfuse::PipelineFrame out = pipeline.Process(r.frame);
       if (out.estimate) {
         const auto& p = out.estimate->T_M_C.translation();
-        std::printf("frame %d: (%.3f, %.3f, %.3f) m, tracker %s\n", i, p.x(), p.y(), p.z(), mbfuse::ToString(out.track.status));
+        std::printf("frame %d: (%.3f, %.3f, %.3f) m, tracker %s\n",
+                    i,
+                    p.x(),
+                    p.y(),
+                    p.z(),
+                    mbfuse::ToString(out.track.status));
       }
     }
   } catch (const std::exception& e) {

@@ -18,7 +18,8 @@ Pose3 Truth(int k) {
 
 Matrix6d Diagonal(double position, double rotation) {
   Matrix6d c = Matrix6d::Zero();
-  c.diagonal() << Eigen::Vector3d::Constant(position * position), Eigen::Vector3d::Constant(rotation * rotation);
+  c.diagonal() << Eigen::Vector3d::Constant(position * position),
+      Eigen::Vector3d::Constant(rotation * rotation);
   return c;
 }
 
@@ -26,7 +27,8 @@ Matrix6d Diagonal(double position, double rotation) {
 // closure from state 10 to state 59 measured exactly.
 void RunWalk(Fuser& fuser, bool close) {
   fuser.AddAbsolute({0, Truth(0), Diagonal(0.001, 0.001), 1.0});
-  const Pose3 bias(Eigen::Vector3d(0.002, 0.0, 0.0), Eigen::Quaterniond(Eigen::AngleAxisd(0.002, Eigen::Vector3d::UnitZ())));
+  const Pose3 bias(Eigen::Vector3d(0.002, 0.0, 0.0),
+                   Eigen::Quaterniond(Eigen::AngleAxisd(0.002, Eigen::Vector3d::UnitZ())));
   for (int k = 1; k < 60; ++k) {
     RelativePose odometry;
     odometry.t_from_ns = (k - 1) * kStep;
@@ -35,7 +37,8 @@ void RunWalk(Fuser& fuser, bool close) {
     odometry.covariance = Diagonal(0.003, 0.003);
     fuser.AddOdometry(odometry);
   }
-  if (!close) return;
+  if (!close)
+    return;
   RelativePose closure;
   closure.t_from_ns = 10 * kStep;
   closure.t_to_ns = 59 * kStep;
@@ -58,7 +61,9 @@ TEST(LoopClosure, SmoothingMatchesBatchAndReducesDrift) {
   RunWalk(*smoothing, true);
   RunWalk(*batch, true);
   EXPECT_LT(LatestError(*smoothing), 0.5 * LatestError(*open));
-  EXPECT_LT((smoothing->Latest()->T_M_C.translation() - batch->Latest()->T_M_C.translation()).norm(), 1e-6);
+  EXPECT_LT(
+      (smoothing->Latest()->T_M_C.translation() - batch->Latest()->T_M_C.translation()).norm(),
+      1e-6);
   const auto a = smoothing->Trajectory();
   const auto b = batch->Trajectory();
   ASSERT_EQ(a.size(), b.size());

@@ -44,12 +44,12 @@ TEST(PinholeCameraTest, ReadsHandWrittenYamlAndNamesMissingKeys) {
             "depth_scale: 1000\n");
   EXPECT_EQ(ReadCameraYaml(dir / "ok.yaml").depth_scale, 1000.0);
   WriteText(dir / "no_fy.yaml", "%YAML:1.0\nimage_width: 640\nimage_height: 480\nfx: 525\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadCameraYaml(dir / "no_fy.yaml"), std::runtime_error, "no_fy.yaml",
-                           "'fy'");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "no_fy.yaml"), std::runtime_error, "no_fy.yaml", "'fy'");
   WriteText(dir / "bad.yaml",
             "image_width: 640\nimage_height: 480\nfx: -1\nfy: 525\ncx: 1\ncy: 1\ndepth_scale: 1\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadCameraYaml(dir / "bad.yaml"), std::invalid_argument, "bad.yaml",
-                           "focal");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "bad.yaml"), std::invalid_argument, "bad.yaml", "focal");
   MBFUSE_EXPECT_THROW_WITH(ReadCameraYaml(dir / "absent.yaml"), std::runtime_error, "absent.yaml");
 }
 
@@ -66,8 +66,8 @@ TriangleMesh RandomMesh(int triangles, std::mt19937* rng) {
   for (int i = 0; i < triangles; ++i) {
     const Eigen::Vector3d centre(coordinate(*rng), coordinate(*rng), coordinate(*rng));
     for (int k = 0; k < 3; ++k) {
-      mesh.vertices.push_back(centre + 0.2 * Eigen::Vector3d(coordinate(*rng), coordinate(*rng),
-                                                             coordinate(*rng)));
+      mesh.vertices.push_back(
+          centre + 0.2 * Eigen::Vector3d(coordinate(*rng), coordinate(*rng), coordinate(*rng)));
     }
     mesh.triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
     mesh.labels.push_back(i % 7);
@@ -126,16 +126,16 @@ TEST(MeshIoTest, BadFilesNameTheFileAndWhere) {
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
   WriteText(dir / "short.ply", header + "0 0 0\n1 0 0\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadMesh(dir / "short.ply"), std::runtime_error, "short.ply",
-                           "vertex 2");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadMesh(dir / "short.ply"), std::runtime_error, "short.ply", "vertex 2");
   WriteText(dir / "index.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadMesh(dir / "index.ply"), std::invalid_argument, "index.ply",
-                           "vertex index 7");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadMesh(dir / "index.ply"), std::invalid_argument, "index.ply", "vertex index 7");
   WriteText(dir / "magic.ply", "plx\n");
   MBFUSE_EXPECT_THROW_WITH(ReadMesh(dir / "magic.ply"), std::runtime_error, "magic.ply", "line 1");
   WriteText(dir / "type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quux x\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadMesh(dir / "type.ply"), std::runtime_error, "type.ply", "line 4",
-                           "quux");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadMesh(dir / "type.ply"), std::runtime_error, "type.ply", "line 4", "quux");
   WriteText(dir / "empty.ply", "");
   MBFUSE_EXPECT_THROW_WITH(ReadMesh(dir / "empty.ply"), std::runtime_error, "empty.ply");
   WriteText(dir / "bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n");
@@ -192,8 +192,8 @@ TEST(TriangleIndexTest, ClosestPointMatchesBruteForce) {
     const Eigen::Vector3d p(d(rng), d(rng), d(rng));
     double best = std::numeric_limits<double>::infinity();
     for (const auto& t : mesh.triangles) {
-      const Eigen::Vector3d q = ClosestPointOnTriangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]],
-                                                       mesh.vertices[t[2]]);
+      const Eigen::Vector3d q =
+          ClosestPointOnTriangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
       best = std::min(best, (q - p).norm());
     }
     const ClosestPoint closest = index.Closest(p);
@@ -206,7 +206,8 @@ TEST(TriangleIndexTest, ClosestPointMatchesBruteForce) {
 
 TEST(TriangleIndexTest, ClosestPointOnTriangleRegions) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
-  EXPECT_TRUE(ClosestPointOnTriangle({0.2, 0.2, 3}, a, b, c).isApprox(Eigen::Vector3d(0.2, 0.2, 0)));
+  EXPECT_TRUE(
+      ClosestPointOnTriangle({0.2, 0.2, 3}, a, b, c).isApprox(Eigen::Vector3d(0.2, 0.2, 0)));
   EXPECT_TRUE(ClosestPointOnTriangle({-1, -1, 0}, a, b, c).isApprox(a));
   EXPECT_TRUE(ClosestPointOnTriangle({2, -1, 0}, a, b, c).isApprox(b));
   EXPECT_TRUE(ClosestPointOnTriangle({0.5, -1, 1}, a, b, c).isApprox(Eigen::Vector3d(0.5, 0, 0)));

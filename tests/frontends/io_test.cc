@@ -42,8 +42,9 @@ TEST(TumFilesTest, TrajectoryRoundTripAndErrors) {
   std::vector<StampedPose> poses(3);
   for (int i = 0; i < 3; ++i) {
     poses[i].t_ns = 1305031102175304000 + i * 33333000;
-    poses[i].T_M_C = Pose3(Eigen::Vector3d(0.1 * i, -2.0, 3.25),
-                           Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d::UnitY())));
+    poses[i].T_M_C =
+        Pose3(Eigen::Vector3d(0.1 * i, -2.0, 3.25),
+              Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d::UnitY())));
   }
   WriteTumTrajectory(dir / "t.txt", poses);
   const std::vector<StampedPose> read = ReadTumTrajectory(dir / "t.txt");
@@ -56,8 +57,8 @@ TEST(TumFilesTest, TrajectoryRoundTripAndErrors) {
   WriteText(dir / "short.txt", "# header\n1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   MBFUSE_EXPECT_THROW_WITH(ReadTumTrajectory(dir / "short.txt"), std::runtime_error, "short.txt:3");
   WriteText(dir / "order.txt", "2.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadTumTrajectory(dir / "order.txt"), std::runtime_error, "order.txt:2",
-                           "not after");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadTumTrajectory(dir / "order.txt"), std::runtime_error, "order.txt:2", "not after");
   WriteText(dir / "dup.txt", "1.0 0 0 0 0 0 0 1\n1.0 0 0 0 0 0 0 1\n");
   MBFUSE_EXPECT_THROW_WITH(ReadTumTrajectory(dir / "dup.txt"), std::runtime_error, "dup.txt:2");
   WriteText(dir / "nan.txt", "1.0 nan 0 0 0 0 0 1\n");
@@ -69,8 +70,8 @@ TEST(TumFilesTest, TrajectoryRoundTripAndErrors) {
 
 TEST(TumFilesTest, AssociationIsGreedyClosestFirstAndOneToOne) {
   const int64_t ms = 1'000'000;
-  const auto pairs = AssociateStamps({0, 33 * ms, 66 * ms, 100 * ms}, {1 * ms, 34 * ms, 70 * ms, 140 * ms},
-                                     20 * ms);
+  const auto pairs = AssociateStamps(
+      {0, 33 * ms, 66 * ms, 100 * ms}, {1 * ms, 34 * ms, 70 * ms, 140 * ms}, 20 * ms);
   ASSERT_EQ(pairs.size(), 3u);
   EXPECT_EQ(pairs[2], std::make_pair(size_t{2}, size_t{2}));
   // b = 6 is 6 from a = 0 and 4 from a = 10: the closer one takes it.
@@ -85,11 +86,13 @@ std::string MakeTumLikeFolder(const TempDir& dir) {
   const std::string folder = dir / "rgbd_dataset_freiburg1_xyz";
   std::filesystem::create_directories(folder + "/rgb");
   std::filesystem::create_directories(folder + "/depth");
-  std::string rgb = "# color images\n# file: 'rgbd_dataset_freiburg1_xyz.bag'\n# timestamp filename\n";
-  std::string depth = "# depth maps\n# file: 'rgbd_dataset_freiburg1_xyz.bag'\n# timestamp filename\n";
+  std::string rgb =
+      "# color images\n# file: 'rgbd_dataset_freiburg1_xyz.bag'\n# timestamp filename\n";
+  std::string depth =
+      "# depth maps\n# file: 'rgbd_dataset_freiburg1_xyz.bag'\n# timestamp filename\n";
   const char* rgb_stamps[] = {"1305031102.175304", "1305031102.211214", "1305031102.243211"};
-  const char* depth_stamps[] = {"1305031102.160407", "1305031102.194330", "1305031102.226738",
-                                "1305031102.262886"};
+  const char* depth_stamps[] = {
+      "1305031102.160407", "1305031102.194330", "1305031102.226738", "1305031102.262886"};
   for (int i = 0; i < 4; ++i) {
     if (i < 3) {
       cv::imwrite(folder + "/rgb/" + rgb_stamps[i] + ".png",
@@ -130,14 +133,14 @@ TEST(TumSequenceTest, ReadsARealTumLayoutUnchanged) {
 
 TEST(TumSequenceTest, BadFoldersAndFilesGiveClearErrors) {
   TempDir dir;
-  MBFUSE_EXPECT_THROW_WITH(TumSequence(dir / "nothing"), std::runtime_error, "nothing",
-                           "not a sequence folder");
+  MBFUSE_EXPECT_THROW_WITH(
+      TumSequence(dir / "nothing"), std::runtime_error, "nothing", "not a sequence folder");
   const std::string folder = MakeTumLikeFolder(dir);
   std::filesystem::remove(folder + "/depth.txt");
   MBFUSE_EXPECT_THROW_WITH(TumSequence{folder}, std::runtime_error, "depth.txt");
   WriteText(folder + "/depth.txt", "# depth\n1305031102.160407 depth/x.png\ngarbage\n");
-  MBFUSE_EXPECT_THROW_WITH(TumSequence{folder}, std::runtime_error, "depth.txt:3",
-                           "timestamp filename");
+  MBFUSE_EXPECT_THROW_WITH(
+      TumSequence{folder}, std::runtime_error, "depth.txt:3", "timestamp filename");
   WriteText(folder + "/depth.txt", "99.0 depth/x.png\n");
   MBFUSE_EXPECT_THROW_WITH(TumSequence{folder}, std::runtime_error, "no colour image has a depth");
   WriteText(folder + "/rgb.txt", "2.0 rgb/a.png\n1.0 rgb/b.png\n");
@@ -205,7 +208,8 @@ double SilhouetteIou(const cv::Mat& depth, const cv::Mat& bgr, int shift) {
   cv::Mat shifted;
   const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
   cv::warpAffine(depth > 0, shifted, M, depth.size(), cv::INTER_NEAREST);
-  return cv::countNonZero(shifted & object) / static_cast<double>(cv::countNonZero(shifted | object));
+  return cv::countNonZero(shifted & object) /
+         static_cast<double>(cv::countNonZero(shifted | object));
 }
 
 TEST(VispCastleSequenceTest, RawDepthIsOffsetFiveCentimetresAndRegistrationAlignsIt) {
@@ -218,7 +222,8 @@ TEST(VispCastleSequenceTest, RawDepthIsOffsetFiveCentimetresAndRegistrationAlign
   ASSERT_EQ(frame.status, FrameStatus::kFrame);
   int best_raw = 0;
   for (int s = -100; s <= 100; s += 2) {
-    if (SilhouetteIou(raw, frame.frame.bgr, s) > SilhouetteIou(raw, frame.frame.bgr, best_raw)) best_raw = s;
+    if (SilhouetteIou(raw, frame.frame.bgr, s) > SilhouetteIou(raw, frame.frame.bgr, best_raw))
+      best_raw = s;
   }
   EXPECT_NEAR(best_raw, 64, 4);
   EXPECT_LT(SilhouetteIou(raw, frame.frame.bgr, 0), 0.5);
@@ -232,14 +237,14 @@ TEST(VispCastleSequenceTest, RawDepthIsOffsetFiveCentimetresAndRegistrationAlign
 TEST(VispCastleSequenceTest, BadFilesNameThemselves) {
   TempDir dir;
   WriteText(dir / "short.bin", std::string("\x10\x00\x00\x00\x10\x00\x00\x00\x01\x02", 10));
-  MBFUSE_EXPECT_THROW_WITH(ReadVispDepthBin(dir / "short.bin", 1e-3), std::runtime_error,
-                           "short.bin", "truncated");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadVispDepthBin(dir / "short.bin", 1e-3), std::runtime_error, "short.bin", "truncated");
   WriteText(dir / "header.bin", "");
-  MBFUSE_EXPECT_THROW_WITH(ReadVispDepthBin(dir / "header.bin", 1e-3), std::runtime_error,
-                           "bad header");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadVispDepthBin(dir / "header.bin", 1e-3), std::runtime_error, "bad header");
   WriteText(dir / "pose.txt", "1 0 0 0\n0 1 0 0\n0 0 2 0\n0 0 0 1\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadHomogeneousMatrix(dir / "pose.txt"), std::runtime_error, "pose.txt",
-                           "rigid");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadHomogeneousMatrix(dir / "pose.txt"), std::runtime_error, "pose.txt", "rigid");
   MBFUSE_EXPECT_THROW_WITH(VispCastleSequence(dir.str()), std::runtime_error, "Castle-simu");
 }
 

@@ -24,31 +24,40 @@ RgbdFrame Render(const Renderer& renderer, const Pose3& pose, int64_t t_ns = 0) 
   return frame;
 }
 
-double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double DistanceToSegment(const Eigen::Vector2d& p,
+                         const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
   const Eigen::Vector2d d = b - a;
   const double t = std::clamp((p - a).dot(d) / std::max(d.squaredNorm(), 1e-12), 0.0, 1.0);
   return (a + t * d - p).norm();
 }
 
 // Projected model edges that lie in front of the camera (clipped at z = 0.1 m), from our geometry.
-std::vector<std::array<Eigen::Vector2d, 2>> FrontSegments(const PolygonModel& model, const Pose3& T_M_C,
+std::vector<std::array<Eigen::Vector2d, 2>> FrontSegments(const PolygonModel& model,
+                                                          const Pose3& T_M_C,
                                                           const PinholeCamera& camera) {
   std::vector<std::array<Eigen::Vector2d, 2>> segments;
   const Pose3 T_C_M = T_M_C.Inverse();
   for (const auto& edge : model.Edges()) {
     Eigen::Vector3d a = T_C_M.rotation() * model.points[edge[0]] + T_C_M.translation();
     Eigen::Vector3d b = T_C_M.rotation() * model.points[edge[1]] + T_C_M.translation();
-    if (a.z() < 0.1 && b.z() < 0.1) continue;
-    if (a.z() < 0.1) a += (0.1 - a.z()) / (b.z() - a.z()) * (b - a);
-    if (b.z() < 0.1) b += (0.1 - b.z()) / (a.z() - b.z()) * (a - b);
+    if (a.z() < 0.1 && b.z() < 0.1)
+      continue;
+    if (a.z() < 0.1)
+      a += (0.1 - a.z()) / (b.z() - a.z()) * (b - a);
+    if (b.z() < 0.1)
+      b += (0.1 - b.z()) / (a.z() - b.z()) * (a - b);
     segments.push_back({camera.Project(a), camera.Project(b)});
   }
   return segments;
 }
 
 // The fraction of moving-edge sites that lie on no in-front model edge.
-double SitesOffFrontEdges(const ModelTracker& tracker, const PolygonModel& model, const Pose3& pose,
-                          const PinholeCamera& camera, int* sites) {
+double SitesOffFrontEdges(const ModelTracker& tracker,
+                          const PolygonModel& model,
+                          const Pose3& pose,
+                          const PinholeCamera& camera,
+                          int* sites) {
   const auto front = FrontSegments(model, pose, camera);
   const std::vector<Eigen::Vector2d> all = tracker.MovingEdgeSites();
   *sites = static_cast<int>(all.size());
@@ -112,7 +121,8 @@ TEST(ModelTrackerTest, InitialisesFromTheClickedDoorCorners) {
   const TrackResult result = tracker.Track(frame);
   ASSERT_TRUE(result.valid()) << result.reason;
   EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.02);
-  MBFUSE_EXPECT_THROW_WITH(tracker.InitFromPoints(frame, {corners[0]}, {clicks[0]}), std::invalid_argument,
+  MBFUSE_EXPECT_THROW_WITH(tracker.InitFromPoints(frame, {corners[0]}, {clicks[0]}),
+                           std::invalid_argument,
                            "at least 4");
 }
 
@@ -137,7 +147,8 @@ TEST(ModelTrackerTest, BadFramesGiveAStatusNeverAnException) {
   // Facing the plain west wall from 1.2 m: nothing of the model in view.
   const Pose3 blank(Eigen::Vector3d(1.2, 6.0, 1.4), LookRotation(180.0, 0.0));
   EXPECT_EQ(tracker.Track(black, blank).status, TrackStatus::kModelNotInView);
-  MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / "missing.cao", camera), std::runtime_error, "missing.cao");
+  MBFUSE_EXPECT_THROW_WITH(
+      ModelTracker(dir / "missing.cao", camera), std::runtime_error, "missing.cao");
 }
 
 TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
@@ -150,19 +161,25 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
   const Renderer renderer(building, camera, RenderOptions{});
   const Scenario scenario = MakeScenario("door_sweep", building);
   ModelTracker tracker(dir / "building.cao", camera);
-  tracker.InitFromPose(Render(renderer, ScenarioPose(scenario, 0.0, 1)), ScenarioPose(scenario, 0.0, 1));
+  tracker.InitFromPose(Render(renderer, ScenarioPose(scenario, 0.0, 1)),
+                       ScenarioPose(scenario, 0.0, 1));
   int invalid = 0;
   double reacquired_at = -1.0;
   bool was_lost = false;
   for (double t = 0.0; t < 12.0; t += 0.2) {
     const Pose3 truth = ScenarioPose(scenario, t, 1);
-    const Pose3 hint = PosePlus(truth, (Vector6d() << 0.01, -0.005, 0.008, 0.003, -0.002, 0.004).finished());
-    const TrackResult result = tracker.Track(Render(renderer, truth, static_cast<int64_t>(t * 1e9)), hint);
+    const Pose3 hint =
+        PosePlus(truth, (Vector6d() << 0.01, -0.005, 0.008, 0.003, -0.002, 0.004).finished());
+    const TrackResult result =
+        tracker.Track(Render(renderer, truth, static_cast<int64_t>(t * 1e9)), hint);
     invalid += !result.valid();
-    if (!result.valid() && t > 3.0) was_lost = true;
-    if (result.valid() && was_lost && reacquired_at < 0.0) reacquired_at = t;
+    if (!result.valid() && t > 3.0)
+      was_lost = true;
+    if (result.valid() && was_lost && reacquired_at < 0.0)
+      reacquired_at = t;
     if (result.valid()) {
-      EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.10) << "t = " << t;
+      EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.10)
+          << "t = " << t;
     }
   }
   EXPECT_GT(invalid, 10);  // About 3-10 s: the door is out of view, no pose is claimed.
@@ -173,14 +190,17 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
 TEST(ModelTrackerTest, TracksVispsCastleSequence) {
   VispCastleSequence sequence(VispImagesRoot() + "/mbt-depth/Castle-simu");
   const std::vector<StampedPose> truth = sequence.groundtruth();
-  ModelTracker tracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao", sequence.camera());
+  ModelTracker tracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao",
+                       sequence.camera());
   int valid = 0;
   for (size_t i = 0; i < truth.size(); ++i) {
     const FrameResult frame = sequence.Next();
     ASSERT_EQ(frame.status, FrameStatus::kFrame);
-    if (i == 0) tracker.InitFromPose(frame.frame, truth[0].T_M_C);
+    if (i == 0)
+      tracker.InitFromPose(frame.frame, truth[0].T_M_C);
     const TrackResult result = tracker.Track(frame.frame, truth[i].T_M_C);
-    if (!result.valid()) continue;
+    if (!result.valid())
+      continue;
     ++valid;
     EXPECT_LT((result.pose->T_M_C.translation() - truth[i].T_M_C.translation()).norm(), 0.03) << i;
   }

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/odometry/rgbd_odometry.h"
-
 #include <gtest/gtest.h>
 
 #include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/odometry/rgbd_odometry.h"
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 
@@ -12,7 +11,8 @@ namespace {
 
 class OdometryTest : public ::testing::Test {
  protected:
-  OdometryTest() : building_(MakeBuilding()), renderer_(building_, KinectCamera(), RenderOptions{}) {}
+  OdometryTest()
+      : building_(MakeBuilding()), renderer_(building_, KinectCamera(), RenderOptions{}) {}
 
   RgbdFrame Frame(const Pose3& T_M_C, int64_t t_ns) const {
     const RenderedFrame r = renderer_.Render(T_M_C, static_cast<uint64_t>(t_ns / 1000 + 7));
@@ -28,7 +28,9 @@ class OdometryTest : public ::testing::Test {
   Renderer renderer_;
 };
 
-double TranslationError(const Pose3& a, const Pose3& b) { return (a.translation() - b.translation()).norm(); }
+double TranslationError(const Pose3& a, const Pose3& b) {
+  return (a.translation() - b.translation()).norm();
+}
 double RotationErrorDeg(const Pose3& a, const Pose3& b) {
   return a.rotation().angularDistance(b.rotation()) * 180.0 / M_PI;
 }
@@ -92,26 +94,35 @@ TEST_F(OdometryTest, ChainsPastAFailedFrameAndClosesSmallLoopsAgainstKeyframes) 
   for (int i = 0; i < 40; ++i) {
     const int64_t t_ns = 1'000'000'000 + int64_t{66'000'000} * i;  // 15 Hz from t = 1 s.
     RgbdFrame frame = Frame(ScenarioPose(hallway, t_ns * 1e-9, 1), t_ns);
-    if (i == 20) frame.depth_m.setTo(0.0f);  // A frame without depth.
+    if (i == 20)
+      frame.depth_m.setTo(0.0f);  // A frame without depth.
     const OdometryResult result = odometry->Process(frame);
     if (i == 20) {
       EXPECT_FALSE(result.odometry);
       continue;
     }
-    if (i == 0) continue;
+    if (i == 0)
+      continue;
     ASSERT_TRUE(result.odometry) << i << ": " << result.failure;
-    EXPECT_EQ(result.odometry->t_from_ns, last_to < 0 ? 1'000'000'000 : last_to);  // Chains past frame 20.
+    EXPECT_EQ(result.odometry->t_from_ns,
+              last_to < 0 ? 1'000'000'000 : last_to);  // Chains past frame 20.
     last_to = result.odometry->t_to_ns;
     {
       const Pose3 truth = ScenarioPose(hallway, result.odometry->t_from_ns * 1e-9, 1).Inverse() *
                           ScenarioPose(hallway, result.odometry->t_to_ns * 1e-9, 1);
-      EXPECT_LT(TranslationError(result.odometry->T_from_to, truth), 0.01) << "odometry " << i << " from " << result.odometry->t_from_ns << " est " << result.odometry->T_from_to.translation().transpose() << " truth " << truth.translation().transpose() << " inliers " << result.inliers;
+      EXPECT_LT(TranslationError(result.odometry->T_from_to, truth), 0.01)
+          << "odometry " << i << " from " << result.odometry->t_from_ns << " est "
+          << result.odometry->T_from_to.translation().transpose() << " truth "
+          << truth.translation().transpose() << " inliers " << result.inliers;
     }
     for (const RelativePose& c : result.loop_closures) {
       ++closures;
       EXPECT_LT(c.t_from_ns, result.odometry->t_from_ns);
-      const Pose3 truth = ScenarioPose(hallway, c.t_from_ns * 1e-9, 1).Inverse() * ScenarioPose(hallway, c.t_to_ns * 1e-9, 1);
-      EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02) << c.t_from_ns << " -> " << c.t_to_ns << " est " << c.T_from_to.translation().transpose() << " truth " << truth.translation().transpose();
+      const Pose3 truth = ScenarioPose(hallway, c.t_from_ns * 1e-9, 1).Inverse() *
+                          ScenarioPose(hallway, c.t_to_ns * 1e-9, 1);
+      EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02)
+          << c.t_from_ns << " -> " << c.t_to_ns << " est " << c.T_from_to.translation().transpose()
+          << " truth " << truth.translation().transpose();
     }
   }
   EXPECT_GT(closures, 3);

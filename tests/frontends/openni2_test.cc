@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // OpenNI2 without hardware: its "Dummy" driver exercises the streaming path.
-#include "mbfuse/io/openni2_source.h"
-
 #include <OpenNI.h>
 #include <gtest/gtest.h>
 
+#include "mbfuse/io/openni2_source.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -35,8 +34,8 @@ TEST(OpenNI2SourceTest, NoDeviceOrNoFileIsOneClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no device connected"), std::string::npos) << e.what();
   }
-  MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({"/nonexistent/recording.oni", 500}), std::runtime_error,
-                           "recording.oni");
+  MBFUSE_EXPECT_THROW_WITH(
+      OpenNI2Source({"/nonexistent/recording.oni", 500}), std::runtime_error, "recording.oni");
 }
 
 TEST(OpenNI2SourceTest, UnplayableRecordingIsRefusedInsteadOfBlocking) {
@@ -71,8 +70,7 @@ TEST(OpenNI2SourceTest, UnplayableRecordingIsRefusedInsteadOfBlocking) {
     color.destroy();
     device.close();
   }
-  MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({path, 500}), std::runtime_error, "dummy.oni",
-                           "cropping");
+  MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({path, 500}), std::runtime_error, "dummy.oni", "cropping");
 }
 
 }  // namespace

@@ -1,8 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/pipeline/config.h"
-
 #include <gtest/gtest.h>
 
+#include "mbfuse/pipeline/config.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -35,14 +34,35 @@ TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
   EXPECT_EQ(options.pipeline.mode, "ekf");
   EXPECT_EQ(options.pipeline.smoother.window_size, 30);
   testing::WriteText(dir / "b.yaml", "tracker:\n  max_jump: 0.1\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "b.yaml", &options), std::runtime_error, "b.yaml",
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "b.yaml", &options),
+                           std::runtime_error,
+                           "b.yaml",
                            "tracker.max_jump");
   testing::WriteText(dir / "c.yaml", "smoother:\n  window_size: \"big\"\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "c.yaml", &options), std::runtime_error, "c.yaml",
-                           "smoother.window_size", "integer");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "c.yaml", &options),
+                           std::runtime_error,
+                           "c.yaml",
+                           "smoother.window_size",
+                           "integer");
   testing::WriteText(dir / "d.yaml", "init: \"clicks\"\n");
-  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "d.yaml", &options), std::runtime_error, "d.yaml", "clicks");
-  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "none.yaml", &options), std::runtime_error, "none.yaml");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadPipelineConfig(dir / "d.yaml", &options), std::runtime_error, "d.yaml", "clicks");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadPipelineConfig(dir / "none.yaml", &options), std::runtime_error, "none.yaml");
+}
+
+TEST(PipelineConfigTest, TheCommandLineWinsWhereItWasGiven) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "e.yaml", "mode: \"ekf\"\ntracker_every_n_frames: 5\n");
+  RunOptions options;
+  options.pipeline.mode = "reset";  // As if given on the command line.
+  MergePipelineConfig(dir / "e.yaml", {/*mode=*/true, false, false}, &options);
+  EXPECT_EQ(options.pipeline.mode, "reset");
+  EXPECT_EQ(options.pipeline.tracker_every_n_frames, 5);
+  MergePipelineConfig(dir / "e.yaml", {}, &options);
+  EXPECT_EQ(options.pipeline.mode, "ekf");
+  MergePipelineConfig("", {}, &options);  // No file: nothing changes.
+  EXPECT_EQ(options.pipeline.mode, "ekf");
 }
 
 }  // namespace

@@ -1,10 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/pipeline/run.h"
-
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/pipeline/run.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/temp_dir.h"
 
@@ -42,8 +41,13 @@ TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
     const auto& m = run.report["metrics"];
     EXPECT_EQ(run.report["frames"].get<int>(), 45);
     EXPECT_EQ(run.report["mode"].get<std::string>(), mode);
-    for (const char* key : {"ate_rmse_m", "ate_max_m", "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "availability",
-                            "longest_gap_s", "max_jump_m"}) {
+    for (const char* key : {"ate_rmse_m",
+                            "ate_max_m",
+                            "rpe_trans_rmse_m",
+                            "rpe_rot_rmse_deg",
+                            "availability",
+                            "longest_gap_s",
+                            "max_jump_m"}) {
       EXPECT_TRUE(m.contains(key)) << key;
     }
     for (const char* stage : {"odometry", "tracker", "fuser", "frame"}) {
@@ -62,7 +66,8 @@ TEST_F(PipelineTest, SmoothingBeatsResetOnTheSameFrames) {
   options.pipeline.mode = "reset";
   const double reset = RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
   options.pipeline.mode = "smoothing";
-  const double smoothing = RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
+  const double smoothing =
+      RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
   EXPECT_LT(smoothing, reset);
 }
 
@@ -75,7 +80,8 @@ TEST_F(PipelineTest, BadInputGivesOneClearErrorOrASkippedFrame) {
   std::filesystem::copy(*folder_, copy, std::filesystem::copy_options::recursive);
   std::vector<std::filesystem::path> rgb, depth;
   for (const auto& e : std::filesystem::directory_iterator(copy + "/rgb")) rgb.push_back(e.path());
-  for (const auto& e : std::filesystem::directory_iterator(copy + "/depth")) depth.push_back(e.path());
+  for (const auto& e : std::filesystem::directory_iterator(copy + "/depth"))
+    depth.push_back(e.path());
   std::sort(rgb.begin(), rgb.end());
   std::sort(depth.begin(), depth.end());
   std::filesystem::remove(rgb[10]);

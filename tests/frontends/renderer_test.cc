@@ -37,12 +37,14 @@ TEST(RendererTest, DepthEqualsTheAnalyticRayPlaneDistanceBeforeNoise) {
   for (int v = 0; v < camera.height; v += 3) {
     for (int u = 0; u < camera.width; u += 3) {
       const int id = frame.triangle_ids.at<int>(v, u);
-      if (id < 0) continue;
+      if (id < 0)
+        continue;
       const auto& t = building.mesh.triangles[id];
       const bool on_wall = std::abs(building.mesh.vertices[t[0]].y()) < 1e-12 &&
                            std::abs(building.mesh.vertices[t[1]].y()) < 1e-12 &&
                            std::abs(building.mesh.vertices[t[2]].y()) < 1e-12;
-      if (!on_wall) continue;
+      if (!on_wall)
+        continue;
       const Eigen::Vector3d d = R * camera.Ray(u, v);  // z_C = 1, so the ray parameter is depth.
       const double analytic = -T_M_C.translation().y() / d.y();
       worst = std::max(worst, std::abs(frame.depth_m.at<float>(v, u) - analytic));
@@ -70,7 +72,8 @@ TEST(RendererTest, DepthNoiseFollowsTheKinectModel) {
       const cv::Mat depth = noisy.Render(pose, seed).depth_m;
       for (int v = 100; v < 380; v += 2) {
         for (int u = 100; u < 540; u += 2) {
-          if (depth.at<float>(v, u) > 0) errors.push_back(depth.at<float>(v, u) - truth.at<float>(v, u));
+          if (depth.at<float>(v, u) > 0)
+            errors.push_back(depth.at<float>(v, u) - truth.at<float>(v, u));
         }
       }
     }
@@ -84,7 +87,8 @@ TEST(RendererTest, DepthNoiseFollowsTheKinectModel) {
     const double k = o.disparity_subpixel_steps * camera.fx * o.baseline_m;
     const double step = z * z / k;
     const double expected = std::hypot(o.axial_sigma_coefficient * z * z, step / std::sqrt(12.0));
-    RecordProperty("sigma_at_" + std::to_string(z), std::to_string(sigma) + " expected " + std::to_string(expected));
+    RecordProperty("sigma_at_" + std::to_string(z),
+                   std::to_string(sigma) + " expected " + std::to_string(expected));
     EXPECT_NEAR(sigma, expected, 0.15 * expected) << "z = " << z;
     EXPECT_LT(std::abs(mean), 0.1 * expected) << "z = " << z;
   }

@@ -22,8 +22,8 @@ TEST(ScenarioTest, EveryScenarioStaysInTheCorridorAndStartsWithItsDoorInView) {
       const Pose3 pose = ScenarioPose(scenario, t, 7);
       ASSERT_TRUE(building.InCorridor(pose.translation(), 0.3)) << "t = " << t;
     }
-    EXPECT_NO_THROW(DoorCornersInImage(building, building.doors.at(scenario.init_door),
-                                       ScenarioPose(scenario, 0.0, 7), camera));
+    EXPECT_NO_THROW(DoorCornersInImage(
+        building, building.doors.at(scenario.init_door), ScenarioPose(scenario, 0.0, 7), camera));
   }
 }
 
@@ -59,9 +59,9 @@ TEST(ScenarioTest, FastTurnIsFastAndDoorSweepLosesTheDoor) {
   // door_sweep: at the ends of both sweeps, no corner of door 0 is in view.
   const Scenario sweep = MakeScenario("door_sweep", building);
   for (double t : {6.5, 17.5}) {
-    EXPECT_THROW(DoorCornersInImage(building, building.doors[0], ScenarioPose(sweep, t, 1),
-                                    KinectCamera()),
-                 std::logic_error);
+    EXPECT_THROW(
+        DoorCornersInImage(building, building.doors[0], ScenarioPose(sweep, t, 1), KinectCamera()),
+        std::logic_error);
   }
 }
 

@@ -10,6 +10,7 @@
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/sim/sequence_generator.h"
+#include "testing/edge_profile.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -17,20 +18,13 @@ namespace {
 
 using testing::TempDir;
 
-double Bilinear(const cv::Mat& gray, double u, double v) {
-  const int u0 = static_cast<int>(std::floor(u));
-  const int v0 = static_cast<int>(std::floor(v));
-  const double a = u - u0;
-  const double b = v - v0;
-  auto at = [&](int x, int y) { return static_cast<double>(gray.at<float>(y, x)); };
-  return (1 - a) * (1 - b) * at(u0, v0) + a * (1 - b) * at(u0 + 1, v0) +
-         (1 - a) * b * at(u0, v0 + 1) + a * b * at(u0 + 1, v0 + 1);
-}
-
 // Offsets (pixels, along the segment's normal) of the strongest intensity step near each sample of
 // every projected door edge: where the model says the edge is versus where the image has it.
-std::vector<double> EdgeOffsets(const Building& building, const Pose3& T_M_C,
-                                const PinholeCamera& camera, const cv::Mat& bgr, int* edges_seen) {
+std::vector<double> EdgeOffsets(const Building& building,
+                                const Pose3& T_M_C,
+                                const PinholeCamera& camera,
+                                const cv::Mat& bgr,
+                                int* edges_seen) {
   cv::Mat gray;
   cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
   gray.convertTo(gray, CV_32F);
@@ -39,39 +33,22 @@ std::vector<double> EdgeOffsets(const Building& building, const Pose3& T_M_C,
   *edges_seen = 0;
   const PolygonModel& model = building.wireframe;
   for (const PolygonFace& face : model.faces) {
-    if (face.name.rfind("door_", 0) != 0) continue;
+    if (face.name.rfind("door_", 0) != 0)
+      continue;
     for (size_t k = 0; k < face.vertices.size(); ++k) {
-      const Eigen::Vector3d a = T_C_M.rotation() * model.points[face.vertices[k]] + T_C_M.translation();
+      const Eigen::Vector3d a =
+          T_C_M.rotation() * model.points[face.vertices[k]] + T_C_M.translation();
       const Eigen::Vector3d b =
           T_C_M.rotation() * model.points[face.vertices[(k + 1) % face.vertices.size()]] +
           T_C_M.translation();
-      if (a.z() < 0.3 || b.z() < 0.3) continue;
-      const Eigen::Vector2d pa = camera.Project(a);
-      const Eigen::Vector2d pb = camera.Project(b);
-      const Eigen::Vector2d direction = (pb - pa).normalized();
-      const Eigen::Vector2d normal(-direction.y(), direction.x());
-      const double length = (pb - pa).norm();
-      int samples = 0;
-      for (double s = 8.0; s < length - 8.0; s += 2.0) {
-        const Eigen::Vector2d p = pa + s * direction;
-        if (p.x() < 6 || p.y() < 6 || p.x() > camera.width - 7 || p.y() > camera.height - 7) continue;
-        // Intensity profile across the edge, 0.25 px steps; the step is where |d/dx| peaks.
-        double best = 0.0;
-        double best_offset = 0.0;
-        for (double o = -3.0; o <= 3.0; o += 0.25) {
-          const Eigen::Vector2d q1 = p + (o - 0.5) * normal;
-          const Eigen::Vector2d q2 = p + (o + 0.5) * normal;
-          const double g = std::abs(Bilinear(gray, q2.x(), q2.y()) - Bilinear(gray, q1.x(), q1.y()));
-          if (g > best) {
-            best = g;
-            best_offset = o;
-          }
-        }
-        if (best < 12.0) continue;  // No clear step here (e.g. similar colours meet).
-        offsets.push_back(best_offset);
-        ++samples;
-      }
-      if (samples >= 10) ++*edges_seen;
+      if (a.z() < 0.3 || b.z() < 0.3)
+        continue;
+      const std::vector<double> edge =
+          testing::SegmentEdgeOffsets(gray, camera.Project(a), camera.Project(b), 2.0, 8.0);
+      offsets.insert(offsets.end(), edge.begin(), edge.end());
+      const size_t samples = edge.size();
+      if (samples >= 10)
+        ++*edges_seen;
     }
   }
   return offsets;

@@ -10,6 +10,7 @@
 
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/sim/sequence_generator.h"
+#include "testing/edge_profile.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -30,7 +31,9 @@ struct Projection {
   std::vector<double> offsets_px;  // |image edge - projected segment| at samples with contrast.
 };
 
-Projection ProjectWithVisp(const std::string& cao, const Pose3& T_M_C, const cv::Mat& bgr,
+Projection ProjectWithVisp(const std::string& cao,
+                           const Pose3& T_M_C,
+                           const cv::Mat& bgr,
                            const PinholeCamera& camera) {
   vpMbGenericTracker tracker(1, vpMbGenericTracker::EDGE_TRACKER);
   vpCameraParameters cam;
@@ -49,35 +52,15 @@ Projection ProjectWithVisp(const std::string& cao, const Pose3& T_M_C, const cv:
   cv::Mat g;
   gray.convertTo(g, CV_32F);
   Projection projection;
-  for (const std::vector<double>& item : tracker.getModelForDisplay(camera.width, camera.height, cMo, cam)) {
-    if (item.empty() || item[0] != 0) continue;  // Lines only: {0, i1, j1, i2, j2}.
+  for (const std::vector<double>& item :
+       tracker.getModelForDisplay(camera.width, camera.height, cMo, cam)) {
+    if (item.empty() || item[0] != 0)
+      continue;  // Lines only: {0, i1, j1, i2, j2}.
     ++projection.segments;
     const Eigen::Vector2d a(item[2], item[1]);
     const Eigen::Vector2d b(item[4], item[3]);
-    const double length = (b - a).norm();
-    if (length < 20) continue;
-    const Eigen::Vector2d d = (b - a) / length;
-    const Eigen::Vector2d n(-d.y(), d.x());
-    for (double s = 6; s < length - 6; s += 3) {
-      const Eigen::Vector2d p = a + s * d;
-      double best = 0, best_offset = 0;
-      for (double o = -3; o <= 3; o += 0.25) {
-        const Eigen::Vector2d q1 = p + (o - 0.5) * n;
-        const Eigen::Vector2d q2 = p + (o + 0.5) * n;
-        if (q1.minCoeff() < 1 || q2.minCoeff() < 1 || q1.x() > camera.width - 2 ||
-            q2.x() > camera.width - 2 || q1.y() > camera.height - 2 || q2.y() > camera.height - 2) {
-          continue;
-        }
-        cv::Mat patch1, patch2;
-        cv::getRectSubPix(g, cv::Size(1, 1), cv::Point2f(q1.x(), q1.y()), patch1);
-        cv::getRectSubPix(g, cv::Size(1, 1), cv::Point2f(q2.x(), q2.y()), patch2);
-        const double step = std::abs(patch2.at<float>(0, 0) - patch1.at<float>(0, 0));
-        if (step > best) {
-          best = step;
-          best_offset = o;
-        }
-      }
-      if (best > 12.0) projection.offsets_px.push_back(std::abs(best_offset));
+    for (double offset : testing::SegmentEdgeOffsets(g, a, b, 3.0, 6.0)) {
+      projection.offsets_px.push_back(std::abs(offset));
     }
   }
   return projection;
@@ -110,8 +93,9 @@ TEST(VispModelTest, TrackerLoadsTheCaoAndProjectsItOntoTheRenderedEdges) {
     // Negative control: turned by 1 degree sideways and 0.5 up, the projection moves by about
     // (9, 4.5) px and misses horizontal and vertical edges alike.
     const Eigen::Vector3d w = Eigen::Vector3d(0.5, 1.0, 0.0) * M_PI / 180.0;
-    const Pose3 off(pose.translation(),
-                    pose.rotation() * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized())));
+    const Pose3 off(
+        pose.translation(),
+        pose.rotation() * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm(), w.normalized())));
     const double misaligned =
         FractionWithin(ProjectWithVisp(dir / "building.cao", off, image, camera).offsets_px, 0.5);
     EXPECT_LT(misaligned, aligned - 0.5);

@@ -4,9 +4,8 @@
 #include <filesystem>
 #include <string>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 namespace mbfuse::testing {
 
@@ -45,17 +44,17 @@ inline void WriteText(const std::string& path, const std::string& text) {
 }
 
 /// Expects `statement` to throw an exception whose message contains every one of `parts`.
-#define MBFUSE_EXPECT_THROW_WITH(statement, exception, ...)                        \
-  do {                                                                            \
-    try {                                                                         \
-      statement;                                                                  \
-      ADD_FAILURE() << "no exception from " #statement;                           \
-    } catch (const exception& e) {                                                \
-      for (const std::string& part : {__VA_ARGS__}) {                             \
-        EXPECT_NE(std::string(e.what()).find(part), std::string::npos)            \
-            << "'" << e.what() << "' lacks '" << part << "'";                     \
-      }                                                                           \
-    }                                                                             \
+#define MBFUSE_EXPECT_THROW_WITH(statement, exception, ...)            \
+  do {                                                                 \
+    try {                                                              \
+      statement;                                                       \
+      ADD_FAILURE() << "no exception from " #statement;                \
+    } catch (const exception& e) {                                     \
+      for (const std::string& part : {__VA_ARGS__}) {                  \
+        EXPECT_NE(std::string(e.what()).find(part), std::string::npos) \
+            << "'" << e.what() << "' lacks '" << part << "'";          \
+      }                                                                \
+    }                                                                  \
   } while (false)
 
 }  // namespace mbfuse::testing

@@ -23,13 +23,15 @@ std::vector<std::string> Split(const std::string& list) {
   std::vector<std::string> items;
   std::stringstream in(list);
   for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) items.push_back(item);
+    if (!item.empty())
+      items.push_back(item);
   }
   return items;
 }
 
 std::string Cell(const nlohmann::json& j, const char* key, const char* format) {
-  if (!j.contains(key)) return "–";
+  if (!j.contains(key))
+    return "–";
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), format, j[key].get<double>());
   return buffer;
@@ -45,25 +47,25 @@ int main(int argc, char** argv) {
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
   app.add_option("--sequences", sequences, "Sequence folders")->required();
   app.add_option("--modes", modes, "Comma-separated modes");
-  app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")->required();
-  app.add_option("--init", init, "points or groundtruth")->check(CLI::IsMember({"points", "groundtruth"}));
-  app.add_option("--tracker-every", options.pipeline.tracker_every_n_frames, "Model tracker on every n-th frame");
+  app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")
+      ->required();
+  app.add_option("--init", init, "points or groundtruth")
+      ->check(CLI::IsMember({"points", "groundtruth"}));
+  app.add_option("--tracker-every",
+                 options.pipeline.tracker_every_n_frames,
+                 "Model tracker on every n-th frame");
   app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
-  app.add_option("--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
+  app.add_option(
+      "--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
   CLI11_PARSE(app, argc, argv);
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
   try {
-    if (!config.empty()) {
-      // The file first, then whatever the command line set explicitly.
-      const mbfuse::RunOptions from_command_line = options;
-      mbfuse::ReadPipelineConfig(config, &options);
-      if (app.count("--mode")) options.pipeline.mode = from_command_line.pipeline.mode;
-      if (app.count("--tracker-every")) {
-        options.pipeline.tracker_every_n_frames = from_command_line.pipeline.tracker_every_n_frames;
-      }
-    }
-    if (config.empty() || app.count("--init")) options.init = mbfuse::ParseInitMode(init);
+    // The file first, then whatever the command line set explicitly.
+    mbfuse::MergePipelineConfig(
+        config, {app.count("--mode") > 0, app.count("--tracker-every") > 0, false}, &options);
+    if (config.empty() || app.count("--init"))
+      options.init = mbfuse::ParseInitMode(init);
     nlohmann::json results = nlohmann::json::array();
     std::vector<std::string> plots;
     for (const std::string& sequence : sequences) {
@@ -72,10 +74,13 @@ int main(int argc, char** argv) {
       for (const std::string& mode : Split(modes)) {
         options.pipeline.mode = mode;
         std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
-        const mbfuse::RunOutput run = mbfuse::RunSequence(sequence, options, [&](int done, int total) {
-          if (done % 60 == 0 || done == total) std::fprintf(stderr, "\r  %d/%d frames", done, total);
-          if (done == total) std::fprintf(stderr, "\n");
-        });
+        const mbfuse::RunOutput run =
+            mbfuse::RunSequence(sequence, options, [&](int done, int total) {
+              if (done % 60 == 0 || done == total)
+                std::fprintf(stderr, "\r  %d/%d frames", done, total);
+              if (done == total)
+                std::fprintf(stderr, "\n");
+            });
         const std::string dir = out + "/" + run.report["sequence"].get<std::string>() + "/" + mode;
         std::filesystem::create_directories(dir);
         mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
@@ -88,32 +93,40 @@ int main(int argc, char** argv) {
       // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
       const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
       const std::string dir = out + "/" + name;
-      mbfuse::WriteTopDownSvg(dir + "/trajectories.svg", name + ": trajectories from above", truth, best);
-      mbfuse::WriteErrorSvg(dir + "/error.svg", name + ": position error of the best estimate", truth, best);
+      mbfuse::WriteTopDownSvg(
+          dir + "/trajectories.svg", name + ": trajectories from above", truth, best);
+      mbfuse::WriteErrorSvg(
+          dir + "/error.svg", name + ": position error of the best estimate", truth, best);
       if (!truth.empty()) {
-        mbfuse::WriteAvailabilitySvg(dir + "/availability.svg", name + ": frames with a pose (online)",
-                                     truth.front().t_ns, truth.back().t_ns, online);
+        mbfuse::WriteAvailabilitySvg(dir + "/availability.svg",
+                                     name + ": frames with a pose (online)",
+                                     truth.front().t_ns,
+                                     truth.back().t_ns,
+                                     online);
       }
-      for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"}) plots.push_back(dir + "/" + plot);
+      for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"})
+        plots.push_back(dir + "/" + plot);
     }
     std::filesystem::create_directories(out);
     std::ofstream(out + "/results.json") << results.dump(2) << '\n';
     std::ostringstream md;
-    md << "| sequence | mode | frames | availability | longest gap [s] | ATE rmse [m] | ATE max [m] | max jump [m] "
-          "| online jump [m] | accepted / received | lost / re-acquired | frame median [ms] | p95 [ms] |\n"
+    md << "| sequence | mode | frames | availability | longest gap [s] | ATE rmse [m] | ATE max "
+          "[m] | max jump [m] "
+          "| online jump [m] | accepted / received | lost / re-acquired | frame median [ms] | p95 "
+          "[ms] |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
       const auto& m = r["metrics"];
       const auto& a = r["absolute"];
-      md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>() << " | "
-         << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
+      md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>()
+         << " | " << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
          << Cell(m, "longest_gap_s", "%.2f") << " | " << Cell(m, "ate_rmse_m", "%.4f") << " | "
          << Cell(m, "ate_max_m", "%.4f") << " | " << Cell(m, "max_jump_m", "%.4f") << " | "
          << Cell(m, "online_max_jump_m", "%.4f") << " | " << a["accepted"].get<int64_t>() << " / "
          << a["received"].get<int64_t>() << " | " << r["events"]["lost"].get<int>() << " / "
          << r["events"]["reacquired"].get<int>() << " | "
-         << Cell(r["timing_ms"]["frame"], "median", "%.1f") << " | " << Cell(r["timing_ms"]["frame"], "p95", "%.1f")
-         << " |\n";
+         << Cell(r["timing_ms"]["frame"], "median", "%.1f") << " | "
+         << Cell(r["timing_ms"]["frame"], "p95", "%.1f") << " |\n";
     }
     std::ofstream(out + "/results.md") << md.str();
     std::printf("%s", md.str().c_str());

@@ -15,13 +15,20 @@ struct PlotSeries {
 };
 
 /// Top-down (x-y in M) trajectories of every mode over the ground truth.
-void WriteTopDownSvg(const std::string& path, const std::string& title, const std::vector<StampedPose>& truth,
+void WriteTopDownSvg(const std::string& path,
+                     const std::string& title,
+                     const std::vector<StampedPose>& truth,
                      const std::vector<PlotSeries>& series);
 /// Position error against time for every mode (frames without an estimate leave gaps).
-void WriteErrorSvg(const std::string& path, const std::string& title, const std::vector<StampedPose>& truth,
+void WriteErrorSvg(const std::string& path,
+                   const std::string& title,
+                   const std::vector<StampedPose>& truth,
                    const std::vector<PlotSeries>& series);
 /// One row per mode: a bar where the mode had a pose, empty where it had none.
-void WriteAvailabilitySvg(const std::string& path, const std::string& title, int64_t t0_ns, int64_t t1_ns,
+void WriteAvailabilitySvg(const std::string& path,
+                          const std::string& title,
+                          int64_t t0_ns,
+                          int64_t t1_ns,
                           const std::vector<PlotSeries>& series);
 
 }  // namespace mbfuse

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", options.seed, "Seed of every noise draw and of the hand-held shake");
   app.add_option("--rate", options.rate_hz, "Frame rate, Hz")->check(CLI::PositiveNumber);
-  app.add_option("--motion-blur", options.render.motion_blur_samples,
+  app.add_option("--motion-blur",
+                 options.render.motion_blur_samples,
                  "Renders averaged over the exposure (1 = no blur)")
       ->check(CLI::Range(1, 32));
   app.add_flag("--no-noise", no_noise, "Ideal images and exact depth (for tests)");
@@ -33,18 +34,24 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   options.render.noise = !no_noise;
   try {
-    const mbfuse::GenerationReport report = mbfuse::GenerateSequence(
-        options, out, [&](int done, int total) {
-          if (quiet) return;
+    const mbfuse::GenerationReport report =
+        mbfuse::GenerateSequence(options, out, [&](int done, int total) {
+          if (quiet)
+            return;
           if (done % 10 == 0 || done == total) {
-            std::fprintf(stderr, "\rmbfuse_gen: %s frame %d/%d", options.scenario.c_str(), done,
-                         total);
-            if (done == total) std::fprintf(stderr, "\n");
+            std::fprintf(
+                stderr, "\rmbfuse_gen: %s frame %d/%d", options.scenario.c_str(), done, total);
+            if (done == total)
+              std::fprintf(stderr, "\n");
           }
         });
     const mbfuse::SampleSummary render = mbfuse::Summarize(report.render_ms);
-    std::printf("%s: %d frames in %s; render ms median %.1f p95 %.1f\n", options.scenario.c_str(),
-                report.frames, out.c_str(), render.median, render.p95);
+    std::printf("%s: %d frames in %s; render ms median %.1f p95 %.1f\n",
+                options.scenario.c_str(),
+                report.frames,
+                out.c_str(),
+                render.median,
+                render.p95);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_gen: %s\n", e.what());
     return 1;

@@ -7,7 +7,6 @@
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -22,24 +21,37 @@ int main(int argc, char** argv) {
   mbfuse::RunOptions options;
   std::string config;
   bool quiet = false;
-  CLI::App app{"Run odometry + ViSP model tracker + fusion on an RGB-D sequence (TUM layout with model/)."};
-  app.add_option("--sequence", sequence, "Sequence folder (mbfuse_gen output or a TUM folder with model/)")->required();
+  CLI::App app{
+      "Run odometry + ViSP model tracker + fusion on an RGB-D sequence (TUM layout with model/)."};
+  app.add_option(
+         "--sequence", sequence, "Sequence folder (mbfuse_gen output or a TUM folder with model/)")
+      ->required();
   app.add_option("--mode", options.pipeline.mode, "model, odometry, reset, ekf, smoothing, batch")
       ->check(CLI::IsMember({"model", "odometry", "reset", "ekf", "smoothing", "batch"}));
-  app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json")->required();
-  app.add_option("--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")
+  app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json")
+      ->required();
+  app.add_option(
+         "--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")
       ->check(CLI::IsMember({"points", "groundtruth"}));
-  app.add_option("--model", options.model_path, "Wireframe (.cao/.wrl); default <sequence>/model/building.cao");
-  app.add_option("--frames", options.max_frames, "Process at most this many frames")->check(CLI::NonNegativeNumber);
-  app.add_option("--tracker-every", options.pipeline.tracker_every_n_frames, "Model tracker on every n-th frame")
+  app.add_option("--model",
+                 options.model_path,
+                 "Wireframe (.cao/.wrl); default <sequence>/model/building.cao");
+  app.add_option("--frames", options.max_frames, "Process at most this many frames")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--tracker-every",
+                 options.pipeline.tracker_every_n_frames,
+                 "Model tracker on every n-th frame")
       ->check(CLI::PositiveNumber);
   app.add_option("--window-size", options.pipeline.smoother.window_size, "Smoother window, states");
-  app.add_option("--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
+  app.add_option(
+      "--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
   int overlay_every = 0;
   std::string video;
-  app.add_option("--overlay-every", overlay_every,
-                 "Write <out>/overlays/NNNNNN.png every n frames: the model drawn at the estimated pose "
-                 "(green: tracker valid this frame, orange: odometry only)")
+  app.add_option(
+         "--overlay-every",
+         overlay_every,
+         "Write <out>/overlays/NNNNNN.png every n frames: the model drawn at the estimated pose "
+         "(green: tracker valid this frame, orange: odometry only)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--video", video, "Write the same overlays for every frame to this MJPG .avi");
   app.add_flag("--quiet", quiet, "No progress bar");
@@ -47,40 +59,50 @@ int main(int argc, char** argv) {
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
   try {
-    if (!config.empty()) {
-      // The file first, then whatever the command line set explicitly.
-      const mbfuse::RunOptions from_command_line = options;
-      mbfuse::ReadPipelineConfig(config, &options);
-      if (app.count("--mode")) options.pipeline.mode = from_command_line.pipeline.mode;
-      if (app.count("--tracker-every")) {
-        options.pipeline.tracker_every_n_frames = from_command_line.pipeline.tracker_every_n_frames;
-      }
-      if (app.count("--window-size")) options.pipeline.smoother.window_size = from_command_line.pipeline.smoother.window_size;
-    }
-    if (config.empty() || app.count("--init")) options.init = mbfuse::ParseInitMode(init);
+    // The file first, then whatever the command line set explicitly.
+    mbfuse::MergePipelineConfig(
+        config,
+        {app.count("--mode") > 0, app.count("--tracker-every") > 0, app.count("--window-size") > 0},
+        &options);
+    if (config.empty() || app.count("--init"))
+      options.init = mbfuse::ParseInitMode(init);
     std::filesystem::create_directories(out);
     cv::VideoWriter writer;
     mbfuse::PolygonModel model;
     if (overlay_every > 0 || !video.empty()) {
-      model = mbfuse::ReadCao(options.model_path.empty() ? sequence + "/model/building.cao" : options.model_path);
-      if (overlay_every > 0) std::filesystem::create_directories(out + "/overlays");
+      model = mbfuse::ReadCao(options.model_path.empty() ? sequence + "/model/building.cao"
+                                                         : options.model_path);
+      if (overlay_every > 0)
+        std::filesystem::create_directories(out + "/overlays");
     }
     int index = 0;
     options.on_frame = [&](const mbfuse::RgbdFrame& frame, const mbfuse::PipelineFrame& f) {
       const bool write_png = overlay_every > 0 && index % overlay_every == 0;
       ++index;
-      if (!write_png && video.empty()) return;
+      if (!write_png && video.empty())
+        return;
       cv::Mat image = frame.bgr.clone();
       if (f.estimate) {
         const cv::Scalar color = f.track.valid() ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 140, 255);
         for (const auto& e : mbfuse::VisibleEdges(model, frame.camera, 0.1, f.estimate->T_M_C)) {
-          cv::line(image, cv::Point2d(e.a_px.x(), e.a_px.y()), cv::Point2d(e.b_px.x(), e.b_px.y()), color, 2,
+          cv::line(image,
+                   cv::Point2d(e.a_px.x(), e.a_px.y()),
+                   cv::Point2d(e.b_px.x(), e.b_px.y()),
+                   color,
+                   2,
                    cv::LINE_AA);
         }
       }
-      const std::string label = options.pipeline.mode + (f.estimate ? "" : "  (no pose)") +
-                                (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "");
-      cv::putText(image, label, cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
+      const std::string label =
+          options.pipeline.mode + (f.estimate ? "" : "  (no pose)") +
+          (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "");
+      cv::putText(image,
+                  label,
+                  cv::Point(10, 25),
+                  cv::FONT_HERSHEY_SIMPLEX,
+                  0.6,
+                  cv::Scalar(255, 255, 255),
+                  2);
       if (write_png) {
         char name[64];
         std::snprintf(name, sizeof(name), "/overlays/%06d.png", index - 1);
@@ -94,22 +116,37 @@ int main(int argc, char** argv) {
         writer.write(image);
       }
     };
-    const mbfuse::RunOutput result = mbfuse::RunSequence(sequence, options, [&](int done, int total) {
-      if (quiet || (done % 15 != 0 && done != total)) return;
-      const int width = 40;
-      const int filled = total > 0 ? width * done / total : width;
-      std::fprintf(stderr, "\r[%s%s] %d/%d frames", std::string(filled, '#').c_str(),
-                   std::string(width - filled, ' ').c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-    });
+    const mbfuse::RunOutput result =
+        mbfuse::RunSequence(sequence, options, [&](int done, int total) {
+          if (quiet || (done % 15 != 0 && done != total))
+            return;
+          const int width = 40;
+          const int filled = total > 0 ? width * done / total : width;
+          std::fprintf(stderr,
+                       "\r[%s%s] %d/%d frames",
+                       std::string(filled, '#').c_str(),
+                       std::string(width - filled, ' ').c_str(),
+                       done,
+                       total);
+          if (done == total)
+            std::fprintf(stderr, "\n");
+        });
     mbfuse::WriteTumTrajectory(out + "/trajectory.txt", result.trajectory);
     mbfuse::WriteTumTrajectory(out + "/online.txt", result.online);
     std::ofstream(out + "/report.json") << result.report.dump(2) << '\n';
     const auto& m = result.report["metrics"];
-    std::printf("%s %s: %d frames, availability %.3f", result.report["sequence"].get<std::string>().c_str(),
-                options.pipeline.mode.c_str(), result.report["frames"].get<int>(), m["availability"].get<double>());
-    if (m.contains("ate_rmse_m")) std::printf(", ATE %.4f m, max jump %.4f m", m["ate_rmse_m"].get<double>(), m["max_jump_m"].get<double>());
-    std::printf(", frame %.1f ms median; %s/report.json\n", result.report["timing_ms"]["frame"]["median"].get<double>(), out.c_str());
+    std::printf("%s %s: %d frames, availability %.3f",
+                result.report["sequence"].get<std::string>().c_str(),
+                options.pipeline.mode.c_str(),
+                result.report["frames"].get<int>(),
+                m["availability"].get<double>());
+    if (m.contains("ate_rmse_m"))
+      std::printf(", ATE %.4f m, max jump %.4f m",
+                  m["ate_rmse_m"].get<double>(),
+                  m["max_jump_m"].get<double>());
+    std::printf(", frame %.1f ms median; %s/report.json\n",
+                result.report["timing_ms"]["frame"]["median"].get<double>(),
+                out.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_run: %s\n", e.what());
     return 1;

@@ -35,13 +35,22 @@ std::runtime_error PlyError(const std::string& path, const std::string& what) {
 }
 
 PlyType ParsePlyType(const std::string& word, const std::string& path, int line) {
-  static const std::map<std::string, PlyType> kTypes = {
-      {"char", PlyType::kInt8},     {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
-      {"uint8", PlyType::kUint8},   {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
-      {"ushort", PlyType::kUint16}, {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
-      {"int32", PlyType::kInt32},   {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
-      {"float", PlyType::kFloat32}, {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
-      {"float64", PlyType::kFloat64}};
+  static const std::map<std::string, PlyType> kTypes = {{"char", PlyType::kInt8},
+                                                        {"int8", PlyType::kInt8},
+                                                        {"uchar", PlyType::kUint8},
+                                                        {"uint8", PlyType::kUint8},
+                                                        {"short", PlyType::kInt16},
+                                                        {"int16", PlyType::kInt16},
+                                                        {"ushort", PlyType::kUint16},
+                                                        {"uint16", PlyType::kUint16},
+                                                        {"int", PlyType::kInt32},
+                                                        {"int32", PlyType::kInt32},
+                                                        {"uint", PlyType::kUint32},
+                                                        {"uint32", PlyType::kUint32},
+                                                        {"float", PlyType::kFloat32},
+                                                        {"float32", PlyType::kFloat32},
+                                                        {"double", PlyType::kFloat64},
+                                                        {"float64", PlyType::kFloat64}};
   const auto it = kTypes.find(word);
   if (it == kTypes.end()) {
     throw PlyError(path, "line " + std::to_string(line) + ": unknown PLY type '" + word + "'");
@@ -52,13 +61,17 @@ PlyType ParsePlyType(const std::string& word, const std::string& path, int line)
 size_t PlyTypeSize(PlyType type) {
   switch (type) {
     case PlyType::kInt8:
-    case PlyType::kUint8: return 1;
+    case PlyType::kUint8:
+      return 1;
     case PlyType::kInt16:
-    case PlyType::kUint16: return 2;
+    case PlyType::kUint16:
+      return 2;
     case PlyType::kInt32:
     case PlyType::kUint32:
-    case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
   }
   return 0;
 }
@@ -72,14 +85,22 @@ T LoadLittleEndian(const char* bytes) {
 
 double DecodeBinary(PlyType type, const char* bytes) {
   switch (type) {
-    case PlyType::kInt8: return LoadLittleEndian<int8_t>(bytes);
-    case PlyType::kUint8: return LoadLittleEndian<uint8_t>(bytes);
-    case PlyType::kInt16: return LoadLittleEndian<int16_t>(bytes);
-    case PlyType::kUint16: return LoadLittleEndian<uint16_t>(bytes);
-    case PlyType::kInt32: return LoadLittleEndian<int32_t>(bytes);
-    case PlyType::kUint32: return LoadLittleEndian<uint32_t>(bytes);
-    case PlyType::kFloat32: return LoadLittleEndian<float>(bytes);
-    case PlyType::kFloat64: return LoadLittleEndian<double>(bytes);
+    case PlyType::kInt8:
+      return LoadLittleEndian<int8_t>(bytes);
+    case PlyType::kUint8:
+      return LoadLittleEndian<uint8_t>(bytes);
+    case PlyType::kInt16:
+      return LoadLittleEndian<int16_t>(bytes);
+    case PlyType::kUint16:
+      return LoadLittleEndian<uint16_t>(bytes);
+    case PlyType::kInt32:
+      return LoadLittleEndian<int32_t>(bytes);
+    case PlyType::kUint32:
+      return LoadLittleEndian<uint32_t>(bytes);
+    case PlyType::kFloat32:
+      return LoadLittleEndian<float>(bytes);
+    case PlyType::kFloat64:
+      return LoadLittleEndian<double>(bytes);
   }
   return 0.0;
 }
@@ -89,7 +110,8 @@ double DecodeBinary(PlyType type, const char* bytes) {
 class PlyReader {
  public:
   explicit PlyReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
-    if (!in_) throw PlyError(path, std::string("cannot open: ") + std::strerror(errno));
+    if (!in_)
+      throw PlyError(path, std::string("cannot open: ") + std::strerror(errno));
     ReadHeader();
   }
 
@@ -121,22 +143,26 @@ class PlyReader {
     int line_number = 0;
     auto next_line = [&]() {
       if (!std::getline(in_, line)) {
-        throw PlyError(path_, "line " + std::to_string(line_number + 1) +
-                                  ": header ends before 'end_header'");
+        throw PlyError(
+            path_, "line " + std::to_string(line_number + 1) + ": header ends before 'end_header'");
       }
       ++line_number;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (!line.empty() && line.back() == '\r')
+        line.pop_back();
     };
     next_line();
-    if (line != "ply") throw PlyError(path_, "line 1: not a PLY file (no 'ply' magic)");
+    if (line != "ply")
+      throw PlyError(path_, "line 1: not a PLY file (no 'ply' magic)");
     for (;;) {
       next_line();
       std::istringstream words(line);
       std::string keyword;
       words >> keyword;
       const std::string at = "line " + std::to_string(line_number) + ": ";
-      if (keyword == "end_header") break;
-      if (keyword == "comment" || keyword == "obj_info" || keyword.empty()) continue;
+      if (keyword == "end_header")
+        break;
+      if (keyword == "comment" || keyword == "obj_info" || keyword.empty())
+        continue;
       if (keyword == "format") {
         std::string format;
         words >> format;
@@ -151,11 +177,13 @@ class PlyReader {
         PlyElement element;
         long long count = -1;
         words >> element.name >> count;
-        if (!words || count < 0) throw PlyError(path_, at + "malformed element line");
+        if (!words || count < 0)
+          throw PlyError(path_, at + "malformed element line");
         element.count = static_cast<size_t>(count);
         elements_.push_back(element);
       } else if (keyword == "property") {
-        if (elements_.empty()) throw PlyError(path_, at + "property before any element");
+        if (elements_.empty())
+          throw PlyError(path_, at + "property before any element");
         PlyProperty property;
         std::string type;
         words >> type;
@@ -167,7 +195,8 @@ class PlyReader {
         }
         property.type = ParsePlyType(type, path_, line_number);
         words >> property.name;
-        if (property.name.empty()) throw PlyError(path_, at + "property without a name");
+        if (property.name.empty())
+          throw PlyError(path_, at + "property without a name");
         elements_.back().properties.push_back(property);
       } else {
         throw PlyError(path_, at + "unknown header keyword '" + keyword + "'");
@@ -175,7 +204,9 @@ class PlyReader {
     }
   }
 
-  void ReadBinaryRow(const PlyElement& element, size_t row, std::vector<double>* scalars,
+  void ReadBinaryRow(const PlyElement& element,
+                     size_t row,
+                     std::vector<double>* scalars,
                      std::vector<double>* list) {
     char bytes[8];
     for (size_t p = 0; p < element.properties.size(); ++p) {
@@ -183,7 +214,8 @@ class PlyReader {
       if (property.is_list) {
         ReadBytes(bytes, PlyTypeSize(property.count_type), element, row);
         const double count = DecodeBinary(property.count_type, bytes);
-        if (count < 0 || count > 1e6) throw Truncated(element, row, "bad list length");
+        if (count < 0 || count > 1e6)
+          throw Truncated(element, row, "bad list length");
         for (int i = 0; i < static_cast<int>(count); ++i) {
           ReadBytes(bytes, PlyTypeSize(property.type), element, row);
           list->push_back(DecodeBinary(property.type, bytes));
@@ -195,21 +227,27 @@ class PlyReader {
     }
   }
 
-  void ReadAsciiRow(const PlyElement& element, size_t row, std::vector<double>* scalars,
+  void ReadAsciiRow(const PlyElement& element,
+                    size_t row,
+                    std::vector<double>* scalars,
                     std::vector<double>* list) {
     std::string line;
     do {
-      if (!std::getline(in_, line)) throw Truncated(element, row, "file ends early");
+      if (!std::getline(in_, line))
+        throw Truncated(element, row, "file ends early");
     } while (line.find_first_not_of(" \t\r") == std::string::npos);
     std::istringstream words(line);
     for (size_t p = 0; p < element.properties.size(); ++p) {
       double value = 0.0;
-      if (!(words >> value)) throw Truncated(element, row, "missing or non-numeric value");
+      if (!(words >> value))
+        throw Truncated(element, row, "missing or non-numeric value");
       if (element.properties[p].is_list) {
-        if (value < 0 || value > 1e6) throw Truncated(element, row, "bad list length");
+        if (value < 0 || value > 1e6)
+          throw Truncated(element, row, "bad list length");
         for (int i = 0; i < static_cast<int>(value); ++i) {
           double item = 0.0;
-          if (!(words >> item)) throw Truncated(element, row, "list shorter than its length");
+          if (!(words >> item))
+            throw Truncated(element, row, "list shorter than its length");
           list->push_back(item);
         }
       } else {
@@ -225,8 +263,9 @@ class PlyReader {
   }
 
   std::runtime_error Truncated(const PlyElement& element, size_t row, const std::string& what) {
-    return PlyError(path_, element.name + " " + std::to_string(row) + " of " +
-                               std::to_string(element.count) + ": " + what);
+    return PlyError(path_,
+                    element.name + " " + std::to_string(row) + " of " +
+                        std::to_string(element.count) + ": " + what);
   }
 
   std::string path_;
@@ -238,7 +277,8 @@ class PlyReader {
 int FindProperty(const PlyElement& element, std::initializer_list<const char*> names) {
   for (size_t p = 0; p < element.properties.size(); ++p) {
     for (const char* name : names) {
-      if (element.properties[p].name == name) return static_cast<int>(p);
+      if (element.properties[p].name == name)
+        return static_cast<int>(p);
     }
   }
   return -1;
@@ -255,15 +295,19 @@ PlyContents ReadPly(const std::string& path, bool need_faces) {
   int vertex_element = -1;
   int face_element = -1;
   for (size_t e = 0; e < elements.size(); ++e) {
-    if (elements[e].name == "vertex") vertex_element = static_cast<int>(e);
-    if (elements[e].name == "face") face_element = static_cast<int>(e);
+    if (elements[e].name == "vertex")
+      vertex_element = static_cast<int>(e);
+    if (elements[e].name == "face")
+      face_element = static_cast<int>(e);
   }
-  if (vertex_element < 0) throw PlyError(path, "no 'vertex' element");
+  if (vertex_element < 0)
+    throw PlyError(path, "no 'vertex' element");
   const PlyElement& vertex = elements[vertex_element];
   const int x = FindProperty(vertex, {"x"});
   const int y = FindProperty(vertex, {"y"});
   const int z = FindProperty(vertex, {"z"});
-  if (x < 0 || y < 0 || z < 0) throw PlyError(path, "vertex element lacks x, y or z");
+  if (x < 0 || y < 0 || z < 0)
+    throw PlyError(path, "vertex element lacks x, y or z");
   const int r = FindProperty(vertex, {"red", "r"});
   const int g = FindProperty(vertex, {"green", "g"});
   const int b = FindProperty(vertex, {"blue", "b"});
@@ -276,29 +320,34 @@ PlyContents ReadPly(const std::string& path, bool need_faces) {
     }
     label = FindProperty(face, {"label", "material"});
   }
-  if (need_faces && face_element < 0) throw PlyError(path, "no 'face' element (not a mesh)");
+  if (need_faces && face_element < 0)
+    throw PlyError(path, "no 'face' element (not a mesh)");
 
   PlyContents contents;
-  reader.ReadBody([&](size_t e, const std::vector<double>& scalars,
-                      const std::vector<double>& list) {
-    if (static_cast<int>(e) == vertex_element) {
-      contents.mesh.vertices.emplace_back(scalars[x], scalars[y], scalars[z]);
-      if (has_color) {
-        contents.colors.push_back({static_cast<uint8_t>(scalars[r]), static_cast<uint8_t>(scalars[g]),
-                                   static_cast<uint8_t>(scalars[b])});
-      }
-    } else if (static_cast<int>(e) == face_element) {
-      if (list.size() < 3) {
-        throw PlyError(path, "face " + std::to_string(contents.mesh.triangles.size()) +
-                                 " has fewer than 3 vertices");
-      }
-      for (size_t k = 1; k + 1 < list.size(); ++k) {  // Fan-triangulate polygons.
-        contents.mesh.triangles.push_back(
-            {static_cast<int>(list[0]), static_cast<int>(list[k]), static_cast<int>(list[k + 1])});
-        if (label >= 0) contents.mesh.labels.push_back(static_cast<int>(scalars[label]));
-      }
-    }
-  });
+  reader.ReadBody(
+      [&](size_t e, const std::vector<double>& scalars, const std::vector<double>& list) {
+        if (static_cast<int>(e) == vertex_element) {
+          contents.mesh.vertices.emplace_back(scalars[x], scalars[y], scalars[z]);
+          if (has_color) {
+            contents.colors.push_back({static_cast<uint8_t>(scalars[r]),
+                                       static_cast<uint8_t>(scalars[g]),
+                                       static_cast<uint8_t>(scalars[b])});
+          }
+        } else if (static_cast<int>(e) == face_element) {
+          if (list.size() < 3) {
+            throw PlyError(path,
+                           "face " + std::to_string(contents.mesh.triangles.size()) +
+                               " has fewer than 3 vertices");
+          }
+          for (size_t k = 1; k + 1 < list.size(); ++k) {  // Fan-triangulate polygons.
+            contents.mesh.triangles.push_back({static_cast<int>(list[0]),
+                                               static_cast<int>(list[k]),
+                                               static_cast<int>(list[k + 1])});
+            if (label >= 0)
+              contents.mesh.labels.push_back(static_cast<int>(scalars[label]));
+          }
+        }
+      });
   ValidateMesh(contents.mesh, path);
   return contents;
 }
@@ -307,7 +356,8 @@ PlyContents ReadPly(const std::string& path, bool need_faces) {
 
 TriangleMesh ReadObj(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   TriangleMesh mesh;
   std::string line;
   int line_number = 0;
@@ -319,7 +369,8 @@ TriangleMesh ReadObj(const std::string& path) {
     const std::string at = path + ":" + std::to_string(line_number) + ": ";
     if (keyword == "v") {
       Eigen::Vector3d v;
-      if (!(words >> v.x() >> v.y() >> v.z())) throw std::runtime_error(at + "malformed vertex");
+      if (!(words >> v.x() >> v.y() >> v.z()))
+        throw std::runtime_error(at + "malformed vertex");
       mesh.vertices.push_back(v);
     } else if (keyword == "f") {
       std::vector<int> face;
@@ -334,7 +385,8 @@ TriangleMesh ReadObj(const std::string& path) {
         // OBJ indices are 1-based; negative ones count back from the newest vertex.
         face.push_back(index > 0 ? index - 1 : static_cast<int>(mesh.vertices.size()) + index);
       }
-      if (face.size() < 3) throw std::runtime_error(at + "face with fewer than 3 vertices");
+      if (face.size() < 3)
+        throw std::runtime_error(at + "face with fewer than 3 vertices");
       for (size_t k = 1; k + 1 < face.size(); ++k) {
         mesh.triangles.push_back({face[0], face[k], face[k + 1]});
       }
@@ -345,16 +397,19 @@ TriangleMesh ReadObj(const std::string& path) {
 }
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
-  if (s.size() < suffix.size()) return false;
+  if (s.size() < suffix.size())
+    return false;
   for (size_t i = 0; i < suffix.size(); ++i) {
-    if (std::tolower(s[s.size() - suffix.size() + i]) != suffix[i]) return false;
+    if (std::tolower(s[s.size() - suffix.size() + i]) != suffix[i])
+      return false;
   }
   return true;
 }
 
 std::ofstream OpenForWriting(const std::string& path) {
   std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  if (!out)
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
   return out;
 }
 
@@ -366,8 +421,10 @@ void WriteLittleEndian(std::ofstream& out, T value) {
 }  // namespace
 
 TriangleMesh ReadMesh(const std::string& path) {
-  if (EndsWith(path, ".obj")) return ReadObj(path);
-  if (EndsWith(path, ".ply")) return ReadPly(path, /*need_faces=*/true).mesh;
+  if (EndsWith(path, ".obj"))
+    return ReadObj(path);
+  if (EndsWith(path, ".ply"))
+    return ReadPly(path, /*need_faces=*/true).mesh;
   throw std::runtime_error(path + ": unknown mesh format (expected .ply or .obj)");
 }
 
@@ -387,9 +444,11 @@ void WritePly(const std::string& path, const TriangleMesh& mesh) {
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     WriteLittleEndian<uint8_t>(out, 3);
     for (int index : mesh.triangles[i]) WriteLittleEndian<int32_t>(out, index);
-    if (labels) WriteLittleEndian<int32_t>(out, mesh.labels[i]);
+    if (labels)
+      WriteLittleEndian<int32_t>(out, mesh.labels[i]);
   }
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 void WriteObj(const std::string& path, const TriangleMesh& mesh) {
@@ -400,7 +459,8 @@ void WriteObj(const std::string& path, const TriangleMesh& mesh) {
   for (const auto& t : mesh.triangles) {
     out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
   }
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 PointCloud ReadPointCloudPly(const std::string& path) {
@@ -423,10 +483,13 @@ void WritePointCloudPly(const std::string& path, const PointCloud& cloud) {
       << (colors ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "")
       << "end_header\n";
   for (size_t i = 0; i < cloud.points.size(); ++i) {
-    for (int k = 0; k < 3; ++k) WriteLittleEndian<float>(out, static_cast<float>(cloud.points[i][k]));
-    if (colors) out.write(reinterpret_cast<const char*>(cloud.colors[i].data()), 3);
+    for (int k = 0; k < 3; ++k)
+      WriteLittleEndian<float>(out, static_cast<float>(cloud.points[i][k]));
+    if (colors)
+      out.write(reinterpret_cast<const char*>(cloud.colors[i].data()), 3);
   }
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 }  // namespace mbfuse

@@ -12,7 +12,8 @@ namespace mbfuse {
 
 bool PinholeCamera::HasDistortion() const {
   for (double k : distortion) {
-    if (k != 0.0) return true;
+    if (k != 0.0)
+      return true;
   }
   return false;
 }
@@ -23,17 +24,18 @@ double PinholeCamera::VerticalFov() const { return 2.0 * std::atan(0.5 * height 
 PinholeCamera KinectCamera() { return PinholeCamera{}; }
 
 void ValidateCamera(const PinholeCamera& camera, const std::string& where) {
-  auto fail = [&](const std::string& what) {
-    throw std::invalid_argument(where + ": " + what);
-  };
-  if (camera.width <= 0 || camera.height <= 0) fail("image size must be positive");
+  auto fail = [&](const std::string& what) { throw std::invalid_argument(where + ": " + what); };
+  if (camera.width <= 0 || camera.height <= 0)
+    fail("image size must be positive");
   if (!(camera.fx > 0.0) || !(camera.fy > 0.0) || !std::isfinite(camera.fx) ||
       !std::isfinite(camera.fy)) {
     fail("focal lengths must be positive and finite");
   }
-  if (!std::isfinite(camera.cx) || !std::isfinite(camera.cy)) fail("principal point is not finite");
+  if (!std::isfinite(camera.cx) || !std::isfinite(camera.cy))
+    fail("principal point is not finite");
   for (double k : camera.distortion) {
-    if (!std::isfinite(k)) fail("distortion is not finite");
+    if (!std::isfinite(k))
+      fail("distortion is not finite");
   }
   if (!(camera.depth_scale > 0.0) || !std::isfinite(camera.depth_scale)) {
     fail("depth_scale must be positive");
@@ -54,16 +56,18 @@ double ReadNumber(const cv::FileStorage& fs, const std::string& path, const char
 
 PinholeCamera ReadCameraYaml(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open camera file");
+  if (!in)
+    throw std::runtime_error(path + ": cannot open camera file");
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
   // OpenCV's reader insists on its "%YAML:1.0" directive; hand-written files often lack it.
-  if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n" + yaml;
+  if (yaml.rfind("%YAML", 0) != 0)
+    yaml = "%YAML:1.0\n" + yaml;
   cv::FileStorage fs;
   try {
-    if (!fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                           cv::FileStorage::FORMAT_YAML)) {
+    if (!fs.open(yaml,
+                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
       throw std::runtime_error(path + ": cannot parse camera file");
     }
   } catch (const cv::Exception& e) {
@@ -92,10 +96,12 @@ PinholeCamera ReadCameraYaml(const std::string& path) {
 
 void WriteCameraYaml(const std::string& path, const PinholeCamera& camera) {
   cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-  if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
+  if (!fs.isOpened())
+    throw std::runtime_error("cannot write " + path);
   fs << "image_width" << camera.width << "image_height" << camera.height;
   fs << "fx" << camera.fx << "fy" << camera.fy << "cx" << camera.cx << "cy" << camera.cy;
-  fs << "distortion" << "[";
+  fs << "distortion"
+     << "[";
   for (double k : camera.distortion) fs << k;
   fs << "]";
   fs << "depth_scale" << camera.depth_scale;

@@ -8,32 +8,40 @@
 
 namespace mbfuse {
 
-Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p,
+                                       const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
   const Eigen::Vector3d ap = p - a;
   const double d1 = ab.dot(ap);
   const double d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return a;  // Vertex region a.
+  if (d1 <= 0.0 && d2 <= 0.0)
+    return a;  // Vertex region a.
   const Eigen::Vector3d bp = p - b;
   const double d3 = ab.dot(bp);
   const double d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) return b;  // Vertex region b.
+  if (d3 >= 0.0 && d4 <= d3)
+    return b;  // Vertex region b.
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;  // Edge ab.
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+    return a + (d1 / (d1 - d3)) * ab;  // Edge ab.
   const Eigen::Vector3d cp = p - c;
   const double d5 = ab.dot(cp);
   const double d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) return c;  // Vertex region c.
+  if (d6 >= 0.0 && d5 <= d6)
+    return c;  // Vertex region c.
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;  // Edge ac.
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+    return a + (d2 / (d2 - d6)) * ac;  // Edge ac.
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {  // Edge bc.
     return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
   }
   const double denominator = va + vb + vc;
-  if (!(denominator > 0.0)) return a;  // Degenerate triangle: any vertex is as good.
+  if (!(denominator > 0.0))
+    return a;  // Degenerate triangle: any vertex is as good.
   return a + ab * (vb / denominator) + ac * (vc / denominator);
 }
 
@@ -75,19 +83,26 @@ TriangleIndex::TriangleIndex(const TriangleMesh& mesh) : impl_(std::make_unique<
   impl_->mesh = mesh;
   // One build thread: scenes are small and the queries carry the parallelism where it is wanted.
   impl_->device = rtcNewDevice("threads=1");
-  if (impl_->device == nullptr) throw std::runtime_error("Embree: cannot create a device");
+  if (impl_->device == nullptr)
+    throw std::runtime_error("Embree: cannot create a device");
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
   RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-      mesh.vertices.size()));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry,
+                                                               RTC_BUFFER_TYPE_VERTEX,
+                                                               0,
+                                                               RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float),
+                                                               mesh.vertices.size()));
   for (size_t i = 0; i < mesh.vertices.size(); ++i) {
     for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
   }
-  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-      mesh.triangles.size()));
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry,
+                                                                 RTC_BUFFER_TYPE_INDEX,
+                                                                 0,
+                                                                 RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned),
+                                                                 mesh.triangles.size()));
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(mesh.triangles[i][k]);
   }
@@ -102,13 +117,16 @@ TriangleIndex::TriangleIndex(const TriangleMesh& mesh) : impl_(std::make_unique<
 }
 
 TriangleIndex::~TriangleIndex() {
-  if (impl_->scene != nullptr) rtcReleaseScene(impl_->scene);
-  if (impl_->device != nullptr) rtcReleaseDevice(impl_->device);
+  if (impl_->scene != nullptr)
+    rtcReleaseScene(impl_->scene);
+  if (impl_->device != nullptr)
+    rtcReleaseDevice(impl_->device);
 }
 
 const TriangleMesh& TriangleIndex::mesh() const { return impl_->mesh; }
 
-RayHit TriangleIndex::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+RayHit TriangleIndex::Intersect(const Eigen::Vector3d& origin,
+                                const Eigen::Vector3d& direction,
                                 double max_distance) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -126,7 +144,8 @@ RayHit TriangleIndex::Intersect(const Eigen::Vector3d& origin, const Eigen::Vect
   ray.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &ray);
   RayHit hit;
-  if (ray.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+  if (ray.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+    return hit;
   hit.hit = true;
   hit.distance = ray.ray.tfar;
   hit.triangle = static_cast<int>(ray.hit.primID);
@@ -136,8 +155,10 @@ RayHit TriangleIndex::Intersect(const Eigen::Vector3d& origin, const Eigen::Vect
 }
 
 void TriangleIndex::Intersect8(const Eigen::Vector3d& origin,
-                               const Eigen::Matrix<double, 3, 8>& directions, int count,
-                               double max_distance, RayHit hits[8]) const {
+                               const Eigen::Matrix<double, 3, 8>& directions,
+                               int count,
+                               double max_distance,
+                               RayHit hits[8]) const {
   alignas(32) int valid[8];
   alignas(32) RTCRayHit8 rays;
   const float t_far = static_cast<float>(std::min<double>(max_distance, 3.0e38));
@@ -162,7 +183,8 @@ void TriangleIndex::Intersect8(const Eigen::Vector3d& origin,
   for (int i = 0; i < count; ++i) {
     RayHit& hit = hits[i];
     hit = RayHit{};
-    if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID)
+      continue;
     hit.hit = true;
     hit.distance = rays.ray.tfar[i];
     hit.triangle = static_cast<int>(rays.hit.primID[i]);
@@ -183,7 +205,8 @@ ClosestPoint TriangleIndex::Closest(const Eigen::Vector3d& p, double max_distanc
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &point_query, &context, nullptr, &query);
-  if (!query.best.found) query.best.distance = std::numeric_limits<double>::infinity();
+  if (!query.best.found)
+    query.best.distance = std::numeric_limits<double>::infinity();
   return query.best;
 }
 

@@ -24,12 +24,14 @@ double TriangleMesh::Area(size_t i) const {
 void TriangleMesh::Append(const TriangleMesh& other) {
   const int offset = static_cast<int>(vertices.size());
   const bool keep_labels = !other.labels.empty() || !labels.empty();
-  if (keep_labels && labels.empty()) labels.assign(triangles.size(), 0);
+  if (keep_labels && labels.empty())
+    labels.assign(triangles.size(), 0);
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
   for (size_t i = 0; i < other.triangles.size(); ++i) {
     const auto& t = other.triangles[i];
     triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-    if (keep_labels) labels.push_back(other.labels.empty() ? 0 : other.labels[i]);
+    if (keep_labels)
+      labels.push_back(other.labels.empty() ? 0 : other.labels[i]);
   }
 }
 
@@ -43,9 +45,9 @@ void ValidateMesh(const TriangleMesh& mesh, const std::string& where) {
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     for (int index : mesh.triangles[i]) {
       if (index < 0 || index >= n) {
-        throw std::invalid_argument(where + ": triangle " + std::to_string(i) + " has vertex index " +
-                                    std::to_string(index) + " (mesh has " + std::to_string(n) +
-                                    " vertices)");
+        throw std::invalid_argument(where + ": triangle " + std::to_string(i) +
+                                    " has vertex index " + std::to_string(index) + " (mesh has " +
+                                    std::to_string(n) + " vertices)");
       }
     }
   }

@@ -43,7 +43,8 @@ struct OpenNI2Source::Impl {
       color.stop();
       color.destroy();
     }
-    if (device.isValid()) device.close();
+    if (device.isValid())
+      device.close();
     // No OpenNI::shutdown(): it unloads every driver, and OpenNI2's Dummy driver never joins its
     // stream threads, so any shutdown after a Dummy device was opened crashes the process
     // (measured: SIGSEGV, even from a later source). Closing the device frees the sensor; the
@@ -59,8 +60,9 @@ OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_un
     openni::Array<openni::DeviceInfo> devices;
     openni::OpenNI::enumerateDevices(&devices);
     if (devices.getSize() == 0) {
-      throw std::runtime_error("OpenNI2: no device connected (plug in a Kinect, Xtion or "
-                               "Structure sensor, or give a .oni recording)");
+      throw std::runtime_error(
+          "OpenNI2: no device connected (plug in a Kinect, Xtion or "
+          "Structure sensor, or give a .oni recording)");
     }
   }
   const bool file = EndsWithOni(options.uri);
@@ -70,7 +72,8 @@ OpenNI2Source::OpenNI2Source(const OpenNI2Options& options) : impl_(std::make_un
   if (s.device.hasSensor(openni::SENSOR_COLOR)) {
     s.has_color = s.color.create(s.device, openni::SENSOR_COLOR) == openni::STATUS_OK;
   }
-  if (!s.has_color) throw std::runtime_error("OpenNI2: '" + options.uri + "' has no colour stream");
+  if (!s.has_color)
+    throw std::runtime_error("OpenNI2: '" + options.uri + "' has no colour stream");
   if (!file) {
     // Ask the driver to register depth to colour; devices that cannot are used as they are.
     if (s.device.isImageRegistrationModeSupported(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR)) {
@@ -130,7 +133,8 @@ std::string OpenNI2Source::description() const { return impl_->description; }
 FrameResult OpenNI2Source::Next() {
   Impl& s = *impl_;
   FrameResult result;
-  if (s.frames >= 0 && s.next >= s.frames) return result;  // Reading past EOF would block.
+  if (s.frames >= 0 && s.next >= s.frames)
+    return result;  // Reading past EOF would block.
   if (s.frames < 0) {
     // Live: wait with a timeout instead of blocking forever on an unplugged sensor.
     openni::VideoStream* streams[] = {&s.depth};
@@ -148,14 +152,18 @@ FrameResult OpenNI2Source::Next() {
   result.status = FrameStatus::kSkipped;
   if (s.depth.readFrame(&depth_frame) != openni::STATUS_OK ||
       s.color.readFrame(&color_frame) != openni::STATUS_OK) {
-    result.message = std::string("OpenNI2: cannot read a frame: ") +
-                     openni::OpenNI::getExtendedError();
+    result.message =
+        std::string("OpenNI2: cannot read a frame: ") + openni::OpenNI::getExtendedError();
     return result;
   }
-  const cv::Mat raw(depth_frame.getHeight(), depth_frame.getWidth(), CV_16UC1,
+  const cv::Mat raw(depth_frame.getHeight(),
+                    depth_frame.getWidth(),
+                    CV_16UC1,
                     const_cast<void*>(depth_frame.getData()),
                     static_cast<size_t>(depth_frame.getStrideInBytes()));
-  const cv::Mat rgb(color_frame.getHeight(), color_frame.getWidth(), CV_8UC3,
+  const cv::Mat rgb(color_frame.getHeight(),
+                    color_frame.getWidth(),
+                    CV_8UC3,
                     const_cast<void*>(color_frame.getData()),
                     static_cast<size_t>(color_frame.getStrideInBytes()));
   if (color_frame.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888) {

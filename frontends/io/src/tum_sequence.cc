@@ -30,15 +30,18 @@ std::string FormatSeconds(int64_t t_ns, int decimals) {
 
 std::vector<TumIndexEntry> ReadTumIndex(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   std::vector<TumIndexEntry> entries;
   std::string line;
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
     const size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
+    if (first == std::string::npos || line[first] == '#')
+      continue;
     std::istringstream words(line);
     std::string stamp;
     TumIndexEntry entry;
@@ -67,8 +70,10 @@ std::vector<std::pair<size_t, size_t>> AssociateStamps(const std::vector<int64_t
   std::sort(b_order.begin(), b_order.end(), [&](size_t x, size_t y) { return b[x] < b[y]; });
   std::vector<std::tuple<int64_t, size_t, size_t>> candidates;
   for (size_t i = 0; i < a.size(); ++i) {
-    auto it = std::lower_bound(b_order.begin(), b_order.end(), a[i] - max_difference_ns + 1,
-                               [&](size_t j, int64_t t) { return b[j] < t; });
+    auto it = std::lower_bound(
+        b_order.begin(), b_order.end(), a[i] - max_difference_ns + 1, [&](size_t j, int64_t t) {
+          return b[j] < t;
+        });
     for (; it != b_order.end() && b[*it] < a[i] + max_difference_ns; ++it) {
       candidates.emplace_back(std::llabs(a[i] - b[*it]), i, *it);
     }
@@ -78,7 +83,8 @@ std::vector<std::pair<size_t, size_t>> AssociateStamps(const std::vector<int64_t
   std::vector<bool> used_b(b.size(), false);
   std::vector<std::pair<size_t, size_t>> pairs;
   for (const auto& [difference, i, j] : candidates) {
-    if (used_a[i] || used_b[j]) continue;
+    if (used_a[i] || used_b[j])
+      continue;
     used_a[i] = used_b[j] = true;
     pairs.emplace_back(i, j);
   }
@@ -110,7 +116,8 @@ PinholeCamera GuessTumCamera(const std::string& folder, std::string* how) {
 
 TumSequence::TumSequence(const std::string& folder, const TumSequenceOptions& options)
     : folder_(folder) {
-  if (!fs::is_directory(folder)) throw std::runtime_error(folder + ": not a sequence folder");
+  if (!fs::is_directory(folder))
+    throw std::runtime_error(folder + ": not a sequence folder");
   rgb_ = ReadTumIndex((fs::path(folder) / "rgb.txt").string());
   depth_ = ReadTumIndex((fs::path(folder) / "depth.txt").string());
   std::string how;
@@ -135,8 +142,8 @@ TumSequence::TumSequence(const std::string& folder, const TumSequenceOptions& op
                                ": timestamp not after the previous one");
     }
   }
-  pairs_ = AssociateStamps(rgb_stamps, depth_stamps,
-                           static_cast<int64_t>(options.max_difference_s * 1e9));
+  pairs_ = AssociateStamps(
+      rgb_stamps, depth_stamps, static_cast<int64_t>(options.max_difference_s * 1e9));
   if (pairs_.empty()) {
     throw std::runtime_error(folder + ": no colour image has a depth image within " +
                              std::to_string(options.max_difference_s) + " s (" +
@@ -144,13 +151,15 @@ TumSequence::TumSequence(const std::string& folder, const TumSequenceOptions& op
                              std::to_string(depth_.size()) + " depth entries)");
   }
   const fs::path gt = fs::path(folder) / "groundtruth.txt";
-  if (fs::exists(gt)) groundtruth_ = ReadTumTrajectory(gt.string());
+  if (fs::exists(gt))
+    groundtruth_ = ReadTumTrajectory(gt.string());
   description_ = "TUM folder " + folder + ": " + std::to_string(pairs_.size()) + " frames, " + how;
 }
 
 FrameResult TumSequence::Next() {
   FrameResult result;
-  if (next_ >= pairs_.size()) return result;
+  if (next_ >= pairs_.size())
+    return result;
   const TumIndexEntry& rgb = rgb_[pairs_[next_].first];
   const TumIndexEntry& depth = depth_[pairs_[next_].second];
   result.frame.index = static_cast<int>(next_);
@@ -195,7 +204,8 @@ TumSequenceWriter::TumSequenceWriter(const std::string& folder, const PinholeCam
   WriteCameraYaml((fs::path(folder) / "camera.yaml").string(), camera);
   rgb_index_.open(fs::path(folder) / "rgb.txt");
   depth_index_.open(fs::path(folder) / "depth.txt");
-  if (!rgb_index_ || !depth_index_) throw std::runtime_error("cannot write into " + folder);
+  if (!rgb_index_ || !depth_index_)
+    throw std::runtime_error("cannot write into " + folder);
   rgb_index_ << "# color images\n# timestamp filename\n";
   depth_index_ << "# depth maps (16-bit PNG, " << camera.depth_scale
                << " units per metre, 0 = no depth)\n# timestamp filename\n";

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/io/visp_castle_sequence.h"
 
-#include "mbfuse/io/depth_registration.h"
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +14,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "mbfuse/io/depth_registration.h"
 
 namespace mbfuse {
 namespace fs = std::filesystem;
@@ -33,14 +33,16 @@ std::string Numbered(const std::string& pattern, int i) {
 std::string VispImagesRoot() {
   if (const char* env = std::getenv("VISP_INPUT_IMAGE_PATH")) {
     const fs::path root = fs::path(env) / "ViSP-images";
-    if (fs::is_directory(root)) return root.string();
+    if (fs::is_directory(root))
+      return root.string();
   }
   return "/usr/share/visp-images-data/ViSP-images";
 }
 
 cv::Mat ReadVispDepthBin(const std::string& path, double metres_per_unit) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   uint32_t height = 0;
   uint32_t width = 0;
   in.read(reinterpret_cast<char*>(&height), 4);
@@ -61,11 +63,13 @@ cv::Mat ReadVispDepthBin(const std::string& path, double metres_per_unit) {
 
 Pose3 ReadHomogeneousMatrix(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   Eigen::Matrix4d T;
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) {
-      if (!(in >> T(r, c))) throw std::runtime_error(path + ": expected 16 numbers (a 4x4 matrix)");
+      if (!(in >> T(r, c)))
+        throw std::runtime_error(path + ": expected 16 numbers (a 4x4 matrix)");
     }
   }
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
@@ -78,7 +82,8 @@ Pose3 ReadHomogeneousMatrix(const std::string& path) {
 
 PinholeCamera ReadVispCameraXml(const std::string& path, int width, int height) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
   const std::string xml = text.str();
@@ -115,14 +120,16 @@ VispCastleSequence::VispCastleSequence(const std::string& folder, double rate_hz
     throw std::runtime_error(folder + ": not a ViSP Castle-simu folder (needs Images/ and Depth/)");
   }
   while (fs::exists(root / Numbered("Images/Image_%04d.pgm", frames_ + 1))) ++frames_;
-  if (frames_ == 0) throw std::runtime_error(folder + ": no Images/Image_0001.pgm");
-  const cv::Mat first =
-      cv::imread((root / "Images/Image_0001.pgm").string(), cv::IMREAD_GRAYSCALE);
-  if (first.empty()) throw std::runtime_error(folder + ": Images/Image_0001.pgm is unreadable");
+  if (frames_ == 0)
+    throw std::runtime_error(folder + ": no Images/Image_0001.pgm");
+  const cv::Mat first = cv::imread((root / "Images/Image_0001.pgm").string(), cv::IMREAD_GRAYSCALE);
+  if (first.empty())
+    throw std::runtime_error(folder + ": Images/Image_0001.pgm is unreadable");
   camera_ = ReadVispCameraXml((root / "Config/chateau.xml").string(), first.cols, first.rows);
   for (int i = 0; i < frames_; ++i) {
     const fs::path pose_file = root / Numbered("CameraPose/Camera_%03d.txt", i + 1);
-    if (!fs::exists(pose_file)) break;
+    if (!fs::exists(pose_file))
+      break;
     StampedPose pose;
     pose.t_ns = static_cast<int64_t>(std::llround(i * 1e9 / rate_hz_));
     pose.T_M_C = ReadHomogeneousMatrix(pose_file.string()).Inverse();  // cMo = T_C_M.
@@ -141,7 +148,8 @@ std::string VispCastleSequence::description() const {
 
 FrameResult VispCastleSequence::Next() {
   FrameResult result;
-  if (next_ >= frames_) return result;
+  if (next_ >= frames_)
+    return result;
   const int i = next_++;
   const fs::path root(folder_);
   result.frame.index = i;
@@ -156,8 +164,8 @@ FrameResult VispCastleSequence::Next() {
   }
   cv::Mat depth;
   try {
-    depth = ReadVispDepthBin((root / Numbered("Depth/Depth_%04d.bin", i + 1)).string(),
-                             kMetresPerUnit);
+    depth =
+        ReadVispDepthBin((root / Numbered("Depth/Depth_%04d.bin", i + 1)).string(), kMetresPerUnit);
   } catch (const std::runtime_error& e) {
     result.message = e.what();
     return result;
@@ -177,7 +185,8 @@ FrameResult VispCastleSequence::Next() {
 
 Pose3 ReadVispPoseFile(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+  if (!in)
+    throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   double v[6];
   for (double& x : v) {
     if (!(in >> x) || !std::isfinite(x)) {
@@ -186,18 +195,23 @@ Pose3 ReadVispPoseFile(const std::string& path) {
   }
   const Eigen::Vector3d theta_u(v[3], v[4], v[5]);
   const double angle = theta_u.norm();
-  const Eigen::Quaterniond q = angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta_u / angle))
-                                           : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q = angle > 0.0
+                                   ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, theta_u / angle))
+                                   : Eigen::Quaterniond::Identity();
   return Pose3(Eigen::Vector3d(v[0], v[1], v[2]), q);
 }
 
-VispImageSequence::VispImageSequence(const std::string& pattern, int first_index,
-                                     const std::string& camera_xml, double rate_hz)
+VispImageSequence::VispImageSequence(const std::string& pattern,
+                                     int first_index,
+                                     const std::string& camera_xml,
+                                     double rate_hz)
     : pattern_(pattern), first_index_(first_index), rate_hz_(rate_hz) {
   while (fs::exists(Numbered(pattern, first_index + frames_))) ++frames_;
-  if (frames_ == 0) throw std::runtime_error(Numbered(pattern, first_index) + ": no such image");
+  if (frames_ == 0)
+    throw std::runtime_error(Numbered(pattern, first_index) + ": no such image");
   const cv::Mat first = cv::imread(Numbered(pattern, first_index), cv::IMREAD_GRAYSCALE);
-  if (first.empty()) throw std::runtime_error(Numbered(pattern, first_index) + ": unreadable image");
+  if (first.empty())
+    throw std::runtime_error(Numbered(pattern, first_index) + ": unreadable image");
   camera_ = ReadVispCameraXml(camera_xml, first.cols, first.rows);
   camera_.depth_scale = 1000.0;
 }
@@ -208,7 +222,8 @@ std::string VispImageSequence::description() const {
 
 FrameResult VispImageSequence::Next() {
   FrameResult result;
-  if (next_ >= frames_) return result;
+  if (next_ >= frames_)
+    return result;
   const int i = next_++;
   const std::string path = Numbered(pattern_, first_index_ + i);
   result.frame.index = i;

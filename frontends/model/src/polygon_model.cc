@@ -61,7 +61,8 @@ namespace {
 
 std::ofstream OpenForWriting(const std::string& path) {
   std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  if (!out)
+    throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
   out << std::setprecision(9);
   return out;
 }
@@ -70,7 +71,8 @@ std::ofstream OpenForWriting(const std::string& path) {
 class CommentedLineReader {
  public:
   explicit CommentedLineReader(const std::string& path) : path_(path), in_(path) {
-    if (!in_) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
+    if (!in_)
+      throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   }
 
   bool Next(std::istringstream* words) {
@@ -78,7 +80,8 @@ class CommentedLineReader {
     while (std::getline(in_, line)) {
       ++line_number_;
       line = line.substr(0, line.find('#'));
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      if (line.find_first_not_of(" \t\r") == std::string::npos)
+        continue;
       words->clear();
       words->str(line);
       return true;
@@ -88,14 +91,16 @@ class CommentedLineReader {
 
   std::istringstream NextOrThrow(const std::string& what) {
     std::istringstream words;
-    if (!Next(&words)) throw Error("file ends before " + what);
+    if (!Next(&words))
+      throw Error("file ends before " + what);
     return words;
   }
 
   int ReadCount(const std::string& what) {
     std::istringstream words = NextOrThrow(what);
     int count = -1;
-    if (!(words >> count) || count < 0) throw Error("expected the number of " + what);
+    if (!(words >> count) || count < 0)
+      throw Error("expected the number of " + what);
     return count;
   }
 
@@ -131,16 +136,19 @@ void WriteCao(const std::string& path, const PolygonModel& model) {
   }
   out << "# 3D lines\n" << model.lines.size() << "\n";
   for (const auto& line : model.lines) out << line[0] << ' ' << line[1] << '\n';
-  out << "# faces from lines\n0\n# faces from points (counter-clockwise seen from the camera side)\n"
+  out << "# faces from lines\n0\n# faces from points (counter-clockwise seen from the camera "
+         "side)\n"
       << model.faces.size() << "\n";
   for (const PolygonFace& face : model.faces) {
     out << face.vertices.size();
     for (int v : face.vertices) out << ' ' << v;
-    if (!face.name.empty()) out << " name=" << face.name;
+    if (!face.name.empty())
+      out << " name=" << face.name;
     out << '\n';
   }
   out << "# cylinders\n0\n# circles\n0\n";
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 PolygonModel ReadCao(const std::string& path) {
@@ -149,7 +157,8 @@ PolygonModel ReadCao(const std::string& path) {
     std::istringstream words = reader.NextOrThrow("the V1 header");
     std::string header;
     words >> header;
-    if (header != "V1") throw reader.Error("expected 'V1', found '" + header + "'");
+    if (header != "V1")
+      throw reader.Error("expected 'V1', found '" + header + "'");
   }
   PolygonModel model;
   std::istringstream words = reader.NextOrThrow("the point count");
@@ -169,25 +178,29 @@ PolygonModel ReadCao(const std::string& path) {
   }
   PolygonModel own;
   int count = -1;
-  if (!(words >> count) || count < 0) throw reader.Error("expected the number of points");
+  if (!(words >> count) || count < 0)
+    throw reader.Error("expected the number of points");
   for (int i = 0; i < count; ++i) {
     std::istringstream point = reader.NextOrThrow("point " + std::to_string(i));
     Eigen::Vector3d p;
-    if (!(point >> p.x() >> p.y() >> p.z())) throw reader.Error("malformed point");
+    if (!(point >> p.x() >> p.y() >> p.z()))
+      throw reader.Error("malformed point");
     own.points.push_back(p);
   }
   const int line_count = reader.ReadCount("lines");
   for (int i = 0; i < line_count; ++i) {
     std::istringstream line = reader.NextOrThrow("line " + std::to_string(i));
     std::array<int, 2> l{};
-    if (!(line >> l[0] >> l[1])) throw reader.Error("malformed line");
+    if (!(line >> l[0] >> l[1]))
+      throw reader.Error("malformed line");
     own.lines.push_back(l);
   }
   const int faces_from_lines = reader.ReadCount("faces from lines");
   for (int i = 0; i < faces_from_lines; ++i) {
     std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
     int n = 0;
-    if (!(face >> n) || n < 3) throw reader.Error("malformed face from lines");
+    if (!(face >> n) || n < 3)
+      throw reader.Error("malformed face from lines");
     // Chain the face's lines into a vertex loop: each line shares a point with the next.
     std::vector<std::array<int, 2>> edges;
     for (int k = 0; k < n; ++k) {
@@ -217,28 +230,35 @@ PolygonModel ReadCao(const std::string& path) {
   for (int i = 0; i < faces_from_points; ++i) {
     std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
     int n = 0;
-    if (!(face >> n) || n < 3) throw reader.Error("malformed face from points");
+    if (!(face >> n) || n < 3)
+      throw reader.Error("malformed face from points");
     PolygonFace polygon;
     for (int k = 0; k < n; ++k) {
       int index = -1;
-      if (!(face >> index)) throw reader.Error("face has fewer indices than its count");
+      if (!(face >> index))
+        throw reader.Error("face has fewer indices than its count");
       polygon.vertices.push_back(index);
     }
     std::string option;
     while (face >> option) {
-      if (option.rfind("name=", 0) == 0) polygon.name = option.substr(5);
+      if (option.rfind("name=", 0) == 0)
+        polygon.name = option.substr(5);
     }
     own.faces.push_back(polygon);
   }
   std::istringstream rest;
   if (reader.Next(&rest)) {
     int cylinders = 0;
-    if (!(rest >> cylinders)) throw reader.Error("expected the number of cylinders");
-    if (cylinders != 0) throw reader.Error("cylinders are not supported");
+    if (!(rest >> cylinders))
+      throw reader.Error("expected the number of cylinders");
+    if (cylinders != 0)
+      throw reader.Error("cylinders are not supported");
     if (reader.Next(&rest)) {
       int circles = 0;
-      if (!(rest >> circles)) throw reader.Error("expected the number of circles");
-      if (circles != 0) throw reader.Error("circles are not supported");
+      if (!(rest >> circles))
+        throw reader.Error("expected the number of circles");
+      if (circles != 0)
+        throw reader.Error("circles are not supported");
     }
   }
   AppendModel(own, &model);
@@ -254,7 +274,8 @@ void WriteVispInitFile(const std::string& path, const std::vector<Eigen::Vector3
   std::ofstream out = OpenForWriting(path);
   out << points.size() << "  # 3D points to click in the first image (metres, model frame)\n";
   for (const auto& p : points) out << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 std::vector<Eigen::Vector3d> ReadVispInitFile(const std::string& path) {
@@ -264,7 +285,8 @@ std::vector<Eigen::Vector3d> ReadVispInitFile(const std::string& path) {
   for (int i = 0; i < count; ++i) {
     std::istringstream words = reader.NextOrThrow("point " + std::to_string(i));
     Eigen::Vector3d p;
-    if (!(words >> p.x() >> p.y() >> p.z())) throw reader.Error("malformed 3D point");
+    if (!(words >> p.x() >> p.y() >> p.z()))
+      throw reader.Error("malformed 3D point");
     points.push_back(p);
   }
   return points;
@@ -274,7 +296,8 @@ void WriteImagePoints(const std::string& path, const std::vector<Eigen::Vector2d
   std::ofstream out = OpenForWriting(path);
   out << "# u v (pixels: column, row) of the .init points in the first image, same order\n";
   for (const auto& p : points) out << p.x() << ' ' << p.y() << '\n';
-  if (!out) throw std::runtime_error("error while writing " + path);
+  if (!out)
+    throw std::runtime_error("error while writing " + path);
 }
 
 std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path) {
@@ -283,7 +306,8 @@ std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path) {
   std::istringstream words;
   while (reader.Next(&words)) {
     Eigen::Vector2d p;
-    if (!(words >> p.x() >> p.y())) throw reader.Error("expected 'u v'");
+    if (!(words >> p.x() >> p.y()))
+      throw reader.Error("expected 'u v'");
     points.push_back(p);
   }
   return points;

@@ -1,26 +1,30 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "model_edges.h"
 
-#include "mbfuse/model/model_projection.h"
-
 #include <algorithm>
 
 #include <Eigen/QR>
 
+#include "mbfuse/model/model_projection.h"
+
 namespace mbfuse::internal {
-namespace {
+namespace {}  // namespace
 
-}  // namespace
-
-double VisibleEdgeLength(const PolygonModel& model, const PinholeCamera& camera, double near,
+double VisibleEdgeLength(const PolygonModel& model,
+                         const PinholeCamera& camera,
+                         double near,
                          const Pose3& T_M_C) {
   double length = 0.0;
-  for (const VisibleEdge& e : VisibleEdges(model, camera, near, T_M_C)) length += (e.b_px - e.a_px).norm();
+  for (const VisibleEdge& e : VisibleEdges(model, camera, near, T_M_C))
+    length += (e.b_px - e.a_px).norm();
   return length;
 }
 
-Matrix6d EdgeInformation(const PolygonModel& model, const PinholeCamera& camera, double near,
-                         double sample_step_px, const Pose3& T_M_C) {
+Matrix6d EdgeInformation(const PolygonModel& model,
+                         const PinholeCamera& camera,
+                         double near,
+                         double sample_step_px,
+                         const Pose3& T_M_C) {
   Matrix6d H = Matrix6d::Zero();
   const Eigen::Matrix3d R_C_M = T_M_C.rotation().toRotationMatrix().transpose();
   for (const VisibleEdge& edge : VisibleEdges(model, camera, near, T_M_C)) {
@@ -30,7 +34,8 @@ Matrix6d EdgeInformation(const PolygonModel& model, const PinholeCamera& camera,
     const Eigen::Vector2d& pb = edge.b_px;
     const Eigen::Vector2d d = pb - pa;
     const double length = d.norm();
-    if (length < 1.0) continue;
+    if (length < 1.0)
+      continue;
     const Eigen::Vector2d n(-d.y() / length, d.x() / length);
     const int samples = std::max(1, static_cast<int>(length / sample_step_px));
     // Sample in the image and lift each sample to the 3D edge (ray-line closest point).
@@ -39,10 +44,12 @@ Matrix6d EdgeInformation(const PolygonModel& model, const PinholeCamera& camera,
       const Eigen::Vector2d uv = pa + (i + 0.5) / samples * d;
       const Eigen::Vector3d ray = camera.Ray(uv.x(), uv.y());
       // Solve a + s * line ~ t * ray for s (least squares over s, t).
-      const Eigen::Matrix<double, 3, 2> A = (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
+      const Eigen::Matrix<double, 3, 2> A =
+          (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
       const Eigen::Vector2d st = A.colPivHouseholderQr().solve(-a);
       const Eigen::Vector3d P = a + std::clamp(st.x(), 0.0, 1.0) * line;
-      if (P.z() <= 1e-3) continue;
+      if (P.z() <= 1e-3)
+        continue;
       Eigen::Matrix<double, 2, 3> J_uv_P;
       J_uv_P << camera.fx / P.z(), 0, -camera.fx * P.x() / (P.z() * P.z()), 0, camera.fy / P.z(),
           -camera.fy * P.y() / (P.z() * P.z());

@@ -11,14 +11,19 @@ namespace mbfuse::internal {
 
 /// Total length (px) of the edges of faces turned towards the camera at T_M_C, clipped at the
 /// near plane and to the image; occlusion ignored.
-double VisibleEdgeLength(const PolygonModel& model, const PinholeCamera& camera, double near_m,
+double VisibleEdgeLength(const PolygonModel& model,
+                         const PinholeCamera& camera,
+                         double near_m,
                          const Pose3& T_M_C);
 
 /// Gauss-Newton information (in DESIGN.md's tangent: dp in M, dtheta in C) of 1-px point-to-line
 /// distances sampled every sample_step_px along those edges: what an edge tracker can know about
 /// the pose from this view. Long corridor lines say nothing about motion along themselves, and
 /// this matrix shows it.
-Matrix6d EdgeInformation(const PolygonModel& model, const PinholeCamera& camera, double near_m,
-                         double sample_step_px, const Pose3& T_M_C);
+Matrix6d EdgeInformation(const PolygonModel& model,
+                         const PinholeCamera& camera,
+                         double near_m,
+                         double sample_step_px,
+                         const Pose3& T_M_C);
 
 }  // namespace mbfuse::internal

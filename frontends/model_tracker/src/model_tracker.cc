@@ -6,8 +6,8 @@
 #include <cmath>
 #include <deque>
 #include <iostream>
-#include <sstream>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -52,7 +52,8 @@ Pose3 FromVisp(const vpHomogeneousMatrix& M) {
 bool IsFinite(const vpHomogeneousMatrix& M) {
   for (unsigned r = 0; r < 4; ++r) {
     for (unsigned c = 0; c < 4; ++c) {
-      if (!std::isfinite(M[r][c])) return false;
+      if (!std::isfinite(M[r][c]))
+        return false;
     }
   }
   return true;
@@ -66,16 +67,26 @@ double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 
 const char* ToString(TrackStatus status) {
   switch (status) {
-    case TrackStatus::kValid: return "valid";
-    case TrackStatus::kNotInitialized: return "not_initialized";
-    case TrackStatus::kModelNotInView: return "model_not_in_view";
-    case TrackStatus::kLost: return "lost";
-    case TrackStatus::kNonFinitePose: return "non_finite_pose";
-    case TrackStatus::kTooFewFeatures: return "too_few_features";
-    case TrackStatus::kProjectionError: return "projection_error";
-    case TrackStatus::kJump: return "jump";
-    case TrackStatus::kDegenerate: return "degenerate";
-    case TrackStatus::kBadInput: return "bad_input";
+    case TrackStatus::kValid:
+      return "valid";
+    case TrackStatus::kNotInitialized:
+      return "not_initialized";
+    case TrackStatus::kModelNotInView:
+      return "model_not_in_view";
+    case TrackStatus::kLost:
+      return "lost";
+    case TrackStatus::kNonFinitePose:
+      return "non_finite_pose";
+    case TrackStatus::kTooFewFeatures:
+      return "too_few_features";
+    case TrackStatus::kProjectionError:
+      return "projection_error";
+    case TrackStatus::kJump:
+      return "jump";
+    case TrackStatus::kDegenerate:
+      return "degenerate";
+    case TrackStatus::kBadInput:
+      return "bad_input";
   }
   return "unknown";
 }
@@ -98,10 +109,12 @@ struct ModelTracker::Impl {
     cv::Mat gray;
     cv::cvtColor(frame.bgr, gray, cv::COLOR_BGR2GRAY);
     vpImageConvert::convert(gray, image);
-    if (!options.use_depth) return;
+    if (!options.use_depth)
+      return;
     const int w = frame.depth_m.cols;
     const int h = frame.depth_m.rows;
-    if (cloud.size() != static_cast<size_t>(w * h)) cloud.assign(static_cast<size_t>(w * h), vpColVector(3, 0.0));
+    if (cloud.size() != static_cast<size_t>(w * h))
+      cloud.assign(static_cast<size_t>(w * h), vpColVector(3, 0.0));
     for (int v = 0; v < h; ++v) {
       const float* row = frame.depth_m.ptr<float>(v);
       for (int u = 0; u < w; ++u) {
@@ -116,7 +129,8 @@ struct ModelTracker::Impl {
 
   std::map<std::string, const vpImage<unsigned char>*> Images() {
     std::map<std::string, const vpImage<unsigned char>*> images{{color_name, &image}};
-    if (options.use_depth) images[kDepthCamera] = &image;  // ViSP dereferences every entry.
+    if (options.use_depth)
+      images[kDepthCamera] = &image;  // ViSP dereferences every entry.
     return images;
   }
 
@@ -126,7 +140,8 @@ struct ModelTracker::Impl {
       tracker->initFromPose(image, cMo);
     } else {
       std::map<std::string, vpHomogeneousMatrix> poses{{color_name, cMo}};
-      if (options.use_depth) poses[kDepthCamera] = cMo;  // Depth is registered to colour.
+      if (options.use_depth)
+        poses[kDepthCamera] = cMo;  // Depth is registered to colour.
       tracker->setPose(Images(), poses);
     }
   }
@@ -156,7 +171,8 @@ struct ModelTracker::Impl {
     std::vector<std::array<Eigen::Vector2d, 2>> segments;
     const auto model = tracker->getModelForDisplay(static_cast<unsigned>(camera.width),
                                                    static_cast<unsigned>(camera.height),
-                                                   ToVisp(T_M_C.Inverse()), cam);
+                                                   ToVisp(T_M_C.Inverse()),
+                                                   cam);
     for (const std::vector<double>& item : model) {
       if (item.size() == 5 && item[0] == 0) {  // A line: {0, i1, j1, i2, j2} (i = row).
         segments.push_back({Eigen::Vector2d(item[2], item[1]), Eigen::Vector2d(item[4], item[3])});
@@ -171,7 +187,8 @@ struct ModelTracker::Impl {
     tracker->getFeaturesForDisplay(features);
     for (const std::vector<double>& item : features[color_name]) {
       // Moving-edge sites: {0, i, j, state}; state 0 is a site used by the optimisation.
-      if (item.size() >= 4 && item[0] == 0 && item[3] == 0) sites.emplace_back(item[2], item[1]);
+      if (item.size() >= 4 && item[0] == 0 && item[3] == 0)
+        sites.emplace_back(item[2], item[1]);
     }
     return sites;
   }
@@ -181,9 +198,11 @@ struct ModelTracker::Impl {
     for (const Eigen::Vector2d& s : Sites()) {
       const int u = static_cast<int>(std::lround(s.x()));
       const int v = static_cast<int>(std::lround(s.y()));
-      if (u < 0 || v < 0 || u >= frame.depth_m.cols || v >= frame.depth_m.rows) continue;
+      if (u < 0 || v < 0 || u >= frame.depth_m.cols || v >= frame.depth_m.rows)
+        continue;
       const float z = frame.depth_m.at<float>(v, u);
-      if (z > 0.0f) depths.push_back(z);
+      if (z > 0.0f)
+        depths.push_back(z);
     }
     return depths.size() >= 10 ? Percentile(depths, 50) : 2.0;
   }
@@ -207,7 +226,8 @@ struct ModelTracker::Impl {
   /// edges along one line are not independent, and they miss by more than 1 px), with floors.
   /// Returns false when even the inflated covariance leaves a direction unconstrained.
   bool Covariance(const Pose3& T_M_C, Matrix6d* covariance, std::string* why) const {
-    const Matrix6d H = internal::EdgeInformation(*model, camera, options.near_clip_m, options.me_sample_step_px, T_M_C);
+    const Matrix6d H = internal::EdgeInformation(
+        *model, camera, options.near_clip_m, options.me_sample_step_px, T_M_C);
     Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (H + H.transpose()));
     const double floor = 1e-12;
     Vector6d inverse = Vector6d::Zero();
@@ -223,13 +243,15 @@ struct ModelTracker::Impl {
         std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->topLeftCorner<3, 3>())
                       .eigenvalues()
                       .maxCoeff());
-    const double worst_rotation =
-        std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->bottomRightCorner<3, 3>())
-                      .eigenvalues()
-                      .maxCoeff());
-    if (worst_position > options.max_sigma_position_m || worst_rotation > options.max_sigma_rotation_deg * kDegToRad) {
-      *why = "the visible model leaves the pose weakly constrained (sigma " + std::to_string(worst_position) +
-             " m, " + std::to_string(worst_rotation / kDegToRad) + " deg)";
+    const double worst_rotation = std::sqrt(
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->bottomRightCorner<3, 3>())
+            .eigenvalues()
+            .maxCoeff());
+    if (worst_position > options.max_sigma_position_m ||
+        worst_rotation > options.max_sigma_rotation_deg * kDegToRad) {
+      *why = "the visible model leaves the pose weakly constrained (sigma " +
+             std::to_string(worst_position) + " m, " + std::to_string(worst_rotation / kDegToRad) +
+             " deg)";
       return false;
     }
     return true;
@@ -238,7 +260,8 @@ struct ModelTracker::Impl {
 
 ModelTracker::~ModelTracker() = default;
 
-ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& camera,
+ModelTracker::ModelTracker(const std::string& model_path,
+                           const PinholeCamera& camera,
                            const ModelTrackerOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
@@ -246,7 +269,8 @@ ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& c
   s.camera = camera;
   s.options = options;
   int color_type = vpMbGenericTracker::EDGE_TRACKER;
-  if (options.use_klt) color_type |= vpMbGenericTracker::KLT_TRACKER;
+  if (options.use_klt)
+    color_type |= vpMbGenericTracker::KLT_TRACKER;
   if (options.use_depth) {
     s.tracker = std::make_unique<vpMbGenericTracker>(
         std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER});
@@ -278,7 +302,8 @@ ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& c
   t.setGoodMovingEdgesRatioThreshold(options.good_moving_edges_ratio);
   t.setScanLineVisibilityTest(options.scanline_visibility);
   t.setProjectionErrorComputation(true);
-  t.setDisplayFeatures(true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
+  t.setDisplayFeatures(
+      true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
 
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
   // our tools' output clean (std::cout is silenced only while the model loads).
@@ -291,7 +316,8 @@ ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& c
     throw std::runtime_error(model_path + ": ViSP cannot load the model: " + e.getStringMessage());
   }
   std::cout.rdbuf(cout_buffer);
-  if (t.getNbPolygon() == 0) throw std::runtime_error(model_path + ": the model has no faces");
+  if (t.getNbPolygon() == 0)
+    throw std::runtime_error(model_path + ": the model has no faces");
   if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {
     s.model = ReadCao(model_path);
   }
@@ -299,10 +325,10 @@ ModelTracker::ModelTracker(const std::string& model_path, const PinholeCamera& c
   if (options.clipping) {
     t.setNearClippingDistance(options.near_clip_m);
     t.setFarClippingDistance(options.far_clip_m);
-    if (options.fov_clipping) t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
+    if (options.fov_clipping)
+      t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
   }
 }
-
 
 bool ModelTracker::initialized() const { return impl_->initialized; }
 
@@ -316,12 +342,13 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
   s.accepted_errors.clear();
 }
 
-Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame, const std::vector<Eigen::Vector3d>& points_M,
+Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame,
+                                   const std::vector<Eigen::Vector3d>& points_M,
                                    const std::vector<Eigen::Vector2d>& pixels) {
   if (points_M.size() < 4 || points_M.size() != pixels.size()) {
-    throw std::invalid_argument("InitFromPoints: need at least 4 3D points with one pixel each (got " +
-                                std::to_string(points_M.size()) + " and " +
-                                std::to_string(pixels.size()) + ")");
+    throw std::invalid_argument(
+        "InitFromPoints: need at least 4 3D points with one pixel each (got " +
+        std::to_string(points_M.size()) + " and " + std::to_string(pixels.size()) + ")");
   }
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -333,10 +360,17 @@ Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame, const std::vector<Eig
   const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
   cv::Mat rvec, tvec;
   // IPPE for coplanar points (a door's corners), the iterative solver otherwise.
-  const Eigen::Vector3d n = (points_M[1] - points_M[0]).cross(points_M[2] - points_M[0]).normalized();
+  const Eigen::Vector3d n =
+      (points_M[1] - points_M[0]).cross(points_M[2] - points_M[0]).normalized();
   bool coplanar = true;
   for (const auto& p : points_M) coplanar = coplanar && std::abs(n.dot(p - points_M[0])) < 1e-6;
-  const bool ok = cv::solvePnP(object, image, K, cv::noArray(), rvec, tvec, false,
+  const bool ok = cv::solvePnP(object,
+                               image,
+                               K,
+                               cv::noArray(),
+                               rvec,
+                               tvec,
+                               false,
                                coplanar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
   if (!ok || !cv::checkRange(rvec) || !cv::checkRange(tvec)) {
     throw std::runtime_error("InitFromPoints: no pose fits the given points");
@@ -368,21 +402,27 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
   auto finish = [&](TrackStatus status, const std::string& reason) {
     result.status = status;
     result.reason = reason;
-    if (status != TrackStatus::kValid) s.need_reinit = true;
+    if (status != TrackStatus::kValid)
+      s.need_reinit = true;
     result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time).count();
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
+            .count();
     return result;
   };
-  if (!s.initialized) return finish(TrackStatus::kNotInitialized, "call InitFromPose or InitFromPoints first");
-  if (frame.bgr.type() != CV_8UC3 || frame.bgr.cols != s.camera.width || frame.bgr.rows != s.camera.height ||
-      (o.use_depth && (frame.depth_m.type() != CV_32FC1 || frame.depth_m.size() != frame.bgr.size()))) {
+  if (!s.initialized)
+    return finish(TrackStatus::kNotInitialized, "call InitFromPose or InitFromPoints first");
+  if (frame.bgr.type() != CV_8UC3 || frame.bgr.cols != s.camera.width ||
+      frame.bgr.rows != s.camera.height ||
+      (o.use_depth &&
+       (frame.depth_m.type() != CV_32FC1 || frame.depth_m.size() != frame.bgr.size()))) {
     return finish(TrackStatus::kBadInput, "frame size or type differs from the tracker's camera");
   }
   const Pose3 start = hint_T_M_C.value_or(s.last_T_M_C);
   try {
     s.SetImage(frame);
     if (s.VisibleModelLength(start) < o.min_visible_model_px) {
-      return finish(TrackStatus::kModelNotInView, "too little of the model projects into the image");
+      return finish(TrackStatus::kModelNotInView,
+                    "too little of the model projects into the image");
     }
     result.reinitialized = s.need_reinit;
     s.StartFrom(start, s.need_reinit);
@@ -396,7 +436,8 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
     return finish(TrackStatus::kLost, std::string("ViSP failed: ") + e.what());
   }
   const vpHomogeneousMatrix cMo = s.tracker->getPose();
-  if (!IsFinite(cMo)) return finish(TrackStatus::kNonFinitePose, "ViSP returned a non-finite pose");
+  if (!IsFinite(cMo))
+    return finish(TrackStatus::kNonFinitePose, "ViSP returned a non-finite pose");
   const Pose3 T_M_C = FromVisp(cMo).Inverse();
   result.tracked_T_M_C = T_M_C;
   result.edge_features = static_cast<int>(s.tracker->getNbFeaturesEdge());
@@ -406,11 +447,13 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
   // A low percentile, so that frames accepted near the margin do not drag the baseline upwards.
   result.baseline_deg = window.size() >= 5 ? Percentile(window, 25) : 0.0;
   if (result.edge_features < o.min_edge_features) {
-    return finish(TrackStatus::kTooFewFeatures, std::to_string(result.edge_features) + " moving edges");
+    return finish(TrackStatus::kTooFewFeatures,
+                  std::to_string(result.edge_features) + " moving edges");
   }
   const bool above_ceiling = result.projection_error_deg > o.max_projection_error_deg;
   const bool above_baseline =
-      window.size() >= 5 && result.projection_error_deg > result.baseline_deg + o.projection_error_margin_deg;
+      window.size() >= 5 &&
+      result.projection_error_deg > result.baseline_deg + o.projection_error_margin_deg;
   if (above_ceiling || above_baseline) {
     return finish(TrackStatus::kProjectionError,
                   std::to_string(result.projection_error_deg) + " deg (baseline " +
@@ -421,19 +464,23 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
   const bool hinted = hint_T_M_C.has_value();
   if (jump_m > (hinted ? o.max_jump_m : o.max_unhinted_jump_m) ||
       jump_deg > (hinted ? o.max_jump_deg : o.max_unhinted_jump_deg)) {
-    return finish(TrackStatus::kJump, std::to_string(jump_m) + " m / " + std::to_string(jump_deg) +
-                                          " deg from the start pose");
+    return finish(
+        TrackStatus::kJump,
+        std::to_string(jump_m) + " m / " + std::to_string(jump_deg) + " deg from the start pose");
   }
   s.accepted_errors.push_back(result.projection_error_deg);
-  while (static_cast<int>(s.accepted_errors.size()) > o.baseline_frames) s.accepted_errors.pop_front();
+  while (static_cast<int>(s.accepted_errors.size()) > o.baseline_frames)
+    s.accepted_errors.pop_front();
   s.last_T_M_C = T_M_C;
   s.need_reinit = false;
   AbsolutePose pose;
   if (s.model) {
     std::string why;
-    if (!s.Covariance(T_M_C, &pose.covariance, &why)) return finish(TrackStatus::kDegenerate, why);
+    if (!s.Covariance(T_M_C, &pose.covariance, &why))
+      return finish(TrackStatus::kDegenerate, why);
   } else {
-    pose.covariance = s.HeuristicCovariance(T_M_C, result.edge_features, s.MedianDepthAtSites(frame));
+    pose.covariance =
+        s.HeuristicCovariance(T_M_C, result.edge_features, s.MedianDepthAtSites(frame));
   }
   pose.t_ns = frame.t_ns;
   pose.T_M_C = T_M_C;

@@ -14,20 +14,28 @@ namespace {
 
 class DenseOdometry final : public RgbdOdometry {
  public:
-  DenseOdometry(const PinholeCamera& camera, const std::string& kind, double sigma_m, double sigma_rad)
+  DenseOdometry(const PinholeCamera& camera,
+                const std::string& kind,
+                double sigma_m,
+                double sigma_rad)
       : camera_(camera) {
     ValidateCamera(camera, "DenseOdometry");
-    const cv::Mat K = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-    const char* names[][2] = {{"rgbd", "RgbdOdometry"}, {"icp", "ICPOdometry"}, {"rgbd_icp", "RgbdICPOdometry"}};
+    const cv::Mat K =
+        (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+    const char* names[][2] = {
+        {"rgbd", "RgbdOdometry"}, {"icp", "ICPOdometry"}, {"rgbd_icp", "RgbdICPOdometry"}};
     for (const auto& name : names) {
-      if (kind == name[0]) odometry_ = cv::rgbd::Odometry::create(name[1]);
+      if (kind == name[0])
+        odometry_ = cv::rgbd::Odometry::create(name[1]);
     }
     if (odometry_.empty()) {
-      throw std::invalid_argument("dense odometry must be 'rgbd', 'icp' or 'rgbd_icp', not '" + kind + "'");
+      throw std::invalid_argument("dense odometry must be 'rgbd', 'icp' or 'rgbd_icp', not '" +
+                                  kind + "'");
     }
     odometry_->setCameraMatrix(K);
     covariance_ = Matrix6d::Zero();
-    covariance_.diagonal() << Eigen::Vector3d::Constant(sigma_m * sigma_m), Eigen::Vector3d::Constant(sigma_rad * sigma_rad);
+    covariance_.diagonal() << Eigen::Vector3d::Constant(sigma_m * sigma_m),
+        Eigen::Vector3d::Constant(sigma_rad * sigma_rad);
   }
 
   OdometryResult Process(const RgbdFrame& frame) override {
@@ -43,7 +51,8 @@ class DenseOdometry final : public RgbdOdometry {
       cv::Mat Rt;
       bool ok = false;
       try {
-        ok = odometry_->compute(previous_gray_, previous_depth_, cv::Mat(), gray, depth, cv::Mat(), Rt);
+        ok = odometry_->compute(
+            previous_gray_, previous_depth_, cv::Mat(), gray, depth, cv::Mat(), Rt);
       } catch (const cv::Exception& e) {
         result.failure = std::string("OpenCV: ") + e.what();
       }
@@ -56,7 +65,8 @@ class DenseOdometry final : public RgbdOdometry {
           t[r] = Rt.at<double>(r, 3);
         }
         const Pose3 T_cur_prev(t, Eigen::Quaterniond(R).normalized());
-        result.odometry = RelativePose{previous_t_ns_, frame.t_ns, T_cur_prev.Inverse(), covariance_};
+        result.odometry =
+            RelativePose{previous_t_ns_, frame.t_ns, T_cur_prev.Inverse(), covariance_};
       } else if (result.failure.empty()) {
         result.failure = "OpenCV odometry did not converge";
       }
@@ -66,7 +76,8 @@ class DenseOdometry final : public RgbdOdometry {
       previous_depth_ = depth;
       previous_t_ns_ = frame.t_ns;
     }
-    result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return result;
   }
 
@@ -81,7 +92,9 @@ class DenseOdometry final : public RgbdOdometry {
 
 }  // namespace
 
-std::unique_ptr<RgbdOdometry> MakeDenseOdometry(const PinholeCamera& camera, const std::string& kind, double sigma_m,
+std::unique_ptr<RgbdOdometry> MakeDenseOdometry(const PinholeCamera& camera,
+                                                const std::string& kind,
+                                                double sigma_m,
                                                 double sigma_rad) {
   return std::make_unique<DenseOdometry>(camera, kind, sigma_m, sigma_rad);
 }

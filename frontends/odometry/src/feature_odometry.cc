@@ -7,8 +7,8 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "motion_estimation.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
+#include "motion_estimation.h"
 
 namespace mbfuse {
 namespace {
@@ -35,10 +35,13 @@ class FeatureOdometry final : public RgbdOdometry {
       detector_ = cv::SIFT::create(options.max_features);
       norm_ = cv::NORM_L2;
     } else {
-      throw std::invalid_argument("odometry features must be 'orb' or 'sift', not '" + options.features + "'");
+      throw std::invalid_argument("odometry features must be 'orb' or 'sift', not '" +
+                                  options.features + "'");
     }
-    if (options.min_inliers < 3 || options.ransac_iterations < 1 || !(options.ratio > 0.0 && options.ratio <= 1.0)) {
-      throw std::invalid_argument("odometry options: min_inliers >= 3, ransac_iterations >= 1, ratio in (0, 1]");
+    if (options.min_inliers < 3 || options.ransac_iterations < 1 ||
+        !(options.ratio > 0.0 && options.ratio <= 1.0)) {
+      throw std::invalid_argument(
+          "odometry options: min_inliers >= 3, ransac_iterations >= 1, ratio in (0, 1]");
     }
   }
 
@@ -46,16 +49,20 @@ class FeatureOdometry final : public RgbdOdometry {
     const auto start = std::chrono::steady_clock::now();
     OdometryResult result;
     auto finish = [&]() {
-      result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      result.time_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
       return result;
     };
-    if (frame.bgr.type() != CV_8UC3 || frame.depth_m.type() != CV_32FC1 || frame.bgr.size() != frame.depth_m.size() ||
-        frame.bgr.cols != camera_.width || frame.bgr.rows != camera_.height) {
+    if (frame.bgr.type() != CV_8UC3 || frame.depth_m.type() != CV_32FC1 ||
+        frame.bgr.size() != frame.depth_m.size() || frame.bgr.cols != camera_.width ||
+        frame.bgr.rows != camera_.height) {
       result.failure = "frame size or type differs from the odometry's camera";
       return finish();
     }
     if (reference_ && frame.t_ns <= reference_->t_ns) {
-      result.failure = "timestamp " + std::to_string(frame.t_ns) + " ns is not after the previous frame's";
+      result.failure =
+          "timestamp " + std::to_string(frame.t_ns) + " ns is not after the previous frame's";
       return finish();
     }
     FrameFeatures current = Extract(frame);
@@ -88,7 +95,8 @@ class FeatureOdometry final : public RgbdOdometry {
     odometry.covariance = motion.covariance;
     result.odometry = odometry;
     current.T_odom_C = reference_->T_odom_C * motion.T_ref_cur;
-    if (++successes_ % options_.loop_every_n_frames == 0) result.loop_closures = CloseLoops(current);
+    if (++successes_ % options_.loop_every_n_frames == 0)
+      result.loop_closures = CloseLoops(current);
     reference_ = current;
     MaybeAddKeyframe(current);
     return finish();
@@ -106,9 +114,11 @@ class FeatureOdometry final : public RgbdOdometry {
     for (size_t i = 0; i < keypoints.size(); ++i) {
       const int u = static_cast<int>(std::lround(keypoints[i].pt.x));
       const int v = static_cast<int>(std::lround(keypoints[i].pt.y));
-      if (u < 0 || v < 0 || u >= frame.depth_m.cols || v >= frame.depth_m.rows) continue;
+      if (u < 0 || v < 0 || u >= frame.depth_m.cols || v >= frame.depth_m.rows)
+        continue;
       const double z = frame.depth_m.at<float>(v, u);
-      if (!(z >= options_.min_depth_m && z <= options_.max_depth_m)) continue;  // Also NaN.
+      if (!(z >= options_.min_depth_m && z <= options_.max_depth_m))
+        continue;  // Also NaN.
       features.keypoints.push_back(keypoints[i]);
       features.descriptors.push_back(descriptors.row(static_cast<int>(i)));
       features.points.push_back(z * camera_.Ray(keypoints[i].pt.x, keypoints[i].pt.y));
@@ -116,16 +126,20 @@ class FeatureOdometry final : public RgbdOdometry {
     return features;
   }
 
-  internal::MotionEstimate Match(const FrameFeatures& ref, const FrameFeatures& cur, int* match_count) {
+  internal::MotionEstimate Match(const FrameFeatures& ref,
+                                 const FrameFeatures& cur,
+                                 int* match_count) {
     std::vector<FeatureMatch> matches;
     if (ref.descriptors.rows >= 2 && cur.descriptors.rows >= 2) {
       std::vector<std::vector<cv::DMatch>> knn;
       cv::BFMatcher(norm_).knnMatch(cur.descriptors, ref.descriptors, knn, 2);
       std::vector<bool> used(ref.keypoints.size(), false);
       for (const auto& pair : knn) {
-        if (pair.size() < 2 || pair[0].distance >= options_.ratio * pair[1].distance) continue;
+        if (pair.size() < 2 || pair[0].distance >= options_.ratio * pair[1].distance)
+          continue;
         const int r = pair[0].trainIdx;
-        if (used[static_cast<size_t>(r)]) continue;  // One-to-one.
+        if (used[static_cast<size_t>(r)])
+          continue;  // One-to-one.
         used[static_cast<size_t>(r)] = true;
         FeatureMatch m;
         m.uv_ref = Eigen::Vector2d(ref.keypoints[r].pt.x, ref.keypoints[r].pt.y);
@@ -136,15 +150,19 @@ class FeatureOdometry final : public RgbdOdometry {
       }
     }
     *match_count = static_cast<int>(matches.size());
-    return internal::EstimateMotion(matches, camera_, options_, options_.seed ^ static_cast<uint64_t>(cur.t_ns));
+    return internal::EstimateMotion(
+        matches, camera_, options_, options_.seed ^ static_cast<uint64_t>(cur.t_ns));
   }
 
   std::vector<RelativePose> CloseLoops(const FrameFeatures& current) {
     std::vector<RelativePose> closures;
     int tried = 0;
     // Newest keyframes first; skip the reference frame itself (odometry already links it).
-    for (auto it = keyframes_.rbegin(); it != keyframes_.rend() && tried < options_.max_loop_candidates; ++it) {
-      if (it->t_ns == reference_->t_ns) continue;
+    for (auto it = keyframes_.rbegin();
+         it != keyframes_.rend() && tried < options_.max_loop_candidates;
+         ++it) {
+      if (it->t_ns == reference_->t_ns)
+        continue;
       const Pose3 T_kf_cur = it->T_odom_C.Inverse() * current.T_odom_C;
       if (T_kf_cur.translation().norm() > options_.loop_candidate_distance_m ||
           T_kf_cur.rotation().angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI >
@@ -154,7 +172,8 @@ class FeatureOdometry final : public RgbdOdometry {
       ++tried;
       int matches = 0;
       const internal::MotionEstimate motion = Match(*it, current, &matches);
-      if (!motion.ok) continue;
+      if (!motion.ok)
+        continue;
       closures.push_back({it->t_ns, current.t_ns, motion.T_ref_cur, motion.covariance});
     }
     return closures;
@@ -163,7 +182,8 @@ class FeatureOdometry final : public RgbdOdometry {
   void MaybeAddKeyframe(const FrameFeatures& current) {
     const Pose3 T = keyframes_.back().T_odom_C.Inverse() * current.T_odom_C;
     if (T.translation().norm() > options_.keyframe_distance_m ||
-        T.rotation().angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI > options_.keyframe_angle_deg) {
+        T.rotation().angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI >
+            options_.keyframe_angle_deg) {
       AddKeyframe(current);
     }
   }
@@ -185,7 +205,8 @@ class FeatureOdometry final : public RgbdOdometry {
 
 }  // namespace
 
-std::unique_ptr<RgbdOdometry> MakeFeatureOdometry(const PinholeCamera& camera, const OdometryOptions& options) {
+std::unique_ptr<RgbdOdometry> MakeFeatureOdometry(const PinholeCamera& camera,
+                                                  const OdometryOptions& options) {
   return std::make_unique<FeatureOdometry>(camera, options);
 }
 

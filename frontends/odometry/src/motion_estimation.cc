@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -13,7 +14,6 @@
 #include <ceres/solver.h>
 
 #include "mbfuse/factors/pose3_manifold.h"
-#include <random>
 
 namespace mbfuse::internal {
 namespace {
@@ -26,16 +26,22 @@ double DepthSigma(double z, const OdometryOptions& o) {
 ///   q = T_ref_cur * p_cur,  r = [(pi(q) - uv_ref) / sigma_px ; (q_z - z_ref) / sigma_z]
 /// Block: T_ref_cur [tx ty tz qx qy qz qw] on Pose3Manifold.
 struct ReprojectionDepthError {
-  ReprojectionDepthError(const FeatureMatch& m, const PinholeCamera& c, double sigma_px, double sigma_z)
+  ReprojectionDepthError(const FeatureMatch& m,
+                         const PinholeCamera& c,
+                         double sigma_px,
+                         double sigma_z)
       : match(m), camera(c), inverse_sigma_px(1.0 / sigma_px), inverse_sigma_z(1.0 / sigma_z) {}
 
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
     const Pose3T<T> T_ref_cur = Pose3T<T>::Map(pose);
     const Vector3T<T> q = T_ref_cur.rotation() * match.p_cur.cast<T>() + T_ref_cur.translation();
-    if (q.z() <= T(1e-6)) return false;
-    residual[0] = (T(camera.fx) * q.x() / q.z() + T(camera.cx) - T(match.uv_ref.x())) * T(inverse_sigma_px);
-    residual[1] = (T(camera.fy) * q.y() / q.z() + T(camera.cy) - T(match.uv_ref.y())) * T(inverse_sigma_px);
+    if (q.z() <= T(1e-6))
+      return false;
+    residual[0] =
+        (T(camera.fx) * q.x() / q.z() + T(camera.cx) - T(match.uv_ref.x())) * T(inverse_sigma_px);
+    residual[1] =
+        (T(camera.fy) * q.y() / q.z() + T(camera.cy) - T(match.uv_ref.y())) * T(inverse_sigma_px);
     residual[2] = (q.z() - T(match.z_ref)) * T(inverse_sigma_z);
     return true;
   }
@@ -46,18 +52,25 @@ struct ReprojectionDepthError {
   double inverse_sigma_z;
 };
 
-bool IsInlier(const FeatureMatch& m, const Pose3& T, const PinholeCamera& camera, const OdometryOptions& o) {
+bool IsInlier(const FeatureMatch& m,
+              const Pose3& T,
+              const PinholeCamera& camera,
+              const OdometryOptions& o) {
   const Eigen::Vector3d q = T.rotation() * m.p_cur + T.translation();
-  if (q.z() <= 0.0) return false;
+  if (q.z() <= 0.0)
+    return false;
   return (camera.Project(q) - m.uv_ref).norm() < o.inlier_px &&
          std::abs(q.z() - m.z_ref) < 3.0 * DepthSigma(m.z_ref, o) + 0.01;
 }
 
-std::vector<int> Inliers(const std::vector<FeatureMatch>& matches, const Pose3& T, const PinholeCamera& camera,
+std::vector<int> Inliers(const std::vector<FeatureMatch>& matches,
+                         const Pose3& T,
+                         const PinholeCamera& camera,
                          const OdometryOptions& o) {
   std::vector<int> inliers;
   for (size_t i = 0; i < matches.size(); ++i) {
-    if (IsInlier(matches[i], T, camera, o)) inliers.push_back(static_cast<int>(i));
+    if (IsInlier(matches[i], T, camera, o))
+      inliers.push_back(static_cast<int>(i));
   }
   return inliers;
 }
@@ -73,18 +86,22 @@ Pose3 FitSubset(const std::vector<FeatureMatch>& matches, const std::vector<int>
 
 }  // namespace
 
-Pose3 AlignPoints(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst) {
+Pose3 AlignPoints(const std::vector<Eigen::Vector3d>& src,
+                  const std::vector<Eigen::Vector3d>& dst) {
   Eigen::Matrix3Xd a(3, src.size()), b(3, dst.size());
   for (size_t i = 0; i < src.size(); ++i) {
     a.col(static_cast<Eigen::Index>(i)) = src[i];
     b.col(static_cast<Eigen::Index>(i)) = dst[i];
   }
   const Eigen::Matrix4d T = Eigen::umeyama(a, b, /*with_scaling=*/false);
-  return Pose3(T.topRightCorner<3, 1>(), Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized());
+  return Pose3(T.topRightCorner<3, 1>(),
+               Eigen::Quaterniond(Eigen::Matrix3d(T.topLeftCorner<3, 3>())).normalized());
 }
 
-MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const PinholeCamera& camera,
-                              const OdometryOptions& o, uint64_t seed) {
+MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches,
+                              const PinholeCamera& camera,
+                              const OdometryOptions& o,
+                              uint64_t seed) {
   MotionEstimate estimate;
   const int n = static_cast<int>(matches.size());
   if (n < o.min_inliers) {
@@ -97,17 +114,24 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
   for (int iteration = 0; iteration < o.ransac_iterations; ++iteration) {
     int s[3];
     s[0] = static_cast<int>(rng() % n);
-    do s[1] = static_cast<int>(rng() % n); while (s[1] == s[0]);
-    do s[2] = static_cast<int>(rng() % n); while (s[2] == s[0] || s[2] == s[1]);
+    do s[1] = static_cast<int>(rng() % n);
+    while (s[1] == s[0]);
+    do s[2] = static_cast<int>(rng() % n);
+    while (s[2] == s[0] || s[2] == s[1]);
     const Eigen::Vector3d e1 = matches[s[1]].p_cur - matches[s[0]].p_cur;
     const Eigen::Vector3d e2 = matches[s[2]].p_cur - matches[s[0]].p_cur;
-    if (e1.cross(e2).norm() < 1e-4) continue;  // Collinear sample: no rotation from it.
-    const std::vector<int> inliers = Inliers(matches, FitSubset(matches, {s[0], s[1], s[2]}), camera, o);
-    if (inliers.size() > best.size()) best = inliers;
-    if (best.size() > 0.8 * n) break;
+    if (e1.cross(e2).norm() < 1e-4)
+      continue;  // Collinear sample: no rotation from it.
+    const std::vector<int> inliers =
+        Inliers(matches, FitSubset(matches, {s[0], s[1], s[2]}), camera, o);
+    if (inliers.size() > best.size())
+      best = inliers;
+    if (best.size() > 0.8 * n)
+      break;
   }
   if (static_cast<int>(best.size()) < o.min_inliers) {
-    estimate.failure = "too few RANSAC inliers (" + std::to_string(best.size()) + " of " + std::to_string(n) + ")";
+    estimate.failure =
+        "too few RANSAC inliers (" + std::to_string(best.size()) + " of " + std::to_string(n) + ")";
     return estimate;
   }
   Pose3 T = FitSubset(matches, best);
@@ -118,8 +142,13 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
   }
 
   // Refinement: reprojection + depth errors of the inliers, Huber-robust.
-  double x[kPoseSize] = {T.translation().x(), T.translation().y(), T.translation().z(),
-                         T.rotation().x(),    T.rotation().y(),    T.rotation().z(), T.rotation().w()};
+  double x[kPoseSize] = {T.translation().x(),
+                         T.translation().y(),
+                         T.translation().z(),
+                         T.rotation().x(),
+                         T.rotation().y(),
+                         T.rotation().z(),
+                         T.rotation().w()};
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
@@ -129,7 +158,8 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<ReprojectionDepthError, 3, kPoseSize>(
             new ReprojectionDepthError(m, camera, o.pixel_sigma, DepthSigma(m.z_ref, o))),
-        &huber, x);
+        &huber,
+        x);
   }
   problem.SetManifold(x, new Pose3Manifold());
   ceres::Solver::Options solver;
@@ -158,10 +188,18 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
   const double variance_factor = std::max(1.0, 2.0 * summary.final_cost / dof);
   const Matrix6d symmetric = 0.5 * (sigma + sigma.transpose());  // Not in place: Eigen aliasing.
   sigma = symmetric * (variance_factor * o.covariance_inflation);
-  sigma.topLeftCorner<3, 3>().diagonal().array() += o.sigma_position_floor_m * o.sigma_position_floor_m;
-  sigma.bottomRightCorner<3, 3>().diagonal().array() += o.sigma_rotation_floor_rad * o.sigma_rotation_floor_rad;
-  const double worst_p = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma.topLeftCorner<3, 3>()).eigenvalues().maxCoeff());
-  const double worst_r = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma.bottomRightCorner<3, 3>()).eigenvalues().maxCoeff());
+  sigma.topLeftCorner<3, 3>().diagonal().array() +=
+      o.sigma_position_floor_m * o.sigma_position_floor_m;
+  sigma.bottomRightCorner<3, 3>().diagonal().array() +=
+      o.sigma_rotation_floor_rad * o.sigma_rotation_floor_rad;
+  const double worst_p =
+      std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma.topLeftCorner<3, 3>())
+                    .eigenvalues()
+                    .maxCoeff());
+  const double worst_r =
+      std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sigma.bottomRightCorner<3, 3>())
+                    .eigenvalues()
+                    .maxCoeff());
   if (worst_p > o.max_sigma_position_m || worst_r > o.max_sigma_rotation_deg * M_PI / 180.0) {
     estimate.failure = "degenerate geometry (sigma " + std::to_string(worst_p) + " m, " +
                        std::to_string(worst_r * 180.0 / M_PI) + " deg)";
@@ -169,7 +207,8 @@ MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const Pi
   }
   estimate.ok = true;
   estimate.T_ref_cur = Pose3::Map(x);
-  estimate.T_ref_cur = Pose3(estimate.T_ref_cur.translation(), estimate.T_ref_cur.rotation().normalized());
+  estimate.T_ref_cur =
+      Pose3(estimate.T_ref_cur.translation(), estimate.T_ref_cur.rotation().normalized());
   estimate.covariance = sigma;
   estimate.inliers = static_cast<int>(best.size());
   return estimate;

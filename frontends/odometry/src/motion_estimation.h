@@ -31,8 +31,10 @@ struct MotionEstimate {
   int inliers = 0;
 };
 
-MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches, const PinholeCamera& camera,
-                              const OdometryOptions& options, uint64_t seed);
+MotionEstimate EstimateMotion(const std::vector<FeatureMatch>& matches,
+                              const PinholeCamera& camera,
+                              const OdometryOptions& options,
+                              uint64_t seed);
 
 /// Rigid transform (no scale) that maps src onto dst in least squares (Kabsch / Umeyama).
 Pose3 AlignPoints(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst);

@@ -16,25 +16,29 @@ using Setter = std::function<void(const cv::FileNode&)>;
 
 Setter Number(double* target) {
   return [target](const cv::FileNode& n) {
-    if (!n.isReal() && !n.isInt()) throw std::invalid_argument("expected a number");
+    if (!n.isReal() && !n.isInt())
+      throw std::invalid_argument("expected a number");
     *target = static_cast<double>(n);
   };
 }
 Setter Integer(int* target) {
   return [target](const cv::FileNode& n) {
-    if (!n.isInt()) throw std::invalid_argument("expected an integer");
+    if (!n.isInt())
+      throw std::invalid_argument("expected an integer");
     *target = static_cast<int>(n);
   };
 }
 Setter Flag(bool* target) {
   return [target](const cv::FileNode& n) {
-    if (!n.isInt()) throw std::invalid_argument("expected 0 or 1");
+    if (!n.isInt())
+      throw std::invalid_argument("expected 0 or 1");
     *target = static_cast<int>(n) != 0;
   };
 }
 Setter Text(std::string* target) {
   return [target](const cv::FileNode& n) {
-    if (!n.isString()) throw std::invalid_argument("expected a string");
+    if (!n.isString())
+      throw std::invalid_argument("expected a string");
     *target = static_cast<std::string>(n);
   };
 }
@@ -43,11 +47,13 @@ Setter Text(std::string* target) {
 
 void ReadPipelineConfig(const std::string& path, RunOptions* options) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the config file");
+  if (!in)
+    throw std::runtime_error(path + ": cannot open the config file");
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  if (yaml.rfind("%YAML", 0) != 0) yaml = "%YAML:1.0\n" + yaml;  // OpenCV insists on it.
+  if (yaml.rfind("%YAML", 0) != 0)
+    yaml = "%YAML:1.0\n" + yaml;  // OpenCV insists on it.
   cv::FileStorage fs;
   try {
     fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -63,7 +69,9 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
         {"tracker_every_n_frames", Integer(&p.tracker_every_n_frames)},
         {"bridge_sigma_m", Number(&p.bridge_sigma_m)},
         {"bridge_sigma_rad", Number(&p.bridge_sigma_rad)}}},
-      {"fuser", {{"gate_quantile", Number(&p.fuser.gate_quantile)}, {"fused_timeout_s", Number(&p.fuser.fused_timeout_s)}}},
+      {"fuser",
+       {{"gate_quantile", Number(&p.fuser.gate_quantile)},
+        {"fused_timeout_s", Number(&p.fuser.fused_timeout_s)}}},
       {"smoother",
        {{"window_size", Integer(&p.smoother.window_size)},
         {"window_duration_s", Number(&p.smoother.window_duration_s)},
@@ -95,10 +103,12 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
     for (const std::string& key : node.keys()) {
       const std::string where = section.empty() ? key : section + "." + key;
       const cv::FileNode value = node[key];
-      if (section.empty() && value.isMap() && sections.count(key)) continue;  // Handled below.
+      if (section.empty() && value.isMap() && sections.count(key))
+        continue;  // Handled below.
       const auto& setters = sections.at(section);
       const auto it = setters.find(key);
-      if (it == setters.end()) throw std::runtime_error(path + ": unknown key '" + where + "'");
+      if (it == setters.end())
+        throw std::runtime_error(path + ": unknown key '" + where + "'");
       try {
         it->second(value);
       } catch (const std::invalid_argument& e) {
@@ -108,7 +118,8 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
   };
   apply("", fs.root());
   for (const auto& [section, setters] : sections) {
-    if (!section.empty() && !fs[section].empty()) apply(section, fs[section]);
+    if (!section.empty() && !fs[section].empty())
+      apply(section, fs[section]);
   }
   if (!init.empty()) {
     try {
@@ -117,6 +128,22 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
       throw std::runtime_error(path + ": " + e.what());
     }
   }
+}
+
+void MergePipelineConfig(const std::string& path,
+                         const CommandLineSettings& set,
+                         RunOptions* options) {
+  if (path.empty())
+    return;
+  const RunOptions command_line = *options;
+  ReadPipelineConfig(path, options);
+  if (set.mode)
+    options->pipeline.mode = command_line.pipeline.mode;
+  if (set.tracker_every_n_frames) {
+    options->pipeline.tracker_every_n_frames = command_line.pipeline.tracker_every_n_frames;
+  }
+  if (set.window_size)
+    options->pipeline.smoother.window_size = command_line.pipeline.smoother.window_size;
 }
 
 }  // namespace mbfuse

@@ -8,12 +8,15 @@ namespace mbfuse {
 namespace {
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace
 
-Pipeline::Pipeline(const std::string& model_path, const PinholeCamera& camera, const PipelineOptions& options)
+Pipeline::Pipeline(const std::string& model_path,
+                   const PinholeCamera& camera,
+                   const PipelineOptions& options)
     : options_(options), camera_(camera) {
   if (options.mode != "model") {
     const std::optional<FusionMode> mode = ParseFusionMode(options.mode);
@@ -24,14 +27,17 @@ Pipeline::Pipeline(const std::string& model_path, const PinholeCamera& camera, c
     fuser_ = MakeFuser(*mode, options.fuser, options.smoother);
     odometry_ = MakeFeatureOdometry(camera, options.odometry);
   }
-  if (options.tracker_every_n_frames < 1) throw std::invalid_argument("tracker_every_n_frames must be >= 1");
+  if (options.tracker_every_n_frames < 1)
+    throw std::invalid_argument("tracker_every_n_frames must be >= 1");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
 }
 
 Pipeline::~Pipeline() = default;
 
-void Pipeline::SetInitialization(InitMode mode, const std::vector<Eigen::Vector3d>& points_M,
-                                 const std::vector<Eigen::Vector2d>& pixels, const std::optional<Pose3>& pose) {
+void Pipeline::SetInitialization(InitMode mode,
+                                 const std::vector<Eigen::Vector3d>& points_M,
+                                 const std::vector<Eigen::Vector2d>& pixels,
+                                 const std::optional<Pose3>& pose) {
   init_mode_ = mode;
   init_points_ = points_M;
   init_pixels_ = pixels;
@@ -43,7 +49,8 @@ void Pipeline::Bridge(int64_t t_ns) {
   // failures, or a step was refused): bridge the gap with a motion-less, very uncertain step so
   // fusion goes on instead of stopping.
   const std::optional<PoseEstimate> latest = fuser_->Latest();
-  if (!latest || latest->t_ns >= t_ns) return;
+  if (!latest || latest->t_ns >= t_ns)
+    return;
   RelativePose bridge;
   bridge.t_from_ns = latest->t_ns;
   bridge.t_to_ns = t_ns;
@@ -60,7 +67,8 @@ void Pipeline::Initialize(const RgbdFrame& frame) {
   if (init_mode_ == InitMode::kPoints) {
     tracker_->InitFromPoints(frame, init_points_, init_pixels_);
   } else {
-    if (!init_pose_) throw std::invalid_argument("initialisation needs a pose");
+    if (!init_pose_)
+      throw std::invalid_argument("initialisation needs a pose");
     tracker_->InitFromPose(frame, *init_pose_);
   }
 }
@@ -70,7 +78,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
   out.t_ns = frame.t_ns;
   const int index = frames_++;
   try {
-    if (!tracker_->initialized()) Initialize(frame);
+    if (!tracker_->initialized())
+      Initialize(frame);
   } catch (const std::exception& e) {
     out.track.reason = std::string("initialisation failed: ") + e.what();
     return out;
@@ -103,7 +112,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     std::optional<Pose3> hint;
     if (fuser_) {
       const std::optional<PoseEstimate> latest = fuser_->Latest();
-      if (latest && latest->t_ns == frame.t_ns) hint = latest->T_M_C;
+      if (latest && latest->t_ns == frame.t_ns)
+        hint = latest->T_M_C;
     }
     out.track = tracker_->Track(frame, hint);
     out.tracked = true;
@@ -131,14 +141,17 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
   // 3. The estimate at this frame.
   if (fuser_) {
     const std::optional<PoseEstimate> latest = fuser_->Latest();
-    if (latest && latest->t_ns == frame.t_ns) out.estimate = latest;
+    if (latest && latest->t_ns == frame.t_ns)
+      out.estimate = latest;
   } else if (!model_only_.empty() && model_only_.back().t_ns == frame.t_ns) {
     out.estimate = model_only_.back();
   }
   return out;
 }
 
-std::vector<PoseEstimate> Pipeline::Trajectory() const { return fuser_ ? fuser_->Trajectory() : model_only_; }
+std::vector<PoseEstimate> Pipeline::Trajectory() const {
+  return fuser_ ? fuser_->Trajectory() : model_only_;
+}
 
 Diagnostics Pipeline::diagnostics() const { return fuser_ ? fuser_->diagnostics() : Diagnostics{}; }
 

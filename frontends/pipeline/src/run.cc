@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/pipeline/run.h"
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+
+#include <sys/resource.h>
 
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/io/tum_sequence.h"
@@ -35,12 +35,16 @@ std::vector<StampedPose> AssociatedTruth(const std::vector<StampedPose>& estimat
                                          const std::vector<StampedPose>& truth) {
   std::vector<StampedPose> matched;
   for (const StampedPose& e : estimates) {
-    auto it = std::lower_bound(truth.begin(), truth.end(), e.t_ns,
-                               [](const StampedPose& p, int64_t t) { return p.t_ns < t; });
+    auto it =
+        std::lower_bound(truth.begin(), truth.end(), e.t_ns, [](const StampedPose& p, int64_t t) {
+          return p.t_ns < t;
+        });
     const StampedPose* best = nullptr;
     for (auto candidate : {it, it == truth.begin() ? it : it - 1}) {
-      if (candidate == truth.end()) continue;
-      if (!best || std::llabs(candidate->t_ns - e.t_ns) < std::llabs(best->t_ns - e.t_ns)) best = &*candidate;
+      if (candidate == truth.end())
+        continue;
+      if (!best || std::llabs(candidate->t_ns - e.t_ns) < std::llabs(best->t_ns - e.t_ns))
+        best = &*candidate;
     }
     if (best && std::llabs(best->t_ns - e.t_ns) <= 10'000'000) {
       StampedPose p = *best;
@@ -67,32 +71,41 @@ std::vector<double> QuarterMedians(const std::vector<double>& ms) {
 }  // namespace
 
 InitMode ParseInitMode(const std::string& name) {
-  if (name == "points") return InitMode::kPoints;
-  if (name == "groundtruth") return InitMode::kGroundTruth;
+  if (name == "points")
+    return InitMode::kPoints;
+  if (name == "groundtruth")
+    return InitMode::kGroundTruth;
   throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth)");
 }
 
-RunOutput RunSequence(const std::string& folder, const RunOptions& options,
+RunOutput RunSequence(const std::string& folder,
+                      const RunOptions& options,
                       const std::function<void(int, int)>& progress) {
   TumSequence sequence(folder);
   const std::vector<StampedPose> truth = sequence.groundtruth();
-  const std::string model = options.model_path.empty() ? (fs::path(folder) / "model/building.cao").string()
-                                                       : options.model_path;
-  if (!fs::exists(model)) throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
+  const std::string model = options.model_path.empty()
+                                ? (fs::path(folder) / "model/building.cao").string()
+                                : options.model_path;
+  if (!fs::exists(model))
+    throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
   Pipeline pipeline(model, sequence.camera(), options.pipeline);
   if (options.init == InitMode::kPoints) {
     const std::string init = (fs::path(model).parent_path() / "door.init").string();
     const std::string clicks = (fs::path(model).parent_path() / "door.2d.txt").string();
     pipeline.SetInitialization(InitMode::kPoints, ReadVispInitFile(init), ReadImagePoints(clicks));
   } else {
-    if (truth.empty()) throw std::runtime_error(folder + ": --init groundtruth needs groundtruth.txt");
-    const std::vector<StampedPose> first = AssociatedTruth({{sequence.stamp_ns(0), Pose3(), Matrix6d::Zero()}}, truth);
-    if (first.empty()) throw std::runtime_error(folder + ": no ground truth at the first frame");
+    if (truth.empty())
+      throw std::runtime_error(folder + ": --init groundtruth needs groundtruth.txt");
+    const std::vector<StampedPose> first =
+        AssociatedTruth({{sequence.stamp_ns(0), Pose3(), Matrix6d::Zero()}}, truth);
+    if (first.empty())
+      throw std::runtime_error(folder + ": no ground truth at the first frame");
     pipeline.SetInitialization(InitMode::kPose, {}, {}, first[0].T_M_C);
   }
 
   RunOutput out;
-  const int total = options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
+  const int total =
+      options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
   std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms;
   int frames = 0, skipped = 0, with_pose = 0, lost_events = 0, reacquired_events = 0, closures = 0;
   int tracked = 0, valid = 0;
@@ -103,22 +116,29 @@ RunOutput RunSequence(const std::string& folder, const RunOptions& options,
   for (int i = 0; i < total; ++i) {
     const auto start = std::chrono::steady_clock::now();
     FrameResult read = sequence.Next();
-    if (read.status == FrameStatus::kEnd) break;
+    if (read.status == FrameStatus::kEnd)
+      break;
     ++frames;
     if (read.status == FrameStatus::kSkipped) {
       ++skipped;
       ++skip_reasons[read.message];
-      if (progress) progress(i + 1, total);
+      if (progress)
+        progress(i + 1, total);
       continue;
     }
     const PipelineFrame f = pipeline.Process(read.frame);
-    if (options.on_frame) options.on_frame(read.frame, f);
-    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (options.on_frame)
+      options.on_frame(read.frame, f);
+    frame_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     odometry_ms.push_back(f.odometry_ms);
-    if (f.tracked) tracker_ms.push_back(f.tracker_ms);
+    if (f.tracked)
+      tracker_ms.push_back(f.tracker_ms);
     fuser_ms.push_back(f.fuser_ms);
     closures += f.loop_closures_accepted;
-    if (first_t < 0) first_t = f.t_ns;
+    if (first_t < 0)
+      first_t = f.t_ns;
     if (f.tracked) {
       ++tracked;
       ++track_statuses[ToString(f.track.status)];
@@ -140,20 +160,28 @@ RunOutput RunSequence(const std::string& folder, const RunOptions& options,
       longest_gap_s = std::max(longest_gap_s, since * 1e-9);
       last_pose_t = f.t_ns;
     }
-    if (progress) progress(i + 1, total);
+    if (progress)
+      progress(i + 1, total);
   }
-  if (frames == 0) throw std::runtime_error(folder + ": the sequence has no frames");
+  if (frames == 0)
+    throw std::runtime_error(folder + ": the sequence has no frames");
   for (const PoseEstimate& e : pipeline.Trajectory()) out.trajectory.push_back(ToStamped(e));
 
   nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
                             {"longest_gap_s", longest_gap_s}};
   if (!truth.empty()) {
-    const TrajectoryErrors best = CompareTrajectories(out.trajectory, AssociatedTruth(out.trajectory, truth));
-    const TrajectoryErrors online = CompareTrajectories(out.online, AssociatedTruth(out.online, truth));
-    metrics.update({{"ate_rmse_m", best.ate_rmse_m}, {"ate_max_m", best.ate_max_m},
-                    {"rpe_trans_rmse_m", best.rpe_trans_rmse_m}, {"rpe_rot_rmse_deg", best.rpe_rot_rmse_deg},
-                    {"max_jump_m", best.max_jump_m}, {"online_ate_rmse_m", online.ate_rmse_m},
-                    {"online_max_jump_m", online.max_jump_m}, {"nees_mean", online.nees_mean},
+    const TrajectoryErrors best =
+        CompareTrajectories(out.trajectory, AssociatedTruth(out.trajectory, truth));
+    const TrajectoryErrors online =
+        CompareTrajectories(out.online, AssociatedTruth(out.online, truth));
+    metrics.update({{"ate_rmse_m", best.ate_rmse_m},
+                    {"ate_max_m", best.ate_max_m},
+                    {"rpe_trans_rmse_m", best.rpe_trans_rmse_m},
+                    {"rpe_rot_rmse_deg", best.rpe_rot_rmse_deg},
+                    {"max_jump_m", best.max_jump_m},
+                    {"online_ate_rmse_m", online.ate_rmse_m},
+                    {"online_max_jump_m", online.max_jump_m},
+                    {"nees_mean", online.nees_mean},
                     {"matched", best.matched}});
   }
   const Diagnostics d = pipeline.diagnostics();
@@ -163,15 +191,26 @@ RunOutput RunSequence(const std::string& folder, const RunOptions& options,
       {"frames", frames},
       {"skipped_frames", skipped},
       {"skip_reasons", skip_reasons},
-      {"init", options.init == InitMode::kPoints ? "points (model/door.init + door.2d.txt)" : "first ground-truth pose"},
+      {"init",
+       options.init == InitMode::kPoints ? "points (model/door.init + door.2d.txt)"
+                                         : "first ground-truth pose"},
       {"tracker_every_n_frames", options.pipeline.tracker_every_n_frames},
       {"metrics", metrics},
       {"absolute",
-       {{"received", d.absolute_received}, {"accepted", d.absolute_accepted}, {"gated", d.absolute_gated},
-        {"tracked_frames", tracked}, {"valid_frames", valid}, {"statuses", track_statuses}}},
-      {"events", {{"lost", lost_events}, {"reacquired", reacquired_events}, {"loop_closures_accepted", closures}}},
+       {{"received", d.absolute_received},
+        {"accepted", d.absolute_accepted},
+        {"gated", d.absolute_gated},
+        {"tracked_frames", tracked},
+        {"valid_frames", valid},
+        {"statuses", track_statuses}}},
+      {"events",
+       {{"lost", lost_events},
+        {"reacquired", reacquired_events},
+        {"loop_closures_accepted", closures}}},
       {"timing_ms",
-       {{"odometry", Timing(odometry_ms)}, {"tracker", Timing(tracker_ms)}, {"fuser", Timing(fuser_ms)},
+       {{"odometry", Timing(odometry_ms)},
+        {"tracker", Timing(tracker_ms)},
+        {"fuser", Timing(fuser_ms)},
         {"frame", Timing(frame_ms)}}},
       {"peak_rss_mb", PeakRssMb()},
       {"frame_ms_median_by_quarter", QuarterMedians(frame_ms)},

@@ -12,9 +12,14 @@ using Eigen::Vector3d;
 
 /// Adds the rectangle corner + [0,1] u + [0,1] v as two triangles wound so that their normal is
 /// `normal` (the side that faces free space).
-void AddRectangle(const Vector3d& corner, const Vector3d& u, const Vector3d& v,
-                  const Vector3d& normal, Material material, TriangleMesh* mesh) {
-  if (u.norm() < 1e-9 || v.norm() < 1e-9) return;  // Zero-width pieces between adjacent doors.
+void AddRectangle(const Vector3d& corner,
+                  const Vector3d& u,
+                  const Vector3d& v,
+                  const Vector3d& normal,
+                  Material material,
+                  TriangleMesh* mesh) {
+  if (u.norm() < 1e-9 || v.norm() < 1e-9)
+    return;  // Zero-width pieces between adjacent doors.
   const int base = static_cast<int>(mesh->vertices.size());
   mesh->vertices.push_back(corner);
   mesh->vertices.push_back(corner + u);
@@ -30,7 +35,9 @@ void AddRectangle(const Vector3d& corner, const Vector3d& u, const Vector3d& v,
 }
 
 /// Adds a planar polygon face to the wireframe, oriented so its normal is `normal`.
-void AddFace(std::vector<Vector3d> corners, const Vector3d& normal, const std::string& name,
+void AddFace(std::vector<Vector3d> corners,
+             const Vector3d& normal,
+             const std::string& name,
              PolygonModel* model) {
   PolygonFace face;
   face.name = name;
@@ -68,19 +75,31 @@ void AddWall(const WallSpec& wall, const BuildingOptions& o, Building* building)
     const double b = centre + 0.5 * o.door_width_m;
     const Vector3d p_a = wall.start + a * axis;
     const Vector3d back = -o.door_depth_m * wall.normal;  // The recess goes into the wall.
-    AddRectangle(wall.start + s * axis, (a - s) * axis, o.height_m * up, wall.normal, material,
-                 &mesh);
+    AddRectangle(
+        wall.start + s * axis, (a - s) * axis, o.height_m * up, wall.normal, material, &mesh);
     // Lintel above the opening, then the recess: jambs, head, sill and the door leaf at the back.
-    AddRectangle(p_a + o.door_height_m * up, o.door_width_m * axis,
-                 (o.height_m - o.door_height_m) * up, wall.normal, material, &mesh);
-    AddRectangle(p_a, back, o.door_height_m * up, axis, Material::kDoorFrame, &mesh);
-    AddRectangle(p_a + o.door_width_m * axis, back, o.door_height_m * up, -axis,
-                 Material::kDoorFrame, &mesh);
-    AddRectangle(p_a + o.door_height_m * up, o.door_width_m * axis, back, -up, Material::kDoorFrame,
+    AddRectangle(p_a + o.door_height_m * up,
+                 o.door_width_m * axis,
+                 (o.height_m - o.door_height_m) * up,
+                 wall.normal,
+                 material,
                  &mesh);
+    AddRectangle(p_a, back, o.door_height_m * up, axis, Material::kDoorFrame, &mesh);
+    AddRectangle(p_a + o.door_width_m * axis,
+                 back,
+                 o.door_height_m * up,
+                 -axis,
+                 Material::kDoorFrame,
+                 &mesh);
+    AddRectangle(
+        p_a + o.door_height_m * up, o.door_width_m * axis, back, -up, Material::kDoorFrame, &mesh);
     AddRectangle(p_a, o.door_width_m * axis, back, up, Material::kSill, &mesh);
-    AddRectangle(p_a + back, o.door_width_m * axis, o.door_height_m * up, wall.normal,
-                 Material::kDoorLeaf, &mesh);
+    AddRectangle(p_a + back,
+                 o.door_width_m * axis,
+                 o.door_height_m * up,
+                 wall.normal,
+                 Material::kDoorLeaf,
+                 &mesh);
     Door door;
     door.name = "door_" + std::to_string(building->doors.size());
     door.normal = wall.normal;
@@ -90,17 +109,21 @@ void AddWall(const WallSpec& wall, const BuildingOptions& o, Building* building)
     const bool axis_is_left = axis.dot(left) > 0.0;
     const Vector3d bottom_left = axis_is_left ? p_b : p_a;
     const Vector3d bottom_right = axis_is_left ? p_a : p_b;
-    door.corners = {bottom_left, bottom_right, bottom_right + o.door_height_m * up,
+    door.corners = {bottom_left,
+                    bottom_right,
+                    bottom_right + o.door_height_m * up,
                     bottom_left + o.door_height_m * up};
-    AddFace({door.corners.begin(), door.corners.end()}, wall.normal, door.name,
-            &building->wireframe);
+    AddFace(
+        {door.corners.begin(), door.corners.end()}, wall.normal, door.name, &building->wireframe);
     building->doors.push_back(door);
     s = b;
   }
-  AddRectangle(wall.start + s * axis, (length - s) * axis, o.height_m * up, wall.normal, material,
-               &mesh);
+  AddRectangle(
+      wall.start + s * axis, (length - s) * axis, o.height_m * up, wall.normal, material, &mesh);
   AddFace({wall.start, wall.end, wall.end + o.height_m * up, wall.start + o.height_m * up},
-          wall.normal, wall.name, &building->wireframe);
+          wall.normal,
+          wall.name,
+          &building->wireframe);
 }
 
 }  // namespace
@@ -133,7 +156,11 @@ Building MakeBuilding(const BuildingOptions& o) {
       {Vector3d(w, w, 0), Vector3d(L - w, w, 0), -y, false, {7.0, 12.5}, "south_inner"},
       {Vector3d(0, W, 0), Vector3d(L, W, 0), -y, false, {6.0, 13.0}, "north_outer"},
       {Vector3d(w, W - w, 0), Vector3d(L - w, W - w, 0), y, false, {8.0}, "north_inner"},
-      {Vector3d(L - w, w, 0), Vector3d(L - w, W - w, 0), x, false, {0.5 * (W - 2 * w)},
+      {Vector3d(L - w, w, 0),
+       Vector3d(L - w, W - w, 0),
+       x,
+       false,
+       {0.5 * (W - 2 * w)},
        "east_inner"},
       {Vector3d(0, 0, 0), Vector3d(0, W, 0), x, true, {}, "west_outer"},
       {Vector3d(w, w, 0), Vector3d(w, W - w, 0), -x, true, {}, "west_inner"},
@@ -153,10 +180,14 @@ Building MakeBuilding(const BuildingOptions& o) {
                                      {Vector3d(L - w, w, 0), w * x, (W - 2 * w) * y, false}};
   const Vector3d up = Vector3d::UnitZ();
   for (const Strip& s : strips) {
-    AddRectangle(s.corner, s.u, s.v, up, s.plain ? Material::kPlainFloor : Material::kFloor,
+    AddRectangle(
+        s.corner, s.u, s.v, up, s.plain ? Material::kPlainFloor : Material::kFloor, &building.mesh);
+    AddRectangle(s.corner + o.height_m * up,
+                 s.u,
+                 s.v,
+                 -up,
+                 s.plain ? Material::kPlainCeiling : Material::kCeiling,
                  &building.mesh);
-    AddRectangle(s.corner + o.height_m * up, s.u, s.v, -up,
-                 s.plain ? Material::kPlainCeiling : Material::kCeiling, &building.mesh);
   }
   return building;
 }

@@ -10,7 +10,8 @@
 
 namespace mbfuse {
 
-Renderer::Renderer(const Building& building, const PinholeCamera& camera,
+Renderer::Renderer(const Building& building,
+                   const PinholeCamera& camera,
                    const RenderOptions& options)
     : camera_(camera),
       options_(options),
@@ -111,9 +112,11 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
       for (int n = 0; n < 4; ++n) {
         const int uu = u + du[n];
         const int vv = v + dv[n];
-        if (uu < 0 || vv < 0 || uu >= cols || vv >= rows) continue;
+        if (uu < 0 || vv < 0 || uu >= cols || vv >= rows)
+          continue;
         const float neighbour = ideal.ptr<float>(vv)[uu];
-        if (neighbour > 0.0f && z - neighbour > o.discontinuity_m) behind_edge = true;
+        if (neighbour > 0.0f && z - neighbour > o.discontinuity_m)
+          behind_edge = true;
       }
       if (behind_edge && edge_draw < o.discontinuity_dropout) {
         out[u] = 0.0f;
@@ -126,7 +129,9 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
   }
 }
 
-RenderedFrame Renderer::Render(const Pose3& T_M_C, uint64_t seed, bool with_triangle_ids,
+RenderedFrame Renderer::Render(const Pose3& T_M_C,
+                               uint64_t seed,
+                               bool with_triangle_ids,
                                const std::vector<Pose3>& exposure_poses) const {
   Trace trace;
   TraceView(T_M_C, &trace);
@@ -156,8 +161,10 @@ RenderedFrame Renderer::Render(const Pose3& T_M_C, uint64_t seed, bool with_tria
     }
   }
   frame.depth_m = trace.depth;
-  if (options_.noise) AddDepthNoise(trace.cos_incidence, seed, &frame.depth_m);
-  if (with_triangle_ids) frame.triangle_ids = trace.ids;
+  if (options_.noise)
+    AddDepthNoise(trace.cos_incidence, seed, &frame.depth_m);
+  if (with_triangle_ids)
+    frame.triangle_ids = trace.ids;
   return frame;
 }
 

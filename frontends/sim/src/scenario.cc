@@ -18,12 +18,15 @@ constexpr double kEyeHeight = 1.4;
 /// Cubic Hermite interpolation of key values with Catmull-Rom tangents (zero at the ends).
 template <typename Value, typename Get>
 Value InterpolateKeys(const std::vector<PathKey>& keys, double t, Get get) {
-  if (t <= keys.front().t_s) return get(keys.front());
-  if (t >= keys.back().t_s) return get(keys.back());
+  if (t <= keys.front().t_s)
+    return get(keys.front());
+  if (t >= keys.back().t_s)
+    return get(keys.back());
   size_t i = 0;
   while (keys[i + 1].t_s < t) ++i;
   auto tangent = [&](size_t k) -> Value {
-    if (k == 0 || k + 1 >= keys.size()) return get(keys[k]) * 0.0;
+    if (k == 0 || k + 1 >= keys.size())
+      return get(keys[k]) * 0.0;
     return (get(keys[k + 1]) - get(keys[k - 1])) / (keys[k + 1].t_s - keys[k - 1].t_s);
   };
   const double h = keys[i + 1].t_s - keys[i].t_s;
@@ -48,8 +51,11 @@ PathKey Key(double t, double x, double y, double yaw, double pitch, double z = k
 }
 
 /// Keys along a polyline at constant speed, heading along each leg and turning at the corners.
-void AddWalk(const std::vector<Eigen::Vector2d>& points, double speed, double pitch,
-             double yaw_offset, std::vector<PathKey>* keys) {
+void AddWalk(const std::vector<Eigen::Vector2d>& points,
+             double speed,
+             double pitch,
+             double yaw_offset,
+             std::vector<PathKey>* keys) {
   double t = keys->empty() ? 0.0 : keys->back().t_s;
   for (size_t i = 1; i < points.size(); ++i) {
     const Eigen::Vector2d leg = points[i] - points[i - 1];
@@ -94,9 +100,15 @@ Scenario MakeScenario(const std::string& name, const Building& building) {
     s.init_door = 0;
     const double x = L - 4.0;
     const double pitch = -8.0;
-    s.keys = {Key(0, x, c, 0, pitch),      Key(2, x, c, 0, pitch),    Key(5.5, x, c, 75, pitch),
-              Key(7.5, x, c, 75, pitch),   Key(11, x, c, 0, pitch),   Key(13, x, c, 0, pitch),
-              Key(16.5, x, c, -75, pitch), Key(18.5, x, c, -75, pitch), Key(22, x, c, 0, pitch),
+    s.keys = {Key(0, x, c, 0, pitch),
+              Key(2, x, c, 0, pitch),
+              Key(5.5, x, c, 75, pitch),
+              Key(7.5, x, c, 75, pitch),
+              Key(11, x, c, 0, pitch),
+              Key(13, x, c, 0, pitch),
+              Key(16.5, x, c, -75, pitch),
+              Key(18.5, x, c, -75, pitch),
+              Key(22, x, c, 0, pitch),
               Key(24, x, c, 0, pitch)};
   } else if (name == "hallway") {
     // The second experiment: walk down the south corridor past three doors on its outer wall,
@@ -131,18 +143,26 @@ Scenario MakeScenario(const std::string& name, const Building& building) {
     // Start at a door, then turn into the plain west corridor and move along its blank wall.
     s.description = "a feature-poor stretch: side-step along a plain wall, 1.2 m away";
     s.init_door = 2;  // The door on the south outer wall at x = 5.
-    s.keys = {Key(0, 2.0, c + 0.3, -30, -8), Key(1.5, 2.0, c + 0.3, -30, -8),
-              Key(4.5, 1.6, c + 0.8, -180, 0), Key(6.5, c, 3.0, -180, 0),
-              Key(17.5, c, W - 3.0, -180, 0), Key(19.0, c, W - 3.0, -180, 0)};
+    s.keys = {Key(0, 2.0, c + 0.3, -30, -8),
+              Key(1.5, 2.0, c + 0.3, -30, -8),
+              Key(4.5, 1.6, c + 0.8, -180, 0),
+              Key(6.5, c, 3.0, -180, 0),
+              Key(17.5, c, W - 3.0, -180, 0),
+              Key(19.0, c, W - 3.0, -180, 0)};
   } else if (name == "loop") {
     s.description = "a loop through the four corridors (the west one is feature-poor)";
     s.init_door = 2;
     s.keys = {Key(0, 2.0, c + 0.3, -30, -8), Key(1.5, 2.0, c + 0.3, -30, -8)};
-    const std::vector<Eigen::Vector2d> corners = {{2.0, c + 0.3},   {L - c - 0.6, c},
-                                                  {L - c, c + 0.6}, {L - c, W - c - 0.6},
-                                                  {L - c - 0.6, W - c}, {c + 0.6, W - c},
-                                                  {c, W - c - 0.6}, {c, c + 0.6},
-                                                  {c + 0.6, c},     {2.4, c}};
+    const std::vector<Eigen::Vector2d> corners = {{2.0, c + 0.3},
+                                                  {L - c - 0.6, c},
+                                                  {L - c, c + 0.6},
+                                                  {L - c, W - c - 0.6},
+                                                  {L - c - 0.6, W - c},
+                                                  {c + 0.6, W - c},
+                                                  {c, W - c - 0.6},
+                                                  {c, c + 0.6},
+                                                  {c + 0.6, c},
+                                                  {2.4, c}};
     AddWalk(corners, 1.5, -5.0, 0.0, &s.keys);
     s.keys.push_back(s.keys.back());
     s.keys.back().t_s += 1.0;
@@ -163,9 +183,10 @@ Pose3 ScenarioPose(const Scenario& scenario, double t_s, uint64_t seed) {
       InterpolateKeys<double>(keys, t_s, [](const PathKey& k) { return k.pitch_deg; });
   const Eigen::Vector3d shake(Shake(t_s, seed, 0), Shake(t_s, seed, 1), Shake(t_s, seed, 2));
   const double a = scenario.shake_deg;
-  return Pose3(position + scenario.shake_m * shake,
-               LookRotation(yaw + a * Shake(t_s, seed, 3), pitch + a * Shake(t_s, seed, 4),
-                            a * Shake(t_s, seed, 5)));
+  return Pose3(
+      position + scenario.shake_m * shake,
+      LookRotation(
+          yaw + a * Shake(t_s, seed, 3), pitch + a * Shake(t_s, seed, 4), a * Shake(t_s, seed, 5)));
 }
 
 }  // namespace mbfuse

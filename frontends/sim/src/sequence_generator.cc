@@ -15,12 +15,12 @@
 namespace mbfuse {
 namespace fs = std::filesystem;
 
-int64_t FrameStampNs(int i, double rate_hz) {
-  return std::llround(i * 1e6 / rate_hz) * 1000;
-}
+int64_t FrameStampNs(int i, double rate_hz) { return std::llround(i * 1e6 / rate_hz) * 1000; }
 
-std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building, const Door& door,
-                                                const Pose3& T_M_C, const PinholeCamera& camera) {
+std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building,
+                                                const Door& door,
+                                                const Pose3& T_M_C,
+                                                const PinholeCamera& camera) {
   const TriangleIndex index(building.mesh);
   const Pose3 T_C_M = T_M_C.Inverse();
   std::vector<Eigen::Vector2d> pixels;
@@ -43,8 +43,11 @@ std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building, const 
   return pixels;
 }
 
-void WriteModelFolder(const Building& building, const Scenario& scenario, const Pose3& T_M_C0,
-                      const PinholeCamera& camera, const std::string& model_folder) {
+void WriteModelFolder(const Building& building,
+                      const Scenario& scenario,
+                      const Pose3& T_M_C0,
+                      const PinholeCamera& camera,
+                      const std::string& model_folder) {
   fs::create_directories(model_folder);
   const fs::path dir(model_folder);
   WritePly((dir / "building.ply").string(), building.mesh);
@@ -57,7 +60,9 @@ void WriteModelFolder(const Building& building, const Scenario& scenario, const 
 
 namespace {
 
-nlohmann::json DescribeRun(const GeneratorOptions& o, const Scenario& scenario, int frames,
+nlohmann::json DescribeRun(const GeneratorOptions& o,
+                           const Scenario& scenario,
+                           int frames,
                            const Building& building) {
   const RenderOptions& r = o.render;
   const DepthNoiseOptions& d = r.depth;
@@ -79,29 +84,46 @@ nlohmann::json DescribeRun(const GeneratorOptions& o, const Scenario& scenario, 
       {"duration_s", frames / o.rate_hz},
       {"frame_convention", "groundtruth.txt holds T_M_C (camera optical frame in the model frame)"},
       {"camera",
-       {{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx},
-        {"cy", c.cy}, {"depth_scale", c.depth_scale}}},
+       {{"width", c.width},
+        {"height", c.height},
+        {"fx", c.fx},
+        {"fy", c.fy},
+        {"cx", c.cx},
+        {"cy", c.cy},
+        {"depth_scale", c.depth_scale}}},
       {"building",
-       {{"length_m", b.length_m}, {"width_m", b.width_m}, {"corridor_width_m", b.corridor_width_m},
-        {"height_m", b.height_m}, {"door_width_m", b.door_width_m},
-        {"door_height_m", b.door_height_m}, {"door_depth_m", b.door_depth_m},
-        {"triangles", building.mesh.triangles.size()}, {"doors", doors}}},
+       {{"length_m", b.length_m},
+        {"width_m", b.width_m},
+        {"corridor_width_m", b.corridor_width_m},
+        {"height_m", b.height_m},
+        {"door_width_m", b.door_width_m},
+        {"door_height_m", b.door_height_m},
+        {"door_depth_m", b.door_depth_m},
+        {"triangles", building.mesh.triangles.size()},
+        {"doors", doors}}},
       {"init_door", building.doors.at(static_cast<size_t>(scenario.init_door)).name},
       {"render",
-       {{"noise", r.noise}, {"image_noise_sigma", r.image_noise_sigma},
-        {"motion_blur_samples", r.motion_blur_samples}, {"exposure_s", o.exposure_s},
+       {{"noise", r.noise},
+        {"image_noise_sigma", r.image_noise_sigma},
+        {"motion_blur_samples", r.motion_blur_samples},
+        {"exposure_s", o.exposure_s},
         {"texture_seed", r.texture_seed},
         {"depth_noise",
          {{"model", "sigma_z = c z^2 (Khoshelham & Elberink 2012), disparity quantisation"},
-          {"axial_sigma_coefficient", d.axial_sigma_coefficient}, {"baseline_m", d.baseline_m},
+          {"axial_sigma_coefficient", d.axial_sigma_coefficient},
+          {"baseline_m", d.baseline_m},
           {"disparity_subpixel_steps", d.disparity_subpixel_steps},
-          {"min_depth_m", d.min_depth_m}, {"max_depth_m", d.max_depth_m},
-          {"grazing_start_deg", d.grazing_start_deg}, {"grazing_end_deg", d.grazing_end_deg},
+          {"min_depth_m", d.min_depth_m},
+          {"max_depth_m", d.max_depth_m},
+          {"grazing_start_deg", d.grazing_start_deg},
+          {"grazing_end_deg", d.grazing_end_deg},
           {"discontinuity_m", d.discontinuity_m},
           {"discontinuity_dropout", d.discontinuity_dropout}}}}},
       {"files",
-       {{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"},
-        {"init_points_3d", "model/door.init"}, {"init_points_2d", "model/door.2d.txt"}}},
+       {{"mesh", "model/building.ply"},
+        {"wireframe", "model/building.cao"},
+        {"init_points_3d", "model/door.init"},
+        {"init_points_2d", "model/door.2d.txt"}}},
   };
 }
 
@@ -112,10 +134,13 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-GenerationReport GenerateSequence(const GeneratorOptions& o, const std::string& folder,
+GenerationReport GenerateSequence(const GeneratorOptions& o,
+                                  const std::string& folder,
                                   const std::function<void(int, int)>& progress) {
-  if (!(o.rate_hz > 0.0)) throw std::invalid_argument("rate_hz must be positive");
-  if (o.frames < 0) throw std::invalid_argument("frames must not be negative");
+  if (!(o.rate_hz > 0.0))
+    throw std::invalid_argument("rate_hz must be positive");
+  if (o.frames < 0)
+    throw std::invalid_argument("frames must not be negative");
   const Building building = MakeBuilding(o.building);
   const Scenario scenario = MakeScenario(o.scenario, building);
   const int whole = static_cast<int>(std::floor(scenario.duration_s() * o.rate_hz)) + 1;
@@ -123,7 +148,10 @@ GenerationReport GenerateSequence(const GeneratorOptions& o, const std::string& 
 
   const Renderer renderer(building, o.camera, o.render);
   TumSequenceWriter writer(folder, o.camera);
-  WriteModelFolder(building, scenario, ScenarioPose(scenario, 0.0, o.seed), o.camera,
+  WriteModelFolder(building,
+                   scenario,
+                   ScenarioPose(scenario, 0.0, o.seed),
+                   o.camera,
                    (fs::path(folder) / "model").string());
   std::ofstream(fs::path(folder) / "scenario.json")
       << DescribeRun(o, scenario, frames, building).dump(2) << '\n';
@@ -140,14 +168,14 @@ GenerationReport GenerateSequence(const GeneratorOptions& o, const std::string& 
       const double offset = (k / (o.render.motion_blur_samples - 1.0) - 0.5) * o.exposure_s;
       exposure.push_back(ScenarioPose(scenario, t + offset, o.seed));
     }
-    const RenderedFrame frame =
-        renderer.Render(T_M_C, MixBits(o.seed * 1000003 + static_cast<uint64_t>(i)), false,
-                        exposure);
+    const RenderedFrame frame = renderer.Render(
+        T_M_C, MixBits(o.seed * 1000003 + static_cast<uint64_t>(i)), false, exposure);
     report.render_ms.push_back(MillisecondsSince(start));
     writer.Write(t_ns, frame.bgr, frame.depth_m);
     groundtruth.push_back({t_ns, T_M_C, Matrix6d::Zero()});
     report.frame_ms.push_back(MillisecondsSince(start));
-    if (progress) progress(i + 1, frames);
+    if (progress)
+      progress(i + 1, frames);
   }
   writer.WriteGroundTruth(groundtruth);
   report.frames = frames;

@@ -35,23 +35,32 @@ float ValueNoise(double a, double b, uint64_t seed) {
 
 struct Look {
   Eigen::Vector3f color;
-  float contrast;      // Amplitude of the fractal noise.
-  float blob_amount;   // How much the blobs darken.
+  float contrast;         // Amplitude of the fractal noise.
+  float blob_amount;      // How much the blobs darken.
   double base_frequency;  // Cycles per metre of the coarsest octave.
   int octaves;
 };
 
 Look LookOf(Material material) {
   switch (material) {
-    case Material::kWall: return {{0.86f, 0.82f, 0.74f}, 0.4f, 0.2f, 2.0, 7};
-    case Material::kFloor: return {{0.58f, 0.47f, 0.36f}, 0.5f, 0.25f, 2.0, 7};
-    case Material::kCeiling: return {{0.92f, 0.92f, 0.90f}, 0.5f, 0.3f, 1.0, 6};
-    case Material::kDoorLeaf: return {{0.50f, 0.31f, 0.17f}, 0.8f, 0.4f, 3.0, 6};
-    case Material::kDoorFrame: return {{0.30f, 0.31f, 0.36f}, 0.3f, 0.0f, 4.0, 4};
-    case Material::kSill: return {{0.16f, 0.16f, 0.16f}, 0.2f, 0.0f, 4.0, 3};
-    case Material::kPlainWall: return {{0.80f, 0.80f, 0.78f}, 0.03f, 0.0f, 0.5, 2};
-    case Material::kPlainFloor: return {{0.50f, 0.50f, 0.50f}, 0.03f, 0.0f, 0.5, 2};
-    case Material::kPlainCeiling: return {{0.90f, 0.90f, 0.90f}, 0.03f, 0.0f, 0.5, 2};
+    case Material::kWall:
+      return {{0.86f, 0.82f, 0.74f}, 0.4f, 0.2f, 2.0, 7};
+    case Material::kFloor:
+      return {{0.58f, 0.47f, 0.36f}, 0.5f, 0.25f, 2.0, 7};
+    case Material::kCeiling:
+      return {{0.92f, 0.92f, 0.90f}, 0.5f, 0.3f, 1.0, 6};
+    case Material::kDoorLeaf:
+      return {{0.50f, 0.31f, 0.17f}, 0.8f, 0.4f, 3.0, 6};
+    case Material::kDoorFrame:
+      return {{0.30f, 0.31f, 0.36f}, 0.3f, 0.0f, 4.0, 4};
+    case Material::kSill:
+      return {{0.16f, 0.16f, 0.16f}, 0.2f, 0.0f, 4.0, 3};
+    case Material::kPlainWall:
+      return {{0.80f, 0.80f, 0.78f}, 0.03f, 0.0f, 0.5, 2};
+    case Material::kPlainFloor:
+      return {{0.50f, 0.50f, 0.50f}, 0.03f, 0.0f, 0.5, 2};
+    case Material::kPlainCeiling:
+      return {{0.90f, 0.90f, 0.90f}, 0.03f, 0.0f, 0.5, 2};
   }
   return {{0.5f, 0.5f, 0.5f}, 0.0f, 0.0f, 1.0, 1};
 }
@@ -63,8 +72,10 @@ float SmoothStep(float edge0, float edge1, float x) {
 
 }  // namespace
 
-Eigen::Vector3f SurfaceTexture::Albedo(Material material, const Eigen::Vector3d& p,
-                                       const Eigen::Vector3d& n, double footprint_m) const {
+Eigen::Vector3f SurfaceTexture::Albedo(Material material,
+                                       const Eigen::Vector3d& p,
+                                       const Eigen::Vector3d& n,
+                                       double footprint_m) const {
   // Surface coordinates: drop the normal's dominant axis (every surface here is axis-aligned).
   int axis = 0;
   n.cwiseAbs().maxCoeff(&axis);
@@ -99,9 +110,10 @@ Eigen::Vector3f SurfaceTexture::Albedo(Material material, const Eigen::Vector3d&
   if (look.blob_amount > 0.0f) {
     // Blobs: a thresholded noise field at ~8 cm scale, edge width anti-aliased to the footprint.
     constexpr double kBlobFrequency = 12.0;
-    const float field = 0.65f * ValueNoise(a * kBlobFrequency, b * kBlobFrequency, surface_seed ^ 0xB10B) +
-                        0.35f * ValueNoise(a * 2.3 * kBlobFrequency, b * 2.3 * kBlobFrequency,
-                                           surface_seed ^ 0xB10C);
+    const float field =
+        0.65f * ValueNoise(a * kBlobFrequency, b * kBlobFrequency, surface_seed ^ 0xB10B) +
+        0.35f *
+            ValueNoise(a * 2.3 * kBlobFrequency, b * 2.3 * kBlobFrequency, surface_seed ^ 0xB10C);
     const float width = std::max(0.02f, static_cast<float>(footprint_m * kBlobFrequency));
     shade *= 1.0f - look.blob_amount * SmoothStep(0.66f - width, 0.66f + width, field);
   }

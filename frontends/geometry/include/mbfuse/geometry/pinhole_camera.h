@@ -41,8 +41,8 @@ struct PinholeCamera {
 /// Kinect v1 / Xtion-like intrinsics at 640x480 (the ROS default 525 px focal length).
 PinholeCamera KinectCamera();
 
-/// Throws std::invalid_argument naming what is wrong if the camera is unusable (non-positive size or
-/// focal length, non-finite values, non-positive depth scale).
+/// Throws std::invalid_argument naming what is wrong if the camera is unusable (non-positive size
+/// or focal length, non-finite values, non-positive depth scale).
 void ValidateCamera(const PinholeCamera& camera, const std::string& where);
 
 /// Reads and writes `camera.yaml` (OpenCV FileStorage YAML): image_width, image_height, fx, fy, cx,

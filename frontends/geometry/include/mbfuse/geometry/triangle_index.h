@@ -28,8 +28,10 @@ struct ClosestPoint {
 };
 
 /// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
-Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p,
+                                       const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c);
 
 /// One bounding-volume hierarchy (Embree) over a mesh's triangles that answers both ray casts (the
 /// renderer) and closest-point queries (cloud-to-mesh distance). Built once; queries are const and
@@ -42,13 +44,17 @@ class TriangleIndex {
   TriangleIndex(const TriangleIndex&) = delete;
   TriangleIndex& operator=(const TriangleIndex&) = delete;
 
-  RayHit Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+  RayHit Intersect(const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& direction,
                    double max_distance = std::numeric_limits<double>::infinity()) const;
 
   /// Casts 8 rays from one origin (directions given column-wise); out-of-range lanes are masked by
   /// `count` (1..8). Several times faster than 8 single casts for coherent camera rays.
-  void Intersect8(const Eigen::Vector3d& origin, const Eigen::Matrix<double, 3, 8>& directions,
-                  int count, double max_distance, RayHit hits[8]) const;
+  void Intersect8(const Eigen::Vector3d& origin,
+                  const Eigen::Matrix<double, 3, 8>& directions,
+                  int count,
+                  double max_distance,
+                  RayHit hits[8]) const;
 
   /// The closest point within max_distance (not found if none is that close).
   ClosestPoint Closest(const Eigen::Vector3d& p,

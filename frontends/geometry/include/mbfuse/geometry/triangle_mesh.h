@@ -10,8 +10,8 @@
 
 namespace mbfuse {
 
-/// An indexed triangle mesh (a "TIN"). Triangles are wound counter-clockwise seen from the side their
-/// normal points to; for a building model that is the walkable side.
+/// An indexed triangle mesh (a "TIN"). Triangles are wound counter-clockwise seen from the side
+/// their normal points to; for a building model that is the walkable side.
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<int, 3>> triangles;
@@ -35,8 +35,8 @@ struct PointCloud {
 /// count is wrong. `where` names the source in the message.
 void ValidateMesh(const TriangleMesh& mesh, const std::string& where);
 
-/// Reads a mesh from PLY (ascii or binary little-endian; polygons are fan-triangulated; a "label" or
-/// "material" face property becomes the labels) or OBJ ("v" and "f" lines). Throws
+/// Reads a mesh from PLY (ascii or binary little-endian; polygons are fan-triangulated; a "label"
+/// or "material" face property becomes the labels) or OBJ ("v" and "f" lines). Throws
 /// std::runtime_error naming the file (and the line for text formats) on missing or garbled input.
 TriangleMesh ReadMesh(const std::string& path);
 /// Writes binary little-endian PLY with a per-face "label" property when labels are present.

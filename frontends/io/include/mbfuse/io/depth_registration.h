@@ -12,7 +12,9 @@ namespace mbfuse {
 /// `color_camera`, given T_color_depth (p_color = T_color_depth * p_depth): each depth pixel is
 /// lifted to 3D, moved and splatted to its nearest colour pixel, the nearest surface winning.
 /// Colour pixels that receive nothing get 0. Distortion is ignored (both cameras must be pinhole).
-cv::Mat RegisterDepth(const cv::Mat& depth_m, const PinholeCamera& depth_camera,
-                      const Pose3& T_color_depth, const PinholeCamera& color_camera);
+cv::Mat RegisterDepth(const cv::Mat& depth_m,
+                      const PinholeCamera& depth_camera,
+                      const Pose3& T_color_depth,
+                      const PinholeCamera& color_camera);
 
 }  // namespace mbfuse

@@ -23,8 +23,8 @@ PinholeCamera ReadVispCameraXml(const std::string& path, int width, int height);
 
 /// ViSP's `mbt-depth/Castle-simu` layout (package visp-images-data): Images/Image_%04d.pgm,
 /// Depth/Depth_%04d.bin (2/65535 m per unit), CameraPose/Camera_%03d.txt (cMo, the colour camera),
-/// Config/chateau.xml (intrinsics). Ground truth T_M_C = cMo^-1. The depth is rendered from a camera
-/// 5 cm to the colour camera's right and is registered to the colour camera on reading. The
+/// Config/chateau.xml (intrinsics). Ground truth T_M_C = cMo^-1. The depth is rendered from a
+/// camera 5 cm to the colour camera's right and is registered to the colour camera on reading. The
 /// sequence has no stamps: frames are stamped at `rate_hz` from t = 0.
 class VispCastleSequence final : public FrameSource {
  public:
@@ -54,7 +54,9 @@ class VispCastleSequence final : public FrameSource {
 /// missing, intrinsics from a ViSP tracker XML, stamped at rate_hz. Depth is all zero (none).
 class VispImageSequence final : public FrameSource {
  public:
-  VispImageSequence(const std::string& pattern, int first_index, const std::string& camera_xml,
+  VispImageSequence(const std::string& pattern,
+                    int first_index,
+                    const std::string& camera_xml,
                     double rate_hz = 30.0);
   FrameResult Next() override;
   const PinholeCamera& camera() const override { return camera_; }

@@ -23,7 +23,9 @@ struct VisibleEdge {
 /// Edges of the faces turned towards the camera at T_M_C, clipped at z = near_m (so nothing behind
 /// the camera is ever projected) and to the image; occlusion is ignored. For visibility checks,
 /// information matrices and overlays.
-std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model, const PinholeCamera& camera, double near_m,
+std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
+                                      const PinholeCamera& camera,
+                                      double near_m,
                                       const Pose3& T_M_C);
 
 }  // namespace mbfuse

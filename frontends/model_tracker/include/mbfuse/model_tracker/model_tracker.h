@@ -46,7 +46,8 @@ struct ModelTrackerOptions {
   int depth_sampling_step_px = 4;  ///< Dense depth: every n-th pixel (ViSP default 2).
 
   // Validity: a frame is "no measurement" unless all of these hold.
-  double min_visible_model_px = 150.0;  ///< Total projected length of model edges at the start pose.
+  double min_visible_model_px =
+      150.0;  ///< Total projected length of model edges at the start pose.
   int min_edge_features = 40;
   double max_projection_error_deg = 35.0;  ///< Absolute ceiling (45 = random alignment).
   /// Above the sequence's own baseline (25th percentile of the last accepted frames) by more.
@@ -78,26 +79,26 @@ enum class TrackStatus {
   kValid,
   kNotInitialized,
   kModelNotInView,
-  kLost,              ///< ViSP threw (too few features, rank deficiency, ...).
+  kLost,  ///< ViSP threw (too few features, rank deficiency, ...).
   kNonFinitePose,
   kTooFewFeatures,
-  kProjectionError,   ///< Edges do not fit the image well enough.
+  kProjectionError,  ///< Edges do not fit the image well enough.
   kJump,
-  kDegenerate,        ///< The visible model does not pin the pose down (see max_sigma_*).
-  kBadInput,          ///< Frame of the wrong size or type.
+  kDegenerate,  ///< The visible model does not pin the pose down (see max_sigma_*).
+  kBadInput,    ///< Frame of the wrong size or type.
 };
 const char* ToString(TrackStatus status);
 
 struct TrackResult {
   TrackStatus status = TrackStatus::kNotInitialized;
-  std::string reason;                 ///< Human-readable detail for anything but kValid.
-  std::optional<AbsolutePose> pose;   ///< Set when valid: T_M_C with its covariance.
-  Pose3 tracked_T_M_C;                ///< What ViSP ended at (also when rejected), for diagnostics.
+  std::string reason;                ///< Human-readable detail for anything but kValid.
+  std::optional<AbsolutePose> pose;  ///< Set when valid: T_M_C with its covariance.
+  Pose3 tracked_T_M_C;               ///< What ViSP ended at (also when rejected), for diagnostics.
   double projection_error_deg = 90.0;
-  double baseline_deg = 0.0;          ///< The running baseline the error was judged against.
+  double baseline_deg = 0.0;  ///< The running baseline the error was judged against.
   int edge_features = 0;
   int depth_features = 0;
-  bool reinitialized = false;         ///< Started from initFromPose (after a failure) this frame.
+  bool reinitialized = false;  ///< Started from initFromPose (after a failure) this frame.
   double time_ms = 0.0;
 
   bool valid() const { return status == TrackStatus::kValid; }
@@ -109,7 +110,8 @@ struct TrackResult {
 class ModelTracker {
  public:
   /// Throws std::runtime_error naming the file if the model cannot be loaded.
-  ModelTracker(const std::string& model_path, const PinholeCamera& camera,
+  ModelTracker(const std::string& model_path,
+               const PinholeCamera& camera,
                const ModelTrackerOptions& options = {});
   ~ModelTracker();
   ModelTracker(const ModelTracker&) = delete;
@@ -120,7 +122,8 @@ class ModelTracker {
   /// Initialises from >= 4 2D-3D correspondences (pixels u,v of model points), as a user clicking
   /// the first door does; returns the pose found. Throws std::invalid_argument for fewer than 4
   /// points or mismatched lists, std::runtime_error if ViSP finds no pose.
-  Pose3 InitFromPoints(const RgbdFrame& frame, const std::vector<Eigen::Vector3d>& points_M,
+  Pose3 InitFromPoints(const RgbdFrame& frame,
+                       const std::vector<Eigen::Vector3d>& points_M,
                        const std::vector<Eigen::Vector2d>& pixels);
 
   /// Tracks one frame, starting from `hint_T_M_C` (the estimator's prediction, the paper's

@@ -16,15 +16,15 @@ struct OdometryOptions {
   // Features and matching.
   std::string features = "orb";  ///< "orb" (default, as RGBDSLAM v2) or "sift" (the paper's).
   int max_features = 1000;
-  double ratio = 0.8;            ///< Lowe's ratio test on the two nearest descriptors.
-  double min_depth_m = 0.3;      ///< Keypoints without depth in [min, max] are not used.
+  double ratio = 0.8;        ///< Lowe's ratio test on the two nearest descriptors.
+  double min_depth_m = 0.3;  ///< Keypoints without depth in [min, max] are not used.
   double max_depth_m = 6.0;
   // Motion: RANSAC on 3D-3D matches, then Ceres on reprojection + depth errors.
   int ransac_iterations = 200;
-  double inlier_px = 3.0;        ///< Reprojection gate of an inlier (and 3 sigma_z in depth).
+  double inlier_px = 3.0;  ///< Reprojection gate of an inlier (and 3 sigma_z in depth).
   int min_inliers = 20;
-  uint64_t seed = 1;             ///< RANSAC sampling; results are deterministic for a seed.
-  double pixel_sigma = 1.0;      ///< Keypoint position noise, px.
+  uint64_t seed = 1;         ///< RANSAC sampling; results are deterministic for a seed.
+  double pixel_sigma = 1.0;  ///< Keypoint position noise, px.
   double depth_sigma_coefficient = 1.425e-3;  ///< sigma_z = c z^2 + floor (Kinect).
   double depth_sigma_floor_m = 0.002;
   // Covariance: the refinement's (J^T W J)^-1 times the a-posteriori variance factor, times this
@@ -38,11 +38,11 @@ struct OdometryOptions {
   /// After this many failed frames in a row the chain restarts from the current frame.
   int max_failures_in_a_row = 15;
   // Keyframes and small loop closures.
-  int keyframes = 10;            ///< The paper kept 10.
+  int keyframes = 10;  ///< The paper kept 10.
   double keyframe_distance_m = 0.3;
   double keyframe_angle_deg = 15.0;
-  int loop_every_n_frames = 5;   ///< Try closures on every n-th successful frame...
-  int max_loop_candidates = 2;   ///< ...against at most this many keyframes...
+  int loop_every_n_frames = 5;             ///< Try closures on every n-th successful frame...
+  int max_loop_candidates = 2;             ///< ...against at most this many keyframes...
   double loop_candidate_distance_m = 2.0;  ///< ...that odometry says are this close.
   double loop_candidate_angle_deg = 45.0;
 };
@@ -52,8 +52,8 @@ struct OdometryResult {
   std::optional<RelativePose> odometry;
   /// Extra relative poses from older keyframes to this frame (for Fuser::AddLoopClosure).
   std::vector<RelativePose> loop_closures;
-  std::string failure;           ///< Why there is no odometry (empty when there is).
-  bool restarted = false;        ///< The chain restarted at this frame after repeated failures.
+  std::string failure;     ///< Why there is no odometry (empty when there is).
+  bool restarted = false;  ///< The chain restarted at this frame after repeated failures.
   int matches = 0;
   int inliers = 0;
   double time_ms = 0.0;
@@ -76,7 +76,9 @@ std::unique_ptr<RgbdOdometry> MakeFeatureOdometry(const PinholeCamera& camera,
 /// OpenCV contrib's dense odometry for comparison: "rgbd" (RgbdOdometry, photometric), "icp"
 /// (ICPOdometry) or "rgbd_icp". It gives no covariance of its own: a fixed diagonal one
 /// (sigma_m, sigma_rad per frame) is reported. No loop closures.
-std::unique_ptr<RgbdOdometry> MakeDenseOdometry(const PinholeCamera& camera, const std::string& kind,
-                                                double sigma_m = 0.005, double sigma_rad = 0.003);
+std::unique_ptr<RgbdOdometry> MakeDenseOdometry(const PinholeCamera& camera,
+                                                const std::string& kind,
+                                                double sigma_m = 0.005,
+                                                double sigma_rad = 0.003);
 
 }  // namespace mbfuse

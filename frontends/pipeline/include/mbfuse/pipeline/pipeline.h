@@ -40,9 +40,9 @@ struct PipelineFrame {
   std::optional<PoseEstimate> estimate;  ///< The estimate at this frame's stamp, if there is one.
   bool odometry_ok = false;
   std::string odometry_failure;
-  TrackResult track;                     ///< status kNotInitialized when the tracker did not run.
-  bool tracked = false;                  ///< Whether the tracker ran this frame.
-  std::optional<Verdict> verdict;        ///< The fuser's verdict on the tracker's pose.
+  TrackResult track;               ///< status kNotInitialized when the tracker did not run.
+  bool tracked = false;            ///< Whether the tracker ran this frame.
+  std::optional<Verdict> verdict;  ///< The fuser's verdict on the tracker's pose.
   int loop_closures_accepted = 0;
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0;
 };
@@ -52,11 +52,14 @@ struct PipelineFrame {
 class Pipeline {
  public:
   /// Throws std::invalid_argument for an unknown mode, std::runtime_error if the model cannot load.
-  Pipeline(const std::string& model_path, const PinholeCamera& camera, const PipelineOptions& options);
+  Pipeline(const std::string& model_path,
+           const PinholeCamera& camera,
+           const PipelineOptions& options);
   ~Pipeline();
 
   /// Sets how the first frame initialises the tracker (before the first Process()).
-  void SetInitialization(InitMode mode, const std::vector<Eigen::Vector3d>& points_M = {},
+  void SetInitialization(InitMode mode,
+                         const std::vector<Eigen::Vector3d>& points_M = {},
                          const std::vector<Eigen::Vector2d>& pixels = {},
                          const std::optional<Pose3>& pose = std::nullopt);
 

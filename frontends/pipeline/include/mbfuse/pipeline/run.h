@@ -22,7 +22,7 @@ struct RunOptions {
 };
 
 struct RunOutput {
-  nlohmann::json report;              ///< DESIGN.md's report.json keys (and more).
+  nlohmann::json report;                ///< DESIGN.md's report.json keys (and more).
   std::vector<StampedPose> trajectory;  ///< Best estimates (what trajectory.txt holds).
   std::vector<StampedPose> online;      ///< The estimate each frame had when it was processed.
 };
@@ -31,7 +31,8 @@ struct RunOutput {
 /// with a model/ folder). Throws std::runtime_error with one clear message when the sequence, its
 /// model or its initialisation files are unusable; single bad frames are skipped and counted.
 /// `progress(done, total)` is called after every frame.
-RunOutput RunSequence(const std::string& folder, const RunOptions& options,
+RunOutput RunSequence(const std::string& folder,
+                      const RunOptions& options,
                       const std::function<void(int, int)>& progress = {});
 
 /// Parses a mode-independent init name: "points", "groundtruth".

@@ -35,8 +35,8 @@ struct DepthNoiseOptions {
 };
 
 struct RenderOptions {
-  bool noise = true;              ///< Off: ideal colour and exact depth (for tests).
-  double image_noise_sigma = 2.0; ///< Gaussian noise on each 8-bit channel.
+  bool noise = true;               ///< Off: ideal colour and exact depth (for tests).
+  double image_noise_sigma = 2.0;  ///< Gaussian noise on each 8-bit channel.
   DepthNoiseOptions depth;
   /// Motion blur: average this many renders spread over the exposure (1 = none).
   int motion_blur_samples = 1;
@@ -57,9 +57,11 @@ class Renderer {
  public:
   Renderer(const Building& building, const PinholeCamera& camera, const RenderOptions& options);
 
-  /// Renders the view from T_M_C. `exposure_poses` (optional) are poses spread over the exposure for
-  /// motion blur; depth always comes from T_M_C. `seed` drives every noise draw of this frame.
-  RenderedFrame Render(const Pose3& T_M_C, uint64_t seed, bool with_triangle_ids = false,
+  /// Renders the view from T_M_C. `exposure_poses` (optional) are poses spread over the exposure
+  /// for motion blur; depth always comes from T_M_C. `seed` drives every noise draw of this frame.
+  RenderedFrame Render(const Pose3& T_M_C,
+                       uint64_t seed,
+                       bool with_triangle_ids = false,
                        const std::vector<Pose3>& exposure_poses = {}) const;
 
   const PinholeCamera& camera() const { return camera_; }

@@ -25,7 +25,8 @@ struct Scenario {
   std::string name;
   std::string description;
   std::vector<PathKey> keys;
-  int init_door = 0;  ///< The door in view in the first frame (the one a user clicks to initialise).
+  int init_door =
+      0;  ///< The door in view in the first frame (the one a user clicks to initialise).
   double shake_m = 0.004;
   double shake_deg = 0.4;
 

@@ -33,18 +33,24 @@ struct GenerationReport {
 /// The model files of a scene, as DESIGN.md's sequence folder holds them in model/: building.ply
 /// (the triangle mesh, labels = materials), building.cao (ViSP wireframe), door.init (3D corners of
 /// the scenario's first door, ViSP's initClick format) and door.2d.txt (their pixels in frame 0).
-void WriteModelFolder(const Building& building, const Scenario& scenario, const Pose3& T_M_C0,
-                      const PinholeCamera& camera, const std::string& model_folder);
+void WriteModelFolder(const Building& building,
+                      const Scenario& scenario,
+                      const Pose3& T_M_C0,
+                      const PinholeCamera& camera,
+                      const std::string& model_folder);
 
 /// Pixel positions of a door's corners seen from T_M_C; throws std::logic_error if a corner is
 /// behind the camera, outside the image or hidden (a scenario whose first frame cannot be clicked).
-std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building, const Door& door,
-                                                const Pose3& T_M_C, const PinholeCamera& camera);
+std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building,
+                                                const Door& door,
+                                                const Pose3& T_M_C,
+                                                const PinholeCamera& camera);
 
 /// Renders a scenario into `folder` (TUM layout, DESIGN.md): rgb/ depth/ rgb.txt depth.txt
 /// groundtruth.txt camera.yaml model/ scenario.json. Frame i is stamped i / rate_hz seconds (whole
 /// microseconds). `progress(done, total)` is called after each frame.
-GenerationReport GenerateSequence(const GeneratorOptions& options, const std::string& folder,
+GenerationReport GenerateSequence(const GeneratorOptions& options,
+                                  const std::string& folder,
                                   const std::function<void(int, int)>& progress = {});
 
 /// Stamp of frame i at rate_hz, rounded to whole microseconds (so text files round-trip exactly).

@@ -17,15 +17,17 @@ class SurfaceTexture {
 
   /// Linear RGB albedo in [0, 1] at point p_M of an axis-aligned surface with normal n_M, for a
   /// pixel footprint of `footprint_m` metres on the surface.
-  Eigen::Vector3f Albedo(Material material, const Eigen::Vector3d& p_M, const Eigen::Vector3d& n_M,
+  Eigen::Vector3f Albedo(Material material,
+                         const Eigen::Vector3d& p_M,
+                         const Eigen::Vector3d& n_M,
                          double footprint_m) const;
 
  private:
   uint64_t seed_;
 };
 
-/// Simple shading: albedo x (ambient + diffuse |n . l|) with one fixed light direction, so that walls
-/// of different orientation (and door jambs against their wall) differ in brightness.
+/// Simple shading: albedo x (ambient + diffuse |n . l|) with one fixed light direction, so that
+/// walls of different orientation (and door jambs against their wall) differ in brightness.
 float Shade(const Eigen::Vector3d& n_M);
 
 }  // namespace mbfuse
