@@ -81,3 +81,8 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc)
   target_link_libraries(pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(mapping_test LABEL unit SOURCES frontends/mapping_test.cc)
+  target_link_libraries(mapping_test PRIVATE mbfuse::mapping mbfuse::sim)
+endif()

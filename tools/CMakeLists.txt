@@ -3,7 +3,8 @@ target_link_libraries(mbfuse_gen PRIVATE mbfuse::sim mbfuse::evaluation CLI11::C
 mbfuse_set_warnings(mbfuse_gen)
 
 add_executable(mbfuse_run run/main.cc)
-target_link_libraries(mbfuse_run PRIVATE mbfuse::pipeline mbfuse::model mbfuse::evaluation CLI11::CLI11 opencv_core
+target_link_libraries(mbfuse_run PRIVATE mbfuse::pipeline mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
+  CLI11::CLI11 opencv_core
   opencv_imgproc opencv_imgcodecs opencv_videoio)
 mbfuse_set_warnings(mbfuse_run)
 
@@ -14,3 +15,7 @@ mbfuse_set_warnings(mbfuse_bench)
 add_executable(mbfuse_eval eval/main.cc)
 target_link_libraries(mbfuse_eval PRIVATE mbfuse::evaluation CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_eval)
+
+add_executable(mbfuse_c2m c2m/main.cc)
+target_link_libraries(mbfuse_c2m PRIVATE mbfuse::mapping mbfuse::geometry CLI11::CLI11 nlohmann_json::nlohmann_json)
+mbfuse_set_warnings(mbfuse_c2m)

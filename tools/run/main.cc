@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/mapping/point_map.h"
 #include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
@@ -54,6 +57,14 @@ int main(int argc, char** argv) {
          "(green: tracker valid this frame, orange: odometry only)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--video", video, "Write the same overlays for every frame to this MJPG .avi");
+  bool map = false;
+  int map_every = 5;
+  mbfuse::PointMapOptions map_options;
+  app.add_flag(
+      "--map", map, "Write <out>/cloud.ply: depth at the best estimates, in the model frame");
+  app.add_option("--map-every", map_every, "Map every n-th frame")->check(CLI::PositiveNumber);
+  app.add_option("--map-voxel", map_options.voxel_m, "Map voxel size, m")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "No progress bar");
   CLI11_PARSE(app, argc, argv);
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
@@ -132,6 +143,28 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "\n");
         });
     mbfuse::WriteTumTrajectory(out + "/trajectory.txt", result.trajectory);
+    if (map) {
+      // A second pass over the frames, at the best (smoothed) estimates rather than the online
+      // ones.
+      std::map<int64_t, mbfuse::Pose3> poses;
+      for (const auto& p : result.trajectory) poses[p.t_ns] = p.T_M_C;
+      mbfuse::PointMap point_map(map_options);
+      mbfuse::TumSequence frames(sequence);
+      for (mbfuse::FrameResult r = frames.Next(); r.status != mbfuse::FrameStatus::kEnd;
+           r = frames.Next()) {
+        if (r.status != mbfuse::FrameStatus::kFrame || r.frame.index % map_every != 0)
+          continue;
+        const auto it = poses.find(r.frame.t_ns);
+        if (it != poses.end())
+          point_map.Integrate(r.frame, it->second);
+      }
+      mbfuse::WritePointCloudPly(out + "/cloud.ply", point_map.Cloud());
+      std::printf("map: %d frames, %zu points (%zu dropped at the memory bound) in %s/cloud.ply\n",
+                  point_map.frames(),
+                  point_map.voxels(),
+                  point_map.dropped(),
+                  out.c_str());
+    }
     mbfuse::WriteTumTrajectory(out + "/online.txt", result.online);
     std::ofstream(out + "/report.json") << result.report.dump(2) << '\n';
     const auto& m = result.report["metrics"];
