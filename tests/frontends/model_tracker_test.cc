@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/io/visp_castle_sequence.h"
+#include "mbfuse/model/tin_to_polygon.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/temp_dir.h"
 
@@ -185,6 +186,34 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
   EXPECT_GT(invalid, 10);  // About 3-10 s: the door is out of view, no pose is claimed.
   EXPECT_GT(reacquired_at, 8.0);
   EXPECT_LT(reacquired_at, 11.0);
+}
+
+TEST(ModelTrackerTest, TracksWithTheModelConvertedFromTheMesh) {
+  // The paper's 2.3 round trip: triangle mesh -> tin2poly -> .cao / .wrl -> ViSP loads and tracks.
+  // Measured limit: the converted model also holds the door recesses' back edges, which project
+  // within pixels of the opening edges, and from the exact pose ViSP settles 9-13 cm away (the
+  // hand-made wireframe: 1.8 cm), so the jump gate is opened for this check.
+  TempDir dir;
+  const Building building = MakeBuilding();
+  const PolygonModel converted = TinToPolygon(building.mesh);
+  WriteCao(dir / "converted.cao", converted);
+  WriteWrl(dir / "converted.wrl", converted);
+  RenderOptions render;
+  render.noise = false;
+  const Renderer renderer(building, KinectCamera(), render);
+  const Pose3 truth = ScenarioPose(MakeScenario("door_sweep", building), 0.0, 1);
+  const RgbdFrame frame = Render(renderer, truth);
+  ModelTrackerOptions open_gate;
+  open_gate.max_jump_m = 0.2;
+  for (const char* file : {"converted.cao", "converted.wrl"}) {
+    SCOPED_TRACE(file);
+    ModelTracker tracker(dir / file, KinectCamera(), open_gate);
+    tracker.InitFromPose(frame, truth);
+    EXPECT_GE(tracker.ProjectedModel(truth).size(), 10u);
+    const TrackResult result = tracker.Track(frame, truth);
+    ASSERT_TRUE(result.valid()) << ToString(result.status) << ": " << result.reason;
+    EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.15);
+  }
 }
 
 TEST(ModelTrackerTest, TracksVispsCastleSequence) {
