@@ -56,7 +56,7 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
   mbfuse_add_test_suite(openni2_test LABEL unit SOURCES frontends/openni2_test.cc)
-  target_include_directories(openni2_test PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
+  target_include_directories(openni2_test SYSTEM PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
   target_link_libraries(openni2_test PRIVATE mbfuse::openni2 ${MBFUSE_OPENNI2_LIBRARIES})
 endif()
 

@@ -13,7 +13,7 @@ if(OPENNI2_FOUND)
   mbfuse_add_library(openni2 src/openni2_source.cc)
   # Plain library name and include path (not an imported target) so the exported package needs
   # nothing but the library itself.
-  target_include_directories(mbfuse_openni2 PRIVATE ${OPENNI2_INCLUDE_DIRS})
+  target_include_directories(mbfuse_openni2 SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIRS})
   target_link_libraries(mbfuse_openni2 PUBLIC mbfuse::io PRIVATE ${OPENNI2_LIBRARIES} opencv_imgproc)
   set(MBFUSE_HAVE_OPENNI2 ON CACHE INTERNAL "OpenNI2 support is built")
   set(MBFUSE_OPENNI2_INCLUDE_DIRS "${OPENNI2_INCLUDE_DIRS}" CACHE INTERNAL "")

@@ -39,7 +39,7 @@ TEST(CloudToMeshTest, MatchesBruteForceOnRandomMeshes) {
   for (size_t i = 0; i < points.size(); ++i) {
     double best = std::numeric_limits<double>::infinity();
     int best_triangle = -1;
-    Eigen::Vector3d best_point;
+    Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
       const auto& tri = mesh.triangles[t];
       const Eigen::Vector3d q =
@@ -56,7 +56,9 @@ TEST(CloudToMeshTest, MatchesBruteForceOnRandomMeshes) {
     }
     EXPECT_NEAR(std::abs(result.distances[i]), best, 1e-12);
     const double side = (points[i] - best_point).dot(mesh.Normal(static_cast<size_t>(best_triangle)));
-    if (std::abs(side) > 1e-9) EXPECT_EQ(result.distances[i] < 0, side < 0) << i;
+    if (std::abs(side) > 1e-9) {
+      EXPECT_EQ(result.distances[i] < 0, side < 0) << i;
+    }
   }
 }
 

@@ -36,7 +36,7 @@ double RotationErrorDeg(const Pose3& a, const Pose3& b) {
 }
 
 TEST_F(OdometryTest, RecoversAKnownMotionWithAnHonestCovariance) {
-  for (const std::string& features : {"orb", "sift"}) {
+  for (const char* features : {"orb", "sift"}) {
     SCOPED_TRACE(features);
     OdometryOptions options;
     options.features = features;

@@ -33,7 +33,7 @@ class PipelineTest : public ::testing::Test {
 std::string* PipelineTest::folder_ = nullptr;
 
 TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
-  for (const std::string& mode : {"model", "odometry", "reset", "ekf", "smoothing", "batch"}) {
+  for (const char* mode : {"model", "odometry", "reset", "ekf", "smoothing", "batch"}) {
     SCOPED_TRACE(mode);
     RunOptions options;
     options.pipeline.mode = mode;

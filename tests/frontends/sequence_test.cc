@@ -60,7 +60,7 @@ TEST(SequenceTest, WireframeProjectedWithGroundTruthLandsOnTheRenderedDoorEdges)
   RenderOptions options;
   options.noise = false;
   const Renderer renderer(building, camera, options);
-  for (const std::string& name : {"door_sweep", "hallway"}) {
+  for (const char* name : {"door_sweep", "hallway"}) {
     SCOPED_TRACE(name);
     const Pose3 pose = ScenarioPose(MakeScenario(name, building), 0.0, 1);
     const cv::Mat image = renderer.Render(pose, 1).bgr;
@@ -78,7 +78,7 @@ TEST(SequenceTest, WireframeProjectedWithGroundTruthLandsOnTheRenderedDoorEdges)
     EXPECT_LT(std::abs(mean), 0.25);
     EXPECT_LE(Percentile(magnitudes, 50), 0.5);
     EXPECT_LE(Percentile(magnitudes, 95), 0.75);
-    RecordProperty(name + "_edge_offset_px_median_p95",
+    RecordProperty(std::string(name) + "_edge_offset_px_median_p95",
                    std::to_string(Percentile(magnitudes, 50)) + " " +
                        std::to_string(Percentile(magnitudes, 95)));
     // The check can fail: the same model 2 cm to the side is pixels off.

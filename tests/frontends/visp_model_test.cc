@@ -80,7 +80,7 @@ TEST(VispModelTest, TrackerLoadsTheCaoAndProjectsItOntoTheRenderedEdges) {
   RenderOptions options;
   options.noise = false;
   const Renderer renderer(building, camera, options);
-  for (const std::string& name : {"door_sweep", "hallway"}) {
+  for (const char* name : {"door_sweep", "hallway"}) {
     SCOPED_TRACE(name);
     const Pose3 pose = ScenarioPose(MakeScenario(name, building), 0.0, 1);
     const cv::Mat image = renderer.Render(pose, 1).bgr;
