@@ -3,7 +3,8 @@
 # sequences (once; they are kept), and run the whole pipeline on them in every online mode with
 # mbfuse_bench: model tracker alone, odometry, reset (the paper), ekf, smoothing (ours). Prints the
 # table; results.md / results.json and per-run trajectories go to ${OUT_DIR:-out/main_job}/bench.
-# Extra arguments go to mbfuse_bench (see its --help), e.g. --modes reset,smoothing.
+# MODES=reset,smoothing picks the modes; extra arguments go to mbfuse_bench (see its --help),
+# e.g. --tracker-every 5.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_dependencies.sh
@@ -16,4 +17,4 @@ for scenario in hallway door_sweep; do
   fi
 done
 "$build"/tools/mbfuse_bench --sequences "$out/data/hallway" "$out/data/door_sweep" \
-  --modes model,odometry,reset,ekf,smoothing --out "$out/bench" "$@"
+  --modes "${MODES:-model,odometry,reset,ekf,smoothing}" --out "$out/bench" "$@"

@@ -15,3 +15,29 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     tools.mbfuse_bench.missing_sequence tools.mbfuse_eval.missing_files tools.mbfuse_c2m.missing_files
     tools.mbfuse_tin2poly.missing_mesh PROPERTIES LABELS unit WILL_FAIL TRUE)
 endif()
+
+# The tools end to end on a 20-frame rendered sequence: generate, run with a map, bench two
+# modes, evaluate, measure the map.
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  set(seq ${CMAKE_CURRENT_BINARY_DIR}/smoke_sequence)
+  set(runs ${CMAKE_CURRENT_BINARY_DIR}/smoke_runs)
+  add_test(NAME tools.smoke.generate COMMAND mbfuse_gen --scenario door_sweep --frames 20 --out ${seq} --quiet)
+  add_test(NAME tools.smoke.run COMMAND mbfuse_run --sequence ${seq} --mode smoothing --out ${runs}/run --map
+    --map-every 2 --overlay-every 10 --config ${PROJECT_SOURCE_DIR}/config/pipeline.yaml --quiet)
+  add_test(NAME tools.smoke.bench COMMAND mbfuse_bench --sequences ${seq} --modes reset,smoothing
+    --out ${runs}/bench --config ${PROJECT_SOURCE_DIR}/config/pipeline.yaml)
+  add_test(NAME tools.smoke.eval COMMAND mbfuse_eval --estimate ${runs}/run/trajectory.txt
+    --groundtruth ${seq}/groundtruth.txt --align se3)
+  add_test(NAME tools.smoke.c2m COMMAND mbfuse_c2m --cloud ${runs}/run/cloud.ply --mesh ${seq}/model/building.ply
+    --json ${runs}/c2m.json)
+  add_test(NAME tools.smoke.tin2poly COMMAND mbfuse_tin2poly --in ${seq}/model/building.ply --out ${runs}/b.cao)
+  set_tests_properties(tools.smoke.generate PROPERTIES FIXTURES_SETUP smoke_sequence LABELS slow)
+  set_tests_properties(tools.smoke.run PROPERTIES FIXTURES_REQUIRED smoke_sequence FIXTURES_SETUP smoke_run
+    LABELS slow PASS_REGULAR_EXPRESSION "availability 1.000")
+  set_tests_properties(tools.smoke.bench PROPERTIES FIXTURES_REQUIRED smoke_sequence LABELS slow
+    PASS_REGULAR_EXPRESSION "\\| smoothing \\|")
+  set_tests_properties(tools.smoke.eval tools.smoke.c2m PROPERTIES FIXTURES_REQUIRED "smoke_sequence;smoke_run"
+    LABELS slow)
+  set_tests_properties(tools.smoke.tin2poly PROPERTIES FIXTURES_REQUIRED smoke_sequence LABELS slow
+    PASS_REGULAR_EXPRESSION "regions")
+endif()

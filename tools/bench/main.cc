@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   try {
     // The file first, then whatever the command line set explicitly.
     mbfuse::MergePipelineConfig(
-        config, {app.count("--mode") > 0, app.count("--tracker-every") > 0, false}, &options);
+        config, {false, app.count("--tracker-every") > 0, false}, &options);
     if (config.empty() || app.count("--init"))
       options.init = mbfuse::ParseInitMode(init);
     nlohmann::json results = nlohmann::json::array();
