@@ -15,7 +15,8 @@ namespace {
 TriangleMesh UnitCube() {  // [0,1]^3, triangles wound outwards.
   TriangleMesh m;
   for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {
+      {0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.triangles.push_back({q[0], q[1], q[2]});
     m.triangles.push_back({q[0], q[2], q[3]});
@@ -29,7 +30,8 @@ TEST(CloudToMeshTest, MatchesBruteForceOnRandomMeshes) {
   TriangleMesh mesh;
   for (int i = 0; i < 200; ++i) {
     const Eigen::Vector3d c(u(rng), u(rng), u(rng));
-    for (int k = 0; k < 3; ++k) mesh.vertices.push_back(c + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    for (int k = 0; k < 3; ++k)
+      mesh.vertices.push_back(c + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
     mesh.triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
   }
   std::vector<Eigen::Vector3d> points(2000);
@@ -42,8 +44,8 @@ TEST(CloudToMeshTest, MatchesBruteForceOnRandomMeshes) {
     Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
       const auto& tri = mesh.triangles[t];
-      const Eigen::Vector3d q =
-          ClosestPointOnTriangle(points[i], mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
+      const Eigen::Vector3d q = ClosestPointOnTriangle(
+          points[i], mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
       if ((q - points[i]).norm() < best) {
         best = (q - points[i]).norm();
         best_triangle = static_cast<int>(t);
@@ -55,7 +57,8 @@ TEST(CloudToMeshTest, MatchesBruteForceOnRandomMeshes) {
       continue;
     }
     EXPECT_NEAR(std::abs(result.distances[i]), best, 1e-12);
-    const double side = (points[i] - best_point).dot(mesh.Normal(static_cast<size_t>(best_triangle)));
+    const double side =
+        (points[i] - best_point).dot(mesh.Normal(static_cast<size_t>(best_triangle)));
     if (std::abs(side) > 1e-9) {
       EXPECT_EQ(result.distances[i] < 0, side < 0) << i;
     }

@@ -54,8 +54,10 @@ TEST(TinToPolygonTest, TheGeneratorsMeshGivesBackItsWireframeEdgesAndPlanarOrien
       for (int v : building.mesh.triangles[t]) {
         double best = 1e9;
         for (size_t k = 0; k < face.size(); ++k) {
-          best = std::min(best, DistanceToSegment(building.mesh.vertices[v], model.points[face[k]],
-                                                  model.points[face[(k + 1) % face.size()]]));
+          best = std::min(best,
+                          DistanceToSegment(building.mesh.vertices[v],
+                                            model.points[face[k]],
+                                            model.points[face[(k + 1) % face.size()]]));
         }
         on_outline = on_outline && best < 1e-9;
       }

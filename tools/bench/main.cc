@@ -62,8 +62,7 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   try {
     // The file first, then whatever the command line set explicitly.
-    mbfuse::MergePipelineConfig(
-        config, {false, app.count("--tracker-every") > 0, false}, &options);
+    mbfuse::MergePipelineConfig(config, {false, app.count("--tracker-every") > 0, false}, &options);
     if (config.empty() || app.count("--init"))
       options.init = mbfuse::ParseInitMode(init);
     nlohmann::json results = nlohmann::json::array();

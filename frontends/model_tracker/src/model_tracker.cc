@@ -170,9 +170,9 @@ struct ModelTracker::Impl {
   std::vector<std::array<Eigen::Vector2d, 2>> Project(const Pose3& T_M_C) {
     std::vector<std::array<Eigen::Vector2d, 2>> segments;
     const auto display = tracker->getModelForDisplay(static_cast<unsigned>(camera.width),
-                                                   static_cast<unsigned>(camera.height),
-                                                   ToVisp(T_M_C.Inverse()),
-                                                   cam);
+                                                     static_cast<unsigned>(camera.height),
+                                                     ToVisp(T_M_C.Inverse()),
+                                                     cam);
     for (const std::vector<double>& item : display) {
       if (item.size() == 5 && item[0] == 0) {  // A line: {0, i1, j1, i2, j2} (i = row).
         segments.push_back({Eigen::Vector2d(item[2], item[1]), Eigen::Vector2d(item[4], item[3])});
