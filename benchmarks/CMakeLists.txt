@@ -33,6 +33,6 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
   add_executable(mbfuse_c2m_bench c2m_bench.cc)
-  target_link_libraries(mbfuse_c2m_bench PRIVATE mbfuse::mapping)
+  target_link_libraries(mbfuse_c2m_bench PRIVATE mbfuse::mapping mbfuse::evaluation)
   mbfuse_set_warnings(mbfuse_c2m_bench)
 endif()

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_c2m_bench: cloud-to-mesh throughput against a 10,000-triangle mesh (a bumpy 2 x 1 m
 // surface, 100 x 50 cells), for 1 M points scattered within 0.5 m of it.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
 
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/mapping/cloud_to_mesh.h"
 
 int main() {
@@ -43,11 +43,10 @@ int main() {
     std::printf(
         "%s: %zu triangles, %zu points\n", distribution, mesh.triangles.size(), points.size());
     for (int threads : {1, 2}) {
-      const auto start = std::chrono::steady_clock::now();
+      const mbfuse::Stopwatch timer;
       const mbfuse::C2MResult result =
           mbfuse::CloudToMesh(points, index, false, {0.1, 0.2, 0.5, 1.0}, threads);
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double s = timer.ElapsedS();
       std::printf("threads %d: %.3f s, %.2f M points/s (within 0.1 m: %.3f)\n",
                   threads,
                   s,

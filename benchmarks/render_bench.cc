@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_render_bench: per-frame time of the synthetic RGB-D renderer on one core, per scenario
 // (rendering only: ray casting, texture, shading, image and depth noise; no PNG writing).
-#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -12,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 
@@ -44,12 +44,10 @@ int main(int argc, char** argv) {
       for (int k = 0; blur > 1 && k < blur; ++k) {
         exposure.push_back(mbfuse::ScenarioPose(scenario, t + 0.015 * (k / (blur - 1.0) - 0.5), 1));
       }
-      const auto start = std::chrono::steady_clock::now();
+      const mbfuse::Stopwatch timer;
       const mbfuse::RenderedFrame frame =
           renderer.Render(pose, static_cast<uint64_t>(i), false, exposure);
-      ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count());
+      ms.push_back(timer.ElapsedMs());
       if (frame.bgr.empty())
         return 1;
     }

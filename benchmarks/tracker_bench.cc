@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -137,12 +138,13 @@ int main(int argc, char** argv) {
     ModelTracker tracker(seq.model, seq.source->camera(), options);
     std::mt19937 rng(1);
     std::normal_distribution<double> gauss(0.0, 1.0);
+    std::map<int64_t, Pose3> truth_by_stamp;
+    for (const StampedPose& p : truth) truth_by_stamp[p.t_ns] = p.T_M_C;
     auto truth_at = [&](int64_t t_ns) -> std::optional<Pose3> {
-      for (const StampedPose& p : truth) {
-        if (p.t_ns == t_ns)
-          return p.T_M_C;
-      }
-      return std::nullopt;
+      const auto it = truth_by_stamp.find(t_ns);
+      if (it == truth_by_stamp.end())
+        return std::nullopt;
+      return it->second;
     };
     std::vector<double> position_errors, rotation_errors, nees, times;
     int frames = 0, valid = 0, false_valid = 0, skipped = 0;

@@ -17,7 +17,7 @@ target_link_libraries(mbfuse_eval PRIVATE mbfuse::evaluation CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_eval)
 
 add_executable(mbfuse_c2m c2m/main.cc)
-target_link_libraries(mbfuse_c2m PRIVATE mbfuse::mapping mbfuse::geometry CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(mbfuse_c2m PRIVATE mbfuse::mapping mbfuse::geometry mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
 mbfuse_set_warnings(mbfuse_c2m)
 
 add_executable(mbfuse_tin2poly tin2poly/main.cc)

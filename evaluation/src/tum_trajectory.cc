@@ -12,6 +12,18 @@
 
 namespace mbfuse {
 
+std::string FormatSeconds(int64_t t_ns, int decimals) {
+  std::ostringstream out;
+  out << t_ns / 1'000'000'000;
+  if (decimals > 0) {
+    int64_t fraction = t_ns % 1'000'000'000;
+    for (int i = decimals; i < 9; ++i) fraction /= 10;
+    std::string digits = std::to_string(fraction);
+    out << '.' << std::string(static_cast<size_t>(decimals) - digits.size(), '0') << digits;
+  }
+  return out.str();
+}
+
 void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
   std::ofstream out(path);
   if (!out) {
@@ -22,10 +34,8 @@ void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>&
     const auto& t = pose.T_M_C.translation();
     const auto& q = pose.T_M_C.rotation();
     // Nanosecond stamps printed as seconds with all nine decimals, so they round-trip exactly.
-    out << pose.t_ns / 1'000'000'000 << '.' << std::setw(9) << std::setfill('0')
-        << pose.t_ns % 1'000'000'000 << std::setfill(' ') << std::setprecision(9) << ' ' << t.x()
-        << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
-        << q.w() << '\n';
+    out << FormatSeconds(pose.t_ns, 9) << std::setprecision(9) << ' ' << t.x() << ' ' << t.y()
+        << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
   }
   if (!out) {
     throw std::runtime_error("error while writing " + path);

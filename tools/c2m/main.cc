@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_c2m: cloud-to-mesh distance statistics (the paper's Table 1; CloudCompare's C2M).
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/mapping/cloud_to_mesh.h"
 
@@ -71,11 +71,10 @@ int main(int argc, char** argv) {
     if (mesh.triangles.empty())
       throw std::runtime_error(mesh_path + ": no triangles");
     const mbfuse::TriangleIndex index(mesh);
-    const auto start = std::chrono::steady_clock::now();
+    const mbfuse::Stopwatch timer;
     const mbfuse::C2MResult result =
         mbfuse::CloudToMesh(cloud.points, index, signed_distance, {0.1, 0.2, 0.5, 1.0}, threads);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = timer.ElapsedS();
     std::printf("%zu points against %zu triangles in %.3f s (%.2f M points/s)\n",
                 result.points,
                 mesh.triangles.size(),

@@ -2,11 +2,11 @@
 #include "mbfuse/geometry/pinhole_camera.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
+
+#include "mbfuse/geometry/yaml_file.h"
 
 namespace mbfuse {
 
@@ -55,24 +55,7 @@ double ReadNumber(const cv::FileStorage& fs, const std::string& path, const char
 }  // namespace
 
 PinholeCamera ReadCameraYaml(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open camera file");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
-  // OpenCV's reader insists on its "%YAML:1.0" directive; hand-written files often lack it.
-  if (yaml.rfind("%YAML", 0) != 0)
-    yaml = "%YAML:1.0\n" + yaml;
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(yaml,
-                 cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML)) {
-      throw std::runtime_error(path + ": cannot parse camera file");
-    }
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": not a readable YAML camera file (" + e.msg + ")");
-  }
+  const cv::FileStorage fs = OpenYamlFile(path, "camera file");
   PinholeCamera camera;
   camera.width = static_cast<int>(ReadNumber(fs, path, "image_width"));
   camera.height = static_cast<int>(ReadNumber(fs, path, "image_height"));

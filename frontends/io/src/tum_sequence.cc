@@ -16,18 +16,6 @@
 namespace mbfuse {
 namespace fs = std::filesystem;
 
-std::string FormatSeconds(int64_t t_ns, int decimals) {
-  std::ostringstream out;
-  out << t_ns / 1'000'000'000;
-  if (decimals > 0) {
-    int64_t fraction = t_ns % 1'000'000'000;
-    for (int i = decimals; i < 9; ++i) fraction /= 10;
-    std::string digits = std::to_string(fraction);
-    out << '.' << std::string(static_cast<size_t>(decimals) - digits.size(), '0') << digits;
-  }
-  return out.str();
-}
-
 std::vector<TumIndexEntry> ReadTumIndex(const std::string& path) {
   std::ifstream in(path);
   if (!in)

@@ -2,7 +2,6 @@
 #include "mbfuse/model_tracker/model_tracker.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <deque>
 #include <iostream>
@@ -18,6 +17,7 @@
 #include <visp3/mbt/vpMbGenericTracker.h>
 
 #include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
 #include "model_edges.h"
 
@@ -397,16 +397,14 @@ std::vector<Eigen::Vector2d> ModelTracker::MovingEdgeSites() const { return impl
 TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C) {
   Impl& s = *impl_;
   const ModelTrackerOptions& o = s.options;
-  const auto start_time = std::chrono::steady_clock::now();
+  const Stopwatch timer;
   TrackResult result;
   auto finish = [&](TrackStatus status, const std::string& reason) {
     result.status = status;
     result.reason = reason;
     if (status != TrackStatus::kValid)
       s.need_reinit = true;
-    result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_time)
-            .count();
+    result.time_ms = timer.ElapsedMs();
     return result;
   };
   if (!s.initialized)

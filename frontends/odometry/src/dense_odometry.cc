@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // OpenCV contrib's dense RGB-D odometry (Steinbruecker et al. photometric, KinectFusion ICP), for
 // comparison with the feature pipeline.
-#include <chrono>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
 
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
 
 namespace mbfuse {
@@ -39,7 +39,7 @@ class DenseOdometry final : public RgbdOdometry {
   }
 
   OdometryResult Process(const RgbdFrame& frame) override {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch timer;
     OdometryResult result;
     cv::Mat gray;
     cv::cvtColor(frame.bgr, gray, cv::COLOR_BGR2GRAY);
@@ -76,8 +76,7 @@ class DenseOdometry final : public RgbdOdometry {
       previous_depth_ = depth;
       previous_t_ns_ = frame.t_ns;
     }
-    result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result.time_ms = timer.ElapsedMs();
     return result;
   }
 

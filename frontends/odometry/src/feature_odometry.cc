@@ -1,5 +1,4 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include <chrono>
 #include <cmath>
 #include <deque>
 #include <stdexcept>
@@ -7,6 +6,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
 #include "motion_estimation.h"
 
@@ -46,12 +46,10 @@ class FeatureOdometry final : public RgbdOdometry {
   }
 
   OdometryResult Process(const RgbdFrame& frame) override {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch timer;
     OdometryResult result;
     auto finish = [&]() {
-      result.time_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count();
+      result.time_ms = timer.ElapsedMs();
       return result;
     };
     if (frame.bgr.type() != CV_8UC3 || frame.depth_m.type() != CV_32FC1 ||

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/pipeline/config.h"
 
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
+
+#include "mbfuse/geometry/yaml_file.h"
 
 namespace mbfuse {
 namespace {
@@ -46,20 +46,7 @@ Setter Text(std::string* target) {
 }  // namespace
 
 void ReadPipelineConfig(const std::string& path, RunOptions* options) {
-  std::ifstream in(path);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open the config file");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
-  if (yaml.rfind("%YAML", 0) != 0)
-    yaml = "%YAML:1.0\n" + yaml;  // OpenCV insists on it.
-  cv::FileStorage fs;
-  try {
-    fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": not valid YAML (" + e.msg + ")");
-  }
+  const cv::FileStorage fs = OpenYamlFile(path, "pipeline config");
   PipelineOptions& p = options->pipeline;
   std::string init;
   const std::map<std::string, std::map<std::string, Setter>> sections = {

@@ -1,19 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/pipeline/pipeline.h"
 
-#include <chrono>
 #include <stdexcept>
 
+#include "mbfuse/evaluation/stopwatch.h"
+
 namespace mbfuse {
-namespace {
-
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
-}  // namespace
-
 Pipeline::Pipeline(const std::string& model_path,
                    const PinholeCamera& camera,
                    const PipelineOptions& options)
@@ -86,11 +78,11 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
   }
   // 1. Odometry (the fuser buffers it until the first absolute pose initialises it).
   if (fuser_) {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch odometry_time;
     const OdometryResult odometry = odometry_->Process(frame);
-    out.odometry_ms = MillisecondsSince(start);
+    out.odometry_ms = odometry_time.ElapsedMs();
     out.odometry_failure = odometry.failure;
-    const auto fuse_start = std::chrono::steady_clock::now();
+    const Stopwatch fuse_time;
     try {
       if (odometry.odometry) {
         Bridge(odometry.odometry->t_from_ns);
@@ -104,7 +96,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
       out.odometry_ok = false;
       out.odometry_failure = std::string("fuser refused odometry: ") + e.what();
     }
-    out.fuser_ms += MillisecondsSince(fuse_start);
+    out.fuser_ms += fuse_time.ElapsedMs();
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
   const bool odometry_only = options_.mode == "odometry" && fuser_ && fuser_->Latest();
@@ -120,14 +112,14 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     out.tracker_ms = out.track.time_ms;
     if (out.track.valid()) {
       if (fuser_) {
-        const auto start = std::chrono::steady_clock::now();
+        const Stopwatch absolute_time;
         try {
           out.verdict = fuser_->AddAbsolute(*out.track.pose);
         } catch (const std::invalid_argument& e) {
           out.track.status = TrackStatus::kBadInput;
           out.track.reason = std::string("fuser refused the pose: ") + e.what();
         }
-        out.fuser_ms += MillisecondsSince(start);
+        out.fuser_ms += absolute_time.ElapsedMs();
       } else {
         PoseEstimate estimate;
         estimate.t_ns = frame.t_ns;

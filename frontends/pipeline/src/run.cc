@@ -2,7 +2,6 @@
 #include "mbfuse/pipeline/run.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -11,6 +10,7 @@
 #include <sys/resource.h>
 
 #include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/model/polygon_model.h"
 
@@ -114,7 +114,7 @@ RunOutput RunSequence(const std::string& folder,
   int64_t last_pose_t = -1, first_t = -1;
   bool was_valid = false, lost = false;
   for (int i = 0; i < total; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch timer;
     FrameResult read = sequence.Next();
     if (read.status == FrameStatus::kEnd)
       break;
@@ -129,9 +129,7 @@ RunOutput RunSequence(const std::string& folder,
     const PipelineFrame f = pipeline.Process(read.frame);
     if (options.on_frame)
       options.on_frame(read.frame, f);
-    frame_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count());
+    frame_ms.push_back(timer.ElapsedMs());
     odometry_ms.push_back(f.odometry_ms);
     if (f.tracked)
       tracker_ms.push_back(f.tracker_ms);
@@ -206,7 +204,8 @@ RunOutput RunSequence(const std::string& folder,
       {"events",
        {{"lost", lost_events},
         {"reacquired", reacquired_events},
-        {"loop_closures_accepted", closures}}},
+        {"loop_closures_accepted", closures},
+        {"odometry_bridges", pipeline.bridges()}}},
       {"timing_ms",
        {{"odometry", Timing(odometry_ms)},
         {"tracker", Timing(tracker_ms)},

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/sim/sequence_generator.h"
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/sim/random.h"
 
@@ -127,11 +127,6 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
   };
 }
 
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
 }  // namespace
 
 GenerationReport GenerateSequence(const GeneratorOptions& o,
@@ -159,7 +154,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
   GenerationReport report;
   std::vector<StampedPose> groundtruth;
   for (int i = 0; i < frames; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch frame_time;
     const int64_t t_ns = FrameStampNs(i, o.rate_hz);
     const double t = t_ns * 1e-9;
     const Pose3 T_M_C = ScenarioPose(scenario, t, o.seed);
@@ -170,10 +165,10 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
     }
     const RenderedFrame frame = renderer.Render(
         T_M_C, MixBits(o.seed * 1000003 + static_cast<uint64_t>(i)), false, exposure);
-    report.render_ms.push_back(MillisecondsSince(start));
+    report.render_ms.push_back(frame_time.ElapsedMs());
     writer.Write(t_ns, frame.bgr, frame.depth_m);
     groundtruth.push_back({t_ns, T_M_C, Matrix6d::Zero()});
-    report.frame_ms.push_back(MillisecondsSince(start));
+    report.frame_ms.push_back(frame_time.ElapsedMs());
     if (progress)
       progress(i + 1, frames);
   }

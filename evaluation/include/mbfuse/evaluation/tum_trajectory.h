@@ -24,4 +24,7 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path);
 /// for up to 9 decimals. Returns false if the text is not a non-negative decimal number.
 bool ParseSecondsToNs(const std::string& text, int64_t* t_ns);
 
+/// t_ns as seconds with `decimals` decimals (exact for whole multiples of 10^(9 - decimals) ns).
+std::string FormatSeconds(int64_t t_ns, int decimals);
+
 }  // namespace mbfuse

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "mbfuse/evaluation/tum_trajectory.h"  // FormatSeconds, ParseSecondsToNs.
 #include "mbfuse/io/frame_source.h"
 
 namespace mbfuse {
@@ -84,8 +85,5 @@ class TumSequenceWriter {
   std::ofstream depth_index_;
   int64_t last_t_ns_ = -1;
 };
-
-/// t_ns as seconds with `decimals` decimals (exact for whole multiples of 10^(9 - decimals) ns).
-std::string FormatSeconds(int64_t t_ns, int decimals);
 
 }  // namespace mbfuse
