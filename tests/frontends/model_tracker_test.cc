@@ -189,31 +189,39 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
 }
 
 TEST(ModelTrackerTest, TracksWithTheModelConvertedFromTheMesh) {
-  // The paper's 2.3 round trip: triangle mesh -> tin2poly -> .cao / .wrl -> ViSP loads and tracks.
-  // Measured limit: the converted model also holds the door recesses' back edges, which project
-  // within pixels of the opening edges, and from the exact pose ViSP settles 9-13 cm away (the
-  // hand-made wireframe: 1.8 cm), so the jump gate is opened for this check.
+  // The paper's 2.3 round trip: triangle mesh -> tin2poly -> .cao / .wrl -> ViSP loads and tracks,
+  // as well as with the generator's wireframe, at the default gates. Converted exactly, the door
+  // recesses' back edges project a few pixels inside the openings and ViSP settles 9 cm off
+  // (measured; kept below as the reason flattening exists).
   TempDir dir;
   const Building building = MakeBuilding();
-  const PolygonModel converted = TinToPolygon(building.mesh);
+  TinToPolygonOptions flatten;
+  flatten.flatten_relief_m = 0.15;
+  const PolygonModel converted = TinToPolygon(building.mesh, flatten);
   WriteCao(dir / "converted.cao", converted);
   WriteWrl(dir / "converted.wrl", converted);
+  WriteCao(dir / "exact.cao", TinToPolygon(building.mesh));
+  WriteCao(dir / "wireframe.cao", building.wireframe);
   RenderOptions render;
   render.noise = false;
   const Renderer renderer(building, KinectCamera(), render);
   const Pose3 truth = ScenarioPose(MakeScenario("door_sweep", building), 0.0, 1);
   const RgbdFrame frame = Render(renderer, truth);
+  auto error_m = [&](const std::string& file, const ModelTrackerOptions& options) {
+    ModelTracker tracker(dir / file, KinectCamera(), options);
+    tracker.InitFromPose(frame, truth);
+    EXPECT_GE(tracker.ProjectedModel(truth).size(), 6u) << file;  // Door, wall, floor line, corner.
+    const TrackResult result = tracker.Track(frame, truth);
+    EXPECT_TRUE(result.valid()) << file << ": " << ToString(result.status) << ": " << result.reason;
+    return (result.tracked_T_M_C.translation() - truth.translation()).norm();
+  };
+  const double wireframe = error_m("wireframe.cao", {});
+  EXPECT_LT(wireframe, 0.03);
+  for (const char* file : {"converted.cao", "converted.wrl"})
+    EXPECT_LT(error_m(file, {}), wireframe + 0.005) << file;
   ModelTrackerOptions open_gate;
   open_gate.max_jump_m = 0.2;
-  for (const char* file : {"converted.cao", "converted.wrl"}) {
-    SCOPED_TRACE(file);
-    ModelTracker tracker(dir / file, KinectCamera(), open_gate);
-    tracker.InitFromPose(frame, truth);
-    EXPECT_GE(tracker.ProjectedModel(truth).size(), 10u);
-    const TrackResult result = tracker.Track(frame, truth);
-    ASSERT_TRUE(result.valid()) << ToString(result.status) << ": " << result.reason;
-    EXPECT_LT((result.pose->T_M_C.translation() - truth.translation()).norm(), 0.15);
-  }
+  EXPECT_GT(error_m("exact.cao", open_gate), 0.05);
 }
 
 TEST(ModelTrackerTest, TracksVispsCastleSequence) {

@@ -159,11 +159,13 @@ TEST(SequenceTest, CaoFacesFaceTheCorridor) {
   const Building building = MakeBuilding();
   const PolygonModel& model = building.wireframe;
   for (size_t i = 0; i < model.faces.size(); ++i) {
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    for (int v : model.faces[i].vertices) centre += model.points[v];
-    centre /= model.faces[i].vertices.size();
-    // Half a metre along the face's normal is walkable space (ViSP sees the face from there).
-    EXPECT_TRUE(building.InCorridor(centre + 0.5 * model.Normal(i), 0.05)) << model.faces[i].name;
+    // A point just inside the face (left of its first edge, seen from the normal's side: faces
+    // may be non-convex, so not the corners' centroid), then half a metre along the normal is
+    // walkable space (ViSP sees the face from there).
+    const Eigen::Vector3d& a = model.points[model.faces[i].vertices[0]];
+    const Eigen::Vector3d& b = model.points[model.faces[i].vertices[1]];
+    const Eigen::Vector3d inside = 0.5 * (a + b) + 0.1 * model.Normal(i).cross(b - a).normalized();
+    EXPECT_TRUE(building.InCorridor(inside + 0.5 * model.Normal(i), 0.05)) << model.faces[i].name;
   }
 }
 

@@ -10,6 +10,7 @@
 int main(int argc, char** argv) {
   std::string in, out, wrl;
   mbfuse::TinToPolygonOptions options;
+  options.flatten_relief_m = 0.15;  // A model for ViSP's edge tracker (see --help).
   CLI::App app{
       "Convert a triangle mesh (PLY/OBJ) into a polygon model (.cao, optionally .wrl) for ViSP."};
   app.add_option("--in", in, "Triangle mesh (PLY or OBJ)")->required();
@@ -20,6 +21,11 @@ int main(int argc, char** argv) {
   app.add_option("--plane-tolerance-m",
                  options.plane_tolerance_m,
                  "...and this distance from the region's plane");
+  app.add_option("--flatten-relief-m",
+                 options.flatten_relief_m,
+                 "Move reliefs shallower than this (door recesses) onto the surrounding face: an "
+                 "edge tracker confuses their back edges with the front ones. 0: exact geometry")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     mbfuse::TinToPolygonReport report;
@@ -28,14 +34,15 @@ int main(int argc, char** argv) {
     if (!wrl.empty())
       mbfuse::WriteWrl(wrl, model);
     std::printf(
-        "%s: %d regions -> %zu faces, %zu points (%d holes as faces); repairs: %d welded vertices, "
-        "%d degenerate triangles dropped, %d T-junction splits, %d flipped triangles, %d "
-        "non-manifold edges\n",
+        "%s: %d regions -> %zu faces, %zu points (%d holes as faces, %d reliefs flattened); "
+        "repairs: %d welded vertices, %d degenerate triangles dropped, %d T-junction splits, %d "
+        "flipped triangles, %d non-manifold edges\n",
         out.c_str(),
         report.regions,
         model.faces.size(),
         model.points.size(),
         report.holes,
+        report.flattened_reliefs,
         report.welded_vertices,
         report.degenerate_triangles,
         report.t_junction_splits,

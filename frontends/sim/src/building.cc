@@ -50,6 +50,12 @@ void AddFace(std::vector<Vector3d> corners,
   }
 }
 
+/// Appends a corner to an outline unless it repeats the last one (a door at the wall's end).
+void AddCorner(const Vector3d& corner, std::vector<Vector3d>* outline) {
+  if (outline->empty() || (outline->back() - corner).norm() > 1e-9)
+    outline->push_back(corner);
+}
+
 /// A vertical wall from `start` to `end` (on the floor) facing `normal`, with door recesses centred
 /// at the given distances along it.
 struct WallSpec {
@@ -70,6 +76,7 @@ void AddWall(const WallSpec& wall, const BuildingOptions& o, Building* building)
   std::vector<double> doors = wall.doors_at_m;
   std::sort(doors.begin(), doors.end());
   double s = 0.0;
+  std::vector<Vector3d> outline = {wall.start};
   for (double centre : doors) {
     const double a = centre - 0.5 * o.door_width_m;
     const double b = centre + 0.5 * o.door_width_m;
@@ -116,14 +123,18 @@ void AddWall(const WallSpec& wall, const BuildingOptions& o, Building* building)
     AddFace(
         {door.corners.begin(), door.corners.end()}, wall.normal, door.name, &building->wireframe);
     building->doors.push_back(door);
+    // The wall's outline runs around the opening: the wall surface is not there.
+    const Vector3d head = o.door_height_m * up;
+    for (const Vector3d& corner : std::vector<Vector3d>{p_a, p_a + head, p_b + head, p_b})
+      AddCorner(corner, &outline);
     s = b;
   }
   AddRectangle(
       wall.start + s * axis, (length - s) * axis, o.height_m * up, wall.normal, material, &mesh);
-  AddFace({wall.start, wall.end, wall.end + o.height_m * up, wall.start + o.height_m * up},
-          wall.normal,
-          wall.name,
-          &building->wireframe);
+  const Vector3d top = o.height_m * up;
+  for (const Vector3d& corner : std::vector<Vector3d>{wall.end, wall.end + top, wall.start + top})
+    AddCorner(corner, &outline);
+  AddFace(outline, wall.normal, wall.name, &building->wireframe);
 }
 
 }  // namespace
@@ -179,6 +190,25 @@ Building MakeBuilding(const BuildingOptions& o) {
                                      {Vector3d(w, W - w, 0), (L - w) * x, w * y, false},
                                      {Vector3d(L - w, w, 0), w * x, (W - 2 * w) * y, false}};
   const Vector3d up = Vector3d::UnitZ();
+  // In the wireframe: the plain west strip and the U-shaped textured rest, on floor and ceiling.
+  const std::vector<Vector3d> textured = {{w, 0, 0},
+                                          {L, 0, 0},
+                                          {L, W, 0},
+                                          {w, W, 0},
+                                          {w, W - w, 0},
+                                          {L - w, W - w, 0},
+                                          {L - w, w, 0},
+                                          {w, w, 0}};
+  const std::vector<Vector3d> plain = {{0, 0, 0}, {w, 0, 0}, {w, W, 0}, {0, W, 0}};
+  const Vector3d ceiling = o.height_m * up;
+  auto raised = [&](std::vector<Vector3d> corners) {
+    for (Vector3d& c : corners) c += ceiling;
+    return corners;
+  };
+  AddFace(textured, up, "floor", &building.wireframe);
+  AddFace(plain, up, "floor_plain", &building.wireframe);
+  AddFace(raised(textured), -up, "ceiling", &building.wireframe);
+  AddFace(raised(plain), -up, "ceiling_plain", &building.wireframe);
   for (const Strip& s : strips) {
     AddRectangle(
         s.corner, s.u, s.v, up, s.plain ? Material::kPlainFloor : Material::kFloor, &building.mesh);

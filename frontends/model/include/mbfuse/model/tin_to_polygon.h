@@ -17,6 +17,12 @@ struct TinToPolygonOptions {
   bool split_by_label = true;
   double collinear_tolerance_m = 1e-6;  ///< Outline vertices this close to the line through their
                                         ///< neighbours are dropped.
+  /// Reliefs shallower than this (door and window recesses, pilasters: a face parallel to a
+  /// larger one, joined to it by perpendicular strips no deeper than this) are moved onto the
+  /// larger face's plane; the strips vanish and the relief stays a face of its own (a door on its
+  /// wall). An edge tracker cannot tell a recess's back edges from its front edges a few pixels
+  /// away: with them ViSP settled 9 cm off on the synthetic building. 0 keeps the exact geometry.
+  double flatten_relief_m = 0.0;
 };
 
 struct TinToPolygonReport {
@@ -26,7 +32,9 @@ struct TinToPolygonReport {
   int flipped_triangles = 0;     ///< Wound against a coplanar neighbour: flipped to agree.
   int non_manifold_edges = 0;    ///< Edges of more than two triangles: treated as region borders.
   int regions = 0;
-  int holes = 0;  ///< Inner outlines, written as faces of their own.
+  int holes = 0;                ///< Inner outlines, written as faces of their own.
+  int flattened_reliefs = 0;    ///< Regions moved onto their host's plane (flatten_relief_m).
+  int collapsed_triangles = 0;  ///< Strip triangles that flattening reduced to zero area.
 };
 
 /// The paper's TIN -> polygon conversion (section 2.3), done right: weld duplicate vertices, drop
@@ -35,7 +43,9 @@ struct TinToPolygonReport {
 /// region's outline from the edges that belong to one of its triangles only, chain them into
 /// closed loops (an outer loop and holes), drop collinear vertices. Faces keep the mesh's winding
 /// (ViSP sees a face from the side its right-hand normal points to). Holes become faces of their
-/// own (a .cao face cannot have a hole), listed in the report.
+/// own (a .cao face cannot have a hole), listed in the report, unless a face fills them exactly.
+/// With `flatten_relief_m` > 0, shallow reliefs are first moved onto their host face's plane and
+/// the regions grown again (see TinToPolygonOptions).
 /// Throws std::invalid_argument for an empty mesh or one with nothing but degenerate triangles.
 PolygonModel TinToPolygon(const TriangleMesh& mesh,
                           const TinToPolygonOptions& options = {},

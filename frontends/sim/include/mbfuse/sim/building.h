@@ -48,8 +48,12 @@ struct BuildingOptions {
 
 struct Building {
   BuildingOptions options;
-  TriangleMesh mesh;       ///< Every surface, labels = Material; the "TIN" used for C2M.
-  PolygonModel wireframe;  ///< Walls and door openings as faces, for ViSP.
+  TriangleMesh mesh;  ///< Every surface, labels = Material; the "TIN" used for C2M.
+  /// For ViSP: walls (outlines around their door openings), the openings as faces in the wall
+  /// plane, floor and ceiling. The door recesses are left out: what mbfuse_tin2poly gives for
+  /// `mesh` with reliefs up to 0.15 m flattened (an edge tracker confuses a recess's back edges
+  /// with its front edges).
+  PolygonModel wireframe;
   std::vector<Door> doors;
 
   /// Whether a point is inside the walkable corridor (with a margin from the walls).
