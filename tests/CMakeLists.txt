@@ -48,7 +48,8 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/scenario_test.cc
     frontends/sequence_test.cc
     frontends/pipeline_config_test.cc
-    frontends/tin_to_polygon_test.cc)
+    frontends/tin_to_polygon_test.cc
+    frontends/model_projection_test.cc)
   target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::pipeline
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,6 +2,8 @@
 #include "mbfuse/model/model_projection.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace mbfuse {
 namespace {
@@ -33,39 +35,96 @@ bool ClipToImage(Eigen::Vector2d* a, Eigen::Vector2d* b, double width, double he
   return true;
 }
 
-/// Calls visit(a_C, b_C, pa, pb) for every edge of a face turned towards the camera, clipped at
-/// the near plane (3D, camera frame) and to the image (pixels); occlusion ignored. Computed here,
-/// not by ViSP, because ViSP's getModelForDisplay reuses the scanline z-buffer of the last
-/// tracked pose (measured: 0 px of model at the next frame's true pose).
+/// Each stretch of the given 3D segments once: collinear segments that overlap or touch become
+/// one (a door's edges on its wall's outline, a floor's outline under the walls), so no stretch of
+/// image edge counts twice in an information matrix or a visible length.
+std::vector<std::array<Eigen::Vector3d, 2>> MergeCollinear(
+    const std::vector<std::array<Eigen::Vector3d, 2>>& segments) {
+  constexpr double kTolerance = 1e-6;
+  struct Line {
+    Eigen::Vector3d origin;
+    Eigen::Vector3d direction;
+    std::vector<std::pair<double, double>> intervals;
+  };
+  std::vector<Line> lines;
+  for (const auto& [a, b] : segments) {
+    const double length = (b - a).norm();
+    if (length < kTolerance)
+      continue;
+    const Eigen::Vector3d d = (b - a) / length;
+    Line* line = nullptr;
+    for (Line& candidate : lines) {
+      const Eigen::Vector3d offset = a - candidate.origin;
+      if (d.cross(candidate.direction).norm() < kTolerance &&
+          (offset - offset.dot(candidate.direction) * candidate.direction).norm() < kTolerance) {
+        line = &candidate;
+        break;
+      }
+    }
+    if (line == nullptr) {
+      lines.push_back({a, d, {}});
+      line = &lines.back();
+    }
+    const double s = (a - line->origin).dot(line->direction);
+    const double t = (b - line->origin).dot(line->direction);
+    line->intervals.push_back({std::min(s, t), std::max(s, t)});
+  }
+  std::vector<std::array<Eigen::Vector3d, 2>> merged;
+  for (Line& line : lines) {
+    std::sort(line.intervals.begin(), line.intervals.end());
+    std::pair<double, double> current = line.intervals.front();
+    auto emit = [&](const std::pair<double, double>& i) {
+      merged.push_back(
+          {line.origin + i.first * line.direction, line.origin + i.second * line.direction});
+    };
+    for (size_t k = 1; k < line.intervals.size(); ++k) {
+      if (line.intervals[k].first <= current.second + kTolerance) {
+        current.second = std::max(current.second, line.intervals[k].second);
+      } else {
+        emit(current);
+        current = line.intervals[k];
+      }
+    }
+    emit(current);
+  }
+  return merged;
+}
+
 }  // namespace
 
+// Computed here, not by ViSP, because ViSP's getModelForDisplay reuses the scanline z-buffer of
+// the last tracked pose (measured: 0 px of model at the next frame's true pose).
 std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
                                       const PinholeCamera& camera,
                                       double near,
                                       const Pose3& T_M_C) {
-  std::vector<VisibleEdge> edges;
-  const Pose3 T_C_M = T_M_C.Inverse();
+  std::vector<std::array<Eigen::Vector3d, 2>> segments_M;
   for (size_t f = 0; f < model.faces.size(); ++f) {
     const auto& vertices = model.faces[f].vertices;
     const Eigen::Vector3d& p0 = model.points[vertices[0]];
     if (model.Normal(f).dot(T_M_C.translation() - p0) <= 0.0)
       continue;  // Seen from behind.
     for (size_t k = 0; k < vertices.size(); ++k) {
-      Eigen::Vector3d a = T_C_M.rotation() * model.points[vertices[k]] + T_C_M.translation();
-      Eigen::Vector3d b = T_C_M.rotation() * model.points[vertices[(k + 1) % vertices.size()]] +
-                          T_C_M.translation();
-      if (a.z() < near && b.z() < near)
-        continue;
-      if (a.z() < near)
-        a = a + (near - a.z()) / (b.z() - a.z()) * (b - a);
-      if (b.z() < near)
-        b = b + (near - b.z()) / (a.z() - b.z()) * (a - b);
-      Eigen::Vector2d pa = camera.Project(a);
-      Eigen::Vector2d pb = camera.Project(b);
-      if (!ClipToImage(&pa, &pb, camera.width, camera.height))
-        continue;
-      edges.push_back({a, b, pa, pb});
+      segments_M.push_back(
+          {model.points[vertices[k]], model.points[vertices[(k + 1) % vertices.size()]]});
     }
+  }
+  std::vector<VisibleEdge> edges;
+  const Pose3 T_C_M = T_M_C.Inverse();
+  for (const auto& [a_M, b_M] : MergeCollinear(segments_M)) {
+    Eigen::Vector3d a = T_C_M.rotation() * a_M + T_C_M.translation();
+    Eigen::Vector3d b = T_C_M.rotation() * b_M + T_C_M.translation();
+    if (a.z() < near && b.z() < near)
+      continue;
+    if (a.z() < near)
+      a = a + (near - a.z()) / (b.z() - a.z()) * (b - a);
+    if (b.z() < near)
+      b = b + (near - b.z()) / (a.z() - b.z()) * (a - b);
+    Eigen::Vector2d pa = camera.Project(a);
+    Eigen::Vector2d pb = camera.Project(b);
+    if (!ClipToImage(&pa, &pb, camera.width, camera.height))
+      continue;
+    edges.push_back({a, b, pa, pb});
   }
   return edges;
 }

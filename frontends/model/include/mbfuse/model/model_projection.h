@@ -21,7 +21,8 @@ struct VisibleEdge {
 };
 
 /// Edges of the faces turned towards the camera at T_M_C, clipped at z = near_m (so nothing behind
-/// the camera is ever projected) and to the image; occlusion is ignored. For visibility checks,
+/// the camera is ever projected) and to the image; occlusion is ignored. Collinear edges that
+/// overlap (a door's edges on its wall's outline) are one edge. For visibility checks,
 /// information matrices and overlays.
 std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
                                       const PinholeCamera& camera,
