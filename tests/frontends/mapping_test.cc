@@ -145,5 +145,33 @@ TEST(PointMapTest, MemoryIsBounded) {
   EXPECT_THROW(PointMap(PointMapOptions{0.0}), std::invalid_argument);
 }
 
+TEST(MapFrameSelectorTest, EveryNthOrKeyframesByDistanceAndAngle) {
+  MapFrameSelector every({3, 0.0, 0.0});
+  std::vector<int> chosen;
+  for (int i = 0; i < 10; ++i)
+    if (every.Select(i, Pose3::Identity()))
+      chosen.push_back(i);
+  EXPECT_EQ(chosen, (std::vector<int>{0, 3, 6, 9}));
+
+  // 1 cm and 0.5 degrees a frame: 10 cm keyframes are every 10th frame, 2 degree ones every 4th,
+  // both: whichever comes first.
+  auto pose = [](int i) {
+    return Pose3(
+        Eigen::Vector3d(0.01 * i, 0, 0),
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * i * M_PI / 180.0, Eigen::Vector3d::UnitZ())));
+  };
+  auto count = [&](MapFrameOptions options) {
+    MapFrameSelector selector(options);
+    int n = 0;
+    for (int i = 0; i <= 40; ++i) n += selector.Select(i, pose(i));
+    return n;
+  };
+  EXPECT_EQ(count({1, 0.1 - 1e-9, 0.0}), 5);   // 0, 10, 20, 30, 40.
+  EXPECT_EQ(count({1, 0.0, 2.0 - 1e-9}), 11);  // 0, 4, ..., 40.
+  EXPECT_EQ(count({1, 0.1 - 1e-9, 2.0 - 1e-9}), 11);
+  EXPECT_THROW(MapFrameSelector({0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_THROW(MapFrameSelector({1, -1.0, 0.0}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -58,11 +58,20 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--video", video, "Write the same overlays for every frame to this MJPG .avi");
   bool map = false;
-  int map_every = 5;
+  mbfuse::MapFrameOptions map_frames;
   mbfuse::PointMapOptions map_options;
   app.add_flag(
       "--map", map, "Write <out>/cloud.ply: depth at the best estimates, in the model frame");
-  app.add_option("--map-every", map_every, "Map every n-th frame")->check(CLI::PositiveNumber);
+  app.add_option("--map-every", map_frames.every, "Map every n-th frame")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--map-keyframe-m",
+                 map_frames.keyframe_distance_m,
+                 "Map keyframes instead: frames the camera moved this far from the last one, m")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option(
+         "--map-keyframe-deg", map_frames.keyframe_angle_deg, "...or turned this much, degrees")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--map-voxel", map_options.voxel_m, "Map voxel size, m")
       ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", quiet, "No progress bar");
@@ -149,13 +158,14 @@ int main(int argc, char** argv) {
       std::map<int64_t, mbfuse::Pose3> poses;
       for (const auto& p : result.trajectory) poses[p.t_ns] = p.T_M_C;
       mbfuse::PointMap point_map(map_options);
+      mbfuse::MapFrameSelector selector(map_frames);
       mbfuse::TumSequence frames(sequence);
       for (mbfuse::FrameResult r = frames.Next(); r.status != mbfuse::FrameStatus::kEnd;
            r = frames.Next()) {
-        if (r.status != mbfuse::FrameStatus::kFrame || r.frame.index % map_every != 0)
+        if (r.status != mbfuse::FrameStatus::kFrame)
           continue;
         const auto it = poses.find(r.frame.t_ns);
-        if (it != poses.end())
+        if (it != poses.end() && selector.Select(r.frame.index, it->second))
           point_map.Integrate(r.frame, it->second);
       }
       mbfuse::WritePointCloudPly(out + "/cloud.ply", point_map.Cloud());

@@ -71,4 +71,25 @@ PointCloud PointMap::Cloud() const {
   return cloud;
 }
 
+MapFrameSelector::MapFrameSelector(const MapFrameOptions& options) : options_(options) {
+  if (options.every < 1 || options.keyframe_distance_m < 0.0 || options.keyframe_angle_deg < 0.0)
+    throw std::invalid_argument("MapFrameSelector: every must be >= 1 and limits >= 0");
+}
+
+bool MapFrameSelector::Select(int index, const Pose3& T_M_C) {
+  if (options_.keyframe_distance_m <= 0.0 && options_.keyframe_angle_deg <= 0.0)
+    return index % options_.every == 0;
+  if (last_) {
+    const double moved = (T_M_C.translation() - last_->translation()).norm();
+    const double turned_deg = T_M_C.rotation().angularDistance(last_->rotation()) * 180.0 / M_PI;
+    const bool far = options_.keyframe_distance_m > 0.0 && moved >= options_.keyframe_distance_m;
+    const bool turned =
+        options_.keyframe_angle_deg > 0.0 && turned_deg >= options_.keyframe_angle_deg;
+    if (!far && !turned)
+      return false;
+  }
+  last_ = T_M_C;
+  return true;
+}
+
 }  // namespace mbfuse

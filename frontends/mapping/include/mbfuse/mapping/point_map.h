@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <unordered_map>
 
 #include "mbfuse/factors/pose3.h"
@@ -41,6 +42,27 @@ class PointMap {
   std::unordered_map<uint64_t, Voxel> voxels_;
   size_t dropped_ = 0;
   int frames_ = 0;
+};
+
+/// Which frames go into the map. Every n-th frame spends most of its work on frames that see what
+/// the last one saw when the camera stands or moves slowly; keyframes (the camera moved or turned
+/// this much since the last mapped frame) spread it by viewpoint instead.
+struct MapFrameOptions {
+  int every = 5;                     ///< With keyframe limits of 0: every n-th frame index.
+  double keyframe_distance_m = 0.0;  ///< > 0 (or the angle > 0): keyframes instead.
+  double keyframe_angle_deg = 0.0;
+};
+
+class MapFrameSelector {
+ public:
+  /// Throws std::invalid_argument for every < 1 or negative limits.
+  explicit MapFrameSelector(const MapFrameOptions& options);
+  /// Whether frame `index` at T_M_C goes into the map (the first frame always does, by keyframes).
+  bool Select(int index, const Pose3& T_M_C);
+
+ private:
+  MapFrameOptions options_;
+  std::optional<Pose3> last_;
 };
 
 }  // namespace mbfuse
