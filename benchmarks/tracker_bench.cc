@@ -125,12 +125,18 @@ int main(int argc, char** argv) {
   app.add_option("--margin-deg",
                  options.projection_error_margin_deg,
                  "Projection error margin over the baseline");
+  std::string model_override;
+  app.add_option("--model",
+                 model_override,
+                 "Track with this .cao/.wrl instead of the sequence's (e.g. mbfuse_tin2poly's)");
   app.add_option("--json", json_path, "Write the numbers as JSON");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "List every false-valid frame");
   CLI11_PARSE(app, argc, argv);
   try {
     Sequence seq = Open(sequence_arg);
+    if (!model_override.empty())
+      seq.model = model_override;
     const std::vector<StampedPose> truth = seq.source->groundtruth();
     if (hint == "truth" && truth.empty())
       throw std::runtime_error("--hint truth needs ground truth");
@@ -264,6 +270,7 @@ int main(int argc, char** argv) {
       nlohmann::json j = {
           {"sequence", seq.name},
           {"features", depth ? "edges+depth" : "edges"},
+          {"model", seq.model},
           {"hint", hint},
           {"frames", frames},
           {"valid_fraction", frames ? valid / double(frames) : 0.0},
