@@ -25,8 +25,8 @@ TEST(VisibleEdgesTest, EdgesSharedByFacesCountOnce) {
   // A 2 x 2 m wall outline running around a 1 x 1 m door in its bottom edge, and the door as its
   // own face: the door's sides and top lie on the wall's outline, its bottom continues the wall's.
   PolygonModel model;
-  model.points = {{-1, 0, 0}, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, {1.5, 0, 0},
-                  {1.5, 0, 2}, {-1, 0, 2}};
+  model.points = {
+      {-1, 0, 0}, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}, {1.5, 0, 0}, {1.5, 0, 2}, {-1, 0, 2}};
   // Wound to face +y, where the camera is.
   model.faces = {{{0, 1, 2, 3, 4, 5, 6, 7}, "wall"}, {{1, 4, 3, 2}, "door"}};
   for (size_t i = 0; i < model.faces.size(); ++i) {

@@ -251,17 +251,17 @@ int FlattenReliefs(const TinToPolygonOptions& o, const Regions& regions, Triangl
   const double sin_tolerance = std::sin(o.normal_tolerance_deg * M_PI / 180.0);
   std::vector<std::set<int>> vertex_regions(mesh->vertices.size());
   std::vector<std::vector<int>> vertex_triangles(mesh->vertices.size());
+  std::vector<std::set<int>> region_vertices(count);
   std::vector<double> area(count, 0.0);
   for (size_t t = 0; t < mesh->triangles.size(); ++t) {
-    area[regions.of_triangle[t]] += mesh->Area(t);
+    const int r = regions.of_triangle[t];
+    area[r] += mesh->Area(t);
     for (int v : mesh->triangles[t]) {
-      vertex_regions[v].insert(regions.of_triangle[t]);
+      vertex_regions[v].insert(r);
       vertex_triangles[v].push_back(static_cast<int>(t));
+      region_vertices[r].insert(v);
     }
   }
-  std::vector<std::set<int>> region_vertices(count);
-  for (size_t t = 0; t < mesh->triangles.size(); ++t)
-    for (int v : mesh->triangles[t]) region_vertices[regions.of_triangle[t]].insert(v);
   auto neighbours = [&](int r) {
     std::set<int> result;
     for (int v : region_vertices[r])
