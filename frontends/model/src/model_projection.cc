@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
+#include <map>
 #include <utility>
 
 namespace mbfuse {
@@ -37,7 +40,10 @@ bool ClipToImage(Eigen::Vector2d* a, Eigen::Vector2d* b, double width, double he
 
 /// Each stretch of the given 3D segments once: collinear segments that overlap or touch become
 /// one (a door's edges on its wall's outline, a floor's outline under the walls), so no stretch of
-/// image edge counts twice in an information matrix or a visible length.
+/// image edge counts twice in an information matrix or a visible length. Lines are looked up by
+/// their direction (sign fixed) and foot point from the origin, rounded to 1e-6: O(n log n) per
+/// call (a pairwise search cost 7 ms for 3,600 faces). Rounding noise across a key boundary, which
+/// is rare, leaves two copies of a line, as without the merge.
 std::vector<std::array<Eigen::Vector3d, 2>> MergeCollinear(
     const std::vector<std::array<Eigen::Vector3d, 2>>& segments) {
   constexpr double kTolerance = 1e-6;
@@ -47,27 +53,29 @@ std::vector<std::array<Eigen::Vector3d, 2>> MergeCollinear(
     std::vector<std::pair<double, double>> intervals;
   };
   std::vector<Line> lines;
+  std::map<std::array<int64_t, 6>, size_t> line_index;
   for (const auto& [a, b] : segments) {
     const double length = (b - a).norm();
     if (length < kTolerance)
       continue;
-    const Eigen::Vector3d d = (b - a) / length;
-    Line* line = nullptr;
-    for (Line& candidate : lines) {
-      const Eigen::Vector3d offset = a - candidate.origin;
-      if (d.cross(candidate.direction).norm() < kTolerance &&
-          (offset - offset.dot(candidate.direction) * candidate.direction).norm() < kTolerance) {
-        line = &candidate;
-        break;
-      }
+    Eigen::Vector3d d = (b - a) / length;
+    int largest;
+    d.cwiseAbs().maxCoeff(&largest);
+    if (d[largest] < 0.0)
+      d = -d;
+    const Eigen::Vector3d foot = a - a.dot(d) * d;
+    std::array<int64_t, 6> key;
+    for (int i = 0; i < 3; ++i) {
+      key[i] = std::llround(d[i] / kTolerance);
+      key[3 + i] = std::llround(foot[i] / kTolerance);
     }
-    if (line == nullptr) {
-      lines.push_back({a, d, {}});
-      line = &lines.back();
-    }
-    const double s = (a - line->origin).dot(line->direction);
-    const double t = (b - line->origin).dot(line->direction);
-    line->intervals.push_back({std::min(s, t), std::max(s, t)});
+    const auto [it, added] = line_index.emplace(key, lines.size());
+    if (added)
+      lines.push_back({foot, d, {}});
+    Line& line = lines[it->second];
+    const double s = (a - line.origin).dot(line.direction);
+    const double t = (b - line.origin).dot(line.direction);
+    line.intervals.push_back({std::min(s, t), std::max(s, t)});
   }
   std::vector<std::array<Eigen::Vector3d, 2>> merged;
   for (Line& line : lines) {
@@ -99,6 +107,9 @@ std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
                                       double near,
                                       const Pose3& T_M_C) {
   std::vector<std::array<Eigen::Vector3d, 2>> segments_M;
+  size_t corners = 0;
+  for (const PolygonFace& face : model.faces) corners += face.vertices.size();
+  segments_M.reserve(corners);
   for (size_t f = 0; f < model.faces.size(); ++f) {
     const auto& vertices = model.faces[f].vertices;
     const Eigen::Vector3d& p0 = model.points[vertices[0]];

@@ -262,13 +262,12 @@ int FlattenReliefs(const TinToPolygonOptions& o, const Regions& regions, Triangl
       region_vertices[r].insert(v);
     }
   }
-  auto neighbours = [&](int r) {
-    std::set<int> result;
+  std::vector<std::set<int>> neighbours(count);  // Regions sharing a vertex.
+  for (size_t r = 0; r < count; ++r) {
     for (int v : region_vertices[r])
-      result.insert(vertex_regions[v].begin(), vertex_regions[v].end());
-    result.erase(r);
-    return result;
-  };
+      neighbours[r].insert(vertex_regions[v].begin(), vertex_regions[v].end());
+    neighbours[r].erase(static_cast<int>(r));
+  }
   // A strip of host `w`: perpendicular to it and no deeper than the relief limit.
   auto is_strip = [&](int s, const Eigen::Vector3d& n) {
     if (std::abs(regions.normals[s].dot(n)) > sin_tolerance)
@@ -288,8 +287,8 @@ int FlattenReliefs(const TinToPolygonOptions& o, const Regions& regions, Triangl
     const Eigen::Vector3d& p = mesh->vertices[*region_vertices[r].begin()];
     int host = -1;
     double best_depth = o.flatten_relief_m;
-    for (int s : neighbours(static_cast<int>(r))) {
-      for (int w : neighbours(s)) {
+    for (int s : neighbours[r]) {
+      for (int w : neighbours[s]) {
         if (w == static_cast<int>(r) || area[w] <= area[r] ||
             regions.normals[w].dot(regions.normals[r]) < cos_tolerance ||
             !is_strip(s, regions.normals[w]))
