@@ -28,6 +28,7 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/input_contract_test.cc
   estimator/smoother_test.cc
   estimator/filter_fuser_test.cc
+  estimator/gate_closed_form_test.cc
   estimator/loop_closure_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
 

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/evaluation/tum_trajectory.h"
 #include "sim_bench_runner.h"
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
       "model-based poses (5 Hz, with dropouts and outliers) and prints ATE (model frame, no "
       "alignment), RPE, largest jump, NEES and per-update time per mode."};
   std::string scenarios = "hallway,door_sweep";
-  std::string modes_list = "odometry,reset,ekf,smoothing,batch";
+  std::string modes_list = "odometry,reset,reset_gated,ekf,smoothing,batch";
   int seeds = 10;
   uint32_t first_seed = 1;
   std::string json_path;
@@ -117,7 +118,7 @@ int main(int argc, char** argv) {
   app.add_option(
          "--scenario,--scenarios", scenarios, "comma-separated: hallway, door_sweep, long, chain")
       ->capture_default_str();
-  app.add_option("--modes", modes_list, "comma-separated: odometry, reset, ekf, smoothing, batch")
+  app.add_option("--modes", modes_list, "comma-separated: " + mbfuse::FusionModeNames())
       ->capture_default_str();
   app.add_option("--seeds", seeds, "number of seeds per scenario")
       ->check(CLI::PositiveNumber)

@@ -1,14 +1,37 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/estimator/filter_fuser.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <Eigen/Cholesky>
 
 namespace mbfuse {
+namespace {
 
-FilterFuser::FilterFuser(Update update, const FuserOptions& options)
-    : FuserBase(options), update_(update) {}
+// The residual of an absolute pose and its Jacobian with respect to the state's tangent:
+// e = x [-] z = [t - t_z; Log(R_z^T R)], and with R = R Exp(d_theta) the rotation part moves by
+// J_r^-1(e_theta) d_theta (RightJacobianInverseSO3).
+struct AbsoluteInnovation {
+  Vector6d e;
+  Matrix6d H;
+  Matrix6d S;  ///< H P H^T + Sigma_z.
+};
+
+AbsoluteInnovation Innovation(const AbsolutePose& measurement, const Pose3& x, const Matrix6d& P) {
+  AbsoluteInnovation innovation;
+  innovation.e = PoseMinus(x, measurement.T_M_C);
+  innovation.H.setIdentity();
+  innovation.H.bottomRightCorner<3, 3>() = RightJacobianInverseSO3(innovation.e.tail<3>());
+  innovation.S = innovation.H * P * innovation.H.transpose() + measurement.covariance;
+  innovation.S = 0.5 * (innovation.S + innovation.S.transpose()).eval();
+  return innovation;
+}
+
+}  // namespace
+
+FilterFuser::FilterFuser(Update update, const FuserOptions& options, Gate gate)
+    : FuserBase(options), update_(update), gate_(gate) {}
 
 std::optional<PoseEstimate> FilterFuser::Latest() const {
   if (recent_.empty()) {
@@ -31,28 +54,30 @@ std::vector<PoseEstimate> FilterFuser::Trajectory() const {
 void FilterFuser::DoInitialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) {
   Step first;
   first.t_ns = t_ns;
-  first.x = T_M_C;
-  first.P = covariance;
+  first.predicted_x = first.x = T_M_C;
+  first.predicted_P = first.P = covariance;
   recent_.push_back(first);
   RecordTail(0);
   mutable_diagnostics().window_size = static_cast<int>(recent_.size());
 }
 
-void FilterFuser::Propagate(const Step& from, Step* to) {
+void FilterFuser::Predict(const Step& from, Step* to) {
   const Pose3& z = to->odometry.T_from_to;
   const Matrix6d F = ComposeJacobianLeft(from.x, z);
   const Matrix6d G = ComposeJacobianRight(from.x, z);
-  to->x = from.x * z;
-  to->x.Normalize();
-  to->P = F * from.P * F.transpose() + G * to->odometry.covariance * G.transpose();
-  to->P = 0.5 * (to->P + to->P.transpose()).eval();
+  to->predicted_x = from.x * z;
+  to->predicted_x.Normalize();
+  to->predicted_P = F * from.P * F.transpose() + G * to->odometry.covariance * G.transpose();
+  to->predicted_P = 0.5 * (to->predicted_P + to->predicted_P.transpose()).eval();
 }
 
 void FilterFuser::DoOdometry(const RelativePose& odometry) {
   Step next;
   next.t_ns = odometry.t_to_ns;
   next.odometry = odometry;
-  Propagate(recent_.back(), &next);
+  Predict(recent_.back(), &next);
+  next.x = next.predicted_x;
+  next.P = next.predicted_P;
   recent_.push_back(next);
   const auto history_ns = static_cast<int64_t>(options().history_s * 1e9);
   while (recent_.size() > 1 && recent_.front().t_ns < next.t_ns - history_ns) {
@@ -60,6 +85,27 @@ void FilterFuser::DoOdometry(const RelativePose& odometry) {
   }
   RecordTail(recent_.size() - 1);
   mutable_diagnostics().window_size = static_cast<int>(recent_.size());
+}
+
+void FilterFuser::Correct(const AbsolutePose& measurement, Pose3* x, Matrix6d* P) const {
+  if (update_ == Update::kHardReset) {
+    *x = measurement.T_M_C;
+    *P = measurement.covariance;
+    return;
+  }
+  const AbsoluteInnovation innovation = Innovation(measurement, *x, *P);
+  // K = P H^T S^-1, via S K^T = H P (S and P symmetric).
+  const Matrix6d K = innovation.S.llt().solve(innovation.H * *P).transpose();
+  const Vector6d delta = -K * innovation.e;
+  const Matrix6d I_minus_KH = Matrix6d::Identity() - K * innovation.H;
+  const Matrix6d P_delta =
+      I_minus_KH * *P * I_minus_KH.transpose() + K * measurement.covariance * K.transpose();
+  Matrix6d G = Matrix6d::Identity();
+  G.bottomRightCorner<3, 3>() = RightJacobianSO3(delta.tail<3>());
+  *x = PosePlus(*x, delta);
+  x->Normalize();
+  *P = G * P_delta * G.transpose();
+  *P = 0.5 * (*P + P->transpose()).eval();
 }
 
 Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
@@ -78,31 +124,38 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
     }
   }
   Step& step = recent_[k];
-  const Vector6d innovation = PoseMinus(measurement.T_M_C, step.x);
-  const Matrix6d S = step.P + measurement.covariance;
-  const Eigen::LLT<Matrix6d> S_llt(S);
-  const double mahalanobis_sq = innovation.dot(S_llt.solve(innovation));
-  if (S_llt.info() != Eigen::Success || !PassesGate(mahalanobis_sq)) {
-    return Verdict::kGated;
+  if (gate_ == Gate::kChiSquared) {
+    const AbsoluteInnovation innovation = Innovation(measurement, step.x, step.P);
+    const Eigen::LLT<Matrix6d> S_llt(innovation.S);
+    const double mahalanobis_sq = innovation.e.dot(S_llt.solve(innovation.e));
+    if (S_llt.info() != Eigen::Success || !PassesGate(mahalanobis_sq, kPoseTangentSize)) {
+      return Verdict::kGated;
+    }
   }
-  if (update_ == Update::kHardReset) {
-    step.x = measurement.T_M_C;
-    step.P = measurement.covariance;
-  } else {
-    // K = P S^-1, via S^T K^T = P^T (S and P symmetric).
-    const Matrix6d K = S_llt.solve(step.P).transpose();
-    step.x = PosePlus<double>(step.x, K * innovation);
-    step.x.Normalize();
-    const Matrix6d I_minus_K = Matrix6d::Identity() - K;
-    step.P =
-        I_minus_K * step.P * I_minus_K.transpose() + K * measurement.covariance * K.transpose();
-    step.P = 0.5 * (step.P + step.P.transpose()).eval();
-  }
-  for (std::size_t i = k + 1; i < recent_.size(); ++i) {
-    Propagate(recent_[i - 1], &recent_[i]);
-  }
+  // Stamp order; among equal stamps, arrival order.
+  const auto position =
+      std::upper_bound(step.applied.begin(),
+                       step.applied.end(),
+                       measurement.t_ns,
+                       [](int64_t t_ns, const AbsolutePose& other) { return t_ns < other.t_ns; });
+  step.applied.insert(position, measurement);
+  Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;
+}
+
+void FilterFuser::Rebuild(std::size_t k) {
+  for (std::size_t i = k; i < recent_.size(); ++i) {
+    Step& step = recent_[i];
+    if (i > k) {
+      Predict(recent_[i - 1], &step);
+    }
+    step.x = step.predicted_x;
+    step.P = step.predicted_P;
+    for (const AbsolutePose& measurement : step.applied) {
+      Correct(measurement, &step.x, &step.P);
+    }
+  }
 }
 
 void FilterFuser::DoClear() {

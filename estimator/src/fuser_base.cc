@@ -29,19 +29,21 @@ RelativePose CutRelativePose(const RelativePose& odometry, int64_t t_cut_ns) {
   return cut;
 }
 
-double GateThreshold(double quantile) {
+double GateThreshold(int dof, double quantile) {
   return quantile >= 1.0 ? std::numeric_limits<double>::infinity()
-                         : ChiSquaredQuantile(kPoseTangentSize, quantile);
+                         : ChiSquaredQuantile(dof, quantile);
 }
 
 }  // namespace
 
-FuserBase::FuserBase(const FuserOptions& options) : options_(options), gate_threshold_(0.0) {
+FuserBase::FuserBase(const FuserOptions& options) : options_(options) {
   std::string why;
   if (!options.IsValid(&why)) {
     throw std::invalid_argument("FuserOptions: " + why);
   }
-  gate_threshold_ = GateThreshold(options.gate_quantile);
+  for (int dof = 1; dof <= kPoseTangentSize; ++dof) {
+    gate_thresholds_[dof] = GateThreshold(dof, options.gate_quantile);
+  }
 }
 
 void FuserBase::AddOdometry(const RelativePose& odometry_in) {
@@ -183,9 +185,15 @@ void FuserBase::ProcessDeferred() {
   }
 }
 
-bool FuserBase::PassesGate(double mahalanobis_sq) {
+bool FuserBase::PassesGate(double mahalanobis_sq, int dof) {
+  if (dof < 1) {
+    throw std::logic_error("PassesGate: dof must be >= 1");
+  }
   diagnostics_.last_mahalanobis_sq = mahalanobis_sq;
-  return std::isfinite(mahalanobis_sq) && mahalanobis_sq <= gate_threshold_;
+  diagnostics_.last_gate_dof = dof;
+  const double threshold =
+      dof <= kPoseTangentSize ? gate_thresholds_[dof] : GateThreshold(dof, options_.gate_quantile);
+  return std::isfinite(mahalanobis_sq) && mahalanobis_sq <= threshold;
 }
 
 PoseEstimate FuserBase::MakeEstimate(int64_t t_ns,

@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <string>
+
 #include "mbfuse/estimator/filter_fuser.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
@@ -11,6 +13,8 @@ const char* ToString(FusionMode mode) {
       return "odometry";
     case FusionMode::kReset:
       return "reset";
+    case FusionMode::kResetGated:
+      return "reset_gated";
     case FusionMode::kEkf:
       return "ekf";
     case FusionMode::kSmoothing:
@@ -21,12 +25,26 @@ const char* ToString(FusionMode mode) {
   return "unknown";
 }
 
+const std::vector<FusionMode>& AllFusionModes() {
+  static const std::vector<FusionMode> kModes = {FusionMode::kOdometry,
+                                                 FusionMode::kReset,
+                                                 FusionMode::kResetGated,
+                                                 FusionMode::kEkf,
+                                                 FusionMode::kSmoothing,
+                                                 FusionMode::kBatch};
+  return kModes;
+}
+
+std::string FusionModeNames() {
+  std::string names;
+  for (const FusionMode mode : AllFusionModes()) {
+    names += (names.empty() ? "" : ", ") + std::string(ToString(mode));
+  }
+  return names;
+}
+
 std::optional<FusionMode> ParseFusionMode(std::string_view name) {
-  for (const FusionMode mode : {FusionMode::kOdometry,
-                                FusionMode::kReset,
-                                FusionMode::kEkf,
-                                FusionMode::kSmoothing,
-                                FusionMode::kBatch}) {
+  for (const FusionMode mode : AllFusionModes()) {
     if (name == ToString(mode)) {
       return mode;
     }
@@ -41,6 +59,9 @@ std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
     case FusionMode::kOdometry:
       return std::make_unique<FilterFuser>(FilterFuser::Update::kNone, options);
     case FusionMode::kReset:
+      return std::make_unique<FilterFuser>(
+          FilterFuser::Update::kHardReset, options, FilterFuser::Gate::kNone);
+    case FusionMode::kResetGated:
       return std::make_unique<FilterFuser>(FilterFuser::Update::kHardReset, options);
     case FusionMode::kEkf:
       return std::make_unique<FilterFuser>(FilterFuser::Update::kKalman, options);

@@ -74,7 +74,7 @@ std::optional<Matrix6d> SlidingWindowSmoother::Covariance(int64_t t_ns) const {
   return Matrix6d(*covariance);
 }
 
-bool SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost) {
+Verdict SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost) {
   const int index = StateIndex(t_ns);
   if (index < 0) {
     throw std::invalid_argument("AddFactor: no window state at t=" + std::to_string(t_ns) + " ns");
@@ -85,7 +85,9 @@ bool SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostF
   Factor factor;
   factor.cost = std::move(cost);
   factor.stamps = {states_[index].t_ns};
-  return AddFactorAndSolve(std::move(factor));
+  const Verdict verdict = GateAddAndSolve(std::move(factor));
+  mutable_diagnostics().factors_gated += verdict == Verdict::kGated ? 1 : 0;
+  return verdict;
 }
 
 Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
@@ -96,8 +98,10 @@ Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
   factor.cost =
       RelativePoseFactor::Create(valid.T_from_to, SqrtInformationFromCovariance(valid.covariance));
   factor.stamps = {valid.t_from_ns, valid.t_to_ns};
-  factor.robust = true;
-  return AddFactorAndSolve(std::move(factor)) ? Verdict::kAccepted : Verdict::kSolveFailed;
+  factor.robust = loss_ != nullptr;
+  const Verdict verdict = GateAddAndSolve(std::move(factor));
+  mutable_diagnostics().factors_gated += verdict == Verdict::kGated ? 1 : 0;
+  return verdict;
 }
 
 std::vector<int64_t> SlidingWindowSmoother::WindowStamps() const {
@@ -167,11 +171,9 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
                                       [](const State& state, int64_t t) { return state.t_ns < t; });
   const Matrix6d S = SqrtInformationFromCovariance(measurement.covariance);
   Factor factor;
-  std::unique_ptr<ceres::CostFunction> unit_cost;  // Same factor, unwhitened: the innovation.
   if (after != states_.end() && std::abs(after->t_ns - measurement.t_ns) <= tolerance) {
     factor.stamps = {after->t_ns};
     factor.cost = AbsolutePoseFactor::Create(measurement.T_M_C, S);
-    unit_cost = AbsolutePoseFactor::Create(measurement.T_M_C, Matrix6d::Identity());
   } else {
     // Between two states (the base class guarantees t <= the latest stamp).
     const State& a = *(after - 1);
@@ -180,34 +182,9 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
         static_cast<double>(measurement.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
     factor.stamps = {a.t_ns, b.t_ns};
     factor.cost = InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, S, alpha);
-    unit_cost =
-        InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, Matrix6d::Identity(), alpha);
-  }
-
-  // Gate: innovation e = h(x) [-] z, covariance J P J^T + R with P the marginal of the states.
-  std::vector<internal::PoseBlock> values;
-  internal::ResidualTerm term{unit_cost.get(), nullptr, {}};
-  for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
-    values.push_back(states_[StateIndex(factor.stamps[i])].x);
-    term.poses.push_back(static_cast<int>(i));
-  }
-  const std::optional<internal::Linearization> innovation = internal::Linearize({term}, values);
-  const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
-  const std::optional<Eigen::MatrixXd> P = at_latest
-                                               ? std::optional<Eigen::MatrixXd>(latest_covariance_)
-                                               : JointCovariance(factor.stamps);
-  if (!innovation || !P) {
-    return Verdict::kSolveFailed;
-  }
-  const Eigen::MatrixXd J = innovation->J;
-  const Matrix6d innovation_covariance = J * *P * J.transpose() + measurement.covariance;
-  const Eigen::LLT<Matrix6d> llt(innovation_covariance);
-  const Vector6d e = innovation->r;
-  if (llt.info() != Eigen::Success || !PassesGate(e.dot(llt.solve(e)))) {
-    return Verdict::kGated;
   }
   factor.robust = loss_ != nullptr;
-  return AddFactorAndSolve(std::move(factor)) ? Verdict::kAccepted : Verdict::kSolveFailed;
+  return GateAddAndSolve(std::move(factor));
 }
 
 void SlidingWindowSmoother::DoClear() {
@@ -325,14 +302,55 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
   }
 }
 
-bool SlidingWindowSmoother::AddFactorAndSolve(Factor factor) {
+Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
+  // The factor alone, unrobustified, at the current estimate of its states.
+  std::vector<internal::PoseBlock> values;
+  internal::ResidualTerm term{factor.cost.get(), nullptr, {}};
+  for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
+    values.push_back(states_[StateIndex(factor.stamps[i])].x);
+    term.poses.push_back(static_cast<int>(i));
+  }
+  const std::optional<internal::Linearization> linearization = internal::Linearize({term}, values);
+  const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
+  const std::optional<Eigen::MatrixXd> P = at_latest
+                                               ? std::optional<Eigen::MatrixXd>(latest_covariance_)
+                                               : JointCovariance(factor.stamps);
+  if (!linearization || !P) {
+    return Verdict::kSolveFailed;
+  }
+  const Eigen::MatrixXd J(linearization->J);
+  const Eigen::VectorXd& r = linearization->r;
+  const Eigen::MatrixXd innovation_covariance =
+      J * *P * J.transpose() + Eigen::MatrixXd::Identity(r.size(), r.size());
+  const Eigen::LLT<Eigen::MatrixXd> llt(innovation_covariance);
+  if (llt.info() != Eigen::Success ||
+      !PassesGate(r.dot(llt.solve(r)), static_cast<int>(r.size()))) {
+    return Verdict::kGated;
+  }
+  return Verdict::kAccepted;
+}
+
+Verdict SlidingWindowSmoother::GateAddAndSolve(Factor factor) {
+  const Verdict verdict = Gate(factor);
+  if (verdict != Verdict::kAccepted) {
+    return verdict;
+  }
   factors_.push_back(std::move(factor));
   if (!Solve()) {
     factors_.pop_back();
-    return false;
+    return Verdict::kSolveFailed;
   }
   UpdateLatestCovariance();
-  return true;
+  return Verdict::kAccepted;
+}
+
+SlidingWindowSmoother::Factor SlidingWindowSmoother::FallbackPrior() const {
+  const State& next = states_[1];
+  Factor prior;
+  prior.cost = AbsolutePoseFactor::Create(PoseOf(next.x),
+                                          SqrtInformationFromCovariance(next.filtered_covariance));
+  prior.stamps = {next.t_ns};
+  return prior;
 }
 
 void SlidingWindowSmoother::MarginalizeOldest() {
@@ -361,7 +379,13 @@ void SlidingWindowSmoother::MarginalizeOldest() {
   if (order.size() > 1) {
     const std::optional<internal::Linearization> linearization =
         internal::Linearize(Terms(touching, order), values);
-    if (linearization) {
+    if (!linearization) {
+      // Dropping the factors without a prior would leave the window without an anchor: keep what
+      // the next state knew when it was the newest instead (it ignores what the leaving factors
+      // said since, so it errs on the cautious side).
+      ++mutable_diagnostics().marginalization_fallbacks;
+      prior = FallbackPrior();
+    } else {
       const internal::SquareRootPrior marginal =
           internal::MarginalizeLinearSystem(Eigen::MatrixXd(linearization->J),
                                             linearization->r,

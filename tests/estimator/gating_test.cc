@@ -39,7 +39,7 @@ TEST_P(Gating, RejectsOutliersAndKeepsInliers) {
 INSTANTIATE_TEST_SUITE_P(
     Modes,
     Gating,
-    ::testing::Values(FusionMode::kSmoothing, FusionMode::kEkf, FusionMode::kReset),
+    ::testing::Values(FusionMode::kSmoothing, FusionMode::kEkf, FusionMode::kResetGated),
     [](const auto& param_info) { return std::string(ToString(param_info.param)); });
 
 }  // namespace

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -41,12 +43,76 @@ TEST(SlidingWindowSmoother, NewestPoseAndCovarianceMatchBatch) {
   const PoseEstimate s = *smoothing->Latest();
   const PoseEstimate b = *batch->Latest();
   EXPECT_EQ(s.t_ns, b.t_ns);
-  EXPECT_LT(PoseMinus(s.T_M_C, b.T_M_C).norm(), 1e-7);
-  // Relative agreement of covariances (entries ~1e-6).
-  EXPECT_LT((s.covariance - b.covariance).norm(), 1e-4 * b.covariance.norm());
   EXPECT_EQ(smoothing->diagnostics().window_size, 10);
   EXPECT_GT(batch->diagnostics().window_size, 100);
   EXPECT_EQ(smoothing->diagnostics().marginalization_prior_rank, 6);
+  // Every window state and its smoothed covariance, not only the newest: marginalisation keeps
+  // the joint posterior of the states that stay.
+  const auto& fixed_lag = dynamic_cast<const SlidingWindowSmoother&>(*smoothing);
+  const auto& full = dynamic_cast<const SlidingWindowSmoother&>(*batch);
+  const std::vector<PoseEstimate> a = fixed_lag.Trajectory();
+  const std::vector<PoseEstimate> c = full.Trajectory();
+  ASSERT_EQ(a.size(), c.size());
+  const std::vector<int64_t> stamps = fixed_lag.WindowStamps();
+  for (std::size_t i = 0; i < stamps.size(); ++i) {
+    const std::size_t k = a.size() - stamps.size() + i;
+    ASSERT_EQ(a[k].t_ns, stamps[i]);
+    EXPECT_LT(PoseMinus(a[k].T_M_C, c[k].T_M_C).norm(), 1e-7) << "window state " << i;
+    const Matrix6d Pa = *fixed_lag.Covariance(stamps[i]);
+    const Matrix6d Pc = *full.Covariance(stamps[i]);
+    // Relative agreement of covariances (entries ~1e-6).
+    EXPECT_LT((Pa - Pc).norm(), 1e-4 * Pc.norm()) << "window state " << i;
+  }
+  EXPECT_LT((s.covariance - b.covariance).norm(), 1e-4 * b.covariance.norm());
+}
+
+// A cost that evaluates until the test says otherwise.
+class SwitchableCost final : public ceres::SizedCostFunction<1, kPoseSize> {
+ public:
+  explicit SwitchableCost(const bool* fail) : fail_(fail) {}
+  bool Evaluate(double const* const* /*parameters*/,
+                double* residuals,
+                double** jacobians) const override {
+    residuals[0] = 0.0;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill(jacobians[0], jacobians[0] + kPoseSize, 0.0);
+    }
+    return !*fail_;
+  }
+
+ private:
+  const bool* fail_;
+};
+
+// If the leaving state's factors cannot be linearised, the window keeps a prior (the next state's
+// filtered estimate) instead of losing its anchor: every window covariance stays defined.
+TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) {
+  SmootherOptions options;
+  options.window_size = 10;
+  SlidingWindowSmoother smoother(FuserOptions(), options);
+  const SimulatedSequence sequence = SmallNoiseChain(2.0, 11);
+  smoother.AddAbsolute(sequence.events[0].absolute);
+  bool fail = false;
+  std::size_t odometry = 0;
+  for (const SimEvent& event : sequence.events) {
+    if (event.kind != SimEvent::Kind::kOdometry) {
+      continue;  // Odometry only: nothing but the prior anchors the window.
+    }
+    smoother.AddOdometry(event.odometry);
+    if (++odometry == 5) {
+      ASSERT_EQ(smoother.AddFactor(event.odometry.t_to_ns, std::make_unique<SwitchableCost>(&fail)),
+                Verdict::kAccepted);
+      fail = true;
+    }
+  }
+  EXPECT_EQ(smoother.diagnostics().marginalization_fallbacks, 1);
+  for (const int64_t t_ns : smoother.WindowStamps()) {
+    const std::optional<Matrix6d> covariance = smoother.Covariance(t_ns);
+    ASSERT_TRUE(covariance.has_value()) << t_ns;
+    EXPECT_TRUE(covariance->allFinite());
+  }
+  EXPECT_LT(smoother.Covariance(smoother.WindowStamps().front())->trace(),
+            smoother.Latest()->covariance.trace());
 }
 
 TEST(SlidingWindowSmoother, WindowIsBoundedByCountAndByDuration) {
@@ -137,7 +203,7 @@ TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
   }
 }
 
-// A factor that cannot be evaluated makes the solve fail: the window must be kept as it was.
+// A factor that cannot be evaluated is refused: the window must be kept as it was.
 class FailingCost final : public ceres::SizedCostFunction<1, kPoseSize> {
  public:
   bool Evaluate(double const* const* /*parameters*/,
@@ -151,19 +217,24 @@ TEST(SlidingWindowSmoother, KeepsThePreviousWindowWhenASolveFails) {
   SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
   RunFuser(smoother, SmallNoiseChain(1.0, 5));
   const PoseEstimate before = *smoother.Latest();
-  EXPECT_FALSE(smoother.AddFactor(before.t_ns, std::make_unique<FailingCost>()));
-  EXPECT_EQ(smoother.diagnostics().failed_solves, 1);
+  EXPECT_EQ(smoother.AddFactor(before.t_ns, std::make_unique<FailingCost>()),
+            Verdict::kSolveFailed);
   const PoseEstimate after = *smoother.Latest();
   EXPECT_EQ(PoseMinus(after.T_M_C, before.T_M_C).norm(), 0.0);
-  // And it keeps working.
-  EXPECT_TRUE(smoother.AddFactor(
-      before.t_ns,
-      PositionFactor::Create(before.T_M_C.translation() + Eigen::Vector3d(0.01, 0, 0),
-                             Eigen::Matrix3d::Identity() / 0.001)));
-  // Pulled towards the 1 mm position fix, weighed against the state's own ~1 mm uncertainty.
-  const double moved = smoother.Latest()->T_M_C.translation().x() - before.T_M_C.translation().x();
-  EXPECT_GT(moved, 0.003);
-  EXPECT_LT(moved, 0.01);
+  // And it keeps working: a 1 mm position fix 2 mm away moves the newest state by the Kalman
+  // closed form P (P + R)^-1 (z - p) of a linear measurement of its position.
+  const Eigen::Matrix3d P = smoother.Covariance(before.t_ns)->topLeftCorner<3, 3>();
+  const Eigen::Matrix3d R = 1e-6 * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d offset(0.002, 0, 0);
+  EXPECT_EQ(smoother.AddFactor(before.t_ns,
+                               PositionFactor::Create(before.T_M_C.translation() + offset,
+                                                      Eigen::Matrix3d::Identity() / 0.001)),
+            Verdict::kAccepted);
+  const Eigen::Vector3d expected = P * (P + R).inverse() * offset;
+  const Eigen::Vector3d moved = smoother.Latest()->T_M_C.translation() - before.T_M_C.translation();
+  EXPECT_GT(expected.norm(), 2e-4);
+  // Within the solver's default tolerances (10 iterations, function_tolerance 1e-6).
+  EXPECT_LT((moved - expected).norm(), 1e-2 * expected.norm()) << moved.transpose();
   EXPECT_THROW(smoother.AddFactor(
                    before.t_ns + 1,
                    PositionFactor::Create(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity())),
@@ -223,6 +294,77 @@ TEST(Fuser, SetPoseRestartsAndResetForgets) {
     fuser->Reset();
     EXPECT_FALSE(fuser->Latest().has_value());
     EXPECT_EQ(fuser->AddAbsolute(sequence.events[0].absolute), Verdict::kInitialized);
+  }
+}
+
+// The same events, each absolute pose delivered right after the odometry that reaches its stamp.
+SimulatedSequence OnTime(const SimulatedSequence& late) {
+  SimulatedSequence on_time = late;
+  on_time.events.clear();
+  std::vector<SimEvent> absolutes;
+  for (const SimEvent& event : late.events) {
+    if (event.kind == SimEvent::Kind::kAbsolute) {
+      absolutes.push_back(event);
+    }
+  }
+  std::stable_sort(absolutes.begin(), absolutes.end(), [](const SimEvent& a, const SimEvent& b) {
+    return a.absolute.t_ns < b.absolute.t_ns;
+  });
+  auto next = absolutes.begin();
+  const auto deliver_up_to = [&](int64_t t_ns) {
+    for (; next != absolutes.end() && next->absolute.t_ns <= t_ns; ++next) {
+      on_time.events.push_back(*next);
+    }
+  };
+  deliver_up_to(late.stamps_ns.front());
+  for (const SimEvent& event : late.events) {
+    if (event.kind == SimEvent::Kind::kOdometry) {
+      on_time.events.push_back(event);
+      deliver_up_to(event.odometry.t_to_ns);
+    }
+  }
+  return on_time;
+}
+
+// Poses delivered 8 steps late (in stamp order) give the estimates of the same poses delivered on
+// time: exactly for the filters (they replay in stamp order), to solver tolerance for the smoother
+// while no state leaves the window before its late pose arrives.
+TEST(LatePoses, GiveTheSameEstimatesAsOnTime) {
+  SimulationOptions options = ConsistentOptions();
+  options.duration_s = 2.0;
+  options.absolute_latency_steps = 8;
+  const SimulatedSequence late = Simulate(SimScenario::kChain, options, 12);
+  const SimulatedSequence on_time = OnTime(late);
+  SmootherOptions converged;
+  converged.window_size = 90;  // More than the 60 states: nothing is marginalised.
+  converged.solver.max_num_iterations = 50;
+  converged.solver.function_tolerance = 1e-16;
+  converged.solver.gradient_tolerance = 1e-16;
+  converged.solver.parameter_tolerance = 1e-16;
+  for (const FusionMode mode : {FusionMode::kReset,
+                                FusionMode::kResetGated,
+                                FusionMode::kEkf,
+                                FusionMode::kSmoothing,
+                                FusionMode::kBatch}) {
+    auto a = MakeFuser(mode, FuserOptions(), converged);
+    auto b = MakeFuser(mode, FuserOptions(), converged);
+    RunFuser(*a, on_time);
+    RunFuser(*b, late);
+    EXPECT_GT(b->diagnostics().absolute_deferred + b->diagnostics().absolute_accepted, 5);
+    EXPECT_EQ(a->diagnostics().absolute_accepted, b->diagnostics().absolute_accepted)
+        << ToString(mode);
+    const double tolerance =
+        mode == FusionMode::kSmoothing || mode == FusionMode::kBatch ? 1e-7 : 1e-12;
+    const std::vector<PoseEstimate> ta = a->Trajectory();
+    const std::vector<PoseEstimate> tb = b->Trajectory();
+    ASSERT_EQ(ta.size(), tb.size());
+    for (std::size_t k = 0; k < ta.size(); ++k) {
+      ASSERT_LT(PoseMinus(ta[k].T_M_C, tb[k].T_M_C).norm(), tolerance)
+          << ToString(mode) << " state " << k;
+    }
+    EXPECT_LT((a->Latest()->covariance - b->Latest()->covariance).norm(),
+              1e-6 * a->Latest()->covariance.norm())
+        << ToString(mode);
   }
 }
 

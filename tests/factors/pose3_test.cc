@@ -105,5 +105,43 @@ TEST(Pose3, CompositionJacobiansMatchNumeric) {
   }
 }
 
+// Exp(w + dw) = Exp(w) Exp(J_r(w) dw) and Log(Exp(w) Exp(dw)) = w + J_r^-1(w) dw, checked by
+// central differences at random angles, tiny angles (the series branch) and angles near pi.
+TEST(Pose3, RightJacobiansOfSO3MatchNumeric) {
+  std::mt19937 rng(11);
+  std::vector<Eigen::Vector3d> angles;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Vector3d w = RandomVector(rng, 1.0);
+    if (w.norm() > 3.0) {
+      w *= 3.0 / w.norm();
+    }
+    angles.push_back(w);
+  }
+  for (const double magnitude : {0.0, 1e-9, 1e-5, 1e-3, 3.1}) {
+    angles.push_back(magnitude * Eigen::Vector3d(0.6, -0.8, 0.0));
+  }
+  constexpr double kStep = 1e-6;
+  for (const Eigen::Vector3d& w : angles) {
+    const Eigen::Matrix3d J_r = RightJacobianSO3(w);
+    const Eigen::Matrix3d J_r_inverse = RightJacobianInverseSO3(w);
+    const Eigen::Quaterniond q = ExpSO3<double>(w);
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d d = kStep * Eigen::Vector3d::Unit(i);
+      const Eigen::Vector3d exp_numeric =
+          (LogSO3<double>(q.conjugate() * ExpSO3<double>(Eigen::Vector3d(w + d))) -
+           LogSO3<double>(q.conjugate() * ExpSO3<double>(Eigen::Vector3d(w - d)))) /
+          (2 * kStep);
+      const Eigen::Vector3d log_numeric =
+          (LogSO3<double>(q * ExpSO3<double>(d)) -
+           LogSO3<double>(q * ExpSO3<double>(Eigen::Vector3d(-d)))) /
+          (2 * kStep);
+      const double tolerance = w.norm() > 3.0 ? 1e-4 : 1e-7;
+      EXPECT_LT((exp_numeric - J_r.col(i)).norm(), tolerance) << w.transpose();
+      EXPECT_LT((log_numeric - J_r_inverse.col(i)).norm(), 50 * tolerance) << w.transpose();
+    }
+    EXPECT_LT((J_r * J_r_inverse - Eigen::Matrix3d::Identity()).norm(), 1e-9) << w.transpose();
+  }
+}
+
 }  // namespace
 }  // namespace mbfuse

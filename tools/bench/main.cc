@@ -41,7 +41,7 @@ std::string Cell(const nlohmann::json& j, const char* key, const char* format) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> sequences;
-  std::string modes = "model,odometry,reset,ekf,smoothing,batch", out, init = "points";
+  std::string modes = "model,odometry,reset,reset_gated,ekf,smoothing,batch", out, init = "points";
   mbfuse::RunOptions options;
   std::string config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/evaluation/tum_trajectory.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/mapping/point_map.h"
@@ -29,8 +30,15 @@ int main(int argc, char** argv) {
   app.add_option(
          "--sequence", sequence, "Sequence folder (mbfuse_gen output or a TUM folder with model/)")
       ->required();
-  app.add_option("--mode", options.pipeline.mode, "model, odometry, reset, ekf, smoothing, batch")
-      ->check(CLI::IsMember({"model", "odometry", "reset", "ekf", "smoothing", "batch"}));
+  std::vector<std::string> mode_names = {"model"};
+  for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes()) {
+    mode_names.emplace_back(mbfuse::ToString(mode));
+  }
+  app.add_option("--mode",
+                 options.pipeline.mode,
+                 "model (the tracker alone), " + mbfuse::FusionModeNames() +
+                     " (reset: the paper, ungated; reset_gated: behind the chi-squared gate)")
+      ->check(CLI::IsMember(mode_names));
   app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json")
       ->required();
   app.add_option(

@@ -13,8 +13,8 @@ Pipeline::Pipeline(const std::string& model_path,
   if (options.mode != "model") {
     const std::optional<FusionMode> mode = ParseFusionMode(options.mode);
     if (!mode) {
-      throw std::invalid_argument("unknown mode '" + options.mode +
-                                  "' (model, odometry, reset, ekf, smoothing, batch)");
+      throw std::invalid_argument("unknown mode '" + options.mode + "' (model, " +
+                                  FusionModeNames() + ")");
     }
     fuser_ = MakeFuser(*mode, options.fuser, options.smoother);
     odometry_ = MakeFeatureOdometry(camera, options.odometry);

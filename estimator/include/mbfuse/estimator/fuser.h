@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -52,11 +53,17 @@ class Fuser {
   [[nodiscard]] virtual Diagnostics diagnostics() const = 0;
 };
 
-/// The fusion modes of DESIGN.md that need no images.
-enum class FusionMode { kOdometry, kReset, kEkf, kSmoothing, kBatch };
+/// The fusion modes that need no images (docs/estimator.md).
+///  - kReset is the paper's hard reset: every absolute pose re-anchors the estimate, ungated.
+///  - kResetGated is the same behind the chi-squared gate that ekf and smoothing use.
+enum class FusionMode { kOdometry, kReset, kResetGated, kEkf, kSmoothing, kBatch };
 
 const char* ToString(FusionMode mode);
-/// Parses "odometry", "reset", "ekf", "smoothing", "batch".
+/// Every mode, in the order the tools list them.
+const std::vector<FusionMode>& AllFusionModes();
+/// Their names, comma-separated ("odometry, reset, reset_gated, ekf, smoothing, batch").
+std::string FusionModeNames();
+/// Parses a name from FusionModeNames().
 std::optional<FusionMode> ParseFusionMode(std::string_view name);
 
 /// Creates a fuser of the given mode. Filters use only `options`; batch uses `smoother` with the

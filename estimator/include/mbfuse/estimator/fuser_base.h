@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <array>
 #include <deque>
 #include <optional>
 
@@ -40,8 +41,10 @@ class FuserBase : public Fuser {
   [[nodiscard]] PoseEstimate MakeEstimate(int64_t t_ns,
                                           const Pose3& T_M_C,
                                           const Matrix6d& covariance) const;
-  /// Records the Mahalanobis distance of a gate test and says whether it passes.
-  bool PassesGate(double mahalanobis_sq);
+  /// Records the squared Mahalanobis distance of a gate test with `dof` degrees of freedom (the
+  /// dimension of what the measurement observes: 6 for a pose, 3 for a position, ...) and says
+  /// whether it passes the chi-squared gate.
+  bool PassesGate(double mahalanobis_sq, int dof);
   Diagnostics& mutable_diagnostics() { return diagnostics_; }
 
  private:
@@ -53,7 +56,8 @@ class FuserBase : public Fuser {
   void ProcessDeferred();
 
   FuserOptions options_;
-  double gate_threshold_;  ///< Squared Mahalanobis distance gated above (inf: disabled).
+  /// Squared Mahalanobis distance gated above, by degrees of freedom 1-6 (inf: disabled).
+  std::array<double, kPoseTangentSize + 1> gate_thresholds_{};
   Diagnostics diagnostics_;
   std::optional<int64_t> latest_t_ns_;
   /// Stamp of the last (re)initialisation while no odometry has chained from it yet.

@@ -17,16 +17,22 @@ namespace mbfuse {
 ///
 /// States are camera poses at odometry stamps. Factors: one RelativePoseFactor per odometry, one
 /// AbsolutePoseFactor per accepted absolute pose (an InterpolatedAbsolutePoseFactor when its stamp
-/// falls between states), user factors from AddFactor, and one MarginalizationPriorFactor that
-/// holds what the states that left the window knew.
+/// falls between states), loop closures, user factors from AddFactor, and one
+/// MarginalizationPriorFactor that holds what the states that left the window knew.
 ///
 /// Per odometry: the new state is predicted by composition and its covariance propagated; odometry
 /// alone never moves the optimum of the older states, so no solve is needed. States beyond the
 /// window bounds are marginalised (square-root, rank-revealing; the prior's linearisation point is
-/// stored and never moves).
-/// Per absolute pose: a chi-squared gate against the predicted pose and the marginal covariance
-/// of the state(s) it attaches to, then one Ceres solve, then the latest covariance from the
-/// window's information matrix. A failed solve restores the window as it was before.
+/// stored and never moves). If the leaving state's factors cannot be linearised, the next state
+/// gets a fallback prior instead (its current pose with its filtered covariance), counted in
+/// Diagnostics::marginalization_fallbacks, so the window never loses its anchor.
+/// Every other factor (absolute pose, loop closure, user factor) passes one chi-squared gate before
+/// it is added: with r its whitened residual and J its Jacobian at the current estimate, and P the
+/// joint marginal covariance of the states it touches,
+///   r^T (J P J^T + I)^-1 r  <=  chi2(dof, gate_quantile),  dof = dimension of r
+/// (6 for a pose or a closure, 3 for a position, 2 for gravity, 1 for yaw), which for an absolute
+/// pose is e^T (J_e P J_e^T + Sigma)^-1 e. Then one Ceres solve, then the latest covariance from
+/// the window's information matrix. A failed solve restores the window as it was before.
 class SlidingWindowSmoother final : public FuserBase {
  public:
   /// @throws std::invalid_argument if either options struct is not valid.
@@ -39,13 +45,16 @@ class SlidingWindowSmoother final : public FuserBase {
 
   /// Smoothed marginal covariance of the window state at t_ns; nullopt if there is none.
   [[nodiscard]] std::optional<Matrix6d> Covariance(int64_t t_ns) const;
-  /// Adds a user factor on the window state at t_ns (a PositionFactor, a GravityDirectionFactor, a
-  /// YawFactor, ...: one Pose3 block) and solves. Returns false, keeping the window as it was, if
-  /// the solve fails.
+  /// Adds a whitened user factor on the window state at t_ns (a PositionFactor, a
+  /// GravityDirectionFactor, a YawFactor, ...: one Pose3 block), gated with as many degrees of
+  /// freedom as it has residuals, and solves. kAccepted, kGated, or kSolveFailed (the factor cannot
+  /// be evaluated, or the solve failed), keeping the window as it was unless accepted.
   /// @throws std::invalid_argument if no state has that stamp or the factor's blocks do not fit.
-  bool AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost);
-  /// A RelativePoseFactor (Huber-robust when the smoother is) between two window states, then a
-  /// solve. kTooOld if either stamp is not a window state, kSolveFailed if the solve fails.
+  Verdict AddFactor(int64_t t_ns, std::unique_ptr<ceres::CostFunction> cost);
+  /// A RelativePoseFactor between two window states, gated with chi2(6) against their predicted
+  /// relative marginal, then a solve. Huber-robust only when SmootherOptions::huber_threshold > 0
+  /// (off by default). kTooOld if either stamp is not a window state, kGated, kSolveFailed if the
+  /// solve fails.
   Verdict AddLoopClosure(const RelativePose& closure) override;
   /// Stamps of the states in the window, oldest first.
   [[nodiscard]] std::vector<int64_t> WindowStamps() const;
@@ -78,8 +87,13 @@ class SlidingWindowSmoother final : public FuserBase {
   bool Solve();
   void UpdateLatestCovariance();
   void MarginalizeOldest();
-  /// Adds a factor and solves; on failure removes it again. Returns whether the solve succeeded.
-  bool AddFactorAndSolve(Factor factor);
+  /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
+  /// if the factor or the window's covariance cannot be evaluated.
+  Verdict Gate(const Factor& factor);
+  /// Gates a factor, adds it and solves; on failure removes it again.
+  Verdict GateAddAndSolve(Factor factor);
+  /// A prior on the state after the oldest, for when the oldest cannot be marginalised.
+  Factor FallbackPrior() const;
 
   SmootherOptions smoother_;
   std::unique_ptr<ceres::LossFunction> loss_;

@@ -69,7 +69,10 @@ struct Diagnostics {
   int window_size = 0;  ///< States currently optimised (smoother) or kept (filters).
   int marginalization_prior_rank = 0;
   double last_solve_ms = 0.0;
-  double last_mahalanobis_sq = 0.0;  ///< Of the last absolute pose tested by the gate.
+  double last_mahalanobis_sq = 0.0;  ///< Of the last measurement tested by a chi-squared gate.
+  int last_gate_dof = 0;             ///< Its degrees of freedom.
+  int64_t factors_gated = 0;         ///< Loop closures and user factors rejected by their gate.
+  int64_t marginalization_fallbacks = 0;  ///< Marginalisations that kept a fallback prior.
 };
 
 }  // namespace mbfuse

@@ -15,7 +15,10 @@ namespace mbfuse {
 ///   d_i = x_i [-] xbar_i  (Pose3Manifold minus, exact at any x, not only at xbar)
 ///   r = S * [d_1; ...; d_n] + b        (k x 1 whitened; k = rank of the prior, k <= 6n)
 /// with S^T S = H_marg and S^T b = g_marg at the linearisation point xbar, which is stored by value
-/// and never moves (first-estimate Jacobians for the marginalised information).
+/// and never moves. The prior's Jacobian is the exact derivative of x [-] xbar at the current x, so
+/// the information H_marg stays expressed at xbar while the states move. This is NOT
+/// first-estimate Jacobians (FEJ): FEJ would also evaluate the window's other factors on these
+/// states at xbar, which this estimator does not do; their Jacobians follow the current estimate.
 /// Blocks: x_1 ... x_n, each Pose3 [tx ty tz qx qy qz qw] on Pose3Manifold.
 class MarginalizationPriorFactor {
  public:

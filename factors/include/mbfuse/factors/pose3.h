@@ -69,6 +69,32 @@ Eigen::Matrix<T, 3, 3> Hat(const Vector3T<T>& a) {
   return m;
 }
 
+/// Right Jacobian of SO(3): Exp(w + dw) = Exp(w) * Exp(J_r(w) dw) to first order (Sola et al.
+/// 2018, Eq. 143). J_r(w) = I - (1 - cos t)/t^2 [w]x + (t - sin t)/t^3 [w]x^2, t = |w|.
+inline Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& w) {
+  const double t_sq = w.squaredNorm();
+  const Eigen::Matrix3d W = Hat<double>(w);
+  if (t_sq < 1e-8) {
+    return Eigen::Matrix3d::Identity() - 0.5 * W + (1.0 / 6.0) * W * W;
+  }
+  const double t = std::sqrt(t_sq);
+  return Eigen::Matrix3d::Identity() - (1.0 - std::cos(t)) / t_sq * W +
+         (t - std::sin(t)) / (t_sq * t) * W * W;
+}
+
+/// Inverse of RightJacobianSO3 (Sola et al. 2018, Eq. 144): Log(Exp(w) Exp(dw)) = w + J_r^-1(w) dw
+/// to first order. J_r^-1(w) = I + [w]x / 2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [w]x^2; |w| < pi.
+inline Eigen::Matrix3d RightJacobianInverseSO3(const Eigen::Vector3d& w) {
+  const double t_sq = w.squaredNorm();
+  const Eigen::Matrix3d W = Hat<double>(w);
+  if (t_sq < 1e-8) {
+    return Eigen::Matrix3d::Identity() + 0.5 * W + (1.0 / 12.0) * W * W;
+  }
+  const double t = std::sqrt(t_sq);
+  return Eigen::Matrix3d::Identity() + 0.5 * W +
+         (1.0 / t_sq - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t))) * W * W;
+}
+
 /// A rigid transform T_a_b (maps points from frame b to frame a), stored as translation and unit
 /// quaternion. Templated so that the same code runs on doubles and on Ceres Jets.
 template <typename T>

@@ -20,7 +20,7 @@ enum class InitMode {
 };
 
 struct PipelineOptions {
-  /// "model" (tracker alone), "odometry", "reset", "ekf", "smoothing" or "batch".
+  /// "model" (tracker alone) or a name of FusionModeNames().
   std::string mode = "smoothing";
   FuserOptions fuser;
   SmootherOptions smoother;
