@@ -78,6 +78,8 @@ endif()
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc)
   target_link_libraries(odometry_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
+  mbfuse_add_test_suite(odometry_slow_test LABEL slow SOURCES frontends/odometry_calibration_test.cc)
+  target_link_libraries(odometry_slow_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)

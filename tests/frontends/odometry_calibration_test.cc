@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Statistical checks of the odometry over many rendered frames (seconds: labelled slow).
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/odometry/rgbd_odometry.h"
+#include "testing/rendered_scene.h"
+
+namespace mbfuse {
+namespace {
+
+// The covariance's calibration over many frames: one NEES sample says little (a covariance 100
+// times too large passes "below 22.5"), the distribution does. For chi-squared(6) the mean is 6
+// and the median 5.35; the band allows for correlated feature errors the model ignores, and
+// fails for a covariance 10 times too large (NEES / 10) or too small (NEES x 10).
+TEST(OdometryCalibration, CovarianceIsCalibratedOverManyFrames) {
+  const testing::RenderedScene scene;
+  auto odometry = MakeFeatureOdometry(KinectCamera());
+  const Scenario hallway = MakeScenario("hallway", scene.building());
+  std::vector<double> nees;
+  for (int i = 0; i < 41; ++i) {
+    const int64_t t_ns = 1'000'000'000 + int64_t{66'000'000} * i;
+    const OdometryResult result =
+        odometry->Process(scene.Frame(ScenarioPose(hallway, t_ns * 1e-9, 1), t_ns));
+    if (!result.odometry) {
+      continue;
+    }
+    const Pose3 truth = ScenarioPose(hallway, result.odometry->t_from_ns * 1e-9, 1).Inverse() *
+                        ScenarioPose(hallway, result.odometry->t_to_ns * 1e-9, 1);
+    nees.push_back(Nees(truth, result.odometry->T_from_to, result.odometry->covariance));
+  }
+  ASSERT_GE(nees.size(), 35u);
+  const SampleSummary summary = Summarize(nees);
+  EXPECT_GT(summary.mean, 1.5);
+  EXPECT_LT(summary.mean, 15.0);
+  EXPECT_GT(summary.median, 1.0);
+  EXPECT_LT(summary.median, 12.0);
+  std::printf("odometry NEES over %zu frames: mean %.2f median %.2f\n",
+              nees.size(),
+              summary.mean,
+              summary.median);
+}
+
+}  // namespace
+}  // namespace mbfuse
