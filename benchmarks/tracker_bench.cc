@@ -122,6 +122,15 @@ int main(int argc, char** argv) {
   app.add_option("--inflation",
                  options.information_inflation,
                  "Covariance inflation over the edge information");
+  app.add_option("--sigma-floor-m",
+                 options.sigma_position_floor_m,
+                 "Position sigma added to every covariance, m");
+  app.add_option("--sigma-floor-rad",
+                 options.sigma_rotation_floor_rad,
+                 "Rotation sigma added to every covariance, rad");
+  app.add_option("--site-correlation",
+                 options.site_correlation,
+                 "Correlation of the errors of the sites on one model edge, [0, 1)");
   app.add_option("--margin-deg",
                  options.projection_error_margin_deg,
                  "Projection error margin over the baseline");
@@ -130,6 +139,10 @@ int main(int argc, char** argv) {
                  model_override,
                  "Track with this .cao/.wrl instead of the sequence's (e.g. mbfuse_tin2poly's)");
   app.add_option("--json", json_path, "Write the numbers as JSON");
+  std::string frames_csv;
+  app.add_option("--frames-csv",
+                 frames_csv,
+                 "Write one line per valid frame: stamp, NEES, errors, sites, site sigma");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "List every false-valid frame");
   CLI11_PARSE(app, argc, argv);
@@ -153,6 +166,15 @@ int main(int argc, char** argv) {
       return it->second;
     };
     std::vector<double> position_errors, rotation_errors, nees, times;
+    std::ofstream csv;
+    if (!frames_csv.empty()) {
+      csv.open(frames_csv);
+      if (!csv) {
+        throw std::runtime_error(frames_csv + ": cannot write");
+      }
+      csv << "t_ns,nees,position_error_m,rotation_error_deg,sites,hidden_sites,site_sigma_px,"
+             "sigma_position_m,edge_features\n";
+    }
     int frames = 0, valid = 0, false_valid = 0, skipped = 0;
     std::map<std::string, int> statuses;
     std::vector<int> reacquire_frames;
@@ -233,6 +255,17 @@ int main(int argc, char** argv) {
               result.edge_features);
         }
         nees.push_back(Nees(*gt, result.pose->T_M_C, result.pose->covariance));
+        if (csv) {
+          csv << result.pose->t_ns << ',' << nees.back() << ',' << e_p << ',' << e_r << ','
+              << result.information_sites << ',' << result.hidden_sites << ','
+              << result.site_sigma_px << ','
+              << std::sqrt(result.pose->covariance.topLeftCorner<3, 3>().trace()) << ','
+              << result.edge_features;
+          const Vector6d e = PoseMinus(result.pose->T_M_C, *gt);
+          for (int i = 0; i < 6; ++i) csv << ',' << e[i];
+          for (int i = 0; i < 36; ++i) csv << ',' << result.pose->covariance.data()[i];
+          csv << '\n';
+        }
       }
     }
     const SampleSummary p = Summarize(position_errors);

@@ -34,4 +34,11 @@ tracker:
   projection_error_margin_deg: 5.0
   max_jump_m: 0.08            # largest move from the fuser's prediction
   max_jump_deg: 3.0
-  information_inflation: 7.0  # covariance = 7 x inverse edge information (calibrated)
+  # Covariance from the matched moving-edge sites (docs/model_tracker.md):
+  #   inflation x sigma_px^2 x (information of their distances to the unoccluded model)^-1 + floors
+  information_inflation: 1.0
+  site_match_px: 4.0          # a site farther than this from every visible edge is not used
+  min_site_sigma_px: 0.5      # lower bound on the sites' robust spread
+  site_correlation: 0.0       # least correlation of sites on one edge (the measured one if larger)
+  sigma_position_floor_m: 0.0005   # model accuracy; ViSP's Castle-simu needs ~0.002
+  sigma_rotation_floor_rad: 0.00025  # ~0.005 for Castle-simu

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/model_tracker/model_tracker.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -230,6 +232,7 @@ TEST(ModelTrackerTest, TracksVispsCastleSequence) {
   ModelTracker tracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao",
                        sequence.camera());
   int valid = 0;
+  std::vector<double> rotation_errors_deg;
   for (size_t i = 0; i < truth.size(); ++i) {
     const FrameResult frame = sequence.Next();
     ASSERT_EQ(frame.status, FrameStatus::kFrame);
@@ -240,8 +243,20 @@ TEST(ModelTrackerTest, TracksVispsCastleSequence) {
       continue;
     ++valid;
     EXPECT_LT((result.pose->T_M_C.translation() - truth[i].T_M_C.translation()).norm(), 0.03) << i;
+    rotation_errors_deg.push_back(
+        result.pose->T_M_C.rotation().angularDistance(truth[i].T_M_C.rotation()) * 180.0 / M_PI);
   }
   EXPECT_GE(valid, 25);
+  // What ViSP 3.5 does on this sequence, kept as a probe: started from the exact pose every frame,
+  // it ends a quarter of a degree off (measured median 0.30 deg), a bias of the model against the
+  // images that no per-frame information shows; the covariance floor of a Castle-simu run must
+  // cover it (benchmarks/README.md).
+  std::nth_element(rotation_errors_deg.begin(),
+                   rotation_errors_deg.begin() + rotation_errors_deg.size() / 2,
+                   rotation_errors_deg.end());
+  const double median = rotation_errors_deg[rotation_errors_deg.size() / 2];
+  EXPECT_GT(median, 0.15);
+  EXPECT_LT(median, 0.6);
 }
 
 }  // namespace

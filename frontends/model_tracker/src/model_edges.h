@@ -1,7 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Geometry of a wireframe seen from a pose, computed by us rather than by ViSP: which edges are in
-// view (for "model not in view") and what they can tell about the pose (for the covariance).
+// view (for "model not in view"), which points of the model its own faces hide, and what the
+// moving edges that ViSP matched tell about the pose (for the covariance).
 #pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
@@ -16,14 +23,70 @@ double VisibleEdgeLength(const PolygonModel& model,
                          double near_m,
                          const Pose3& T_M_C);
 
-/// Gauss-Newton information (in DESIGN.md's tangent: dp in M, dtheta in C) of 1-px point-to-line
-/// distances sampled every sample_step_px along those edges: what an edge tracker can know about
-/// the pose from this view. Long corridor lines say nothing about motion along themselves, and
-/// this matrix shows it.
-Matrix6d EdgeInformation(const PolygonModel& model,
-                         const PinholeCamera& camera,
-                         double near_m,
-                         double sample_step_px,
-                         const Pose3& T_M_C);
+/// Which points of a model its faces hide from a camera centre: the segment from the centre to
+/// the point is cut with each face's plane and the cut tested against the polygon (even-odd rule,
+/// so concave outlines such as a wall around its door openings work). Built once per model.
+class FaceOcclusion {
+ public:
+  explicit FaceOcclusion(const PolygonModel& model);
+  /// True if a face crosses the segment c_M -> p_M more than margin_m before p_M (faces through
+  /// p_M itself, such as the ones its edge belongs to, never hide it).
+  [[nodiscard]] bool Hidden(const Eigen::Vector3d& c_M,
+                            const Eigen::Vector3d& p_M,
+                            double margin_m) const;
+
+ private:
+  struct Face {
+    Eigen::Vector3d normal;
+    Eigen::Vector3d origin;
+    Eigen::Vector3d u;  ///< In-plane basis.
+    Eigen::Vector3d v;
+    std::vector<Eigen::Vector2d> polygon;  ///< Corners in (u, v).
+  };
+  std::vector<Face> faces_;
+};
+
+/// What the matched moving-edge sites say about the pose (docs/model_tracker.md).
+/// For each site: the nearest visible model edge at T_M_C (within max_distance_px), its signed
+/// distance d to that edge's image line, and the 3D point of the edge that projects to the foot of
+/// the site. Sites on an edge hidden by another face are dropped, and so are sites beyond 3 robust
+/// sigmas. H is the Gauss-Newton information of the kept sites' distances with unit variance, J =
+/// d(distance)/d(delta) in the pose tangent (dp in M, dtheta in C), the errors of two sites on one
+/// edge correlated by site_correlation (in [0, 1); 0: independent sites, H = sum J^T J). Long
+/// parallel lines say nothing about motion along themselves, and H shows it.
+struct SiteInformation {
+  Matrix6d H = Matrix6d::Zero();
+  int kept = 0;
+  int hidden = 0;         ///< On an edge another face hides at T_M_C.
+  int unmatched = 0;      ///< Farther than max_distance_px from every visible edge.
+  int outliers = 0;       ///< Beyond 3 robust sigmas.
+  double sigma_px = 0.0;  ///< 1.4826 x the median |d| of the matched sites, at least min_sigma_px.
+  double site_correlation = 0.0;  ///< The correlation used: measured, at least the given one.
+};
+
+SiteInformation EdgeInformation(const PolygonModel& model,
+                                const FaceOcclusion& occlusion,
+                                const PinholeCamera& camera,
+                                double near_m,
+                                double max_distance_px,
+                                double min_sigma_px,
+                                double site_correlation,
+                                const std::vector<Eigen::Vector2d>& sites_px,
+                                const Pose3& T_M_C);
+
+/// The covariance of a tracked pose from its edge information (docs/model_tracker.md):
+///   Sigma = inflation * sigma_px^2 * H^-1 + floors,
+/// nullopt with the reason when a direction stays weaker than max_sigma_position_m /
+/// max_sigma_rotation_rad (a corridor seen as long parallel lines).
+struct CovarianceLimits {
+  double inflation = 1.0;
+  double sigma_position_floor_m = 0.0;
+  double sigma_rotation_floor_rad = 0.0;
+  double max_sigma_position_m = 0.1;
+  double max_sigma_rotation_rad = 0.05;
+};
+std::optional<Matrix6d> EdgeCovariance(const SiteInformation& information,
+                                       const CovarianceLimits& limits,
+                                       std::string* why);
 
 }  // namespace mbfuse::internal

@@ -104,6 +104,7 @@ struct ModelTracker::Impl {
   Pose3 last_T_M_C;
   std::deque<double> accepted_errors;
   std::optional<PolygonModel> model;  // Our own copy (.cao only) for visibility at any pose.
+  std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
 
   void SetImage(const RgbdFrame& frame) {
     cv::Mat gray;
@@ -222,39 +223,30 @@ struct ModelTracker::Impl {
     return covariance;
   }
 
-  /// Covariance from the edge information, inflated by options.information_inflation (moving
-  /// edges along one line are not independent, and they miss by more than 1 px), with floors.
-  /// Returns false when even the inflated covariance leaves a direction unconstrained.
-  bool Covariance(const Pose3& T_M_C, Matrix6d* covariance, std::string* why) const {
-    const Matrix6d H = internal::EdgeInformation(
-        *model, camera, options.near_clip_m, options.me_sample_step_px, T_M_C);
-    Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(0.5 * (H + H.transpose()));
-    const double floor = 1e-12;
-    Vector6d inverse = Vector6d::Zero();
-    for (int i = 0; i < 6; ++i) inverse[i] = 1.0 / std::max(eigen.eigenvalues()[i], floor);
-    Matrix6d sigma = eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
-    sigma *= options.information_inflation;
-    const double fl_p = options.sigma_position_floor_m * options.sigma_position_floor_m;
-    const double fl_r = options.sigma_rotation_floor_rad * options.sigma_rotation_floor_rad;
-    sigma.topLeftCorner<3, 3>() += fl_p * Eigen::Matrix3d::Identity();
-    sigma.bottomRightCorner<3, 3>() += fl_r * Eigen::Matrix3d::Identity();
-    *covariance = 0.5 * (sigma + sigma.transpose());
-    const double worst_position =
-        std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->topLeftCorner<3, 3>())
-                      .eigenvalues()
-                      .maxCoeff());
-    const double worst_rotation = std::sqrt(
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance->bottomRightCorner<3, 3>())
-            .eigenvalues()
-            .maxCoeff());
-    if (worst_position > options.max_sigma_position_m ||
-        worst_rotation > options.max_sigma_rotation_deg * kDegToRad) {
-      *why = "the visible model leaves the pose weakly constrained (sigma " +
-             std::to_string(worst_position) + " m, " + std::to_string(worst_rotation / kDegToRad) +
-             " deg)";
-      return false;
-    }
-    return true;
+  /// Covariance from the information of the moving-edge sites ViSP matched (model_edges.h),
+  /// scaled by their residuals and by options.information_inflation, with floors. nullopt with the
+  /// reason when even so a direction stays unconstrained.
+  std::optional<Matrix6d> Covariance(const Pose3& T_M_C, TrackResult* result, std::string* why) {
+    const internal::SiteInformation information =
+        internal::EdgeInformation(*model,
+                                  *occlusion,
+                                  camera,
+                                  options.near_clip_m,
+                                  options.site_match_px,
+                                  options.min_site_sigma_px,
+                                  options.site_correlation,
+                                  Sites(),
+                                  T_M_C);
+    result->information_sites = information.kept;
+    result->hidden_sites = information.hidden;
+    result->site_sigma_px = information.sigma_px;
+    internal::CovarianceLimits limits;
+    limits.inflation = options.information_inflation;
+    limits.sigma_position_floor_m = options.sigma_position_floor_m;
+    limits.sigma_rotation_floor_rad = options.sigma_rotation_floor_rad;
+    limits.max_sigma_position_m = options.max_sigma_position_m;
+    limits.max_sigma_rotation_rad = options.max_sigma_rotation_deg * kDegToRad;
+    return internal::EdgeCovariance(information, limits, why);
   }
 };
 
@@ -320,6 +312,7 @@ ModelTracker::ModelTracker(const std::string& model_path,
     throw std::runtime_error(model_path + ": the model has no faces");
   if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {
     s.model = ReadCao(model_path);
+    s.occlusion.emplace(*s.model);
   }
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
   if (options.clipping) {
@@ -474,8 +467,10 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
   AbsolutePose pose;
   if (s.model) {
     std::string why;
-    if (!s.Covariance(T_M_C, &pose.covariance, &why))
+    const std::optional<Matrix6d> covariance = s.Covariance(T_M_C, &result, &why);
+    if (!covariance)
       return finish(TrackStatus::kDegenerate, why);
+    pose.covariance = *covariance;
   } else {
     pose.covariance =
         s.HeuristicCovariance(T_M_C, result.edge_features, s.MedianDepthAtSites(frame));

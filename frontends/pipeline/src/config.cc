@@ -84,7 +84,12 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
         {"projection_error_margin_deg", Number(&p.tracker.projection_error_margin_deg)},
         {"max_jump_m", Number(&p.tracker.max_jump_m)},
         {"max_jump_deg", Number(&p.tracker.max_jump_deg)},
-        {"information_inflation", Number(&p.tracker.information_inflation)}}},
+        {"information_inflation", Number(&p.tracker.information_inflation)},
+        {"site_match_px", Number(&p.tracker.site_match_px)},
+        {"min_site_sigma_px", Number(&p.tracker.min_site_sigma_px)},
+        {"site_correlation", Number(&p.tracker.site_correlation)},
+        {"sigma_position_floor_m", Number(&p.tracker.sigma_position_floor_m)},
+        {"sigma_rotation_floor_rad", Number(&p.tracker.sigma_rotation_floor_rad)}}},
   };
   auto apply = [&](const std::string& section, const cv::FileNode& node) {
     for (const std::string& key : node.keys()) {

@@ -61,15 +61,29 @@ struct ModelTrackerOptions {
   double max_unhinted_jump_m = 0.3;
   double max_unhinted_jump_deg = 15.0;
 
-  // Covariance (DESIGN.md's tangent: dp in M, dtheta in C): the inverse of the Gauss-Newton
-  // information of 1-px point-to-line errors sampled along the visible model edges at the tracked
-  // pose, times `information_inflation` (calibrated so its NEES against ground truth is near 6,
-  // see benchmarks/README.md), plus floors. A view whose edges leave some direction weaker than
-  // the max_sigma limits (a corridor seen only as long parallel lines says nothing about motion
-  // along it) is "no measurement" (kDegenerate) rather than a confident wrong pose.
-  double information_inflation = 7.0;
-  double sigma_position_floor_m = 0.003;
-  double sigma_rotation_floor_rad = 0.002;
+  // Covariance (docs/conventions.md's tangent: dp in M, dtheta in C), from the moving-edge sites
+  // ViSP matched (docs/model_tracker.md): each site's distance to its model edge's image line at
+  // the tracked pose, sites on edges hidden by other faces dropped, the Gauss-Newton information
+  // of those distances scaled by their own robust spread (sigma_px^2), times
+  // `information_inflation` (sites along one line are not independent; calibrated so that the
+  // NEES against ground truth is consistent, see benchmarks/README.md), plus floors. A view whose
+  // sites leave some direction weaker than the max_sigma limits (a corridor seen only as long
+  // parallel lines says nothing about motion along it) is "no measurement" (kDegenerate) rather
+  // than a confident wrong pose.
+  double information_inflation = 1.0;
+  /// A site farther than this from every visible model edge is not used [px].
+  double site_match_px = 4.0;
+  /// Lower bound on the sites' robust spread [px] (ViSP's sites sit on a pixel grid).
+  double min_site_sigma_px = 0.5;
+  /// Correlation of the errors of two sites on one model edge, in [0, 1): a model edge that is off
+  /// in the image moves all of its sites together. The one measured in each frame is used when it
+  /// is larger.
+  double site_correlation = 0.0;
+  /// Added to every covariance: how well the model matches the building [m, rad]. The defaults
+  /// fit the generator's exact model; ViSP's Castle-simu, whose model ViSP tracks 0.3 deg off even
+  /// from the true pose, needs about 0.002 m / 0.005 rad (benchmarks/README.md).
+  double sigma_position_floor_m = 0.0005;
+  double sigma_rotation_floor_rad = 0.00025;
   double max_sigma_position_m = 0.10;
   double max_sigma_rotation_deg = 3.0;
 };
@@ -99,6 +113,9 @@ struct TrackResult {
   int edge_features = 0;
   int depth_features = 0;
   bool reinitialized = false;  ///< Started from initFromPose (after a failure) this frame.
+  int information_sites = 0;   ///< Matched sites the covariance was built from.
+  int hidden_sites = 0;        ///< Matched sites dropped as on an edge hidden by another face.
+  double site_sigma_px = 0.0;  ///< Their robust spread about the model's edges.
   double time_ms = 0.0;
 
   bool valid() const { return status == TrackStatus::kValid; }
