@@ -1,11 +1,12 @@
 %YAML:1.0
 # mbfuse_run / mbfuse_bench configuration (--config FILE). Every key is optional; the values here
 # are the defaults. Command-line options given explicitly win over the file.
-mode: "smoothing"             # model | odometry | reset | ekf | smoothing | batch
+mode: "smoothing"             # model | odometry | reset | reset_gated | ekf | smoothing | batch
 init: "points"                # points (model/door.init + door.2d.txt) | groundtruth
 tracker_every_n_frames: 1     # run the model tracker on every n-th frame
 bridge_sigma_m: 0.05          # odometry gaps are bridged by a motion-less step this uncertain per frame
 bridge_sigma_rad: 0.05
+absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"

@@ -232,19 +232,6 @@ GaussNewtonReference IteratedGaussNewton(const Pose3& xbar,
   return {x, H.inverse()};
 }
 
-Matrix6d RandomCovariance(std::mt19937& rng, double sigma_m, double sigma_rad) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Matrix6d A;
-  for (int i = 0; i < 36; ++i) {
-    A.data()[i] = n(rng);
-  }
-  Vector6d scale;
-  scale << Eigen::Vector3d::Constant(sigma_m), Eigen::Vector3d::Constant(sigma_rad);
-  const Matrix6d C = scale.asDiagonal() * (A * A.transpose() / 6.0 + 0.2 * Matrix6d::Identity()) *
-                     scale.asDiagonal();
-  return 0.5 * (C + C.transpose());
-}
-
 // Rotation innovations of 0.05-0.2 rad about axes not aligned with an anisotropic, correlated P:
 // there J_r^-1 of the innovation and J_r of the correction are far from I. With both Jacobians a
 // single EKF update lands within a small fraction of the correction of the iterated optimum.
@@ -256,8 +243,8 @@ TEST(FilterFuser, KalmanUpdateWithRotationMatchesIteratedGaussNewton) {
   for (int trial = 0; trial < 40; ++trial) {
     const double angle = 0.05 + 0.15 * (trial % 4) / 3.0;
     const Pose3 xbar(Eigen::Vector3d(n(rng), n(rng), n(rng)), testing::RandomRotation(rng));
-    const Matrix6d P = RandomCovariance(rng, 0.05, 0.15);
-    const Matrix6d R = RandomCovariance(rng, 0.03, 0.08);
+    const Matrix6d P = testing::RandomCovariance(rng, 0.05, 0.15);
+    const Matrix6d R = testing::RandomCovariance(rng, 0.03, 0.08);
     const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
     Vector6d offset;
     offset << 0.05 * Eigen::Vector3d(n(rng), n(rng), n(rng)), angle * axis;

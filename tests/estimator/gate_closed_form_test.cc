@@ -18,19 +18,6 @@
 namespace mbfuse {
 namespace {
 
-Matrix6d RandomCovariance(std::mt19937& rng, double sigma_m, double sigma_rad) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Matrix6d A;
-  for (int i = 0; i < 36; ++i) {
-    A.data()[i] = n(rng);
-  }
-  Vector6d scale;
-  scale << Eigen::Vector3d::Constant(sigma_m), Eigen::Vector3d::Constant(sigma_rad);
-  const Matrix6d C = scale.asDiagonal() * (A * A.transpose() / 6.0 + 0.2 * Matrix6d::Identity()) *
-                     scale.asDiagonal();
-  return 0.5 * (C + C.transpose());
-}
-
 // d f(x [+] delta) / d delta at delta = 0, by central differences, for f with 6 outputs.
 template <typename F>
 Eigen::Matrix<double, 6, Eigen::Dynamic> NumericJacobian(const std::vector<Pose3>& x, F f) {
@@ -61,8 +48,8 @@ TEST(GateClosedForm, OneStateWithRotationInnovationMatchesTheClosedForm) {
        {FusionMode::kSmoothing, FusionMode::kEkf, FusionMode::kResetGated}) {
     for (int trial = 0; trial < 10; ++trial) {
       const Pose3 x(Eigen::Vector3d(n(rng), n(rng), n(rng)), testing::RandomRotation(rng));
-      const Matrix6d P = RandomCovariance(rng, 0.04, 0.1);
-      const Matrix6d R = RandomCovariance(rng, 0.02, 0.05);
+      const Matrix6d P = testing::RandomCovariance(rng, 0.04, 0.1);
+      const Matrix6d R = testing::RandomCovariance(rng, 0.02, 0.05);
       Vector6d offset;
       offset << 0.03 * Eigen::Vector3d(n(rng), n(rng), n(rng)),
           (0.05 + 0.05 * trial / 3.0) * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
@@ -94,7 +81,7 @@ TEST(GateClosedForm, InterpolatedLatePoseMatchesTheJointCovarianceOfADenseBatch)
   std::normal_distribution<double> n(0.0, 1.0);
   constexpr int64_t kStep = 100'000'000;
   const Pose3 x0(Eigen::Vector3d(1, 2, 0.5), testing::RandomRotation(rng));
-  const Matrix6d P0 = RandomCovariance(rng, 0.01, 0.01);
+  const Matrix6d P0 = testing::RandomCovariance(rng, 0.01, 0.01);
   SlidingWindowSmoother smoother(Ungated(), SmootherOptions());
   smoother.SetPose(0, x0, P0);
   std::vector<RelativePose> odometry;
@@ -104,7 +91,7 @@ TEST(GateClosedForm, InterpolatedLatePoseMatchesTheJointCovarianceOfADenseBatch)
     step.t_to_ns = (k + 1) * kStep;
     step.T_from_to = Pose3(Eigen::Vector3d(0.3, 0.05 * n(rng), 0.02),
                            ExpSO3<double>(Eigen::Vector3d(0.02, 0.01, 0.15)));
-    step.covariance = RandomCovariance(rng, 0.02, 0.03);
+    step.covariance = testing::RandomCovariance(rng, 0.02, 0.03);
     smoother.AddOdometry(step);
     odometry.push_back(step);
   }
@@ -134,7 +121,7 @@ TEST(GateClosedForm, InterpolatedLatePoseMatchesTheJointCovarianceOfADenseBatch)
   Vector6d offset;
   offset << 0.02, -0.03, 0.01, 0.03, -0.02, 0.04;
   const Pose3 z = PosePlus(PoseInterpolate(x[2], x[3], kAlpha), offset);
-  const Matrix6d R = RandomCovariance(rng, 0.01, 0.01);
+  const Matrix6d R = testing::RandomCovariance(rng, 0.01, 0.01);
   const auto interpolated = [&z, kAlpha](const std::vector<Pose3>& v) {
     return PoseMinus(PoseInterpolate(v[0], v[1], kAlpha), z);
   };

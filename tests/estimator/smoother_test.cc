@@ -204,20 +204,12 @@ TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
 }
 
 // A factor that cannot be evaluated is refused: the window must be kept as it was.
-class FailingCost final : public ceres::SizedCostFunction<1, kPoseSize> {
- public:
-  bool Evaluate(double const* const* /*parameters*/,
-                double* /*residuals*/,
-                double** /*jacobians*/) const override {
-    return false;
-  }
-};
-
-TEST(SlidingWindowSmoother, KeepsThePreviousWindowWhenASolveFails) {
+TEST(SlidingWindowSmoother, KeepsThePreviousWindowWhenItsFactorCannotBeEvaluated) {
   SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
   RunFuser(smoother, SmallNoiseChain(1.0, 5));
   const PoseEstimate before = *smoother.Latest();
-  EXPECT_EQ(smoother.AddFactor(before.t_ns, std::make_unique<FailingCost>()),
+  const bool always_fail = true;
+  EXPECT_EQ(smoother.AddFactor(before.t_ns, std::make_unique<SwitchableCost>(&always_fail)),
             Verdict::kSolveFailed);
   const PoseEstimate after = *smoother.Latest();
   EXPECT_EQ(PoseMinus(after.T_M_C, before.T_M_C).norm(), 0.0);

@@ -87,4 +87,23 @@ Eigen::Matrix<double, N, 1> SampleGaussian(std::mt19937& rng,
   return covariance.llt().matrixL() * z;
 }
 
+/// A random SPD 6x6 covariance over the pose tangent: anisotropic and correlated, with standard
+/// deviations of about sigma_m (position) and sigma_rad (rotation).
+inline Eigen::Matrix<double, 6, 6> RandomCovariance(std::mt19937& rng,
+                                                    double sigma_m,
+                                                    double sigma_rad) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Matrix<double, 6, 6> A;
+  for (int i = 0; i < 36; ++i) {
+    A.data()[i] = n(rng);
+  }
+  Eigen::Matrix<double, 6, 1> scale;
+  scale << Eigen::Vector3d::Constant(sigma_m), Eigen::Vector3d::Constant(sigma_rad);
+  const Eigen::Matrix<double, 6, 6> C =
+      scale.asDiagonal() *
+      (A * A.transpose() / 6.0 + 0.2 * Eigen::Matrix<double, 6, 6>::Identity()) *
+      scale.asDiagonal();
+  return 0.5 * (C + C.transpose());
+}
+
 }  // namespace mbfuse::testing

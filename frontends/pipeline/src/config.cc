@@ -55,6 +55,7 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
         {"init", Text(&init)},
         {"tracker_every_n_frames", Integer(&p.tracker_every_n_frames)},
         {"bridge_sigma_m", Number(&p.bridge_sigma_m)},
+        {"absolute_covariance_scale", Number(&p.absolute_covariance_scale)},
         {"bridge_sigma_rad", Number(&p.bridge_sigma_rad)}}},
       {"fuser",
        {{"gate_quantile", Number(&p.fuser.gate_quantile)},

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/pipeline/pipeline.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "mbfuse/evaluation/stopwatch.h"
@@ -21,6 +22,9 @@ Pipeline::Pipeline(const std::string& model_path,
   }
   if (options.tracker_every_n_frames < 1)
     throw std::invalid_argument("tracker_every_n_frames must be >= 1");
+  if (!(options.absolute_covariance_scale >= 1.0) ||
+      !std::isfinite(options.absolute_covariance_scale))
+    throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
 }
 
@@ -114,7 +118,9 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
       if (fuser_) {
         const Stopwatch absolute_time;
         try {
-          out.verdict = fuser_->AddAbsolute(*out.track.pose);
+          AbsolutePose pose = *out.track.pose;
+          pose.covariance *= options_.absolute_covariance_scale;
+          out.verdict = fuser_->AddAbsolute(pose);
         } catch (const std::invalid_argument& e) {
           out.track.status = TrackStatus::kBadInput;
           out.track.reason = std::string("fuser refused the pose: ") + e.what();

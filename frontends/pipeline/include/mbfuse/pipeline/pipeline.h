@@ -32,6 +32,12 @@ struct PipelineOptions {
   /// identity motion this uncertain (variance per frame of the gap), so fusion goes on.
   double bridge_sigma_m = 0.05;
   double bridge_sigma_rad = 0.05;
+  /// The fuser gets the tracker's covariance times this. The tracker's covariance is right frame by
+  /// frame, but its errors are correlated from one frame to the next (similar views give similar
+  /// errors), and a fuser that takes them as independent trusts a run of them too much. For errors
+  /// with lag-1 correlation rho (AR(1)) the independent-equivalent variance is (1 + rho) / (1 -
+  /// rho) times larger (benchmarks/README.md measures rho and the ATE against this scale). >= 1.
+  double absolute_covariance_scale = 2.5;
 };
 
 /// What one frame gave.
