@@ -16,6 +16,8 @@
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
 #include "plots.h"
+#include "results_table.h"
+#include "viewer.h"
 
 namespace {
 
@@ -29,12 +31,12 @@ std::vector<std::string> Split(const std::string& list) {
   return items;
 }
 
-std::string Cell(const nlohmann::json& j, const char* key, const char* format) {
-  if (!j.contains(key))
-    return "–";
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), format, j[key].get<double>());
-  return buffer;
+
+// The wireframe the runs used, if it is one the viewer can draw (.cao).
+std::string ModelPath(const std::string& sequence, const mbfuse::RunOptions& options) {
+  const std::string path =
+      options.model_path.empty() ? sequence + "/model/building.cao" : options.model_path;
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".cao") == 0 ? path : "";
 }
 
 }  // namespace
@@ -69,6 +71,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> plots;
     for (const std::string& sequence : sequences) {
       std::vector<mbfuse::PlotSeries> best, online;
+      std::vector<mbfuse::ViewerTrajectory> viewed;
+      nlohmann::json sequence_results = nlohmann::json::array();
       std::string name;
       for (const std::string& mode : Split(modes)) {
         options.pipeline.mode = mode;
@@ -85,6 +89,8 @@ int main(int argc, char** argv) {
         mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
         std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
         results.push_back(run.report);
+        sequence_results.push_back(run.report);
+        viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
         name = run.report["sequence"].get<std::string>();
         best.push_back({mode, run.trajectory});
         online.push_back({mode, run.online});
@@ -105,30 +111,23 @@ int main(int argc, char** argv) {
       }
       for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"})
         plots.push_back(dir + "/" + plot);
+      // The same in 3D: every mode over the ground truth in the building.
+      mbfuse::ViewerData page;
+      page.title = name + ": " + modes;
+      page.model_path = ModelPath(sequence, options);
+      page.mesh_path = sequence + "/model/building.ply";
+      viewed.insert(viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
+      page.trajectories = std::move(viewed);
+      page.results_markdown = mbfuse::ResultsTable(sequence_results);
+      page.camera = mbfuse::TumSequence(sequence).camera();
+      mbfuse::WriteViewer(page, dir + "/viewer");
+      plots.push_back(dir + "/viewer/index.html");
     }
     std::filesystem::create_directories(out);
     std::ofstream(out + "/results.json") << results.dump(2) << '\n';
-    std::ostringstream md;
-    md << "| sequence | mode | frames | availability | longest gap [s] | ATE rmse [m] | ATE max "
-          "[m] | max jump [m] "
-          "| online jump [m] | accepted / received | lost / re-acquired | frame median [ms] | p95 "
-          "[ms] |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& r : results) {
-      const auto& m = r["metrics"];
-      const auto& a = r["absolute"];
-      md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>()
-         << " | " << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
-         << Cell(m, "longest_gap_s", "%.2f") << " | " << Cell(m, "ate_rmse_m", "%.4f") << " | "
-         << Cell(m, "ate_max_m", "%.4f") << " | " << Cell(m, "max_jump_m", "%.4f") << " | "
-         << Cell(m, "online_max_jump_m", "%.4f") << " | " << a["accepted"].get<int64_t>() << " / "
-         << a["received"].get<int64_t>() << " | " << r["events"]["lost"].get<int>() << " / "
-         << r["events"]["reacquired"].get<int>() << " | "
-         << Cell(r["timing_ms"]["frame"], "median", "%.1f") << " | "
-         << Cell(r["timing_ms"]["frame"], "p95", "%.1f") << " |\n";
-    }
-    std::ofstream(out + "/results.md") << md.str();
-    std::printf("%s", md.str().c_str());
+    const std::string table = mbfuse::ResultsTable(results);
+    std::ofstream(out + "/results.md") << table;
+    std::printf("%s", table.c_str());
     std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
     for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
     std::printf("\n");

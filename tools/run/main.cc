@@ -19,6 +19,8 @@
 #include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
+#include "results_table.h"
+#include "viewer.h"
 
 int main(int argc, char** argv) {
   std::string sequence, out, init = "points";
@@ -39,7 +41,7 @@ int main(int argc, char** argv) {
                  "model (the tracker alone), " + mbfuse::FusionModeNames() +
                      " (reset: the paper, ungated; reset_gated: behind the chi-squared gate)")
       ->check(CLI::IsMember(mode_names));
-  app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json")
+  app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
       ->required();
   app.add_option(
          "--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")
@@ -104,9 +106,12 @@ int main(int argc, char** argv) {
         std::filesystem::create_directories(out + "/overlays");
     }
     int index = 0;
+    std::vector<std::pair<int64_t, std::string>> overlays;  // For the viewer, relative to it.
+    mbfuse::PinholeCamera camera;
     options.on_frame = [&](const mbfuse::RgbdFrame& frame, const mbfuse::PipelineFrame& f) {
       const bool write_png = overlay_every > 0 && index % overlay_every == 0;
       ++index;
+      camera = frame.camera;
       if (!write_png && video.empty())
         return;
       cv::Mat image = frame.bgr.clone();
@@ -135,6 +140,7 @@ int main(int argc, char** argv) {
         char name[64];
         std::snprintf(name, sizeof(name), "/overlays/%06d.png", index - 1);
         cv::imwrite(out + name, image);
+        overlays.emplace_back(frame.t_ns, std::string("..") + name);
       }
       if (!video.empty()) {
         if (!writer.isOpened() &&
@@ -185,6 +191,25 @@ int main(int argc, char** argv) {
     }
     mbfuse::WriteTumTrajectory(out + "/online.txt", result.online);
     std::ofstream(out + "/report.json") << result.report.dump(2) << '\n';
+    // The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
+    mbfuse::ViewerData page;
+    page.title = result.report["sequence"].get<std::string>() + ": " + options.pipeline.mode;
+    const std::string model_path =
+        options.model_path.empty() ? sequence + "/model/building.cao" : options.model_path;
+    if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0)
+      page.model_path = model_path;
+    page.mesh_path = sequence + "/model/building.ply";
+    if (map)
+      page.cloud_path = out + "/cloud.ply";
+    const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
+    if (!truth.empty())
+      page.trajectories.push_back({"ground truth", truth, {}});
+    page.trajectories.push_back(
+        {options.pipeline.mode, result.trajectory, result.tracker_valid_ns});
+    page.overlays = overlays;
+    page.results_markdown = mbfuse::ResultsTable(nlohmann::json::array({result.report}));
+    page.camera = camera;
+    mbfuse::WriteViewer(page, out + "/viewer");
     const auto& m = result.report["metrics"];
     std::printf("%s %s: %d frames, availability %.3f",
                 result.report["sequence"].get<std::string>().c_str(),

@@ -150,6 +150,8 @@ RunOutput RunSequence(const std::string& folder,
         lost = false;
       }
       was_valid = f.track.valid();
+      if (f.track.valid())
+        out.tracker_valid_ns.push_back(f.t_ns);
     }
     if (f.estimate) {
       ++with_pose;

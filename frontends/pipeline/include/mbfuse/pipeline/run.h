@@ -25,6 +25,7 @@ struct RunOutput {
   nlohmann::json report;                ///< DESIGN.md's report.json keys (and more).
   std::vector<StampedPose> trajectory;  ///< Best estimates (what trajectory.txt holds).
   std::vector<StampedPose> online;      ///< The estimate each frame had when it was processed.
+  std::vector<int64_t> tracker_valid_ns;  ///< Stamps of the frames with a valid tracker pose.
 };
 
 /// Runs the pipeline over a TUM-layout sequence folder (an mbfuse_gen output or a real TUM folder
