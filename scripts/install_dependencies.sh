@@ -3,21 +3,29 @@
 set -euo pipefail
 # Estimator: Ceres, Eigen, SuiteSparse. Frontends: OpenCV (images, features, contrib's rgbd
 # odometry), ViSP and its dataset, OpenNI2, Embree (ray casts and closest points). Tools and tests:
-# CLI11, nlohmann-json, GoogleTest, Google Benchmark.
+# CLI11, nlohmann-json, GoogleTest, Google Benchmark; Chromium for the results viewer's browser
+# test (driven by puppeteer-core from npm, below).
 packages=(cmake ninja-build g++ ccache pkg-config libceres-dev libeigen3-dev libsuitesparse-dev
           libopencv-dev libopencv-contrib-dev libvisp-dev visp-images-data libopenni2-dev
           libembree-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev)
+          nlohmann-json3-dev chromium)
+command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "dependencies: all installed"
-  exit 0
+else
+  echo "dependencies: installing ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "dependencies: installing ${missing[*]}"
-sudo_cmd=""
-[ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
-$sudo_cmd apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The browser test's driver, pinned by tests/browser/package-lock.json (not committed: node_modules).
+browser_tests="$(dirname "$0")/../tests/browser"
+if [ ! -d "$browser_tests/node_modules/puppeteer-core" ]; then
+  echo "dependencies: npm ci in tests/browser (puppeteer-core)"
+  (cd "$browser_tests" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -34,10 +34,39 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
   set_tests_properties(tools.smoke.generate PROPERTIES FIXTURES_SETUP smoke_sequence LABELS slow)
   set_tests_properties(tools.smoke.run PROPERTIES FIXTURES_REQUIRED smoke_sequence FIXTURES_SETUP smoke_run
     LABELS slow PASS_REGULAR_EXPRESSION "availability 1.000")
-  set_tests_properties(tools.smoke.bench PROPERTIES FIXTURES_REQUIRED smoke_sequence LABELS slow
-    PASS_REGULAR_EXPRESSION "\\| smoothing \\|")
+  set_tests_properties(tools.smoke.bench PROPERTIES FIXTURES_REQUIRED smoke_sequence
+    FIXTURES_SETUP smoke_bench LABELS slow PASS_REGULAR_EXPRESSION "\\| smoothing \\|")
   set_tests_properties(tools.smoke.eval tools.smoke.c2m PROPERTIES FIXTURES_REQUIRED "smoke_sequence;smoke_run"
     LABELS slow)
   set_tests_properties(tools.smoke.tin2poly PROPERTIES FIXTURES_REQUIRED smoke_sequence LABELS slow
     PASS_REGULAR_EXPRESSION "regions")
+endif()
+
+# The results viewer in a real browser: Debian's Chromium, driven by puppeteer-core (installed into
+# tests/browser/node_modules by scripts/install_dependencies.sh). Screenshots go to
+# <build>/tests/tools/browser/.
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  find_program(MBFUSE_NODE node)
+  find_program(MBFUSE_CHROMIUM chromium)
+  set(browser_dir ${PROJECT_SOURCE_DIR}/tests/browser)
+  set(shots ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  file(MAKE_DIRECTORY ${shots})
+  if(MBFUSE_NODE AND MBFUSE_CHROMIUM AND EXISTS ${browser_dir}/node_modules/puppeteer-core)
+    add_test(NAME browser.viewer.run COMMAND ${MBFUSE_NODE} ${browser_dir}/viewer_test.mjs
+      ${runs}/run/viewer/index.html ${shots}/run.png --trajectories 2 --cloud --overlays)
+    add_test(NAME browser.viewer.bench COMMAND ${MBFUSE_NODE} ${browser_dir}/viewer_test.mjs
+      ${runs}/bench/smoke_sequence/viewer/index.html ${shots}/bench.png --trajectories 3)
+    set_tests_properties(browser.viewer.run PROPERTIES FIXTURES_REQUIRED "smoke_sequence;smoke_run"
+      LABELS browser ENVIRONMENT MBFUSE_CHROMIUM=${MBFUSE_CHROMIUM})
+    set_tests_properties(browser.viewer.bench PROPERTIES
+      FIXTURES_REQUIRED "smoke_sequence;smoke_bench" LABELS browser
+      ENVIRONMENT MBFUSE_CHROMIUM=${MBFUSE_CHROMIUM})
+  else()
+    # Never skipped silently: without the browser or the driver the test says so and fails.
+    message(WARNING "browser tests need node, chromium and tests/browser/node_modules "
+                    "(scripts/install_dependencies.sh installs them)")
+    add_test(NAME browser.viewer.missing COMMAND ${CMAKE_COMMAND} -E echo
+      "browser tests need node, chromium and tests/browser/node_modules: run scripts/install_dependencies.sh")
+    set_tests_properties(browser.viewer.missing PROPERTIES LABELS browser WILL_FAIL TRUE)
+  endif()
 endif()
