@@ -1,3 +1,10 @@
+# mbfuse_bench's plots (the tool's own code, compiled into the test).
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(tools_test LABEL unit SOURCES plots_test.cc ${PROJECT_SOURCE_DIR}/tools/bench/plots.cc)
+  target_include_directories(tools_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/bench)
+  target_link_libraries(tools_test PRIVATE mbfuse::evaluation)
+endif()
+
 # Every executable answers --help, and bad input gives a non-zero exit with one clear line.
 if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
   set(bad_dir ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder)

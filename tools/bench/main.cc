@@ -13,6 +13,7 @@
 
 #include "mbfuse/evaluation/tum_trajectory.h"
 #include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
 #include "plots.h"
@@ -30,7 +31,6 @@ std::vector<std::string> Split(const std::string& list) {
   }
   return items;
 }
-
 
 // The wireframe the runs used, if it is one the viewer can draw (.cao).
 std::string ModelPath(const std::string& sequence, const mbfuse::RunOptions& options) {
@@ -98,8 +98,14 @@ int main(int argc, char** argv) {
       // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
       const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
       const std::string dir = out + "/" + name;
+      std::vector<std::array<Eigen::Vector3d, 2>> floor_plan;
+      if (const std::string model = ModelPath(sequence, options); !model.empty()) {
+        const mbfuse::PolygonModel polygons = mbfuse::ReadCao(model);
+        for (const auto& [a, b] : polygons.Edges())
+          floor_plan.push_back({polygons.points[a], polygons.points[b]});
+      }
       mbfuse::WriteTopDownSvg(
-          dir + "/trajectories.svg", name + ": trajectories from above", truth, best);
+          dir + "/trajectories.svg", name + ": trajectories from above", truth, best, floor_plan);
       mbfuse::WriteErrorSvg(
           dir + "/error.svg", name + ": position error of the best estimate", truth, best);
       if (!truth.empty()) {

@@ -2,7 +2,9 @@
 #include "plots.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -13,17 +15,28 @@ namespace {
 
 const char* const kColors[] = {
     "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2"};
-constexpr double kWidth = 900, kHeight = 520, kMargin = 60;
+// The legend has a column of its own right of the plot, so it never covers the data.
+constexpr double kWidth = 1060, kHeight = 520, kMargin = 60, kLegendWidth = 160;
+constexpr double kPlotRight = kWidth - kMargin - kLegendWidth;
 
 struct Frame {
   double x0, x1, y0, y1;
   double X(double x) const {
-    return kMargin + (x - x0) / std::max(x1 - x0, 1e-9) * (kWidth - 2 * kMargin);
+    return kMargin + (x - x0) / std::max(x1 - x0, 1e-9) * (kPlotRight - kMargin);
   }
   double Y(double y) const {
     return kHeight - kMargin - (y - y0) / std::max(y1 - y0, 1e-9) * (kHeight - 2 * kMargin);
   }
 };
+
+// A tick label with as many decimals as the step needs (0.02 -> "0.04", 5 -> "10").
+std::string TickLabel(double value, double step) {
+  const int decimals = std::max(0, static_cast<int>(std::ceil(-std::log10(step) - 1e-9)));
+  char buffer[32];
+  std::snprintf(
+      buffer, sizeof(buffer), "%.*f", decimals, std::abs(value) < step * 1e-6 ? 0.0 : value);
+  return buffer;
+}
 
 std::string Header(const std::string& title,
                    const Frame& f,
@@ -33,22 +46,29 @@ std::string Header(const std::string& title,
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kWidth << "' height='" << kHeight
     << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
        "fill='white'/>\n"
-    << "<text x='" << kWidth / 2 << "' y='22' text-anchor='middle' font-size='15'>" << title
-    << "</text>\n"
-    << "<rect x='" << kMargin << "' y='" << kMargin << "' width='" << kWidth - 2 * kMargin
+    << "<text x='" << (kMargin + kPlotRight) / 2 << "' y='22' text-anchor='middle' font-size='15'>"
+    << title << "</text>\n"
+    << "<rect x='" << kMargin << "' y='" << kMargin << "' width='" << kPlotRight - kMargin
     << "' height='" << kHeight - 2 * kMargin << "' fill='none' stroke='#888'/>\n"
-    << "<text x='" << kWidth / 2 << "' y='" << kHeight - 15 << "' text-anchor='middle'>" << x_label
-    << "</text>\n"
+    << "<text x='" << (kMargin + kPlotRight) / 2 << "' y='" << kHeight - 15
+    << "' text-anchor='middle'>" << x_label << "</text>\n"
     << "<text x='15' y='" << kHeight / 2 << "' transform='rotate(-90 15 " << kHeight / 2
     << ")' text-anchor='middle'>" << y_label << "</text>\n";
-  for (int i = 0; i <= 4; ++i) {
-    const double x = f.x0 + (f.x1 - f.x0) * i / 4, y = f.y0 + (f.y1 - f.y0) * i / 4;
-    s << "<text x='" << f.X(x) << "' y='" << kHeight - kMargin + 16 << "' text-anchor='middle'>"
-      << std::round(x * 100) / 100 << "</text>\n";
-    if (y_label == "mode")
-      continue;  // Rows, not a scale.
-    s << "<text x='" << kMargin - 6 << "' y='" << f.Y(y) + 4 << "' text-anchor='end'>"
-      << std::round(y * 1000) / 1000 << "</text>\n";
+  const std::vector<double> xs = RoundTicks(f.x0, f.x1, 6);
+  for (const double x : xs) {
+    s << "<line x1='" << f.X(x) << "' y1='" << kMargin << "' x2='" << f.X(x) << "' y2='"
+      << kHeight - kMargin << "' stroke='#eee'/>"
+      << "<text x='" << f.X(x) << "' y='" << kHeight - kMargin + 16 << "' text-anchor='middle'>"
+      << TickLabel(x, xs.size() > 1 ? xs[1] - xs[0] : 1.0) << "</text>\n";
+  }
+  if (y_label != "mode") {  // Rows, not a scale.
+    const std::vector<double> ys = RoundTicks(f.y0, f.y1, 6);
+    for (const double y : ys) {
+      s << "<line x1='" << kMargin << "' y1='" << f.Y(y) << "' x2='" << kPlotRight << "' y2='"
+        << f.Y(y) << "' stroke='#eee'/>"
+        << "<text x='" << kMargin - 6 << "' y='" << f.Y(y) + 4 << "' text-anchor='end'>"
+        << TickLabel(y, ys.size() > 1 ? ys[1] - ys[0] : 1.0) << "</text>\n";
+    }
   }
   return s.str();
 }
@@ -66,10 +86,9 @@ std::string Legend(const std::vector<std::string>& names) {
   std::ostringstream s;
   for (size_t i = 0; i < names.size(); ++i) {
     const double y = kMargin + 16 + 16 * i;
-    s << "<line x1='" << kWidth - kMargin - 130 << "' y1='" << y - 4 << "' x2='"
-      << kWidth - kMargin - 110 << "' y2='" << y - 4 << "' stroke='" << LegendColor(names, i)
-      << "' stroke-width='3'/>"
-      << "<text x='" << kWidth - kMargin - 104 << "' y='" << y << "'>" << names[i] << "</text>\n";
+    s << "<line x1='" << kPlotRight + 12 << "' y1='" << y - 4 << "' x2='" << kPlotRight + 32
+      << "' y2='" << y - 4 << "' stroke='" << LegendColor(names, i) << "' stroke-width='3'/>"
+      << "<text x='" << kPlotRight + 38 << "' y='" << y << "'>" << names[i] << "</text>\n";
   }
   return s.str();
 }
@@ -89,10 +108,29 @@ std::map<int64_t, Eigen::Vector3d> Positions(const std::vector<StampedPose>& pos
 
 }  // namespace
 
+std::vector<double> RoundTicks(double lo, double hi, int target) {
+  if (!(hi > lo) || target < 1)
+    return {lo};
+  // The step: 1, 2 or 5 times a power of ten, the one nearest (hi - lo) / target.
+  const double raw = (hi - lo) / target;
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  const double mantissa = raw / power;
+  const double step = (mantissa < 1.5   ? 1.0
+                       : mantissa < 3.0 ? 2.0
+                       : mantissa < 7.0 ? 5.0
+                                        : 10.0) *
+                      power;
+  std::vector<double> ticks;
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; k += 1.0)
+    ticks.push_back(k * step == 0.0 ? 0.0 : k * step);  // No "-0".
+  return ticks;
+}
+
 void WriteTopDownSvg(const std::string& path,
                      const std::string& title,
                      const std::vector<StampedPose>& truth,
-                     const std::vector<PlotSeries>& series) {
+                     const std::vector<PlotSeries>& series,
+                     const std::vector<std::array<Eigen::Vector3d, 2>>& floor_plan) {
   Frame f{1e9, -1e9, 1e9, -1e9};
   auto extend = [&](const Eigen::Vector3d& p) {
     f.x0 = std::min(f.x0, p.x()), f.x1 = std::max(f.x1, p.x()), f.y0 = std::min(f.y0, p.y()),
@@ -101,16 +139,24 @@ void WriteTopDownSvg(const std::string& path,
   for (const StampedPose& p : truth) extend(p.T_M_C.translation());
   if (truth.empty())
     return;
+  for (const auto& [a, b] : floor_plan) {
+    extend(a);
+    extend(b);
+  }
   // Equal scale on both axes, padded.
-  const double span =
-      std::max(f.x1 - f.x0, (f.y1 - f.y0) * (kWidth - 2 * kMargin) / (kHeight - 2 * kMargin)) *
-          1.2 +
-      0.2;
+  const double plot_w = kPlotRight - kMargin, plot_h = kHeight - 2 * kMargin;
+  const double span = std::max(f.x1 - f.x0, (f.y1 - f.y0) * plot_w / plot_h) * 1.1 + 0.2;
   const double cx = 0.5 * (f.x0 + f.x1), cy = 0.5 * (f.y0 + f.y1);
-  const double span_y = span * (kHeight - 2 * kMargin) / (kWidth - 2 * kMargin);
+  const double span_y = span * plot_h / plot_w;
   f = {cx - span / 2, cx + span / 2, cy - span_y / 2, cy + span_y / 2};
   std::ostringstream s;
   s << Header(title, f, "x [m] (model frame)", "y [m]");
+  // The building from above, under the trajectories: where in it each error happened.
+  for (const auto& [a, b] : floor_plan) {
+    s << "<line x1='" << f.X(a.x()) << "' y1='" << f.Y(a.y()) << "' x2='" << f.X(b.x()) << "' y2='"
+      << f.Y(b.y()) << "' stroke='#bbb' stroke-width='1'/>";
+  }
+  s << '\n';
   auto polyline = [&](const std::vector<StampedPose>& poses, const char* color, double width) {
     s << "<polyline fill='none' stroke='" << color << "' stroke-width='" << width << "' points='";
     for (const StampedPose& p : poses)

@@ -2,6 +2,7 @@
 // SVG plots of mbfuse_bench runs (no plotting dependency: a few polylines).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -14,11 +15,17 @@ struct PlotSeries {
   std::vector<StampedPose> poses;
 };
 
-/// Top-down (x-y in M) trajectories of every mode over the ground truth.
+/// Round tick values within [lo, hi]: multiples of a step of 1, 2 or 5 times a power of ten, about
+/// `target` intervals (0.02, 0.04, ..., not 0.028, 0.055).
+std::vector<double> RoundTicks(double lo, double hi, int target);
+
+/// Top-down (x-y in M) trajectories of every mode over the ground truth, over the model's edges
+/// seen from above (the floor plan; may be empty).
 void WriteTopDownSvg(const std::string& path,
                      const std::string& title,
                      const std::vector<StampedPose>& truth,
-                     const std::vector<PlotSeries>& series);
+                     const std::vector<PlotSeries>& series,
+                     const std::vector<std::array<Eigen::Vector3d, 2>>& floor_plan = {});
 /// Position error against time for every mode (frames without an estimate leave gaps).
 void WriteErrorSvg(const std::string& path,
                    const std::string& title,

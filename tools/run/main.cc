@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
                  "model (the tracker alone), " + mbfuse::FusionModeNames() +
                      " (reset: the paper, ungated; reset_gated: behind the chi-squared gate)")
       ->check(CLI::IsMember(mode_names));
-  app.add_option("--out", out, "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
+  app.add_option("--out",
+                 out,
+                 "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
       ->required();
   app.add_option(
          "--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")

@@ -65,9 +65,10 @@ nlohmann::json Trajectories(const std::vector<ViewerTrajectory>& trajectories) {
         t["q"].push_back(Rounded(c, 1e-5));
       }
       const auto gt = truth.find(pose.t_ns);
-      t["error"].push_back(gt == truth.end() || is_truth
-                               ? nlohmann::json(nullptr)
-                               : nlohmann::json(Rounded((pose.T_M_C.translation() - gt->second).norm())));
+      t["error"].push_back(
+          gt == truth.end() || is_truth
+              ? nlohmann::json(nullptr)
+              : nlohmann::json(Rounded((pose.T_M_C.translation() - gt->second).norm())));
       t["valid"].push_back(!is_truth && std::binary_search(trajectory.tracker_valid_ns.begin(),
                                                            trajectory.tracker_valid_ns.end(),
                                                            pose.t_ns)
