@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,10 +50,12 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
   int64_t seconds = 0;
   int64_t fraction_ns = 0;
   bool any_digit = false;
+  constexpr int64_t kNsPerS = 1'000'000'000;
+  constexpr int64_t kMaxSeconds = std::numeric_limits<int64_t>::max() / kNsPerS;
   while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
-    if (seconds > 9'000'000'000LL)
-      return false;  // Beyond int64 nanoseconds.
     seconds = seconds * 10 + (text[i] - '0');
+    if (seconds > kMaxSeconds)
+      return false;  // Beyond int64 nanoseconds (and before seconds * 10 could overflow).
     any_digit = true;
     ++i;
   }
@@ -75,7 +78,10 @@ bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {
   }
   if (!any_digit || i != text.size())
     return false;
-  *t_ns = seconds * 1'000'000'000 + fraction_ns;
+  // seconds <= kMaxSeconds, so seconds * kNsPerS does not overflow; the fraction might still.
+  if (fraction_ns > std::numeric_limits<int64_t>::max() - seconds * kNsPerS)
+    return false;
+  *t_ns = seconds * kNsPerS + fraction_ns;
   return true;
 }
 
@@ -103,7 +109,8 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
     }
     StampedPose pose;
     if (!ParseSecondsToNs(stamp, &pose.t_ns)) {
-      throw std::runtime_error(at + "bad timestamp '" + stamp + "'");
+      throw std::runtime_error(at + "bad timestamp '" + stamp +
+                               "' (seconds >= 0, at most 9223372036.854775807)");
     }
     for (double x : v) {
       if (!std::isfinite(x))

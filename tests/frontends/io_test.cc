@@ -2,6 +2,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -33,6 +34,16 @@ TEST(TumFilesTest, SecondsParseExactlyToNanoseconds) {
   EXPECT_FALSE(ParseSecondsToNs("1.2.3", &t));
   EXPECT_FALSE(ParseSecondsToNs("abc", &t));
   EXPECT_FALSE(ParseSecondsToNs("", &t));
+  // Stamps beyond int64 nanoseconds (9223372036.854775807 s) are refused, not wrapped: a signed
+  // overflow found by fuzzing the parser (40000000000.0 wrapped to a negative stamp).
+  EXPECT_FALSE(ParseSecondsToNs("40000000000.0", &t));
+  EXPECT_FALSE(ParseSecondsToNs("9223372037", &t));
+  EXPECT_FALSE(ParseSecondsToNs("9223372036.854775808", &t));
+  EXPECT_FALSE(ParseSecondsToNs("9223372036.8547758075", &t));  // Rounds up past the limit.
+  ASSERT_TRUE(ParseSecondsToNs("9223372036.854775807", &t));
+  EXPECT_EQ(t, std::numeric_limits<int64_t>::max());
+  ASSERT_TRUE(ParseSecondsToNs("0.9999999996", &t));  // Rounding carries into the seconds.
+  EXPECT_EQ(t, 1000000000);
   EXPECT_EQ(FormatSeconds(1305031102175304000, 6), "1305031102.175304");
   EXPECT_EQ(FormatSeconds(33333000, 6), "0.033333");
 }

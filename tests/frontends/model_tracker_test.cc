@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -257,6 +258,20 @@ TEST(ModelTrackerTest, TracksVispsCastleSequence) {
   const double median = rotation_errors_deg[rotation_errors_deg.size() / 2];
   EXPECT_GT(median, 0.15);
   EXPECT_LT(median, 0.6);
+}
+
+// ViSP's parser chatter is silenced by redirecting std::cout (process-wide) while the model loads;
+// whatever happens, std::cout must point back where it did. ViSP 3.5 reports a .cao that declares
+// more points than it holds as a vpException ("cannot read line"), measured; we report it as a
+// runtime_error naming the file.
+TEST(ModelTrackerTest, RestoresStdCoutWhenTheModelCannotLoad) {
+  const testing::TempDir dir;
+  testing::WriteText(dir / "huge.cao", "V1\n999999999999\n0 0 0\n");
+  std::streambuf* const before = std::cout.rdbuf();
+  EXPECT_THROW(ModelTracker(dir / "huge.cao", KinectCamera()), std::runtime_error);
+  EXPECT_EQ(std::cout.rdbuf(), before);
+  EXPECT_THROW(ModelTracker(dir / "missing.cao", KinectCamera()), std::runtime_error);
+  EXPECT_EQ(std::cout.rdbuf(), before);
 }
 
 }  // namespace

@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
         plots.push_back(dir + "/" + plot);
       // The same in 3D: every mode over the ground truth in the building.
       mbfuse::ViewerData page;
-      page.title = name + ": " + modes;
+      page.title = name + " (mbfuse_bench)";
       page.model_path = ModelPath(sequence, options);
       page.mesh_path = sequence + "/model/building.ply";
       viewed.insert(viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});

@@ -41,7 +41,7 @@ std::vector<TumIndexEntry> ReadTumIndex(const std::string& path) {
     }
     if (!ParseSecondsToNs(stamp, &entry.t_ns)) {
       throw std::runtime_error(path + ":" + std::to_string(line_number) + ": bad timestamp '" +
-                               stamp + "'");
+                               stamp + "' (seconds >= 0, at most 9223372036.854775807)");
     }
     entries.push_back(entry);
   }

@@ -25,6 +25,18 @@ namespace mbfuse {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
+
+// Points std::cout at another buffer for its lifetime and restores it however the scope ends.
+class CoutRedirect {
+ public:
+  explicit CoutRedirect(std::streambuf* target) : previous_(std::cout.rdbuf(target)) {}
+  ~CoutRedirect() { std::cout.rdbuf(previous_); }
+  CoutRedirect(const CoutRedirect&) = delete;
+  CoutRedirect& operator=(const CoutRedirect&) = delete;
+
+ private:
+  std::streambuf* previous_;
+};
 // ViSP names a one-camera tracker "Camera" and an n-camera one "Camera1".."Cameran"; the
 // alphabetically first is the reference (colour) camera.
 const char* const kDepthCamera = "Camera2";
@@ -298,16 +310,18 @@ ModelTracker::ModelTracker(const std::string& model_path,
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
 
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
-  // our tools' output clean (std::cout is silenced only while the model loads).
-  std::ostringstream parser_chatter;
-  std::streambuf* cout_buffer = std::cout.rdbuf(parser_chatter.rdbuf());
-  try {
-    t.loadModel(model_path);
-  } catch (const vpException& e) {
-    std::cout.rdbuf(cout_buffer);
-    throw std::runtime_error(model_path + ": ViSP cannot load the model: " + e.getStringMessage());
+  // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
+  // loads and restored on every way out of that scope, exceptions included.
+  {
+    std::ostringstream parser_chatter;
+    const CoutRedirect silence(parser_chatter.rdbuf());
+    try {
+      t.loadModel(model_path);
+    } catch (const vpException& e) {
+      throw std::runtime_error(model_path +
+                               ": ViSP cannot load the model: " + e.getStringMessage());
+    }
   }
-  std::cout.rdbuf(cout_buffer);
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
   if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {

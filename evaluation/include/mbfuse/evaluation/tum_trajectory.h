@@ -21,7 +21,8 @@ void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>&
 std::vector<StampedPose> ReadTumTrajectory(const std::string& path);
 
 /// Seconds (as in TUM files, possibly with more or fewer than 9 decimals) to nanoseconds, exactly
-/// for up to 9 decimals. Returns false if the text is not a non-negative decimal number.
+/// for up to 9 decimals. Returns false if the text is not a non-negative decimal number or does
+/// not fit int64 nanoseconds (above 9223372036.854775807 s).
 bool ParseSecondsToNs(const std::string& text, int64_t* t_ns);
 
 /// t_ns as seconds with `decimals` decimals (exact for whole multiples of 10^(9 - decimals) ns).
