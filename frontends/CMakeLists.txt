@@ -1,4 +1,5 @@
-# Frontends: everything that touches images, SDKs and files (DESIGN.md, "Layout").
+# Frontends: everything that touches images, SDKs and files
+# (docs/architecture.md, "Layout and dependency rules").
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d rgbd videoio)
 find_package(embree 3 REQUIRED)
 

@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--first-seed", first_seed, "first seed")->capture_default_str();
-  app.add_option("--json", json_path, "write results as JSON (one scenario: DESIGN.md's keys)");
+  app.add_option(
+      "--json", json_path, "write results as JSON (one scenario: docs/executables.md's keys)");
   app.add_option("--out", out_dir, "write groundtruth.txt and MODE.txt (TUM) for the first seed");
   mbfuse::SmootherOptions smoother;
   app.add_option(

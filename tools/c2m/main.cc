@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
       "Cloud-to-mesh distances (closest point on the nearest triangle) and Table 1 statistics."};
   app.add_option("--cloud", cloud_path, "Point cloud (PLY)")->required();
   app.add_option("--mesh", mesh_path, "Triangle mesh (PLY or OBJ)")->required();
-  app.add_option("--json", json_path, "Write points and thresholds as JSON (DESIGN.md's keys)");
+  app.add_option(
+      "--json", json_path, "Write points and thresholds as JSON (docs/executables.md's keys)");
   app.add_option("--histogram", histogram_path, "Write a histogram of the distances (SVG)");
   app.add_flag("--signed", signed_distance, "Sign distances by the nearest triangle's normal");
   app.add_option("--threads", threads, "Query threads")->check(CLI::PositiveNumber);

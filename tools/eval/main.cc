@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// mbfuse_eval: ATE / RPE of a TUM trajectory against ground truth (DESIGN.md, "Executables").
+// mbfuse_eval: ATE / RPE of a TUM trajectory against ground truth (docs/executables.md).
 #include <cstdio>
 #include <string>
 #include <vector>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_gen: renders a synthetic RGB-D sequence of a camera moving through a building whose model
-// is known, with exact ground truth (DESIGN.md, "Executables").
+// is known, with exact ground truth (docs/executables.md).
 #include <cstdio>
 #include <exception>
 #include <iostream>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// mbfuse_run: the whole pipeline on one sequence (DESIGN.md, "Executables").
+// mbfuse_run: the whole pipeline on one sequence (docs/executables.md).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -27,7 +27,7 @@ struct MotionEstimate {
   bool ok = false;
   std::string failure;
   Pose3 T_ref_cur;      ///< p_ref = T_ref_cur * p_cur.
-  Matrix6d covariance;  ///< Pose3Manifold tangent of T_ref_cur (DESIGN.md).
+  Matrix6d covariance;  ///< Pose3Manifold tangent of T_ref_cur (docs/conventions.md).
   int inliers = 0;
 };
 

@@ -8,7 +8,8 @@
 namespace mbfuse {
 
 /// Relative pose from odometry: T_from_to maps points in the camera frame at t_to into the camera
-/// frame at t_from. The covariance is over the Pose3Manifold tangent of T_from_to (DESIGN.md).
+/// frame at t_from. The covariance is over the Pose3Manifold tangent of T_from_to
+/// (docs/conventions.md).
 struct RelativePose {
   int64_t t_from_ns = 0;
   int64_t t_to_ns = 0;

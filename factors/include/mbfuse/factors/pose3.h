@@ -154,7 +154,7 @@ class Pose3T {
 using Pose3 = Pose3T<double>;
 
 /// The manifold's plus: T [+] d = (t + dp, q * Exp(dtheta)). dp is in the parent frame, dtheta in
-/// the child frame (right perturbation), as in DESIGN.md.
+/// the child frame (right perturbation), as in docs/conventions.md.
 template <typename T>
 Pose3T<T> PosePlus(const Pose3T<T>& x, const Vector6T<T>& delta) {
   return Pose3T<T>(x.translation() + delta.template head<3>(),

@@ -7,7 +7,8 @@
 
 namespace mbfuse {
 
-/// Plus and Minus of R^3 x SO(3) with right perturbation (DESIGN.md), for ceres::AutoDiffManifold.
+/// Plus and Minus of R^3 x SO(3) with right perturbation (docs/conventions.md), for
+/// ceres::AutoDiffManifold.
 ///   x [+] d = (t + dp, q * Exp(dtheta)),   y [-] x = (t_y - t_x, Log(q_x^-1 * q_y)).
 /// Full-angle tangent, so covariances are in metres and radians. Minus returns the short rotation,
 /// so Plus(x, Minus(y, x)) equals y up to the quaternion's sign.

@@ -14,7 +14,7 @@ namespace mbfuse {
 ///   e = T_a_b_pred [-] T_a_b_meas = [ t_pred - t_meas ; Log(q_meas^-1 * q_pred) ]
 ///   r = S * e      (6x1; [m m m rad rad rad]; S^T S = Sigma^-1)
 /// Sigma is over the Pose3Manifold tangent of T_a_b itself: translation noise in frame a, rotation
-/// noise in frame b (DESIGN.md's one convention, applied to the relative pose).
+/// noise in frame b (docs/conventions.md's one convention, applied to the relative pose).
 /// Blocks: T_M_a, T_M_b, each Pose3 [tx ty tz qx qy qz qw] on Pose3Manifold.
 class RelativePoseFactor {
  public:

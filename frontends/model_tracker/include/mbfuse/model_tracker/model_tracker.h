@@ -15,7 +15,7 @@
 namespace mbfuse {
 
 /// Settings of the model-based tracker. ViSP's own defaults are given where ours differ (ViSP 3.5,
-/// vpMbTracker/vpMe constructors); see ../shared/notes/visp35.md for what each does.
+/// vpMbTracker/vpMe constructors); docs/model_tracker.md says what the tracker relies on in ViSP.
 struct ModelTrackerOptions {
   // Features. Moving edges always; dense depth (point-to-plane on the registered depth) optional.
   bool use_depth = false;

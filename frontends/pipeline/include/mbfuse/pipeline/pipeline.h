@@ -53,7 +53,7 @@ struct PipelineFrame {
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0;
 };
 
-/// DESIGN.md's data flow: frame -> odometry and model tracker (started from the fuser's
+/// docs/architecture.md's data flow: frame -> odometry and model tracker (started from the fuser's
 /// prediction) -> fuser -> estimate. One pipeline runs every mode.
 class Pipeline {
  public:

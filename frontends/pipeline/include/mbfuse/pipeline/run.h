@@ -22,9 +22,9 @@ struct RunOptions {
 };
 
 struct RunOutput {
-  nlohmann::json report;                ///< DESIGN.md's report.json keys (and more).
-  std::vector<StampedPose> trajectory;  ///< Best estimates (what trajectory.txt holds).
-  std::vector<StampedPose> online;      ///< The estimate each frame had when it was processed.
+  nlohmann::json report;                  ///< docs/executables.md's report.json keys (and more).
+  std::vector<StampedPose> trajectory;    ///< Best estimates (what trajectory.txt holds).
+  std::vector<StampedPose> online;        ///< The estimate each frame had when it was processed.
   std::vector<int64_t> tracker_valid_ns;  ///< Stamps of the frames with a valid tracker pose.
 };
 

@@ -30,9 +30,10 @@ struct GenerationReport {
   std::vector<double> frame_ms;   ///< Per frame, rendering and writing.
 };
 
-/// The model files of a scene, as DESIGN.md's sequence folder holds them in model/: building.ply
-/// (the triangle mesh, labels = materials), building.cao (ViSP wireframe), door.init (3D corners of
-/// the scenario's first door, ViSP's initClick format) and door.2d.txt (their pixels in frame 0).
+/// The model files of a scene, as docs/executables.md's sequence folder holds them in model/:
+/// building.ply (the triangle mesh, labels = materials), building.cao (ViSP wireframe), door.init
+/// (3D corners of the scenario's first door, ViSP's initClick format) and door.2d.txt (their pixels
+/// in frame 0).
 void WriteModelFolder(const Building& building,
                       const Scenario& scenario,
                       const Pose3& T_M_C0,
@@ -46,9 +47,9 @@ std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building,
                                                 const Pose3& T_M_C,
                                                 const PinholeCamera& camera);
 
-/// Renders a scenario into `folder` (TUM layout, DESIGN.md): rgb/ depth/ rgb.txt depth.txt
-/// groundtruth.txt camera.yaml model/ scenario.json. Frame i is stamped i / rate_hz seconds (whole
-/// microseconds). `progress(done, total)` is called after each frame.
+/// Renders a scenario into `folder` (TUM layout, docs/executables.md): rgb/ depth/ rgb.txt
+/// depth.txt groundtruth.txt camera.yaml model/ scenario.json. Frame i is stamped i / rate_hz
+/// seconds (whole microseconds). `progress(done, total)` is called after each frame.
 GenerationReport GenerateSequence(const GeneratorOptions& options,
                                   const std::string& folder,
                                   const std::function<void(int, int)>& progress = {});
