@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -272,6 +275,34 @@ TEST(ModelTrackerTest, RestoresStdCoutWhenTheModelCannotLoad) {
   EXPECT_EQ(std::cout.rdbuf(), before);
   EXPECT_THROW(ModelTracker(dir / "missing.cao", KinectCamera()), std::runtime_error);
   EXPECT_EQ(std::cout.rdbuf(), before);
+}
+
+// Every option out of range is refused with its name, before ViSP sees it.
+TEST(ModelTrackerTest, OptionsOutOfRangeAreRefusedByName) {
+  std::string why;
+  EXPECT_TRUE(ModelTrackerOptions().IsValid(&why)) << why;
+  const std::vector<std::pair<std::string, std::function<void(ModelTrackerOptions*)>>> cases = {
+      {"me_range_px", [](ModelTrackerOptions* o) { o->me_range_px = 0; }},
+      {"me_mu1", [](ModelTrackerOptions* o) { o->me_mu1 = 1.5; }},
+      {"far_clip_m", [](ModelTrackerOptions* o) { o->far_clip_m = o->near_clip_m; }},
+      {"angle_disappear_deg", [](ModelTrackerOptions* o) { o->angle_disappear_deg = 10.0; }},
+      {"max_jump_m", [](ModelTrackerOptions* o) { o->max_jump_m = std::nan(""); }},
+      {"site_correlation", [](ModelTrackerOptions* o) { o->site_correlation = 1.0; }},
+      {"sigma_rotation_floor_rad",
+       [](ModelTrackerOptions* o) { o->sigma_rotation_floor_rad = -1; }},
+      {"information_inflation", [](ModelTrackerOptions* o) { o->information_inflation = 0.0; }},
+  };
+  for (const auto& [field, spoil] : cases) {
+    ModelTrackerOptions options;
+    spoil(&options);
+    EXPECT_FALSE(options.IsValid(&why)) << field;
+    EXPECT_EQ(why.rfind(field, 0), 0u) << why;
+    EXPECT_THROW(ModelTracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao",
+                              KinectCamera(),
+                              options),
+                 std::invalid_argument)
+        << field;
+  }
 }
 
 }  // namespace

@@ -270,6 +270,9 @@ ModelTracker::ModelTracker(const std::string& model_path,
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   ValidateCamera(camera, "ModelTracker");
+  std::string why;
+  if (!options.IsValid(&why))
+    throw std::invalid_argument("ModelTrackerOptions: " + why);
   s.camera = camera;
   s.options = options;
   int color_type = vpMbGenericTracker::EDGE_TRACKER;

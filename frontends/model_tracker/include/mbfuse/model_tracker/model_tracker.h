@@ -86,6 +86,9 @@ struct ModelTrackerOptions {
   double sigma_rotation_floor_rad = 0.00025;
   double max_sigma_position_m = 0.10;
   double max_sigma_rotation_deg = 3.0;
+
+  /// False, with the offending field and its range in `why`, if any field is out of range.
+  [[nodiscard]] bool IsValid(std::string* why) const;
 };
 
 /// Why a frame gave no measurement.
@@ -126,7 +129,8 @@ struct TrackResult {
 /// from Track(); ViSP exceptions and its silent NaN poses become statuses.
 class ModelTracker {
  public:
-  /// Throws std::runtime_error naming the file if the model cannot be loaded.
+  /// Throws std::invalid_argument if the options are not valid, std::runtime_error naming the file
+  /// if the model cannot be loaded.
   ModelTracker(const std::string& model_path,
                const PinholeCamera& camera,
                const ModelTrackerOptions& options = {});
