@@ -20,10 +20,6 @@
 namespace mbfuse {
 namespace {
 
-constexpr double kNear = 0.1;
-constexpr double kMatchPx = 4.0;
-constexpr double kMinSigmaPx = 0.5;
-
 // Adds a planar face, wound so that its normal points towards `inside` (the camera's side).
 void AddFace(const std::vector<Eigen::Vector3d>& corners,
              const Eigen::Vector3d& inside,
@@ -99,15 +95,9 @@ internal::SiteInformation Information(const PolygonModel& model,
                                       const Pose3& T_M_C,
                                       double site_correlation = 0.0) {
   const internal::FaceOcclusion occlusion(model);
-  return internal::EdgeInformation(model,
-                                   occlusion,
-                                   KinectCamera(),
-                                   kNear,
-                                   kMatchPx,
-                                   kMinSigmaPx,
-                                   site_correlation,
-                                   sites,
-                                   T_M_C);
+  ModelTrackerOptions options;  // Near 0.1 m, sites within 4 px, spread at least 0.5 px.
+  options.site_correlation = site_correlation;
+  return internal::EdgeInformation(model, occlusion, KinectCamera(), options, sites, T_M_C);
 }
 
 // H = sum J^T J, with J the derivative of each site's distance under T [+] delta, by central
@@ -214,7 +204,7 @@ TEST(EdgeInformation, ACorridorOfParallelLinesIsDegenerate) {
   EXPECT_GT(std::abs(eigen.eigenvectors().col(0).dot(axis)), 1.0 - 1e-6);
   EXPECT_GT(eigen.eigenvalues()[1], 1e-3 * eigen.eigenvalues()[5]);  // Only that one.
   std::string why;
-  EXPECT_FALSE(internal::EdgeCovariance(information, internal::CovarianceLimits(), &why));
+  EXPECT_FALSE(internal::EdgeCovariance(information, ModelTrackerOptions(), &why));
   EXPECT_NE(why.find("weakly constrained"), std::string::npos) << why;
 }
 

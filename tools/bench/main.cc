@@ -32,13 +32,6 @@ std::vector<std::string> Split(const std::string& list) {
   return items;
 }
 
-// The wireframe the runs used, if it is one the viewer can draw (.cao).
-std::string ModelPath(const std::string& sequence, const mbfuse::RunOptions& options) {
-  const std::string path =
-      options.model_path.empty() ? sequence + "/model/building.cao" : options.model_path;
-  return path.size() > 4 && path.compare(path.size() - 4, 4, ".cao") == 0 ? path : "";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,16 +89,17 @@ int main(int argc, char** argv) {
         online.push_back({mode, run.online});
       }
       // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
-      const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
+      const mbfuse::TumSequence frames(sequence);
+      const std::vector<mbfuse::StampedPose> truth = frames.groundtruth();
+      // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
+      // is not drawn).
+      const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
+      const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
+          mbfuse::IsCaoFile(model_path) ? mbfuse::ReadCao(model_path).EdgeSegments()
+                                        : std::vector<std::array<Eigen::Vector3d, 2>>{};
       const std::string dir = out + "/" + name;
-      std::vector<std::array<Eigen::Vector3d, 2>> floor_plan;
-      if (const std::string model = ModelPath(sequence, options); !model.empty()) {
-        const mbfuse::PolygonModel polygons = mbfuse::ReadCao(model);
-        for (const auto& [a, b] : polygons.Edges())
-          floor_plan.push_back({polygons.points[a], polygons.points[b]});
-      }
       mbfuse::WriteTopDownSvg(
-          dir + "/trajectories.svg", name + ": trajectories from above", truth, best, floor_plan);
+          dir + "/trajectories.svg", name + ": trajectories from above", truth, best, model_edges);
       mbfuse::WriteErrorSvg(
           dir + "/error.svg", name + ": position error of the best estimate", truth, best);
       if (!truth.empty()) {
@@ -120,12 +114,12 @@ int main(int argc, char** argv) {
       // The same in 3D: every mode over the ground truth in the building.
       mbfuse::ViewerData page;
       page.title = name + " (mbfuse_bench)";
-      page.model_path = ModelPath(sequence, options);
+      page.model_edges = model_edges;
       page.mesh_path = sequence + "/model/building.ply";
       viewed.insert(viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
       page.trajectories = std::move(viewed);
       page.results_markdown = mbfuse::ResultsTable(sequence_results);
-      page.camera = mbfuse::TumSequence(sequence).camera();
+      page.camera = frames.camera();
       mbfuse::WriteViewer(page, dir + "/viewer");
       plots.push_back(dir + "/viewer/index.html");
     }

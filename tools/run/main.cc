@@ -100,13 +100,13 @@ int main(int argc, char** argv) {
       options.init = mbfuse::ParseInitMode(init);
     std::filesystem::create_directories(out);
     cv::VideoWriter writer;
+    // The wireframe, for the overlays (which need a .cao) and the viewer (which draws one).
+    const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
     mbfuse::PolygonModel model;
-    if (overlay_every > 0 || !video.empty()) {
-      model = mbfuse::ReadCao(options.model_path.empty() ? sequence + "/model/building.cao"
-                                                         : options.model_path);
-      if (overlay_every > 0)
-        std::filesystem::create_directories(out + "/overlays");
-    }
+    if (overlay_every > 0 || !video.empty() || mbfuse::IsCaoFile(model_path))
+      model = mbfuse::ReadCao(model_path);
+    if (overlay_every > 0)
+      std::filesystem::create_directories(out + "/overlays");
     int index = 0;
     std::vector<std::pair<int64_t, std::string>> overlays;  // For the viewer, relative to it.
     mbfuse::PinholeCamera camera;
@@ -196,10 +196,7 @@ int main(int argc, char** argv) {
     // The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
     mbfuse::ViewerData page;
     page.title = result.report["sequence"].get<std::string>() + ": " + options.pipeline.mode;
-    const std::string model_path =
-        options.model_path.empty() ? sequence + "/model/building.cao" : options.model_path;
-    if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0)
-      page.model_path = model_path;
+    page.model_edges = model.EdgeSegments();
     page.mesh_path = sequence + "/model/building.ply";
     if (map)
       page.cloud_path = out + "/cloud.ply";

@@ -12,7 +12,6 @@
 #include <nlohmann/json.hpp>
 
 #include "mbfuse/geometry/triangle_mesh.h"
-#include "mbfuse/model/polygon_model.h"
 
 namespace mbfuse {
 namespace {
@@ -120,15 +119,11 @@ nlohmann::json Mesh(const std::string& path, int max_triangles) {
   return mesh;
 }
 
-nlohmann::json ModelEdges(const std::string& path) {
+nlohmann::json ModelEdges(const std::vector<std::array<Eigen::Vector3d, 2>>& segments) {
   nlohmann::json edges = nlohmann::json::array();
-  if (path.empty()) {
-    return edges;
-  }
-  const PolygonModel model = ReadCao(path);
-  for (const auto& [a, b] : model.Edges()) {
-    AppendPoint(model.points[a], &edges);
-    AppendPoint(model.points[b], &edges);
+  for (const auto& [a, b] : segments) {
+    AppendPoint(a, &edges);
+    AppendPoint(b, &edges);
   }
   return edges;
 }
@@ -138,7 +133,7 @@ nlohmann::json ModelEdges(const std::string& path) {
 void WriteViewer(const ViewerData& data, const std::string& dir, const ViewerLimits& limits) {
   nlohmann::json page;
   page["title"] = data.title;
-  page["model_edges"] = ModelEdges(data.model_path);
+  page["model_edges"] = ModelEdges(data.model_edges);
   page["mesh"] = Mesh(data.mesh_path, limits.max_mesh_triangles);
   page["cloud"] = Cloud(data.cloud_path, limits.max_cloud_points);
   page["trajectories"] = Trajectories(data.trajectories);

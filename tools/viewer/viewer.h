@@ -25,7 +25,8 @@ struct ViewerTrajectory {
 
 struct ViewerData {
   std::string title;
-  std::string model_path;  ///< The wireframe (.cao), drawn as lines; empty: none.
+  /// The wireframe's edges in M (PolygonModel::EdgeSegments), drawn as lines; may be empty.
+  std::vector<std::array<Eigen::Vector3d, 2>> model_edges;
   std::string mesh_path;   ///< A triangle mesh (PLY/OBJ), drawn as a translucent surface; optional.
   std::string cloud_path;  ///< A map (PLY point cloud); optional.
   std::vector<ViewerTrajectory> trajectories;

@@ -36,6 +36,16 @@ std::vector<std::array<int, 2>> PolygonModel::Edges() const {
   return {edges.begin(), edges.end()};
 }
 
+std::vector<std::array<Eigen::Vector3d, 2>> PolygonModel::EdgeSegments() const {
+  std::vector<std::array<Eigen::Vector3d, 2>> segments;
+  for (const auto& [a, b] : Edges()) segments.push_back({points[a], points[b]});
+  return segments;
+}
+
+bool IsCaoFile(const std::string& path) {
+  return path.size() > 4 && path.compare(path.size() - 4, 4, ".cao") == 0;
+}
+
 void ValidatePolygonModel(const PolygonModel& model, const std::string& where) {
   const int n = static_cast<int>(model.points.size());
   auto check = [&](int index, const std::string& what) {

@@ -13,6 +13,7 @@
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_tracker/model_tracker.h"
 
 namespace mbfuse::internal {
 
@@ -47,46 +48,40 @@ class FaceOcclusion {
 };
 
 /// What the matched moving-edge sites say about the pose (docs/model_tracker.md).
-/// For each site: the nearest visible model edge at T_M_C (within max_distance_px), its signed
+/// For each site: the nearest visible model edge at T_M_C (within site_match_px), its signed
 /// distance d to that edge's image line, and the 3D point of the edge that projects to the foot of
 /// the site. Sites on an edge hidden by another face are dropped, and so are sites beyond 3 robust
 /// sigmas. H is the Gauss-Newton information of the kept sites' distances with unit variance, J =
 /// d(distance)/d(delta) in the pose tangent (dp in M, dtheta in C), the errors of two sites on one
-/// edge correlated by site_correlation (in [0, 1); 0: independent sites, H = sum J^T J). Long
-/// parallel lines say nothing about motion along themselves, and H shows it.
+/// edge correlated by `site_correlation` below (in [0, 1); 0: independent sites, H = sum J^T J).
+/// Long parallel lines say nothing about motion along themselves, and H shows it.
 struct SiteInformation {
   Matrix6d H = Matrix6d::Zero();
   int kept = 0;
-  int hidden = 0;         ///< On an edge another face hides at T_M_C.
-  int unmatched = 0;      ///< Farther than max_distance_px from every visible edge.
-  int outliers = 0;       ///< Beyond 3 robust sigmas.
-  double sigma_px = 0.0;  ///< 1.4826 x the median |d| of the matched sites, at least min_sigma_px.
+  int hidden = 0;     ///< On an edge another face hides at T_M_C.
+  int unmatched = 0;  ///< Farther than site_match_px from every visible edge.
+  int outliers = 0;   ///< Beyond 3 robust sigmas.
+  double sigma_px =
+      0.0;  ///< 1.4826 x the median |d| of the matched sites, at least min_site_sigma_px.
   double site_correlation = 0.0;  ///< The correlation used: measured, at least the given one.
 };
 
+/// The sites' information at T_M_C, with ModelTrackerOptions' near_clip_m, site_match_px (a site
+/// farther from every visible edge is not used), min_site_sigma_px and site_correlation (the least
+/// correlation; the measured one is used when larger).
 SiteInformation EdgeInformation(const PolygonModel& model,
                                 const FaceOcclusion& occlusion,
                                 const PinholeCamera& camera,
-                                double near_m,
-                                double max_distance_px,
-                                double min_sigma_px,
-                                double site_correlation,
+                                const ModelTrackerOptions& options,
                                 const std::vector<Eigen::Vector2d>& sites_px,
                                 const Pose3& T_M_C);
 
 /// The covariance of a tracked pose from its edge information (docs/model_tracker.md):
-///   Sigma = inflation * sigma_px^2 * H^-1 + floors,
+///   Sigma = information_inflation sigma_px^2 H^-1 + floors (sigma_*_floor_*),
 /// nullopt with the reason when a direction stays weaker than max_sigma_position_m /
-/// max_sigma_rotation_rad (a corridor seen as long parallel lines).
-struct CovarianceLimits {
-  double inflation = 1.0;
-  double sigma_position_floor_m = 0.0;
-  double sigma_rotation_floor_rad = 0.0;
-  double max_sigma_position_m = 0.1;
-  double max_sigma_rotation_rad = 0.05;
-};
+/// max_sigma_rotation_deg (a corridor seen as long parallel lines).
 std::optional<Matrix6d> EdgeCovariance(const SiteInformation& information,
-                                       const CovarianceLimits& limits,
+                                       const ModelTrackerOptions& options,
                                        std::string* why);
 
 }  // namespace mbfuse::internal

@@ -240,25 +240,11 @@ struct ModelTracker::Impl {
   /// reason when even so a direction stays unconstrained.
   std::optional<Matrix6d> Covariance(const Pose3& T_M_C, TrackResult* result, std::string* why) {
     const internal::SiteInformation information =
-        internal::EdgeInformation(*model,
-                                  *occlusion,
-                                  camera,
-                                  options.near_clip_m,
-                                  options.site_match_px,
-                                  options.min_site_sigma_px,
-                                  options.site_correlation,
-                                  Sites(),
-                                  T_M_C);
+        internal::EdgeInformation(*model, *occlusion, camera, options, Sites(), T_M_C);
     result->information_sites = information.kept;
     result->hidden_sites = information.hidden;
     result->site_sigma_px = information.sigma_px;
-    internal::CovarianceLimits limits;
-    limits.inflation = options.information_inflation;
-    limits.sigma_position_floor_m = options.sigma_position_floor_m;
-    limits.sigma_rotation_floor_rad = options.sigma_rotation_floor_rad;
-    limits.max_sigma_position_m = options.max_sigma_position_m;
-    limits.max_sigma_rotation_rad = options.max_sigma_rotation_deg * kDegToRad;
-    return internal::EdgeCovariance(information, limits, why);
+    return internal::EdgeCovariance(information, options, why);
   }
 };
 
@@ -327,7 +313,7 @@ ModelTracker::ModelTracker(const std::string& model_path,
   }
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
-  if (model_path.size() > 4 && model_path.compare(model_path.size() - 4, 4, ".cao") == 0) {
+  if (IsCaoFile(model_path)) {
     s.model = ReadCao(model_path);
     s.occlusion.emplace(*s.model);
   }

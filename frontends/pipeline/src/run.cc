@@ -78,14 +78,17 @@ InitMode ParseInitMode(const std::string& name) {
   throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth)");
 }
 
+std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
+  return options.model_path.empty() ? (fs::path(folder) / "model/building.cao").string()
+                                    : options.model_path;
+}
+
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress) {
   TumSequence sequence(folder);
   const std::vector<StampedPose> truth = sequence.groundtruth();
-  const std::string model = options.model_path.empty()
-                                ? (fs::path(folder) / "model/building.cao").string()
-                                : options.model_path;
+  const std::string model = SequenceModelPath(folder, options);
   if (!fs::exists(model))
     throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
   Pipeline pipeline(model, sequence.camera(), options.pipeline);

@@ -27,7 +27,12 @@ struct PolygonModel {
   Eigen::Vector3d Normal(size_t i) const;
   /// Every face edge and free line once, as point index pairs (smaller index first).
   std::vector<std::array<int, 2>> Edges() const;
+  /// The same edges as 3D segments in M (for drawing: plots, the viewer).
+  std::vector<std::array<Eigen::Vector3d, 2>> EdgeSegments() const;
 };
+
+/// Whether a path names a ViSP .cao file (the format ReadCao reads; ViSP also takes .wrl).
+bool IsCaoFile(const std::string& path);
 
 /// Throws std::invalid_argument if an index is out of range or a face has fewer than 3 vertices.
 void ValidatePolygonModel(const PolygonModel& model, const std::string& where);

@@ -36,6 +36,9 @@ RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress = {});
 
+/// The wireframe a run of `folder` uses: options.model_path, else <folder>/model/building.cao.
+std::string SequenceModelPath(const std::string& folder, const RunOptions& options);
+
 /// Parses a mode-independent init name: "points", "groundtruth".
 InitMode ParseInitMode(const std::string& name);
 
