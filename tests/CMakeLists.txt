@@ -72,7 +72,7 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc
-    frontends/model_edges_test.cc)
+    frontends/model_edges_test.cc frontends/pose_from_points_test.cc)
   target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)
   # model_edges_test checks the tracker's private covariance code.
   target_include_directories(model_tracker_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/model_tracker/src)

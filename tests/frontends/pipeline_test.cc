@@ -1,5 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <gtest/gtest.h>
 
@@ -100,6 +104,51 @@ TEST_F(PipelineTest, BadInputGivesOneClearErrorOrASkippedFrame) {
   MBFUSE_EXPECT_THROW_WITH(RunSequence(empty, options), std::runtime_error, "empty");
   options.pipeline.mode = "kalman";
   MBFUSE_EXPECT_THROW_WITH(RunSequence(*folder_, options), std::invalid_argument, "kalman");
+}
+
+// Tried as a new user would: clicks that no pose fits (listed in another order than door.init's
+// points) and a door.2d.txt with fewer lines than door.init. Before, every frame failed silently
+// and the run ended with "availability 0.000, ATE 0.0000 m".
+TEST_F(PipelineTest, UnusableClicksStopTheRunAtOnceWithTheReason) {
+  TempDir dir;
+  const std::string copy = dir / "copy";
+  std::filesystem::copy(*folder_, copy, std::filesystem::copy_options::recursive);
+  const std::vector<Eigen::Vector2d> clicks = ReadImagePoints(copy + "/model/door.2d.txt");
+  ASSERT_GE(clicks.size(), 4u);
+  {
+    std::ofstream out(copy + "/model/door.2d.txt");
+    for (const int i : {2, 0, 3, 1}) out << clicks[i].x() << " " << clicks[i].y() << "\n";
+  }
+  RunOptions options;
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(copy, options), std::runtime_error, "door.2d.txt");
+  {
+    std::ofstream out(copy + "/model/door.2d.txt");
+    for (int i = 0; i < 3; ++i) out << clicks[i].x() << " " << clicks[i].y() << "\n";
+  }
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(copy, options), std::runtime_error, "3 pixels");
+}
+
+// A run in which no frame got a pose says so, and reports no error metrics at all.
+TEST_F(PipelineTest, ARunWithoutAPoseReportsAFailureAndNoAte) {
+  TempDir dir;
+  const std::string copy = dir / "copy";
+  std::filesystem::copy(*folder_, copy, std::filesystem::copy_options::recursive);
+  // Black colour images: the tracker finds no edge, odometry no feature.
+  for (const auto& e : std::filesystem::directory_iterator(copy + "/rgb"))
+    cv::imwrite(e.path().string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)));
+  for (const char* mode : {"model", "smoothing"}) {
+    SCOPED_TRACE(mode);
+    RunOptions options;
+    options.pipeline.mode = mode;
+    const RunOutput run = RunSequence(copy, options);
+    EXPECT_TRUE(run.trajectory.empty());
+    ASSERT_TRUE(run.report.contains("failure"));
+    EXPECT_NE(run.report["failure"].get<std::string>().find("no frame got a pose"),
+              std::string::npos);
+    EXPECT_EQ(run.report["metrics"]["availability"].get<double>(), 0.0);
+    for (const char* key : {"ate_rmse_m", "ate_max_m", "nees_mean", "online_ate_rmse_m"})
+      EXPECT_FALSE(run.report["metrics"].contains(key)) << key;
+  }
 }
 
 }  // namespace

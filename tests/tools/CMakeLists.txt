@@ -49,6 +49,18 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     PASS_REGULAR_EXPRESSION "regions")
 endif()
 
+# A run that cannot start, or in which no frame got a pose, exits non-zero with the reason on
+# stderr: clicks one line short of ViSP's tea-box .init, and a tea box the images do not show
+# (before, the first gave "availability 0.000, ATE 0.0000 m" and exit 0).
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  set(expect ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+  add_test(NAME tools.mbfuse_run.clicks_short_of_init COMMAND ${expect} "3 pixels"
+    $<TARGET_FILE:mbfuse_run> --sequence ${seq} --model ${data}/teabox/teabox.cao --out ${runs}/short --quiet)
+  set_tests_properties(tools.mbfuse_run.clicks_short_of_init PROPERTIES
+    FIXTURES_REQUIRED smoke_sequence LABELS slow)
+endif()
+
 # The results viewer in a real browser: Debian's Chromium, driven by puppeteer-core (installed into
 # tests/browser/node_modules by scripts/install_dependencies.sh). Screenshots go to
 # <build>/tests/tools/browser/.

@@ -61,7 +61,10 @@ int main(int argc, char** argv) {
     if (config.empty() || app.count("--init"))
       options.init = mbfuse::ParseInitMode(init);
     nlohmann::json results = nlohmann::json::array();
-    std::vector<std::string> plots;
+    std::vector<std::string> plots, failures;
+    options.on_problem = [](const std::string& problem) {
+      std::fprintf(stderr, "\nmbfuse_bench: %s\n", problem.c_str());
+    };
     for (const std::string& sequence : sequences) {
       std::vector<mbfuse::PlotSeries> best, online;
       std::vector<mbfuse::ViewerTrajectory> viewed;
@@ -82,6 +85,10 @@ int main(int argc, char** argv) {
         mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
         std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
         results.push_back(run.report);
+        if (run.report.contains("failure")) {
+          failures.push_back(sequence + " / " + mode + ": " +
+                             run.report["failure"].get<std::string>());
+        }
         sequence_results.push_back(run.report);
         viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
         name = run.report["sequence"].get<std::string>();
@@ -131,6 +138,11 @@ int main(int argc, char** argv) {
     std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
     for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
     std::printf("\n");
+    // The other runs are still tabulated, but the job as asked was not done.
+    for (const std::string& failure : failures)
+      std::fprintf(stderr, "mbfuse_bench: %s\n", failure.c_str());
+    if (!failures.empty())
+      return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_bench: %s\n", e.what());
     return 1;

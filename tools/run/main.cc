@@ -152,6 +152,9 @@ int main(int argc, char** argv) {
         writer.write(image);
       }
     };
+    options.on_problem = [&](const std::string& problem) {
+      std::fprintf(stderr, "%smbfuse_run: %s\n", quiet ? "" : "\n", problem.c_str());
+    };
     const mbfuse::RunOutput result =
         mbfuse::RunSequence(sequence, options, [&](int done, int total) {
           if (quiet || (done % 15 != 0 && done != total))
@@ -222,6 +225,13 @@ int main(int argc, char** argv) {
     std::printf(", frame %.1f ms median; %s/report.json\n",
                 result.report["timing_ms"]["frame"]["median"].get<double>(),
                 out.c_str());
+    if (result.report.contains("failure")) {
+      std::fprintf(stderr,
+                   "mbfuse_run: %s: %s\n",
+                   sequence.c_str(),
+                   result.report["failure"].get<std::string>().c_str());
+      return 1;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_run: %s\n", e.what());
     return 1;

@@ -27,7 +27,8 @@ std::string ResultsTable(const nlohmann::json& reports) {
   for (const auto& r : reports) {
     const auto& m = r["metrics"];
     const auto& a = r["absolute"];
-    md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>() << " | "
+    md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>()
+       << (r.contains("failure") ? " (no pose)" : "") << " | "
        << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
        << Cell(m, "longest_gap_s", "%.2f") << " | " << Cell(m, "ate_rmse_m", "%.4f") << " | "
        << Cell(m, "ate_max_m", "%.4f") << " | " << Cell(m, "max_jump_m", "%.4f") << " | "

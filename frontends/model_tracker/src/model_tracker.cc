@@ -10,7 +10,6 @@
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/core/vpTrackingException.h>
@@ -19,6 +18,7 @@
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_tracker/pose_from_points.h"
 #include "model_edges.h"
 
 namespace mbfuse {
@@ -341,45 +341,7 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
 Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame,
                                    const std::vector<Eigen::Vector3d>& points_M,
                                    const std::vector<Eigen::Vector2d>& pixels) {
-  if (points_M.size() < 4 || points_M.size() != pixels.size()) {
-    throw std::invalid_argument(
-        "InitFromPoints: need at least 4 3D points with one pixel each (got " +
-        std::to_string(points_M.size()) + " and " + std::to_string(pixels.size()) + ")");
-  }
-  std::vector<cv::Point3d> object;
-  std::vector<cv::Point2d> image;
-  for (size_t i = 0; i < points_M.size(); ++i) {
-    object.emplace_back(points_M[i].x(), points_M[i].y(), points_M[i].z());
-    image.emplace_back(pixels[i].x(), pixels[i].y());
-  }
-  const PinholeCamera& c = impl_->camera;
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
-  cv::Mat rvec, tvec;
-  // IPPE for coplanar points (a door's corners), the iterative solver otherwise.
-  const Eigen::Vector3d n =
-      (points_M[1] - points_M[0]).cross(points_M[2] - points_M[0]).normalized();
-  bool coplanar = true;
-  for (const auto& p : points_M) coplanar = coplanar && std::abs(n.dot(p - points_M[0])) < 1e-6;
-  const bool ok = cv::solvePnP(object,
-                               image,
-                               K,
-                               cv::noArray(),
-                               rvec,
-                               tvec,
-                               false,
-                               coplanar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
-  if (!ok || !cv::checkRange(rvec) || !cv::checkRange(tvec)) {
-    throw std::runtime_error("InitFromPoints: no pose fits the given points");
-  }
-  cv::Mat R;
-  cv::Rodrigues(rvec, R);
-  Eigen::Matrix3d R_C_M;
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) R_C_M(r, k) = R.at<double>(r, k);
-  }
-  const Pose3 T_C_M(Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)),
-                    Eigen::Quaterniond(R_C_M).normalized());
-  const Pose3 T_M_C = T_C_M.Inverse();
+  const Pose3 T_M_C = PoseFromPoints(impl_->camera, points_M, pixels);
   InitFromPose(frame, T_M_C);
   return T_M_C;
 }

@@ -13,6 +13,7 @@
 #include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_tracker/pose_from_points.h"
 
 namespace mbfuse {
 namespace fs = std::filesystem;
@@ -95,7 +96,16 @@ RunOutput RunSequence(const std::string& folder,
   if (options.init == InitMode::kPoints) {
     const std::string init = (fs::path(model).parent_path() / "door.init").string();
     const std::string clicks = (fs::path(model).parent_path() / "door.2d.txt").string();
-    pipeline.SetInitialization(InitMode::kPoints, ReadVispInitFile(init), ReadImagePoints(clicks));
+    const std::vector<Eigen::Vector3d> points = ReadVispInitFile(init);
+    const std::vector<Eigen::Vector2d> pixels = ReadImagePoints(clicks);
+    // The clicks describe the first image, so a set no pose fits fails on every frame: say so
+    // now, before the run, rather than after it with no pose at all.
+    try {
+      PoseFromPoints(sequence.camera(), points, pixels);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(init + " + " + clicks + ": " + e.what());
+    }
+    pipeline.SetInitialization(InitMode::kPoints, points, pixels);
   } else {
     if (truth.empty())
       throw std::runtime_error(folder + ": --init groundtruth needs groundtruth.txt");
@@ -116,6 +126,7 @@ RunOutput RunSequence(const std::string& folder,
   double longest_gap_s = 0.0;
   int64_t last_pose_t = -1, first_t = -1;
   bool was_valid = false, lost = false;
+  std::string first_init_failure;
   for (int i = 0; i < total; ++i) {
     const Stopwatch timer;
     FrameResult read = sequence.Next();
@@ -140,6 +151,11 @@ RunOutput RunSequence(const std::string& folder,
     closures += f.loop_closures_accepted;
     if (first_t < 0)
       first_t = f.t_ns;
+    if (!f.tracked && !f.track.reason.empty() && first_init_failure.empty()) {
+      first_init_failure = f.track.reason;
+      if (options.on_problem)
+        options.on_problem("frame " + std::to_string(i) + ": " + f.track.reason);
+    }
     if (f.tracked) {
       ++tracked;
       ++track_statuses[ToString(f.track.status)];
@@ -172,7 +188,8 @@ RunOutput RunSequence(const std::string& folder,
 
   nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
                             {"longest_gap_s", longest_gap_s}};
-  if (!truth.empty()) {
+  // A run without a pose has no error to report: an ATE of an empty trajectory would read as 0.
+  if (!truth.empty() && !out.trajectory.empty()) {
     const TrajectoryErrors best =
         CompareTrajectories(out.trajectory, AssociatedTruth(out.trajectory, truth));
     const TrajectoryErrors online =
@@ -219,6 +236,14 @@ RunOutput RunSequence(const std::string& folder,
       {"peak_rss_mb", PeakRssMb()},
       {"frame_ms_median_by_quarter", QuarterMedians(frame_ms)},
   };
+  if (out.trajectory.empty()) {
+    std::string why = first_init_failure;
+    if (why.empty()) {
+      for (const auto& [status, count] : track_statuses)
+        why += (why.empty() ? "tracker: " : ", ") + status + " x" + std::to_string(count);
+    }
+    out.report["failure"] = "no frame got a pose" + (why.empty() ? "" : " (" + why + ")");
+  }
   return out;
 }
 

@@ -140,9 +140,9 @@ class ModelTracker {
 
   /// Initialises from a known pose (e.g. ground truth, or the estimator's).
   void InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C);
-  /// Initialises from >= 4 2D-3D correspondences (pixels u,v of model points), as a user clicking
-  /// the first door does; returns the pose found. Throws std::invalid_argument for fewer than 4
-  /// points or mismatched lists, std::runtime_error if ViSP finds no pose.
+  /// Initialises from >= 4 2D-3D correspondences (pixels u,v of model points, coplanar or not), as
+  /// a user clicking the first door does; returns the pose found. Throws what PoseFromPoints
+  /// (pose_from_points.h) throws, with the reason.
   Pose3 InitFromPoints(const RgbdFrame& frame,
                        const std::vector<Eigen::Vector3d>& points_M,
                        const std::vector<Eigen::Vector2d>& pixels);

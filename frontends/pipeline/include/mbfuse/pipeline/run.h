@@ -19,10 +19,15 @@ struct RunOptions {
   int max_frames = 0;      ///< 0: all.
   /// Called after every processed frame (overlays, live displays).
   std::function<void(const RgbdFrame&, const PipelineFrame&)> on_frame;
+  /// Called at once with a problem the user should hear of during the run (the first failed
+  /// initialisation), not only in the report afterwards.
+  std::function<void(const std::string&)> on_problem;
 };
 
 struct RunOutput {
-  nlohmann::json report;                  ///< docs/executables.md's report.json keys (and more).
+  /// docs/executables.md's report.json keys (and more). A run in which no frame got a pose has a
+  /// "failure" key saying why, and no error metrics.
+  nlohmann::json report;
   std::vector<StampedPose> trajectory;    ///< Best estimates (what trajectory.txt holds).
   std::vector<StampedPose> online;        ///< The estimate each frame had when it was processed.
   std::vector<int64_t> tracker_valid_ns;  ///< Stamps of the frames with a valid tracker pose.
@@ -30,7 +35,8 @@ struct RunOutput {
 
 /// Runs the pipeline over a TUM-layout sequence folder (an mbfuse_gen output or a real TUM folder
 /// with a model/ folder). Throws std::runtime_error with one clear message when the sequence, its
-/// model or its initialisation files are unusable; single bad frames are skipped and counted.
+/// model or its initialisation files are unusable (clicks that no pose fits included, before the
+/// first frame); single bad frames are skipped and counted.
 /// `progress(done, total)` is called after every frame.
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
