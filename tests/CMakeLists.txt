@@ -71,6 +71,11 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(depth_model_test LABEL unit SOURCES frontends/depth_model_test.cc)
+  target_link_libraries(depth_model_test PRIVATE mbfuse::depth_model mbfuse::sim)
+endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc
     frontends/model_edges_test.cc frontends/pose_from_points_test.cc)
   target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)

@@ -57,7 +57,10 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
   set(expect ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
   add_test(NAME tools.mbfuse_run.clicks_short_of_init COMMAND ${expect} "3 pixels"
     $<TARGET_FILE:mbfuse_run> --sequence ${seq} --model ${data}/teabox/teabox.cao --out ${runs}/short --quiet)
-  set_tests_properties(tools.mbfuse_run.clicks_short_of_init PROPERTIES
+  add_test(NAME tools.mbfuse_run.no_pose COMMAND ${expect} "no frame got a pose"
+    $<TARGET_FILE:mbfuse_run> --sequence ${seq} --model ${data}/teabox_elsewhere/teabox.cao --mode model
+    --out ${runs}/elsewhere --quiet)
+  set_tests_properties(tools.mbfuse_run.clicks_short_of_init tools.mbfuse_run.no_pose PROPERTIES
     FIXTURES_REQUIRED smoke_sequence LABELS slow)
 endif()
 

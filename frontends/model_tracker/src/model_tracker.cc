@@ -97,6 +97,8 @@ const char* ToString(TrackStatus status) {
       return "jump";
     case TrackStatus::kDegenerate:
       return "degenerate";
+    case TrackStatus::kDepthMismatch:
+      return "depth_mismatch";
     case TrackStatus::kBadInput:
       return "bad_input";
   }
@@ -117,6 +119,7 @@ struct ModelTracker::Impl {
   std::deque<double> accepted_errors;
   std::optional<PolygonModel> model;  // Our own copy (.cao only) for visibility at any pose.
   std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
+  std::unique_ptr<ModelSurface> surface;             // Of `model`'s faces, for the depth check.
 
   void SetImage(const RgbdFrame& frame) {
     cv::Mat gray;
@@ -316,6 +319,7 @@ ModelTracker::ModelTracker(const std::string& model_path,
   if (IsCaoFile(model_path)) {
     s.model = ReadCao(model_path);
     s.occlusion.emplace(*s.model);
+    s.surface = std::make_unique<ModelSurface>(*s.model);
   }
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
   if (options.clipping) {
@@ -423,6 +427,18 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
     return finish(
         TrackStatus::kJump,
         std::to_string(jump_m) + " m / " + std::to_string(jump_deg) + " deg from the start pose");
+  }
+  const DepthCheckOptions& depth_check = o.depth_check;
+  if (depth_check.enabled && s.surface && frame.depth_m.type() == CV_32FC1 &&
+      frame.depth_m.size() == frame.bgr.size()) {
+    result.depth = CheckDepth(*s.surface, frame.depth_m, s.camera, T_M_C, depth_check);
+    if (result.depth.checked(depth_check) && result.depth.score() < depth_check.min_agreement) {
+      return finish(TrackStatus::kDepthMismatch,
+                    std::to_string(result.depth.agree) + " of " +
+                        std::to_string(result.depth.compared) + " depth rays agree with the model (" +
+                        std::to_string(result.depth.nearer) + " nearer, " +
+                        std::to_string(result.depth.farther) + " beyond it)");
+    }
   }
   s.accepted_errors.push_back(result.projection_error_deg);
   while (static_cast<int>(s.accepted_errors.size()) > o.baseline_frames)

@@ -65,6 +65,15 @@ bool ModelTrackerOptions::IsValid(std::string* why) const {
   c.Check(NonNegative(sigma_rotation_floor_rad), "sigma_rotation_floor_rad", ">= 0");
   c.Check(Positive(max_sigma_position_m), "max_sigma_position_m", "> 0");
   c.Check(Positive(max_sigma_rotation_deg), "max_sigma_rotation_deg", "> 0");
+  const DepthCheckOptions& d = depth_check;
+  c.Check(d.grid_step_px >= 1, "depth_check.grid_step_px", ">= 1");
+  c.Check(Positive(d.agree_sigmas), "depth_check.agree_sigmas", "> 0");
+  c.Check(d.min_compared >= 1, "depth_check.min_compared", ">= 1");
+  c.Check(d.min_agreement >= 0.0 && d.min_agreement <= 1.0, "depth_check.min_agreement",
+          "in [0, 1]");
+  c.Check(NonNegative(d.noise.axial_coefficient), "depth_check.noise.axial_coefficient", ">= 0");
+  c.Check(Positive(d.noise.min_sigma_m), "depth_check.noise.min_sigma_m", "> 0");
+  c.Check(NonNegative(d.noise.model_tolerance_m), "depth_check.noise.model_tolerance_m", ">= 0");
   return c.ok;
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "mbfuse/depth_model/depth_check.h"
 #include "mbfuse/estimator/types.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/io/frame_source.h"
@@ -87,6 +88,11 @@ struct ModelTrackerOptions {
   double max_sigma_position_m = 0.10;
   double max_sigma_rotation_deg = 3.0;
 
+  /// The last gate (.cao models, frames with depth): the model seen from the tracked pose must
+  /// have the depth the sensor measured. Edges alone cannot tell a confident lock onto the wrong
+  /// door or a box that is not there from a right one; the walls' depth can.
+  DepthCheckOptions depth_check;
+
   /// False, with the offending field and its range in `why`, if any field is out of range.
   [[nodiscard]] bool IsValid(std::string* why) const;
 };
@@ -102,6 +108,7 @@ enum class TrackStatus {
   kProjectionError,  ///< Edges do not fit the image well enough.
   kJump,
   kDegenerate,  ///< The visible model does not pin the pose down (see max_sigma_*).
+  kDepthMismatch,  ///< The measured depth disagrees with the model's at the tracked pose.
   kBadInput,    ///< Frame of the wrong size or type.
 };
 const char* ToString(TrackStatus status);
@@ -119,6 +126,8 @@ struct TrackResult {
   int information_sites = 0;   ///< Matched sites the covariance was built from.
   int hidden_sites = 0;        ///< Matched sites dropped as on an edge hidden by another face.
   double site_sigma_px = 0.0;  ///< Their robust spread about the model's edges.
+  /// The depth check at the tracked pose (rays compared 0: not run, or no depth).
+  DepthAgreement depth;
   double time_ms = 0.0;
 
   bool valid() const { return status == TrackStatus::kValid; }

@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The depth image against the building model: triangulated faces, and the depth check of a pose.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/depth_model/depth_check.h"
+#include "mbfuse/depth_model/model_surface.h"
+#include "testing/rendered_scene.h"
+
+namespace mbfuse {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double Area(const std::vector<Eigen::Vector2d>& p, const std::vector<std::array<int, 3>>& tris) {
+  double area = 0.0;
+  for (const auto& t : tris) {
+    const Eigen::Vector2d a = p[t[1]] - p[t[0]], b = p[t[2]] - p[t[0]];
+    area += 0.5 * std::abs(a.x() * b.y() - a.y() * b.x());
+  }
+  return area;
+}
+
+TEST(ModelSurfaceTest, EarClippingCoversConcaveWallsExactly) {
+  // A wall 6 m x 2.5 m around two door openings 0.9 m x 2.1 m, traced along the floor (the
+  // generator's outline): concave, with straight-through vertices.
+  const std::vector<Eigen::Vector2d> wall = {{0, 0},   {0.75, 0}, {0.75, 2.1}, {1.65, 2.1},
+                                             {1.65, 0}, {3, 0},    {4, 0},      {4, 2.1},
+                                             {4.9, 2.1}, {4.9, 0}, {6, 0},      {6, 2.5},
+                                             {0, 2.5}};
+  const double expected = 6 * 2.5 - 2 * 0.9 * 2.1;
+  EXPECT_NEAR(Area(wall, TriangulatePolygon(wall)), expected, 1e-9);
+  std::vector<Eigen::Vector2d> clockwise(wall.rbegin(), wall.rend());
+  EXPECT_NEAR(Area(clockwise, TriangulatePolygon(clockwise)), expected, 1e-9);
+  // No triangle of the wall covers a door: the middle of each opening is outside all of them.
+  for (const auto& t : TriangulatePolygon(wall)) {
+    for (const Eigen::Vector2d& door : {Eigen::Vector2d(1.2, 1.0), Eigen::Vector2d(4.45, 1.0)}) {
+      const auto side = [&](int i, int j) {
+        const Eigen::Vector2d a = wall[t[j]] - wall[t[i]], b = door - wall[t[i]];
+        return a.x() * b.y() - a.y() * b.x();
+      };
+      EXPECT_FALSE(side(0, 1) > 0 && side(1, 2) > 0 && side(2, 0) > 0);
+    }
+  }
+  EXPECT_TRUE(TriangulatePolygon({{0, 0}, {1, 0}}).empty());
+}
+
+TEST(ModelSurfaceTest, RaysSeeTheNearestFaceThroughDoorOpenings) {
+  const Building building = MakeBuilding();
+  const ModelSurface surface(building.wireframe);
+  // From the south corridor, every ray that hits the mesh the renderer uses hits the model at the
+  // same distance (the model is the mesh's outline), except through door faces: the mesh's door
+  // leaves are recessed behind the wall plane the model draws them in.
+  const TriangleIndex mesh(building.mesh);
+  const Eigen::Vector3d origin(10.0, 1.2, 1.5);
+  int compared = 0;
+  for (int k = 0; k < 360; k += 3) {
+    const Eigen::Vector3d d(std::cos(k * kDeg), std::sin(k * kDeg), 0.1 * std::sin(3 * k * kDeg));
+    const RayHit a = surface.index().Intersect(origin, d);
+    const RayHit b = mesh.Intersect(origin, d);
+    ASSERT_EQ(a.hit, b.hit) << k;
+    if (!a.hit)
+      continue;
+    const int face = surface.FaceOf(a.triangle);
+    if (building.wireframe.faces[static_cast<size_t>(face)].name.rfind("door", 0) == 0)
+      continue;
+    ++compared;
+    EXPECT_NEAR(a.distance, b.distance, 0.005) << k;
+    const Eigen::Vector3d hit = origin + a.distance * d;
+    EXPECT_NEAR(surface.FaceNormal(face).dot(hit), surface.FaceOffset(face), 1e-4);
+  }
+  EXPECT_GT(compared, 60);
+}
+
+// On rendered frames of the building (Kinect noise on; depth beyond 5 m is missing): the true pose
+// agrees almost everywhere. Moved 10 cm along any camera axis, or turned 3 degrees about the
+// vertical, it agrees clearly less. (Not every direction alone: looking at a wall face-on, a step
+// along it changes no depth, and far walls have too noisy a depth to tell 10 cm.)
+TEST(DepthCheckTest, TheTruePoseAgreesAndAPoseTenCentimetresOffDoesNot) {
+  const testing::RenderedScene scene;
+  const ModelSurface surface(scene.building().wireframe);
+  const DepthCheckOptions options;
+  for (const char* name : {"hallway", "door_sweep", "loop"}) {
+    const Scenario scenario = MakeScenario(name, scene.building());
+    for (double t = 0.0; t < scenario.duration_s(); t += scenario.duration_s() / 5) {
+      SCOPED_TRACE(std::string(name) + " t=" + std::to_string(t));
+      const Pose3 truth = ScenarioPose(scenario, t, 1);
+      const RgbdFrame frame = scene.Frame(truth, static_cast<int64_t>(t * 1e9));
+      auto score = [&](const Pose3& pose) {
+        return CheckDepth(surface, frame.depth_m, frame.camera, pose, options).score();
+      };
+      const DepthAgreement at_truth = CheckDepth(surface, frame.depth_m, frame.camera, truth, options);
+      ASSERT_TRUE(at_truth.checked(options));
+      EXPECT_GT(at_truth.score(), 0.7);  // Door leaves stand 12 cm behind the model's door faces.
+      double moved = 0.0, turned = 0.0;
+      for (const double sign : {-1.0, 1.0}) {
+        for (int axis = 0; axis < 3; ++axis) {
+          const Eigen::Vector3d step = sign * 0.1 * (truth.rotation() * Eigen::Vector3d::Unit(axis));
+          moved += score(Pose3(truth.translation() + step, truth.rotation())) / 6;
+        }
+        const Eigen::Quaterniond turn(Eigen::AngleAxisd(sign * 3 * kDeg, Eigen::Vector3d::UnitY()));
+        turned = std::max(turned, score(Pose3(truth.translation(), truth.rotation() * turn)));
+      }
+      std::printf("%s t=%4.1f: agreement at the truth %.2f, 10 cm off %.2f (mean of 6), 3 deg turned "
+                  "%.2f (best of 2); %d rays in %.2f ms\n",
+                  name, t, at_truth.score(), moved, turned, at_truth.compared, at_truth.time_ms);
+      EXPECT_LT(moved, at_truth.score() - 0.2);
+      EXPECT_LT(turned, at_truth.score() - 0.2);
+    }
+  }
+}
+
+TEST(DepthCheckTest, ADepthImageOfTheWrongSizeIsRefused) {
+  const Building building = MakeBuilding();
+  const ModelSurface surface(building.wireframe);
+  const PinholeCamera camera = KinectCamera();
+  EXPECT_THROW(CheckDepth(surface, cv::Mat(10, 10, CV_32FC1, 1.0f), camera, Pose3(), {}),
+               std::invalid_argument);
+  EXPECT_THROW(CheckDepth(surface, cv::Mat(480, 640, CV_16UC1), camera, Pose3(), {}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mbfuse
