@@ -1,2 +1,2 @@
-mbfuse_add_library(factors src/sqrt_information.cc)
+mbfuse_add_library(factors src/sqrt_information.cc src/partial_absolute_pose_factor.cc)
 target_link_libraries(mbfuse_factors PUBLIC Ceres::ceres Eigen3::Eigen)

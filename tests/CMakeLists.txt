@@ -20,6 +20,7 @@ mbfuse_add_test_suite(factors_test LABEL unit SOURCES
   factors/sqrt_information_test.cc
   factors/pose_factors_test.cc
   factors/partial_factors_test.cc
+  factors/partial_absolute_pose_factor_test.cc
   factors/marginalization_prior_factor_test.cc)
 
 mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
@@ -29,7 +30,8 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/smoother_test.cc
   estimator/filter_fuser_test.cc
   estimator/gate_closed_form_test.cc
-  estimator/loop_closure_test.cc)
+  estimator/loop_closure_test.cc
+  estimator/partial_absolute_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
 
 # Monte Carlo tests: seconds each, labelled slow; CI runs them too.

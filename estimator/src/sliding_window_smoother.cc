@@ -15,6 +15,7 @@
 #include "mbfuse/factors/absolute_pose_factor.h"
 #include "mbfuse/factors/interpolated_absolute_pose_factor.h"
 #include "mbfuse/factors/marginalization_prior_factor.h"
+#include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/pose3_manifold.h"
 #include "mbfuse/factors/relative_pose_factor.h"
 #include "mbfuse/factors/sqrt_information.h"
@@ -87,6 +88,21 @@ Verdict SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::Co
   factor.stamps = {states_[index].t_ns};
   const Verdict verdict = GateAddAndSolve(std::move(factor));
   mutable_diagnostics().factors_gated += verdict == Verdict::kGated ? 1 : 0;
+  return verdict;
+}
+
+Verdict SlidingWindowSmoother::AddPartialAbsolute(const PartialAbsolutePose& measurement) {
+  const Eigen::Matrix<double, Eigen::Dynamic, 6> S =
+      SqrtOfSingularInformation(measurement.information);  // Throws for malformed information.
+  if (!measurement.T_M_C.translation().allFinite() || !measurement.T_M_C.rotation().coeffs().allFinite())
+    throw std::invalid_argument("AddPartialAbsolute: the pose is not finite");
+  if (S.rows() == 0 || !initialized())
+    return Verdict::kIgnored;
+  if (StateIndex(measurement.t_ns) < 0)
+    return Verdict::kTooOld;
+  const Verdict verdict =
+      AddFactor(measurement.t_ns, PartialAbsolutePoseFactor::Create(measurement.T_M_C, S));
+  mutable_diagnostics().partial_accepted += verdict == Verdict::kAccepted ? 1 : 0;
   return verdict;
 }
 

@@ -41,6 +41,15 @@ class Fuser {
     (void)closure;
     return Verdict::kIgnored;
   }
+  /// Adds an absolute pose that observes only some directions (PartialAbsolutePose), at the stamp of
+  /// an existing state; it never initialises. The smoother (and batch) fuse it behind a
+  /// chi-squared gate with as many degrees of freedom as the information's rank; kTooOld if no
+  /// state has its stamp, kIgnored if it observes nothing or the mode does not take it (filters).
+  /// @throws std::invalid_argument if the information is not finite, symmetric and PSD.
+  virtual Verdict AddPartialAbsolute(const PartialAbsolutePose& measurement) {
+    (void)measurement;
+    return Verdict::kIgnored;
+  }
   /// Forgets everything and restarts from a known pose (e.g. a user re-initialisation).
   virtual void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) = 0;
   /// Forgets everything; the next absolute pose initialises again.

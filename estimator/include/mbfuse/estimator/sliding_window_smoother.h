@@ -56,6 +56,8 @@ class SlidingWindowSmoother final : public FuserBase {
   /// (off by default). kTooOld if either stamp is not a window state, kGated, kSolveFailed if the
   /// solve fails.
   Verdict AddLoopClosure(const RelativePose& closure) override;
+  /// A PartialAbsolutePoseFactor on the state at the measurement's stamp, through AddFactor.
+  Verdict AddPartialAbsolute(const PartialAbsolutePose& measurement) override;
   /// Stamps of the states in the window, oldest first.
   [[nodiscard]] std::vector<int64_t> WindowStamps() const;
 

@@ -26,6 +26,17 @@ struct AbsolutePose {
   double quality = 1.0;
 };
 
+/// An absolute pose that observes only part of the pose: depth aligned to a corridor's walls, floor
+/// and ceiling says where the camera is across the corridor, how high and how it is turned, and
+/// nothing along it. `information` is over the Pose3Manifold tangent of T_M_C, symmetric positive
+/// semi-definite and may be singular; the fuser constrains only the directions it observes (its
+/// rank), and T_M_C along the others is not used.
+struct PartialAbsolutePose {
+  int64_t t_ns = 0;
+  Pose3 T_M_C;
+  Matrix6d information = Matrix6d::Zero();
+};
+
 /// Whether an estimate is backed by a recent absolute pose.
 enum class EstimateStatus {
   kFused,         ///< An absolute pose was accepted within FuserOptions::fused_timeout_s.
@@ -74,6 +85,7 @@ struct Diagnostics {
   int last_gate_dof = 0;             ///< Its degrees of freedom.
   int64_t factors_gated = 0;         ///< Loop closures and user factors rejected by their gate.
   int64_t marginalization_fallbacks = 0;  ///< Marginalisations that kept a fallback prior.
+  int64_t partial_accepted = 0;           ///< Partial absolute poses fused.
 };
 
 }  // namespace mbfuse
