@@ -7,9 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/depth_model/depth_check.h"
 #include "mbfuse/depth_model/model_surface.h"
 #include "testing/rendered_scene.h"
+
+#include <Eigen/Eigenvalues>
 
 namespace mbfuse {
 namespace {
@@ -111,6 +114,70 @@ TEST(DepthCheckTest, TheTruePoseAgreesAndAPoseTenCentimetresOffDoesNot) {
       EXPECT_LT(moved, at_truth.score() - 0.2);
       EXPECT_LT(turned, at_truth.score() - 0.2);
     }
+  }
+}
+
+// The rank of what depth says, and the aligned pose, on rendered frames of the plain west
+// corridor (x in [0, 2.4], along y; its ends beyond the sensor's 5 m), from a prediction 4 cm and
+// 1.5 degrees off.
+struct AlignmentCase {
+  const char* what;
+  Pose3 truth;
+  int rank;
+};
+
+TEST(DepthAlignmentTest, RankSixInACornerFiveInACorridorNullAlongItsAxis) {
+  const testing::RenderedScene scene;
+  const ModelSurface surface(scene.building().wireframe);
+  const DepthAlignmentOptions options;
+  const std::vector<AlignmentCase> cases = {
+      // Level, 1.2 m from the wall: neither floor nor ceiling in view. The wall alone fixes the
+      // distance to it and two turns; nothing along it, nor the roll about its normal.
+      {"facing the plain wall", Pose3(Eigen::Vector3d(1.2, 6.0, 1.5), LookRotation(-180, 0)), 3},
+      {"looking along the corridor", Pose3(Eigen::Vector3d(1.2, 3.0, 1.5), LookRotation(90, -5)), 5},
+      {"into the south-west corner", Pose3(Eigen::Vector3d(1.4, 1.6, 1.5), LookRotation(-135, -35)), 6},
+  };
+  for (const AlignmentCase& c : cases) {
+    SCOPED_TRACE(c.what);
+    const RgbdFrame frame = scene.Frame(c.truth, 1000);
+    Vector6d error;
+    error << 0.03, -0.025, 0.02, 0.015, -0.02, 0.025;  // 4.5 cm, 1.9 degrees.
+    const Pose3 predicted = PosePlus(c.truth, error);
+    const DepthAlignment a = AlignDepthToModel(surface, frame.depth_m, frame.camera, predicted, options);
+    ASSERT_TRUE(a.ok) << a.why;
+    EXPECT_EQ(a.rank, c.rank);
+    std::printf("%s: rank %d, %d points, rms %.1f mm, %.2f ms; aligned %.1f mm / %.2f deg from the "
+                "truth\n", c.what, a.rank, a.points, 1e3 * a.rms_m, a.time_ms,
+                1e3 * (a.T_M_C.translation() - c.truth.translation()).norm(),
+                a.T_M_C.rotation().angularDistance(c.truth.rotation()) / kDeg);
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(a.information);
+    if (c.rank == 3) {
+      // The closed form of one plane x = 0: free are y, z and the rotation about x_M, which is
+      // -z_C for this camera.
+      for (int i = 0; i < 3; ++i) {
+        const Vector6d v = eigen.eigenvectors().col(i);
+        EXPECT_LT(std::abs(v[0]), 1e-4) << v.transpose();
+        EXPECT_LT(v.segment<2>(3).norm(), 1e-4) << v.transpose();  // Rotations about x_C, y_C.
+      }
+      EXPECT_NEAR(a.T_M_C.translation().y() - c.truth.translation().y(), error[1], 1e-9);
+      EXPECT_NEAR(a.T_M_C.translation().z() - c.truth.translation().z(), error[2], 1e-9);
+      EXPECT_LT(std::abs(a.T_M_C.translation().x() - c.truth.translation().x()), 0.005);
+      continue;
+    }
+    if (c.rank == 5) {
+      // The closed form: planes whose normals are all perpendicular to y leave exactly the
+      // translation along y free. The weakest direction of the information is that one...
+      const Vector6d null = eigen.eigenvectors().col(0);
+      EXPECT_GT(std::abs(null[1]), 0.999) << null.transpose();
+      EXPECT_LT(eigen.eigenvalues()[0], 1e-9 * eigen.eigenvalues()[5]);
+      // ...along which the prediction's error is kept, untouched; across, it is removed.
+      EXPECT_NEAR(a.T_M_C.translation().y() - c.truth.translation().y(), error[1], 1e-9);
+      EXPECT_LT(std::abs(a.T_M_C.translation().x() - c.truth.translation().x()), 0.005);
+      EXPECT_LT(std::abs(a.T_M_C.translation().z() - c.truth.translation().z()), 0.005);
+    } else {
+      EXPECT_LT((a.T_M_C.translation() - c.truth.translation()).norm(), 0.01);
+    }
+    EXPECT_LT(a.T_M_C.rotation().angularDistance(c.truth.rotation()), 0.3 * kDeg);
   }
 }
 

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+#include "mbfuse/depth_model/depth_check.h"
+#include "mbfuse/depth_model/model_surface.h"
+#include "mbfuse/factors/pose3.h"
+#include "mbfuse/geometry/pinhole_camera.h"
+
+namespace mbfuse {
+
+struct DepthAlignmentOptions {
+  bool enabled = true;
+  int grid_step_px = 10;  ///< Depth pixels on a grid this coarse: ~3,000 at 640 x 480.
+  int iterations = 4;     ///< Gauss-Newton steps from the prediction.
+  /// A point farther than this from the face its ray hits is not on it (clutter, wrong face).
+  double max_residual_m = 0.12;
+  double huber_sigmas = 2.0;  ///< Points beyond this many sigmas get Huber weights.
+  /// A direction known worse than this (metres; radians count as metres at 1 m) is unobserved.
+  double max_sigma = 0.05;
+  /// The depth's error is far from independent pixel to pixel (one wall a little off the model
+  /// moves every point on it), so the pixels' information is scaled down by this factor...
+  double information_scale = 0.02;
+  /// ...and these are added to the covariance of every observed direction (metres, radians).
+  double sigma_position_floor_m = 0.003;
+  double sigma_rotation_floor_rad = 0.002;
+  int min_points = 100;
+  DepthNoiseModel noise;
+};
+
+/// Depth aligned to the model's planes (point-to-plane Gauss-Newton from a predicted pose), as a
+/// measurement of the directions the visible planes pin down.
+struct DepthAlignment {
+  bool ok = false;
+  std::string why;  ///< When not ok.
+  Pose3 T_M_C;      ///< The aligned pose (the prediction along unobserved directions).
+  /// Over the Pose3Manifold tangent of T_M_C; rank = observed directions (0 to 6). A straight
+  /// corridor gives 5: nothing along its axis.
+  Matrix6d information = Matrix6d::Zero();
+  int rank = 0;
+  int points = 0;        ///< Depth points on a model face within max_residual_m at the end.
+  double rms_m = 0.0;    ///< Their point-to-plane residuals' root mean square.
+  double time_ms = 0.0;
+};
+
+/// Aligns depth_m (CV_32FC1, metres, 0 = none) to the model from T_M_C_predicted. Data association
+/// is projective: each pixel belongs to the face its ray hits from the current pose. Throws
+/// std::invalid_argument if depth_m is not CV_32FC1 of the camera's size.
+DepthAlignment AlignDepthToModel(const ModelSurface& surface,
+                                 const cv::Mat& depth_m,
+                                 const PinholeCamera& camera,
+                                 const Pose3& T_M_C_predicted,
+                                 const DepthAlignmentOptions& options);
+
+}  // namespace mbfuse

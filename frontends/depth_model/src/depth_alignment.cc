@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/depth_model/depth_alignment.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+namespace mbfuse {
+namespace {
+
+struct DepthPoint {
+  Eigen::Vector3d ray_C;  ///< Pixel direction with z = 1.
+  double z = 0.0;
+};
+
+struct Normal {
+  Matrix6d H = Matrix6d::Zero();  ///< Sum of w J^T J.
+  Vector6d g = Vector6d::Zero();  ///< Sum of w J^T r.
+  int points = 0;
+  double squared = 0.0;
+};
+
+// Point-to-plane terms at pose T: r = n . (R p_C + t) - d, J = n^T [I, -R Hat(p_C)] over the
+// tangent (dp in M, dtheta in C). Each point's sigma along the face normal comes from its depth.
+Normal Linearize(const ModelSurface& surface,
+                 const std::vector<DepthPoint>& points,
+                 const Pose3& T,
+                 const DepthAlignmentOptions& o) {
+  Normal out;
+  const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
+  Eigen::Matrix<double, 3, 8> directions;
+  RayHit hits[8];
+  for (size_t begin = 0; begin < points.size(); begin += 8) {
+    const int lanes = static_cast<int>(std::min<size_t>(8, points.size() - begin));
+    for (int k = 0; k < lanes; ++k) directions.col(k) = R * points[begin + k].ray_C;
+    surface.index().Intersect8(T.translation(), directions, lanes, 1e3, hits);
+    for (int k = 0; k < lanes; ++k) {
+      if (!hits[k].hit)
+        continue;
+      const DepthPoint& point = points[begin + k];
+      const int face = surface.FaceOf(hits[k].triangle);
+      const Eigen::Vector3d& n = surface.FaceNormal(face);
+      const Eigen::Vector3d p_C = point.z * point.ray_C;
+      const double r = n.dot(R * p_C + T.translation()) - surface.FaceOffset(face);
+      if (!(std::abs(r) <= o.max_residual_m))
+        continue;
+      const double along_normal = std::abs(n.dot(directions.col(k)));
+      const double sensor = std::max(o.noise.min_sigma_m, o.noise.axial_coefficient * point.z * point.z);
+      const double sigma = std::max(o.noise.min_sigma_m, sensor * along_normal);
+      const double whitened = std::abs(r) / sigma;
+      const double huber = whitened <= o.huber_sigmas ? 1.0 : o.huber_sigmas / whitened;
+      const double w = huber / (sigma * sigma);
+      Eigen::Matrix<double, 1, 6> J;
+      J << n.transpose(), -(n.transpose() * R * Hat<double>(p_C));
+      out.H += w * J.transpose() * J;
+      out.g += w * J.transpose() * r;
+      out.squared += r * r;
+      ++out.points;
+    }
+  }
+  return out;
+}
+
+// Eigen-directions of H known better than max_sigma (both units alike: a radian at 1 m).
+struct Observed {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> basis;
+  Eigen::VectorXd values;
+};
+
+Observed ObservedDirections(const Matrix6d& H, double max_sigma) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(H);
+  Observed out;
+  std::vector<int> kept;
+  for (int i = 0; i < 6; ++i) {
+    if (eigen.eigenvalues()[i] * max_sigma * max_sigma >= 1.0)
+      kept.push_back(i);
+  }
+  out.basis.resize(6, static_cast<Eigen::Index>(kept.size()));
+  out.values.resize(static_cast<Eigen::Index>(kept.size()));
+  for (size_t j = 0; j < kept.size(); ++j) {
+    out.basis.col(static_cast<Eigen::Index>(j)) = eigen.eigenvectors().col(kept[j]);
+    out.values[static_cast<Eigen::Index>(j)] = eigen.eigenvalues()[kept[j]];
+  }
+  return out;
+}
+
+}  // namespace
+
+DepthAlignment AlignDepthToModel(const ModelSurface& surface,
+                                 const cv::Mat& depth_m,
+                                 const PinholeCamera& camera,
+                                 const Pose3& T_M_C_predicted,
+                                 const DepthAlignmentOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
+    throw std::invalid_argument("AlignDepthToModel: the depth image is not CV_32FC1 of the camera's size");
+  DepthAlignment out;
+  out.T_M_C = T_M_C_predicted;
+  auto finish = [&](const std::string& why) {
+    out.why = why;
+    out.ok = why.empty();
+    out.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  };
+  std::vector<DepthPoint> points;
+  const int step = std::max(1, options.grid_step_px);
+  for (int v = step / 2; v < camera.height; v += step) {
+    const float* row = depth_m.ptr<float>(v);
+    for (int u = step / 2; u < camera.width; u += step) {
+      if (row[u] > 0.0f && std::isfinite(row[u])) {
+        points.push_back({Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0),
+                          static_cast<double>(row[u])});
+      }
+    }
+  }
+  if (static_cast<int>(points.size()) < options.min_points)
+    return finish("too few depth pixels (" + std::to_string(points.size()) + ")");
+  Pose3 T = T_M_C_predicted;
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    const Normal normal = Linearize(surface, points, T, options);
+    if (normal.points < options.min_points)
+      return finish("too few depth points on the model (" + std::to_string(normal.points) + ")");
+    // A Gauss-Newton step within the observed directions only: nothing moves along the others.
+    const Observed observed =
+        ObservedDirections(options.information_scale * normal.H, options.max_sigma);
+    if (observed.values.size() == 0)
+      return finish("the depth observes no direction of the pose");
+    const Eigen::VectorXd coordinates = -(options.information_scale * observed.basis.transpose() *
+                                          normal.g).cwiseQuotient(observed.values);
+    T = PosePlus(T, Vector6d(observed.basis * coordinates));
+  }
+  const Normal final_normal = Linearize(surface, points, T, options);
+  if (final_normal.points < options.min_points)
+    return finish("too few depth points on the model (" + std::to_string(final_normal.points) + ")");
+  const Observed observed =
+      ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
+  out.T_M_C = T;
+  out.points = final_normal.points;
+  out.rms_m = std::sqrt(final_normal.squared / final_normal.points);
+  out.rank = static_cast<int>(observed.values.size());
+  // Covariance in the observed subspace: the scaled-down pixel information, plus the floors.
+  Vector6d floor;
+  floor << Eigen::Vector3d::Constant(std::pow(options.sigma_position_floor_m, 2)),
+      Eigen::Vector3d::Constant(std::pow(options.sigma_rotation_floor_rad, 2));
+  const Eigen::MatrixXd& V = observed.basis;
+  Eigen::MatrixXd covariance =
+      V.transpose() * floor.asDiagonal() * V;
+  covariance.diagonal() += observed.values.cwiseInverse();
+  out.information = V * covariance.inverse() * V.transpose();
+  out.information = 0.5 * (out.information + out.information.transpose()).eval();
+  return finish(out.rank > 0 ? "" : "the depth observes no direction of the pose");
+}
+
+}  // namespace mbfuse
