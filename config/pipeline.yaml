@@ -4,9 +4,17 @@
 mode: "smoothing"             # model | odometry | reset | reset_gated | ekf | smoothing | batch
 init: "points"                # points (model/door.init + door.2d.txt) | groundtruth
 tracker_every_n_frames: 1     # run the model tracker on every n-th frame
-bridge_sigma_m: 0.05          # odometry gaps are bridged by a motion-less step this uncertain per frame
-bridge_sigma_rad: 0.05
+motion_prior_sigma_m_per_s: 0.3    # where odometry fails: constant velocity, sigma growing this much per second
+motion_prior_sigma_rad_per_s: 1.0
+motion_prior_baseline_s: 0.5       # the velocity is the estimate's over this long before the gap
 absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
+depth_alignment:              # depth aligned to the model's planes, fused along the directions they observe
+  enabled: 1
+  with_tracker: 0             # also on frames the tracker's pose was accepted
+  information_scale: 0.002    # the pixels' errors are correlated: their information x this
+  max_sigma: 0.5              # a direction known worse than this (m; rad at 1 m) is not observed
+  sigma_position_floor_m: 0.003
+  sigma_rotation_floor_rad: 0.002
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
@@ -43,3 +51,5 @@ tracker:
   site_correlation: 0.0       # least correlation of sites on one edge (the measured one if larger)
   sigma_position_floor_m: 0.0005   # model accuracy; ViSP's Castle-simu needs ~0.002
   sigma_rotation_floor_rad: 0.00025  # ~0.005 for Castle-simu
+  depth_check: 1              # reject a pose whose model depth disagrees with the measured depth
+  depth_min_agreement: 0.6    # fraction of ~1,200 rays that must agree

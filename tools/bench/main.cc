@@ -84,12 +84,15 @@ int main(int argc, char** argv) {
         std::filesystem::create_directories(dir);
         mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
         std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
-        results.push_back(run.report);
+        // The per-frame rows stay in the run's own report.json; the summary keeps the totals.
+        nlohmann::json summary = run.report;
+        summary.erase("per_frame");
+        results.push_back(summary);
         if (run.report.contains("failure")) {
           failures.push_back(sequence + " / " + mode + ": " +
                              run.report["failure"].get<std::string>());
         }
-        sequence_results.push_back(run.report);
+        sequence_results.push_back(summary);
         viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
         name = run.report["sequence"].get<std::string>();
         best.push_back({mode, run.trajectory});

@@ -28,7 +28,8 @@ struct Normal {
 Normal Linearize(const ModelSurface& surface,
                  const std::vector<DepthPoint>& points,
                  const Pose3& T,
-                 const DepthAlignmentOptions& o) {
+                 const DepthAlignmentOptions& o,
+                 double max_residual_m) {
   Normal out;
   const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
   Eigen::Matrix<double, 3, 8> directions;
@@ -45,7 +46,7 @@ Normal Linearize(const ModelSurface& surface,
       const Eigen::Vector3d& n = surface.FaceNormal(face);
       const Eigen::Vector3d p_C = point.z * point.ray_C;
       const double r = n.dot(R * p_C + T.translation()) - surface.FaceOffset(face);
-      if (!(std::abs(r) <= o.max_residual_m))
+      if (!(std::abs(r) <= max_residual_m))
         continue;
       const double along_normal = std::abs(n.dot(directions.col(k)));
       const double sensor = std::max(o.noise.min_sigma_m, o.noise.axial_coefficient * point.z * point.z);
@@ -93,7 +94,8 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                                  const cv::Mat& depth_m,
                                  const PinholeCamera& camera,
                                  const Pose3& T_M_C_predicted,
-                                 const DepthAlignmentOptions& options) {
+                                 const DepthAlignmentOptions& options,
+                                 double search_m) {
   const auto start = std::chrono::steady_clock::now();
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
     throw std::invalid_argument("AlignDepthToModel: the depth image is not CV_32FC1 of the camera's size");
@@ -121,7 +123,11 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
     return finish("too few depth pixels (" + std::to_string(points.size()) + ")");
   Pose3 T = T_M_C_predicted;
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    const Normal normal = Linearize(surface, points, T, options);
+    // Coarse to fine: the first steps take points as far from their face as the prediction may
+    // be off, so that a prediction some decimetres or degrees off still finds its walls.
+    const double search = std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
+    const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
+    const Normal normal = Linearize(surface, points, T, options, gate);
     if (normal.points < options.min_points)
       return finish("too few depth points on the model (" + std::to_string(normal.points) + ")");
     // A Gauss-Newton step within the observed directions only: nothing moves along the others.
@@ -133,7 +139,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                                           normal.g).cwiseQuotient(observed.values);
     T = PosePlus(T, Vector6d(observed.basis * coordinates));
   }
-  const Normal final_normal = Linearize(surface, points, T, options);
+  const Normal final_normal = Linearize(surface, points, T, options, options.max_residual_m);
   if (final_normal.points < options.min_points)
     return finish("too few depth points on the model (" + std::to_string(final_normal.points) + ")");
   const Observed observed =

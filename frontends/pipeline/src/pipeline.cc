@@ -4,7 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Eigenvalues>
+
 #include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/model/polygon_model.h"
 
 namespace mbfuse {
 Pipeline::Pipeline(const std::string& model_path,
@@ -25,7 +28,21 @@ Pipeline::Pipeline(const std::string& model_path,
   if (!(options.absolute_covariance_scale >= 1.0) ||
       !std::isfinite(options.absolute_covariance_scale))
     throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
+  if (!(options.motion_prior_sigma_m_per_s > 0.0) || !(options.motion_prior_sigma_rad_per_s > 0.0))
+    throw std::invalid_argument("motion_prior_sigma_* must be > 0");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
+  if (fuser_ && options.depth_alignment.enabled && IsCaoFile(model_path))
+    surface_ = std::make_unique<ModelSurface>(ReadCao(model_path));
+}
+
+const char* PipelineFrame::HeldBy() const {
+  if (!estimate)
+    return "none";
+  if (track.valid() && (!verdict || *verdict == Verdict::kAccepted || *verdict == Verdict::kInitialized))
+    return "tracker";
+  if (alignment_verdict && *alignment_verdict == Verdict::kAccepted)
+    return "depth";
+  return motion_prior && !odometry_ok ? "motion_prior" : "odometry";
 }
 
 Pipeline::~Pipeline() = default;
@@ -40,23 +57,66 @@ void Pipeline::SetInitialization(InitMode mode,
   init_pose_ = pose;
 }
 
-void Pipeline::Bridge(int64_t t_ns) {
-  // Odometry that does not start at the fuser's latest state (the chain restarted after repeated
-  // failures, or a step was refused): bridge the gap with a motion-less, very uncertain step so
-  // fusion goes on instead of stopping.
+Vector6d Pipeline::Velocity() const {
+  if (recent_.size() < 2)
+    return Vector6d::Zero();
+  const PoseEstimate& first = recent_.front();
+  const PoseEstimate& last = recent_.back();
+  const double dt = (last.t_ns - first.t_ns) * 1e-9;
+  if (!(dt > 0.0))
+    return Vector6d::Zero();
+  // The mean velocity over the baseline in the latest camera frame (not the first's: through a
+  // turn that would point the extrapolation off by half the turn), and the mean turn rate.
+  Vector6d velocity;
+  velocity << last.T_M_C.rotation().inverse() * (last.T_M_C.translation() - first.T_M_C.translation()),
+      LogSO3<double>(first.T_M_C.rotation().inverse() * last.T_M_C.rotation());
+  return velocity / dt;
+}
+
+bool Pipeline::MotionPrior(int64_t t_ns) {
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (!latest || latest->t_ns >= t_ns)
+    return false;
+  const double dt = (t_ns - latest->t_ns) * 1e-9;
+  RelativePose prior;
+  prior.t_from_ns = latest->t_ns;
+  prior.t_to_ns = t_ns;
+  prior.T_from_to = PosePlus(Pose3::Identity(), Vector6d(Velocity() * dt));
+  // A wrong velocity errs the same way on every frame of a gap, so the error grows linearly with
+  // its length, not as a random walk: the k-th step of a gap gets (2k - 1) times the variance, and
+  // n steps sum to (sigma n dt)^2.
+  const double growth = 2.0 * ++gap_steps_ - 1.0;
+  const double p = std::pow(options_.motion_prior_sigma_m_per_s * dt, 2) * growth;
+  const double r = std::pow(options_.motion_prior_sigma_rad_per_s * dt, 2) * growth;
+  prior.covariance = Matrix6d::Zero();
+  prior.covariance.diagonal() << p, p, p, r, r, r;
+  fuser_->AddOdometry(prior);
+  ++motion_priors_;
+  return true;
+}
+
+void Pipeline::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
+  const std::optional<PoseEstimate> latest = fuser_->Latest();
+  if (!surface_ || !latest || latest->t_ns != frame.t_ns || frame.depth_m.type() != CV_32FC1 ||
+      frame.depth_m.size() != frame.bgr.size())
     return;
-  RelativePose bridge;
-  bridge.t_from_ns = latest->t_ns;
-  bridge.t_to_ns = t_ns;
-  bridge.covariance = Matrix6d::Zero();
-  const double frames = std::max(1.0, (t_ns - latest->t_ns) / 33.3e6);
-  const double p = options_.bridge_sigma_m * options_.bridge_sigma_m * frames;
-  const double r = options_.bridge_sigma_rad * options_.bridge_sigma_rad * frames;
-  bridge.covariance.diagonal() << p, p, p, r, r, r;
-  fuser_->AddOdometry(bridge);
-  ++bridges_;
+  const Stopwatch time;
+  // Search as far as the prediction may be off: 3 sigma of its largest position uncertainty.
+  const double sigma_m = std::sqrt(std::max(
+      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(latest->covariance.topLeftCorner<3, 3>())
+               .eigenvalues()
+               .maxCoeff()));
+  out->alignment = AlignDepthToModel(
+      *surface_, frame.depth_m, camera_, latest->T_M_C, options_.depth_alignment, 3.0 * sigma_m);
+  if (out->alignment->ok) {
+    PartialAbsolutePose fix;
+    fix.t_ns = frame.t_ns;
+    fix.T_M_C = out->alignment->T_M_C;
+    fix.information = out->alignment->information;
+    out->alignment_verdict = fuser_->AddPartialAbsolute(fix);
+  }
+  out->alignment_ms = time.ElapsedMs();
+  out->fuser_ms += out->alignment_ms;
 }
 
 void Pipeline::Initialize(const RgbdFrame& frame) {
@@ -89,7 +149,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     const Stopwatch fuse_time;
     try {
       if (odometry.odometry) {
-        Bridge(odometry.odometry->t_from_ns);
+        out.motion_prior = MotionPrior(odometry.odometry->t_from_ns);
         fuser_->AddOdometry(*odometry.odometry);
         out.odometry_ok = true;
         for (const RelativePose& closure : odometry.loop_closures) {
@@ -100,6 +160,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
       out.odometry_ok = false;
       out.odometry_failure = std::string("fuser refused odometry: ") + e.what();
     }
+    if (!out.odometry_ok)
+      out.motion_prior = MotionPrior(frame.t_ns);  // No texture: carry the estimate on.
     out.fuser_ms += fuse_time.ElapsedMs();
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
@@ -136,11 +198,29 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
       }
     }
   }
-  // 3. The estimate at this frame.
+  // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
+  const bool tracker_held = out.track.valid() && out.verdict &&
+                            (*out.verdict == Verdict::kAccepted || *out.verdict == Verdict::kInitialized);
+  if (fuser_ && (!tracker_held || options_.depth_alignment_with_tracker))
+    AlignDepth(frame, &out);
+  // 4. The estimate at this frame.
   if (fuser_) {
     const std::optional<PoseEstimate> latest = fuser_->Latest();
-    if (latest && latest->t_ns == frame.t_ns)
+    if (latest && latest->t_ns == frame.t_ns) {
       out.estimate = latest;
+    }
+    // The velocity comes from frames that odometry measured: through a gap it stays what it was
+    // before (estimates carried by the prior itself would feed its own errors back into it).
+    if (out.odometry_ok)
+      gap_steps_ = 0;
+    if (latest && latest->t_ns == frame.t_ns && out.odometry_ok) {
+      if (!recent_.empty() && recent_.back().t_ns >= latest->t_ns)
+        recent_.clear();  // The fuser restarted.
+      recent_.push_back(*latest);
+      while (recent_.size() > 2 &&
+             (latest->t_ns - recent_[1].t_ns) * 1e-9 >= options_.motion_prior_baseline_s)
+        recent_.pop_front();
+    }
   } else if (!model_only_.empty() && model_only_.back().t_ns == frame.t_ns) {
     out.estimate = model_only_.back();
   }

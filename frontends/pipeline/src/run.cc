@@ -127,6 +127,11 @@ RunOutput RunSequence(const std::string& folder,
   int64_t last_pose_t = -1, first_t = -1;
   bool was_valid = false, lost = false;
   std::string first_init_failure;
+  int aligned = 0, alignment_accepted = 0, alignment_gated = 0;
+  std::map<std::string, int> alignment_ranks, held_by;
+  // One row per processed frame: what the tracker said, the depth check's agreement, the depth
+  // alignment's rank and the fuser's verdict, and which measurement held the estimate.
+  nlohmann::json per_frame = nlohmann::json::array();
   for (int i = 0; i < total; ++i) {
     const Stopwatch timer;
     FrameResult read = sequence.Next();
@@ -151,6 +156,25 @@ RunOutput RunSequence(const std::string& folder,
     closures += f.loop_closures_accepted;
     if (first_t < 0)
       first_t = f.t_ns;
+    nlohmann::json row = {{"t", f.t_ns * 1e-9}, {"held_by", f.HeldBy()}};
+    if (options.pipeline.mode != "model")
+      row["odometry"] = f.odometry_ok ? "ok" : f.odometry_failure;
+    ++held_by[f.HeldBy()];
+    if (f.tracked) {
+      row["tracker"] = ToString(f.track.status);
+      if (f.track.depth.compared > 0)
+        row["depth_agreement"] = f.track.depth.score();
+    }
+    if (f.alignment) {
+      row["alignment_rank"] = f.alignment->rank;
+      if (f.alignment_verdict)
+        row["alignment"] = ToString(*f.alignment_verdict);
+      aligned += f.alignment->ok;
+      ++alignment_ranks[std::to_string(f.alignment->rank)];
+      alignment_accepted += f.alignment_verdict == Verdict::kAccepted;
+      alignment_gated += f.alignment_verdict == Verdict::kGated;
+    }
+    per_frame.push_back(row);
     if (!f.tracked && !f.track.reason.empty() && first_init_failure.empty()) {
       first_init_failure = f.track.reason;
       if (options.on_problem)
@@ -227,7 +251,11 @@ RunOutput RunSequence(const std::string& folder,
        {{"lost", lost_events},
         {"reacquired", reacquired_events},
         {"loop_closures_accepted", closures},
-        {"odometry_bridges", pipeline.bridges()}}},
+        {"motion_priors", pipeline.motion_priors()}}},
+      {"depth_alignment", {{"aligned", aligned}, {"accepted", alignment_accepted},
+                           {"gated", alignment_gated}, {"ranks", alignment_ranks}}},
+      {"held_by", held_by},
+      {"per_frame", per_frame},
       {"timing_ms",
        {{"odometry", Timing(odometry_ms)},
         {"tracker", Timing(tracker_ms)},

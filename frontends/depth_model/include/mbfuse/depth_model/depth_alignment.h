@@ -15,15 +15,18 @@ namespace mbfuse {
 struct DepthAlignmentOptions {
   bool enabled = true;
   int grid_step_px = 10;  ///< Depth pixels on a grid this coarse: ~3,000 at 640 x 480.
-  int iterations = 4;     ///< Gauss-Newton steps from the prediction.
-  /// A point farther than this from the face its ray hits is not on it (clutter, wrong face).
+  int iterations = 6;     ///< Gauss-Newton steps from the prediction.
+  /// A point farther than this from the face its ray hits is not on it (clutter, wrong face)...
   double max_residual_m = 0.12;
+  /// ...after the first steps, which search as far as the prediction may be off (AlignDepthToModel's
+  /// search_m), halving each step, at most this far.
+  double max_search_m = 1.0;
   double huber_sigmas = 2.0;  ///< Points beyond this many sigmas get Huber weights.
   /// A direction known worse than this (metres; radians count as metres at 1 m) is unobserved.
-  double max_sigma = 0.05;
+  double max_sigma = 0.5;
   /// The depth's error is far from independent pixel to pixel (one wall a little off the model
   /// moves every point on it), so the pixels' information is scaled down by this factor...
-  double information_scale = 0.02;
+  double information_scale = 0.002;
   /// ...and these are added to the covariance of every observed direction (metres, radians).
   double sigma_position_floor_m = 0.003;
   double sigma_rotation_floor_rad = 0.002;
@@ -46,13 +49,15 @@ struct DepthAlignment {
   double time_ms = 0.0;
 };
 
-/// Aligns depth_m (CV_32FC1, metres, 0 = none) to the model from T_M_C_predicted. Data association
-/// is projective: each pixel belongs to the face its ray hits from the current pose. Throws
-/// std::invalid_argument if depth_m is not CV_32FC1 of the camera's size.
+/// Aligns depth_m (CV_32FC1, metres, 0 = none) to the model from T_M_C_predicted, which may be
+/// `search_m` off (e.g. 3 sigma of the prediction). Data association is projective: each pixel
+/// belongs to the face its ray hits from the current pose. Throws std::invalid_argument if depth_m
+/// is not CV_32FC1 of the camera's size.
 DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                                  const cv::Mat& depth_m,
                                  const PinholeCamera& camera,
                                  const Pose3& T_M_C_predicted,
-                                 const DepthAlignmentOptions& options);
+                                 const DepthAlignmentOptions& options,
+                                 double search_m = 0.5);
 
 }  // namespace mbfuse

@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/model_tracker/model_tracker.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
@@ -28,10 +30,21 @@ struct PipelineOptions {
   ModelTrackerOptions tracker;
   /// Run the model tracker on every n-th frame only (the paper's correction-rate experiment).
   int tracker_every_n_frames = 1;
-  /// When odometry does not chain (it restarted after repeated failures), bridge the gap with an
-  /// identity motion this uncertain (variance per frame of the gap), so fusion goes on.
-  double bridge_sigma_m = 0.05;
-  double bridge_sigma_rad = 0.05;
+  /// Where odometry fails (no texture) or does not chain (it restarted), a motion prior carries
+  /// the estimate to the frame: the camera's velocity before the gap, held constant in the camera
+  /// frame (zero for a camera that was still), its standard deviation growing by this per second.
+  double motion_prior_sigma_m_per_s = 0.3;
+  double motion_prior_sigma_rad_per_s = 1.0;  // A hand-held camera turns fast.
+  /// The velocity is the fused estimate's over this much time before the gap: one frame's
+  /// odometry is too noisy to extrapolate (2 cm over 33 ms is 0.6 m/s).
+  double motion_prior_baseline_s = 0.5;
+  /// Depth aligned to the model's planes from the prediction, fused as a partial absolute pose
+  /// (the directions the visible planes pin down; smoothing and batch). It holds the pose where
+  /// the tracker has nothing, such as a blank corridor.
+  DepthAlignmentOptions depth_alignment;
+  /// Also on frames where the tracker's pose was accepted (off: measured worse, see
+  /// benchmarks/README.md).
+  bool depth_alignment_with_tracker = false;
   /// The fuser gets the tracker's covariance times this. The tracker's covariance is right frame by
   /// frame, but its errors are correlated from one frame to the next (similar views give similar
   /// errors), and a fuser that takes them as independent trusts a run of them too much. For errors
@@ -50,7 +63,14 @@ struct PipelineFrame {
   bool tracked = false;            ///< Whether the tracker ran this frame.
   std::optional<Verdict> verdict;  ///< The fuser's verdict on the tracker's pose.
   int loop_closures_accepted = 0;
-  double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0;
+  bool motion_prior = false;  ///< The motion prior carried the estimate to this frame.
+  std::optional<DepthAlignment> alignment;    ///< When the depth was aligned to the model.
+  std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
+  double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
+
+  /// Which measurement held this frame's estimate: "tracker", "depth", "odometry",
+  /// "motion_prior" or "none".
+  const char* HeldBy() const;
 };
 
 /// docs/architecture.md's data flow: frame -> odometry and model tracker (started from the fuser's
@@ -76,12 +96,16 @@ class Pipeline {
   std::vector<PoseEstimate> Trajectory() const;
   Diagnostics diagnostics() const;
   const std::string& mode() const { return options_.mode; }
-  /// How many times odometry gaps were bridged with an uncertain motion-less step.
-  int bridges() const { return bridges_; }
+  /// How many times the motion prior carried the estimate over a gap in odometry.
+  int motion_priors() const { return motion_priors_; }
 
  private:
   void Initialize(const RgbdFrame& frame);
-  void Bridge(int64_t t_ns);
+  /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
+  bool MotionPrior(int64_t t_ns);
+  /// The camera's velocity (tangent of T_from_to per second) over the recent estimates.
+  Vector6d Velocity() const;
+  void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
 
   PipelineOptions options_;
   PinholeCamera camera_;
@@ -93,7 +117,10 @@ class Pipeline {
   std::vector<Eigen::Vector2d> init_pixels_;
   std::optional<Pose3> init_pose_;
   int frames_ = 0;
-  int bridges_ = 0;
+  int motion_priors_ = 0;
+  int gap_steps_ = 0;  // Motion-prior steps since odometry last worked.
+  std::deque<PoseEstimate> recent_;  // Estimates of odometry frames, motion_prior_baseline_s long.
+  std::unique_ptr<ModelSurface> surface_;  // For the depth alignment (.cao models).
   std::vector<PoseEstimate> model_only_;  // "model" mode's trajectory.
 };
 
