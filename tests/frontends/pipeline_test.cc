@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/pipeline/run.h"
+#include "mbfuse/pipeline/sequence_source.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/temp_dir.h"
 
@@ -149,6 +150,33 @@ TEST_F(PipelineTest, ARunWithoutAPoseReportsAFailureAndNoAte) {
     for (const char* key : {"ate_rmse_m", "ate_max_m", "nees_mean", "online_ate_rmse_m"})
       EXPECT_FALSE(run.report["metrics"].contains(key)) << key;
   }
+}
+
+// Tried as a new user would: ViSP's own Castle-simu folder given to mbfuse_run. Before, "rgb.txt:
+// cannot open"; now its reader, its model, and (no clicks come with it) a clear word about --init.
+TEST(SequenceSourceTest, EveryReaderIsPickedFromWhatThePathHolds) {
+  const std::string castle = "/usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu";
+  const OpenedSequence opened = OpenSequence(castle);
+  EXPECT_EQ(opened.kind, "visp_castle");
+  EXPECT_EQ(opened.name, "Castle-simu");
+  EXPECT_EQ(opened.default_model, castle + "/Models/chateau.cao");
+  EXPECT_EQ(opened.source->size(), 40);
+  RunOptions options;
+  MBFUSE_EXPECT_THROW_WITH(RunSequence(castle, options), std::runtime_error, "--init groundtruth");
+  options.init = InitMode::kGroundTruth;
+  options.max_frames = 10;
+  const RunOutput run = RunSequence(castle, options);
+  EXPECT_EQ(run.report["source"].get<std::string>(), "visp_castle");
+  EXPECT_EQ(run.trajectory.size(), 10u);
+  EXPECT_LT(run.report["metrics"]["ate_rmse_m"].get<double>(), 0.02);
+
+  TempDir dir;
+  MBFUSE_EXPECT_THROW_WITH(OpenSequence(dir.str()), std::runtime_error, "not a sequence");
+  MBFUSE_EXPECT_THROW_WITH(OpenSequence(dir / "walk.oni"), std::runtime_error, "no such OpenNI2");
+  EXPECT_EQ(DefaultModelPath(dir / "walk.oni"), "");
+  EXPECT_EQ(DefaultModelPath("openni2://"), "");
+  // No device on this machine: OpenNI2's own reason, not a missing-file error.
+  MBFUSE_EXPECT_THROW_WITH(OpenSequence("openni2://"), std::runtime_error, "OpenNI2");
 }
 
 }  // namespace

@@ -62,6 +62,16 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     --out ${runs}/elsewhere --quiet)
   set_tests_properties(tools.mbfuse_run.clicks_short_of_init tools.mbfuse_run.no_pose PROPERTIES
     FIXTURES_REQUIRED smoke_sequence LABELS slow)
+  # Every reader runs through mbfuse_run, picked from what the path holds: ViSP's own Castle-simu
+  # folder, and a live OpenNI2 device (none here: OpenNI2's reason, exit 1).
+  add_test(NAME tools.mbfuse_run.castle_simu COMMAND mbfuse_run
+    --sequence /usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu --init groundtruth
+    --out ${CMAKE_CURRENT_BINARY_DIR}/castle_run --quiet)
+  set_tests_properties(tools.mbfuse_run.castle_simu PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "Castle-simu smoothing: 40 frames, availability 1.000")
+  add_test(NAME tools.mbfuse_run.no_device COMMAND ${expect} "OpenNI2"
+    $<TARGET_FILE:mbfuse_run> --sequence openni2:// --out ${CMAKE_CURRENT_BINARY_DIR}/device_run --quiet)
+  set_tests_properties(tools.mbfuse_run.no_device PROPERTIES LABELS unit)
 endif()
 
 # The results viewer in a real browser: Debian's Chromium, driven by puppeteer-core (installed into

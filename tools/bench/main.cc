@@ -12,10 +12,10 @@
 #include <opencv2/core.hpp>
 
 #include "mbfuse/evaluation/tum_trajectory.h"
-#include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
+#include "mbfuse/pipeline/sequence_source.h"
 #include "plots.h"
 #include "results_table.h"
 #include "viewer.h"
@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   mbfuse::RunOptions options;
   std::string config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
-  app.add_option("--sequences", sequences, "Sequence folders")->required();
+  app.add_option("--sequences", sequences, std::string("Sequences, each ") + mbfuse::SequenceKinds())
+      ->required();
   app.add_option("--modes", modes, "Comma-separated modes");
   app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")
       ->required();
@@ -99,8 +100,8 @@ int main(int argc, char** argv) {
         online.push_back({mode, run.online});
       }
       // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
-      const mbfuse::TumSequence frames(sequence);
-      const std::vector<mbfuse::StampedPose> truth = frames.groundtruth();
+      const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
+      const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
       // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
       // is not drawn).
       const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
       viewed.insert(viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
       page.trajectories = std::move(viewed);
       page.results_markdown = mbfuse::ResultsTable(sequence_results);
-      page.camera = frames.camera();
+      page.camera = frames.source->camera();
       mbfuse::WriteViewer(page, dir + "/viewer");
       plots.push_back(dir + "/viewer/index.html");
     }

@@ -14,11 +14,11 @@
 
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/evaluation/tum_trajectory.h"
-#include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/mapping/point_map.h"
 #include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
+#include "mbfuse/pipeline/sequence_source.h"
 #include "results_table.h"
 #include "viewer.h"
 
@@ -28,9 +28,9 @@ int main(int argc, char** argv) {
   std::string config;
   bool quiet = false;
   CLI::App app{
-      "Run odometry + ViSP model tracker + fusion on an RGB-D sequence (TUM layout with model/)."};
+      "Run odometry + ViSP model tracker + fusion on an RGB-D sequence and its building model."};
   app.add_option(
-         "--sequence", sequence, "Sequence folder (mbfuse_gen output or a TUM folder with model/)")
+         "--sequence", sequence, std::string("The sequence: ") + mbfuse::SequenceKinds())
       ->required();
   std::vector<std::string> mode_names = {"model"};
   for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes()) {
@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"points", "groundtruth"}));
   app.add_option("--model",
                  options.model_path,
-                 "Wireframe (.cao/.wrl); default <sequence>/model/building.cao");
+                 "Wireframe (.cao/.wrl); default the sequence's own (<sequence>/model/building.cao, "
+                 "Castle-simu's Models/chateau.cao)");
   app.add_option("--frames", options.max_frames, "Process at most this many frames")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--tracker-every",
@@ -65,8 +66,9 @@ int main(int argc, char** argv) {
   app.add_option(
          "--overlay-every",
          overlay_every,
-         "Write <out>/overlays/NNNNNN.png every n frames: the model drawn at the estimated pose "
-         "(green: tracker valid this frame, orange: odometry only)")
+         "Write <out>/overlays/NNNNNN.png every n frames: the model drawn at the estimated pose, "
+         "coloured by what held it (green: the tracker, cyan: depth against the model, orange: "
+         "odometry, magenta: the motion prior)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--video", video, "Write the same overlays for every frame to this MJPG .avi");
   bool map = false;
@@ -103,7 +105,9 @@ int main(int argc, char** argv) {
     // The wireframe, for the overlays (which need a .cao) and the viewer (which draws one).
     const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
     mbfuse::PolygonModel model;
-    if (overlay_every > 0 || !video.empty() || mbfuse::IsCaoFile(model_path))
+    // (A missing model or sequence is RunSequence's to report, with the reason.)
+    if ((overlay_every > 0 || !video.empty() || mbfuse::IsCaoFile(model_path)) &&
+        std::filesystem::is_regular_file(model_path))
       model = mbfuse::ReadCao(model_path);
     if (overlay_every > 0)
       std::filesystem::create_directories(out + "/overlays");
@@ -118,7 +122,12 @@ int main(int argc, char** argv) {
         return;
       cv::Mat image = frame.bgr.clone();
       if (f.estimate) {
-        const cv::Scalar color = f.track.valid() ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 140, 255);
+        // The colour says which measurement held the pose (BGR).
+        const std::string held = f.HeldBy();
+        const cv::Scalar color = held == "tracker"  ? cv::Scalar(0, 220, 0)
+                                 : held == "depth"  ? cv::Scalar(255, 200, 0)
+                                 : held == "odometry" ? cv::Scalar(0, 140, 255)
+                                                      : cv::Scalar(200, 0, 255);
         for (const auto& e : mbfuse::VisibleEdges(model, frame.camera, 0.1, f.estimate->T_M_C)) {
           cv::line(image,
                    cv::Point2d(e.a_px.x(), e.a_px.y()),
@@ -129,13 +138,14 @@ int main(int argc, char** argv) {
         }
       }
       const std::string label =
-          options.pipeline.mode + (f.estimate ? "" : "  (no pose)") +
-          (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "");
+          options.pipeline.mode + (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
+          (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "") +
+          (f.alignment ? "  depth rank " + std::to_string(f.alignment->rank) : "");
       cv::putText(image,
                   label,
                   cv::Point(10, 25),
                   cv::FONT_HERSHEY_SIMPLEX,
-                  0.6,
+                  0.45,
                   cv::Scalar(255, 255, 255),
                   2);
       if (write_png) {
@@ -178,9 +188,9 @@ int main(int argc, char** argv) {
       for (const auto& p : result.trajectory) poses[p.t_ns] = p.T_M_C;
       mbfuse::PointMap point_map(map_options);
       mbfuse::MapFrameSelector selector(map_frames);
-      mbfuse::TumSequence frames(sequence);
-      for (mbfuse::FrameResult r = frames.Next(); r.status != mbfuse::FrameStatus::kEnd;
-           r = frames.Next()) {
+      mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
+      for (mbfuse::FrameResult r = frames.source->Next(); r.status != mbfuse::FrameStatus::kEnd;
+           r = frames.source->Next()) {
         if (r.status != mbfuse::FrameStatus::kFrame)
           continue;
         const auto it = poses.find(r.frame.t_ns);
@@ -203,7 +213,7 @@ int main(int argc, char** argv) {
     page.mesh_path = sequence + "/model/building.ply";
     if (map)
       page.cloud_path = out + "/cloud.ply";
-    const std::vector<mbfuse::StampedPose> truth = mbfuse::TumSequence(sequence).groundtruth();
+    const std::vector<mbfuse::StampedPose>& truth = result.truth;
     if (!truth.empty())
       page.trajectories.push_back({"ground truth", truth, {}});
     page.trajectories.push_back(

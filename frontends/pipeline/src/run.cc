@@ -11,9 +11,9 @@
 
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/evaluation/stopwatch.h"
-#include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
+#include "mbfuse/pipeline/sequence_source.h"
 
 namespace mbfuse {
 namespace fs = std::filesystem;
@@ -80,22 +80,31 @@ InitMode ParseInitMode(const std::string& name) {
 }
 
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
-  return options.model_path.empty() ? (fs::path(folder) / "model/building.cao").string()
-                                    : options.model_path;
+  return options.model_path.empty() ? DefaultModelPath(folder) : options.model_path;
 }
 
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress) {
-  TumSequence sequence(folder);
+  OpenedSequence opened = OpenSequence(folder);
+  FrameSource& sequence = *opened.source;
   const std::vector<StampedPose> truth = sequence.groundtruth();
   const std::string model = SequenceModelPath(folder, options);
+  if (model.empty())
+    throw std::runtime_error(folder + ": a " + opened.kind + " source has no model: give --model");
   if (!fs::exists(model))
     throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
   Pipeline pipeline(model, sequence.camera(), options.pipeline);
   if (options.init == InitMode::kPoints) {
     const std::string init = (fs::path(model).parent_path() / "door.init").string();
     const std::string clicks = (fs::path(model).parent_path() / "door.2d.txt").string();
+    for (const std::string& file : {init, clicks}) {
+      if (!fs::exists(file)) {
+        throw std::runtime_error(file + ": no such file: --init points needs door.init and " +
+                                 "door.2d.txt beside the model" +
+                                 (truth.empty() ? "" : " (or give --init groundtruth)"));
+      }
+    }
     const std::vector<Eigen::Vector3d> points = ReadVispInitFile(init);
     const std::vector<Eigen::Vector2d> pixels = ReadImagePoints(clicks);
     // The clicks describe the first image, so a set no pose fits fails on every frame: say so
@@ -106,19 +115,26 @@ RunOutput RunSequence(const std::string& folder,
       throw std::runtime_error(init + " + " + clicks + ": " + e.what());
     }
     pipeline.SetInitialization(InitMode::kPoints, points, pixels);
-  } else {
-    if (truth.empty())
-      throw std::runtime_error(folder + ": --init groundtruth needs groundtruth.txt");
-    const std::vector<StampedPose> first =
-        AssociatedTruth({{sequence.stamp_ns(0), Pose3(), Matrix6d::Zero()}}, truth);
+  } else if (truth.empty()) {
+    throw std::runtime_error(folder + ": --init groundtruth needs ground truth (groundtruth.txt)");
+  }
+  // --init groundtruth: the pose at the first frame that was read, once it is known.
+  bool initialised = options.init == InitMode::kPoints;
+  auto initialise_at = [&](int64_t t_ns) {
+    const std::vector<StampedPose> first = AssociatedTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth);
     if (first.empty())
       throw std::runtime_error(folder + ": no ground truth at the first frame");
     pipeline.SetInitialization(InitMode::kPose, {}, {}, first[0].T_M_C);
-  }
+    initialised = true;
+  };
 
   RunOutput out;
-  const int total =
-      options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
+  out.truth = truth;
+  // Live devices have no length: progress counts up to max_frames, or shows frames so far.
+  const int length = sequence.size();
+  const int total = options.max_frames > 0 ? (length < 0 ? options.max_frames
+                                                          : std::min(options.max_frames, length))
+                                           : length;
   std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms;
   int frames = 0, skipped = 0, with_pose = 0, lost_events = 0, reacquired_events = 0, closures = 0;
   int tracked = 0, valid = 0;
@@ -132,7 +148,7 @@ RunOutput RunSequence(const std::string& folder,
   // One row per processed frame: what the tracker said, the depth check's agreement, the depth
   // alignment's rank and the fuser's verdict, and which measurement held the estimate.
   nlohmann::json per_frame = nlohmann::json::array();
-  for (int i = 0; i < total; ++i) {
+  for (int i = 0; total < 0 || i < total; ++i) {
     const Stopwatch timer;
     FrameResult read = sequence.Next();
     if (read.status == FrameStatus::kEnd)
@@ -145,6 +161,8 @@ RunOutput RunSequence(const std::string& folder,
         progress(i + 1, total);
       continue;
     }
+    if (!initialised)
+      initialise_at(read.frame.t_ns);
     const PipelineFrame f = pipeline.Process(read.frame);
     if (options.on_frame)
       options.on_frame(read.frame, f);
@@ -230,7 +248,8 @@ RunOutput RunSequence(const std::string& folder,
   }
   const Diagnostics d = pipeline.diagnostics();
   out.report = {
-      {"sequence", fs::path(folder).lexically_normal().filename().string()},
+      {"sequence", opened.name},
+      {"source", opened.kind},
       {"mode", options.pipeline.mode},
       {"frames", frames},
       {"skipped_frames", skipped},

@@ -31,10 +31,11 @@ struct RunOutput {
   std::vector<StampedPose> trajectory;    ///< Best estimates (what trajectory.txt holds).
   std::vector<StampedPose> online;        ///< The estimate each frame had when it was processed.
   std::vector<int64_t> tracker_valid_ns;  ///< Stamps of the frames with a valid tracker pose.
+  std::vector<StampedPose> truth;         ///< The sequence's ground truth (empty if none).
 };
 
-/// Runs the pipeline over a TUM-layout sequence folder (an mbfuse_gen output or a real TUM folder
-/// with a model/ folder). Throws std::runtime_error with one clear message when the sequence, its
+/// Runs the pipeline over a sequence (any kind OpenSequence reads: a TUM folder such as
+/// mbfuse_gen's output, ViSP's Castle-simu, an .oni recording, a live OpenNI2 device). Throws std::runtime_error with one clear message when the sequence, its
 /// model or its initialisation files are unusable (clicks that no pose fits included, before the
 /// first frame); single bad frames are skipped and counted.
 /// `progress(done, total)` is called after every frame.
@@ -42,7 +43,8 @@ RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress = {});
 
-/// The wireframe a run of `folder` uses: options.model_path, else <folder>/model/building.cao.
+/// The wireframe a run of `folder` uses: options.model_path, else the sequence's own
+/// (DefaultModelPath: <folder>/model/building.cao for a TUM folder).
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options);
 
 /// Parses a mode-independent init name: "points", "groundtruth".

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/pipeline/sequence_source.h"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "mbfuse/io/tum_sequence.h"
+#include "mbfuse/io/visp_castle_sequence.h"
+#ifdef MBFUSE_HAVE_OPENNI2
+#include "mbfuse/io/openni2_source.h"
+#endif
+
+namespace mbfuse {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kDevicePrefix = "openni2://";
+
+std::unique_ptr<FrameSource> OpenNI2(const std::string& uri) {
+#ifdef MBFUSE_HAVE_OPENNI2
+  OpenNI2Options options;
+  options.uri = uri;
+  return std::make_unique<OpenNI2Source>(options);
+#else
+  throw std::runtime_error((uri.empty() ? std::string(kDevicePrefix) : uri) +
+                           ": this build has no OpenNI2 support (libopenni2-dev was not found)");
+#endif
+}
+
+bool IsCastleSimu(const fs::path& p) {
+  return fs::is_directory(p / "Images") && fs::is_directory(p / "CameraPose") &&
+         fs::exists(p / "Config/chateau.xml");
+}
+
+std::string NameOf(const fs::path& path) {
+  const fs::path normal = path.lexically_normal();
+  return normal.filename().empty() ? normal.parent_path().filename().string()
+                                   : normal.filename().string();
+}
+
+}  // namespace
+
+const char* SequenceKinds() {
+  return "a TUM RGB-D folder (rgb.txt, depth.txt), ViSP's Castle-simu folder (Images/, Depth/, "
+         "CameraPose/), an OpenNI2 recording (.oni), or openni2:// for a live device";
+}
+
+std::string DefaultModelPath(const std::string& path) {
+  const fs::path p(path);
+  if (path.rfind(kDevicePrefix, 0) == 0 || p.extension() == ".oni")
+    return "";
+  return (IsCastleSimu(p) ? p / "Models/chateau.cao" : p / "model/building.cao").string();
+}
+
+OpenedSequence OpenSequence(const std::string& path) {
+  OpenedSequence out;
+  if (path.rfind(kDevicePrefix, 0) == 0) {
+    out.kind = "openni2";
+    out.name = "openni2";
+    out.source = OpenNI2(path.substr(std::string(kDevicePrefix).size()));
+    return out;
+  }
+  const fs::path p(path);
+  out.name = NameOf(p);
+  if (p.extension() == ".oni") {
+    if (!fs::is_regular_file(p))
+      throw std::runtime_error(path + ": no such OpenNI2 recording");
+    out.kind = "oni";
+    out.source = OpenNI2(path);
+    return out;
+  }
+  if (!fs::is_directory(p))
+    throw std::runtime_error(path + ": no such folder (expected " + SequenceKinds() + ")");
+  if (fs::exists(p / "rgb.txt") || fs::exists(p / "depth.txt")) {
+    out.kind = "tum";
+    out.source = std::make_unique<TumSequence>(path);
+    out.default_model = DefaultModelPath(path);
+    return out;
+  }
+  if (IsCastleSimu(p)) {
+    out.kind = "visp_castle";
+    out.source = std::make_unique<VispCastleSequence>(path);
+    out.default_model = DefaultModelPath(path);
+    return out;
+  }
+  throw std::runtime_error(path + ": not a sequence: expected " + std::string(SequenceKinds()));
+}
+
+}  // namespace mbfuse
