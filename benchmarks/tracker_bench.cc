@@ -246,13 +246,15 @@ int main(int argc, char** argv) {
         if (wrong && verbose) {
           std::printf(
               "  false-valid frame %d: %.3f m %.2f deg, projection error %.1f (baseline %.1f), %d "
-              "edges\n",
+              "edges, depth agreement %.2f of %d rays\n",
               frames - 1,
               e_p,
               e_r,
               result.projection_error_deg,
               result.baseline_deg,
-              result.edge_features);
+              result.edge_features,
+              result.depth.score(),
+              result.depth.compared);
         }
         nees.push_back(Nees(*gt, result.pose->T_M_C, result.pose->covariance));
         if (csv) {

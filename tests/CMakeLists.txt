@@ -52,7 +52,8 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/sequence_test.cc
     frontends/pipeline_config_test.cc
     frontends/tin_to_polygon_test.cc
-    frontends/model_projection_test.cc)
+    frontends/model_projection_test.cc
+    frontends/motion_prior_test.cc)
   target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::pipeline
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -79,7 +80,8 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc
-    frontends/model_edges_test.cc frontends/pose_from_points_test.cc)
+    frontends/model_edges_test.cc frontends/pose_from_points_test.cc
+    frontends/tracker_gates_test.cc)
   target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)
   # model_edges_test checks the tracker's private covariance code.
   target_include_directories(model_tracker_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/model_tracker/src)

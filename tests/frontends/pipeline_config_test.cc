@@ -23,6 +23,21 @@ TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
   EXPECT_EQ(options.pipeline.tracker.me_threshold, defaults.tracker.me_threshold);
   EXPECT_EQ(options.pipeline.tracker.use_depth, defaults.tracker.use_depth);
   EXPECT_EQ(options.pipeline.fuser.gate_quantile, defaults.fuser.gate_quantile);
+  EXPECT_EQ(options.pipeline.motion_prior.sigma_m_per_s, defaults.motion_prior.sigma_m_per_s);
+  EXPECT_EQ(options.pipeline.motion_prior.sigma_rad_per_s, defaults.motion_prior.sigma_rad_per_s);
+  EXPECT_EQ(options.pipeline.motion_prior.baseline_s, defaults.motion_prior.baseline_s);
+  EXPECT_EQ(options.pipeline.depth_alignment.enabled, defaults.depth_alignment.enabled);
+  EXPECT_EQ(options.pipeline.depth_alignment_with_tracker, defaults.depth_alignment_with_tracker);
+  EXPECT_EQ(options.pipeline.depth_alignment.information_scale,
+            defaults.depth_alignment.information_scale);
+  EXPECT_EQ(options.pipeline.depth_alignment.max_sigma, defaults.depth_alignment.max_sigma);
+  EXPECT_EQ(options.pipeline.depth_alignment.sigma_position_floor_m,
+            defaults.depth_alignment.sigma_position_floor_m);
+  EXPECT_EQ(options.pipeline.depth_alignment.sigma_rotation_floor_rad,
+            defaults.depth_alignment.sigma_rotation_floor_rad);
+  EXPECT_EQ(options.pipeline.tracker.depth_check.enabled, defaults.tracker.depth_check.enabled);
+  EXPECT_EQ(options.pipeline.tracker.depth_check.min_agreement,
+            defaults.tracker.depth_check.min_agreement);
   EXPECT_EQ(options.init, InitMode::kPoints);
 }
 

@@ -10,6 +10,7 @@
 #include "mbfuse/model_tracker/model_tracker.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "mbfuse/sim/sequence_generator.h"
+#include "testing/rendered_scene.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -41,27 +42,16 @@ std::vector<Eigen::Vector2d> Pixels(const PinholeCamera& camera,
 // iterative PnP threw "DLT algorithm needs at least 6 points" for every non-coplanar set of 4.
 TEST(PoseFromPointsTest, TheTrackerInitialisesFromFourNonCoplanarPoints) {
   TempDir dir;
-  GeneratorOptions options;
-  options.scenario = "hallway";
-  options.frames = 1;
-  options.render.noise = false;
-  GenerateSequence(options, dir.str());
-  const Building building = MakeBuilding();
-  const Pose3 truth = ScenarioPose(MakeScenario("hallway", building), 0.0, options.seed);
-  RenderOptions render;
-  render.noise = false;
-  const Renderer renderer(building, KinectCamera(), render);
-  const RenderedFrame rendered = renderer.Render(truth, 0);
-  RgbdFrame frame;
-  frame.bgr = rendered.bgr;
-  frame.depth_m = rendered.depth_m;
-  frame.camera = renderer.camera();
+  const testing::RenderedScene scene;
+  WriteCao(dir / "building.cao", scene.building().wireframe);
+  const Pose3 truth = ScenarioPose(MakeScenario("hallway", scene.building()), 0.0, 1);
+  const RgbdFrame frame = scene.Frame(truth, 0);
   // A box 1.5 m in front of the camera (its points only need to project; they need not be on the
   // building for the pose to follow from them).
   const Eigen::Vector3d ahead = truth.rotation() * Eigen::Vector3d(-0.08, -0.03, 1.5) +
                                 truth.translation();
   const std::vector<Eigen::Vector3d> points = BoxPoints(ahead);
-  ModelTracker tracker(dir / "model/building.cao", KinectCamera());
+  ModelTracker tracker(dir / "building.cao", KinectCamera());
   const Pose3 found = tracker.InitFromPoints(frame, points, Pixels(KinectCamera(), truth, points));
   EXPECT_LT((found.translation() - truth.translation()).norm(), 1e-3);
   EXPECT_LT(found.rotation().angularDistance(truth.rotation()), 0.05 * kDeg);

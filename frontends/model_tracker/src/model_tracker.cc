@@ -19,6 +19,7 @@
 #include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
+#include "depth_gates.h"
 #include "model_edges.h"
 
 namespace mbfuse {
@@ -99,6 +100,8 @@ const char* ToString(TrackStatus status) {
       return "degenerate";
     case TrackStatus::kDepthMismatch:
       return "depth_mismatch";
+    case TrackStatus::kStaleStart:
+      return "stale_start";
     case TrackStatus::kBadInput:
       return "bad_input";
   }
@@ -116,6 +119,7 @@ struct ModelTracker::Impl {
   bool initialized = false;
   bool need_reinit = false;  // The last frame failed: start the next from initFromPose.
   Pose3 last_T_M_C;
+  int64_t last_valid_t_ns = 0;  // Of last_T_M_C (or of the initialisation).
   std::deque<double> accepted_errors;
   std::optional<PolygonModel> model;  // Our own copy (.cao only) for visibility at any pose.
   std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
@@ -337,6 +341,7 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
   s.SetImage(frame);
   s.tracker->initFromPose(s.image, ToVisp(T_M_C.Inverse()));
   s.last_T_M_C = T_M_C;
+  s.last_valid_t_ns = frame.t_ns;
   s.initialized = true;
   s.need_reinit = false;
   s.accepted_errors.clear();
@@ -378,6 +383,13 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
     return finish(TrackStatus::kBadInput, "frame size or type differs from the tracker's camera");
   }
   const Pose3 start = hint_T_M_C.value_or(s.last_T_M_C);
+  if (!hint_T_M_C && o.max_unhinted_loss_s > 0.0 &&
+      (frame.t_ns - s.last_valid_t_ns) * 1e-9 > o.max_unhinted_loss_s) {
+    return finish(TrackStatus::kStaleStart,
+                  "no hint, and the last valid pose is " +
+                      std::to_string((frame.t_ns - s.last_valid_t_ns) * 1e-9) +
+                      " s old: a look-alike place could match; give a hint or initialise again");
+  }
   try {
     s.SetImage(frame);
     if (s.VisibleModelLength(start) < o.min_visible_model_px) {
@@ -428,22 +440,17 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
         TrackStatus::kJump,
         std::to_string(jump_m) + " m / " + std::to_string(jump_deg) + " deg from the start pose");
   }
-  const DepthCheckOptions& depth_check = o.depth_check;
-  if (depth_check.enabled && s.surface && frame.depth_m.type() == CV_32FC1 &&
-      frame.depth_m.size() == frame.bgr.size()) {
-    result.depth = CheckDepth(*s.surface, frame.depth_m, s.camera, T_M_C, depth_check);
-    if (result.depth.checked(depth_check) && result.depth.score() < depth_check.min_agreement) {
-      return finish(TrackStatus::kDepthMismatch,
-                    std::to_string(result.depth.agree) + " of " +
-                        std::to_string(result.depth.compared) + " depth rays agree with the model (" +
-                        std::to_string(result.depth.nearer) + " nearer, " +
-                        std::to_string(result.depth.farther) + " beyond it)");
-    }
+  if (s.surface) {
+    const std::optional<std::string> mismatch =
+        internal::DepthMismatch(*s.surface, frame, s.camera, T_M_C, hinted, o.depth_check, &result);
+    if (mismatch)
+      return finish(TrackStatus::kDepthMismatch, *mismatch);
   }
   s.accepted_errors.push_back(result.projection_error_deg);
   while (static_cast<int>(s.accepted_errors.size()) > o.baseline_frames)
     s.accepted_errors.pop_front();
   s.last_T_M_C = T_M_C;
+  s.last_valid_t_ns = frame.t_ns;
   s.need_reinit = false;
   AbsolutePose pose;
   if (s.model) {

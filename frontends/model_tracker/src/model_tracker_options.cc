@@ -57,6 +57,7 @@ bool ModelTrackerOptions::IsValid(std::string* why) const {
   c.Check(Positive(max_jump_deg), "max_jump_deg", "> 0");
   c.Check(Positive(max_unhinted_jump_m), "max_unhinted_jump_m", "> 0");
   c.Check(Positive(max_unhinted_jump_deg), "max_unhinted_jump_deg", "> 0");
+  c.Check(NonNegative(max_unhinted_loss_s), "max_unhinted_loss_s", ">= 0");
   c.Check(Positive(information_inflation), "information_inflation", "> 0");
   c.Check(Positive(site_match_px), "site_match_px", "> 0");
   c.Check(Positive(min_site_sigma_px), "min_site_sigma_px", "> 0");
@@ -71,6 +72,8 @@ bool ModelTrackerOptions::IsValid(std::string* why) const {
   c.Check(d.min_compared >= 1, "depth_check.min_compared", ">= 1");
   c.Check(d.min_agreement >= 0.0 && d.min_agreement <= 1.0, "depth_check.min_agreement",
           "in [0, 1]");
+  c.Check(NonNegative(d.unhinted_max_correction_m), "depth_check.unhinted_max_correction_m", ">= 0");
+  c.Check(Positive(d.unhinted_max_correction_deg), "depth_check.unhinted_max_correction_deg", "> 0");
   c.Check(NonNegative(d.noise.axial_coefficient), "depth_check.noise.axial_coefficient", ">= 0");
   c.Check(Positive(d.noise.min_sigma_m), "depth_check.noise.min_sigma_m", "> 0");
   c.Check(NonNegative(d.noise.model_tolerance_m), "depth_check.noise.model_tolerance_m", ">= 0");

@@ -13,7 +13,7 @@ namespace mbfuse {
 Pipeline::Pipeline(const std::string& model_path,
                    const PinholeCamera& camera,
                    const PipelineOptions& options)
-    : options_(options), camera_(camera) {
+    : options_(options), camera_(camera), motion_prior_(options.motion_prior) {
   if (options.mode != "model") {
     const std::optional<FusionMode> mode = ParseFusionMode(options.mode);
     if (!mode) {
@@ -28,8 +28,6 @@ Pipeline::Pipeline(const std::string& model_path,
   if (!(options.absolute_covariance_scale >= 1.0) ||
       !std::isfinite(options.absolute_covariance_scale))
     throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
-  if (!(options.motion_prior_sigma_m_per_s > 0.0) || !(options.motion_prior_sigma_rad_per_s > 0.0))
-    throw std::invalid_argument("motion_prior_sigma_* must be > 0");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
   if (fuser_ && options.depth_alignment.enabled && IsCaoFile(model_path))
     surface_ = std::make_unique<ModelSurface>(ReadCao(model_path));
@@ -57,40 +55,11 @@ void Pipeline::SetInitialization(InitMode mode,
   init_pose_ = pose;
 }
 
-Vector6d Pipeline::Velocity() const {
-  if (recent_.size() < 2)
-    return Vector6d::Zero();
-  const PoseEstimate& first = recent_.front();
-  const PoseEstimate& last = recent_.back();
-  const double dt = (last.t_ns - first.t_ns) * 1e-9;
-  if (!(dt > 0.0))
-    return Vector6d::Zero();
-  // The mean velocity over the baseline in the latest camera frame (not the first's: through a
-  // turn that would point the extrapolation off by half the turn), and the mean turn rate.
-  Vector6d velocity;
-  velocity << last.T_M_C.rotation().inverse() * (last.T_M_C.translation() - first.T_M_C.translation()),
-      LogSO3<double>(first.T_M_C.rotation().inverse() * last.T_M_C.rotation());
-  return velocity / dt;
-}
-
-bool Pipeline::MotionPrior(int64_t t_ns) {
+bool Pipeline::CarryOn(int64_t t_ns) {
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (!latest || latest->t_ns >= t_ns)
     return false;
-  const double dt = (t_ns - latest->t_ns) * 1e-9;
-  RelativePose prior;
-  prior.t_from_ns = latest->t_ns;
-  prior.t_to_ns = t_ns;
-  prior.T_from_to = PosePlus(Pose3::Identity(), Vector6d(Velocity() * dt));
-  // A wrong velocity errs the same way on every frame of a gap, so the error grows linearly with
-  // its length, not as a random walk: the k-th step of a gap gets (2k - 1) times the variance, and
-  // n steps sum to (sigma n dt)^2.
-  const double growth = 2.0 * ++gap_steps_ - 1.0;
-  const double p = std::pow(options_.motion_prior_sigma_m_per_s * dt, 2) * growth;
-  const double r = std::pow(options_.motion_prior_sigma_rad_per_s * dt, 2) * growth;
-  prior.covariance = Matrix6d::Zero();
-  prior.covariance.diagonal() << p, p, p, r, r, r;
-  fuser_->AddOdometry(prior);
+  fuser_->AddOdometry(motion_prior_.Step(*latest, t_ns));
   ++motion_priors_;
   return true;
 }
@@ -149,7 +118,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     const Stopwatch fuse_time;
     try {
       if (odometry.odometry) {
-        out.motion_prior = MotionPrior(odometry.odometry->t_from_ns);
+        out.motion_prior = CarryOn(odometry.odometry->t_from_ns);
         fuser_->AddOdometry(*odometry.odometry);
         out.odometry_ok = true;
         for (const RelativePose& closure : odometry.loop_closures) {
@@ -161,7 +130,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
       out.odometry_failure = std::string("fuser refused odometry: ") + e.what();
     }
     if (!out.odometry_ok)
-      out.motion_prior = MotionPrior(frame.t_ns);  // No texture: carry the estimate on.
+      out.motion_prior = CarryOn(frame.t_ns);  // No texture: carry the estimate on.
     out.fuser_ms += fuse_time.ElapsedMs();
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
@@ -211,16 +180,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     }
     // The velocity comes from frames that odometry measured: through a gap it stays what it was
     // before (estimates carried by the prior itself would feed its own errors back into it).
-    if (out.odometry_ok)
-      gap_steps_ = 0;
-    if (latest && latest->t_ns == frame.t_ns && out.odometry_ok) {
-      if (!recent_.empty() && recent_.back().t_ns >= latest->t_ns)
-        recent_.clear();  // The fuser restarted.
-      recent_.push_back(*latest);
-      while (recent_.size() > 2 &&
-             (latest->t_ns - recent_[1].t_ns) * 1e-9 >= options_.motion_prior_baseline_s)
-        recent_.pop_front();
-    }
+    if (latest && latest->t_ns == frame.t_ns && out.odometry_ok)
+      motion_prior_.Observe(*latest);
   } else if (!model_only_.empty() && model_only_.back().t_ns == frame.t_ns) {
     out.estimate = model_only_.back();
   }

@@ -27,6 +27,12 @@ struct DepthCheckOptions {
   double agree_sigmas = 3.0;    ///< A ray agrees when |z_measured - z_model| <= this * Sigma(z).
   int min_compared = 50;        ///< Fewer rays with both depths: no verdict.
   double min_agreement = 0.6;   ///< Below this fraction of agreeing rays: a wrong pose.
+  /// Without a prediction to start from (the tracker alone), a pose that the depth, aligned to
+  /// the model from it, moves farther than this is a wrong pose too: sharper than the agreement,
+  /// which a pose 10-30 cm off can still pass with 0.65-0.85 (measured). With a prediction the
+  /// tracker's jump limits bound the error already. 0: not checked.
+  double unhinted_max_correction_m = 0.08;
+  double unhinted_max_correction_deg = 3.0;
   DepthNoiseModel noise;
 };
 

@@ -61,6 +61,11 @@ struct ModelTrackerOptions {
   /// Without a hint the start is the previous pose, and the camera's own motion counts too.
   double max_unhinted_jump_m = 0.3;
   double max_unhinted_jump_deg = 15.0;
+  /// Without a hint, a start pose older than this (the last valid frame) is stale: the camera may
+  /// have walked half the way to a look-alike place (doors repeat every 4.5 m; at 1.5 m/s that is
+  /// 1.5 s), and a fit from there could be a confident lock onto the wrong door (measured: 9 m off
+  /// on hallway). Such frames are kStaleStart until a hint or a new initialisation. 0: no limit.
+  double max_unhinted_loss_s = 1.5;
 
   // Covariance (docs/conventions.md's tangent: dp in M, dtheta in C), from the moving-edge sites
   // ViSP matched (docs/model_tracker.md): each site's distance to its model edge's image line at
@@ -109,6 +114,7 @@ enum class TrackStatus {
   kJump,
   kDegenerate,  ///< The visible model does not pin the pose down (see max_sigma_*).
   kDepthMismatch,  ///< The measured depth disagrees with the model's at the tracked pose.
+  kStaleStart,     ///< No hint, and the last valid pose is too old to start from (see above).
   kBadInput,    ///< Frame of the wrong size or type.
 };
 const char* ToString(TrackStatus status);
@@ -128,6 +134,10 @@ struct TrackResult {
   double site_sigma_px = 0.0;  ///< Their robust spread about the model's edges.
   /// The depth check at the tracked pose (rays compared 0: not run, or no depth).
   DepthAgreement depth;
+  /// How far the depth, aligned to the model from the tracked pose, moved it (checked without a
+  /// hint only).
+  double depth_correction_m = 0.0;
+  double depth_correction_deg = 0.0;
   double time_ms = 0.0;
 
   bool valid() const { return status == TrackStatus::kValid; }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -11,6 +10,7 @@
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/model_tracker/model_tracker.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
+#include "mbfuse/pipeline/motion_prior.h"
 
 namespace mbfuse {
 
@@ -30,14 +30,9 @@ struct PipelineOptions {
   ModelTrackerOptions tracker;
   /// Run the model tracker on every n-th frame only (the paper's correction-rate experiment).
   int tracker_every_n_frames = 1;
-  /// Where odometry fails (no texture) or does not chain (it restarted), a motion prior carries
-  /// the estimate to the frame: the camera's velocity before the gap, held constant in the camera
-  /// frame (zero for a camera that was still), its standard deviation growing by this per second.
-  double motion_prior_sigma_m_per_s = 0.3;
-  double motion_prior_sigma_rad_per_s = 1.0;  // A hand-held camera turns fast.
-  /// The velocity is the fused estimate's over this much time before the gap: one frame's
-  /// odometry is too noisy to extrapolate (2 cm over 33 ms is 0.6 m/s).
-  double motion_prior_baseline_s = 0.5;
+  /// Where odometry fails (no texture) or does not chain (it restarted), this carries the
+  /// estimate to the frame (motion_prior.h).
+  MotionPriorOptions motion_prior;
   /// Depth aligned to the model's planes from the prediction, fused as a partial absolute pose
   /// (the directions the visible planes pin down; smoothing and batch). It holds the pose where
   /// the tracker has nothing, such as a blank corridor.
@@ -102,9 +97,7 @@ class Pipeline {
  private:
   void Initialize(const RgbdFrame& frame);
   /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
-  bool MotionPrior(int64_t t_ns);
-  /// The camera's velocity (tangent of T_from_to per second) over the recent estimates.
-  Vector6d Velocity() const;
+  bool CarryOn(int64_t t_ns);
   void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
 
   PipelineOptions options_;
@@ -118,8 +111,7 @@ class Pipeline {
   std::optional<Pose3> init_pose_;
   int frames_ = 0;
   int motion_priors_ = 0;
-  int gap_steps_ = 0;  // Motion-prior steps since odometry last worked.
-  std::deque<PoseEstimate> recent_;  // Estimates of odometry frames, motion_prior_baseline_s long.
+  MotionPrior motion_prior_;
   std::unique_ptr<ModelSurface> surface_;  // For the depth alignment (.cao models).
   std::vector<PoseEstimate> model_only_;  // "model" mode's trajectory.
 };

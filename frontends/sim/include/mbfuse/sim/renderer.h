@@ -15,7 +15,7 @@
 
 namespace mbfuse {
 
-/// Kinect-like depth errors (rgbd_eval.md section 5): axial Gaussian noise growing with z^2
+/// Kinect-like depth errors (docs/model_tracker.md, "Depth check"): axial Gaussian noise growing with z^2
 /// (Khoshelham & Elberink 2012), quantisation in the disparity domain, no depth outside the range,
 /// at grazing angles and on the far side of depth discontinuities.
 struct DepthNoiseOptions {
