@@ -147,6 +147,8 @@ TEST_F(PipelineTest, ARunWithoutAPoseReportsAFailureAndNoAte) {
     EXPECT_NE(run.report["failure"].get<std::string>().find("no frame got a pose"),
               std::string::npos);
     EXPECT_EQ(run.report["metrics"]["availability"].get<double>(), 0.0);
+    // The whole run is one gap: 44 frame intervals (before, a gap without an end was not counted).
+    EXPECT_NEAR(run.report["metrics"]["longest_gap_s"].get<double>(), 44 / 30.0, 0.01);
     for (const char* key : {"ate_rmse_m", "ate_max_m", "nees_mean", "online_ate_rmse_m"})
       EXPECT_FALSE(run.report["metrics"].contains(key)) << key;
   }

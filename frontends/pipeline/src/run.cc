@@ -140,7 +140,7 @@ RunOutput RunSequence(const std::string& folder,
   int tracked = 0, valid = 0;
   std::map<std::string, int> track_statuses, skip_reasons;
   double longest_gap_s = 0.0;
-  int64_t last_pose_t = -1, first_t = -1;
+  int64_t last_pose_t = -1, first_t = -1, last_t = -1;
   bool was_valid = false, lost = false;
   std::string first_init_failure;
   int aligned = 0, alignment_accepted = 0, alignment_gated = 0;
@@ -174,6 +174,7 @@ RunOutput RunSequence(const std::string& folder,
     closures += f.loop_closures_accepted;
     if (first_t < 0)
       first_t = f.t_ns;
+    last_t = f.t_ns;
     nlohmann::json row = {{"t", f.t_ns * 1e-9}, {"held_by", f.HeldBy()}};
     if (options.pipeline.mode != "model")
       row["odometry"] = f.odometry_ok ? "ok" : f.odometry_failure;
@@ -227,6 +228,9 @@ RunOutput RunSequence(const std::string& folder,
   if (frames == 0)
     throw std::runtime_error(folder + ": the sequence has no frames");
   for (const PoseEstimate& e : pipeline.Trajectory()) out.trajectory.push_back(ToStamped(e));
+  // A run that ends without a pose has its last gap too.
+  if (last_t >= 0)
+    longest_gap_s = std::max(longest_gap_s, (last_t - (last_pose_t < 0 ? first_t : last_pose_t)) * 1e-9);
 
   nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
                             {"longest_gap_s", longest_gap_s}};
