@@ -94,7 +94,8 @@ Verdict SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::Co
 Verdict SlidingWindowSmoother::AddPartialAbsolute(const PartialAbsolutePose& measurement) {
   const Eigen::Matrix<double, Eigen::Dynamic, 6> S =
       SqrtOfSingularInformation(measurement.information);  // Throws for malformed information.
-  if (!measurement.T_M_C.translation().allFinite() || !measurement.T_M_C.rotation().coeffs().allFinite())
+  if (!measurement.T_M_C.translation().allFinite() ||
+      !measurement.T_M_C.rotation().coeffs().allFinite())
     throw std::invalid_argument("AddPartialAbsolute: the pose is not finite");
   if (S.rows() == 0 || !initialized())
     return Verdict::kIgnored;

@@ -13,7 +13,8 @@ Eigen::Matrix<double, Eigen::Dynamic, 6> SqrtOfSingularInformation(const Matrix6
   if (!information.allFinite())
     throw std::invalid_argument("SqrtOfSingularInformation: the information is not finite");
   const double scale = information.cwiseAbs().maxCoeff();
-  if ((information - information.transpose()).cwiseAbs().maxCoeff() > 1e-9 * std::max(scale, 1e-300))
+  if ((information - information.transpose()).cwiseAbs().maxCoeff() >
+      1e-9 * std::max(scale, 1e-300))
     throw std::invalid_argument("SqrtOfSingularInformation: the information is not symmetric");
   Eigen::Matrix<double, Eigen::Dynamic, 6> S(0, 6);
   if (scale == 0.0)
@@ -22,7 +23,8 @@ Eigen::Matrix<double, Eigen::Dynamic, 6> SqrtOfSingularInformation(const Matrix6
   const Eigen::Matrix<double, 6, 1>& values = eigen.eigenvalues();
   const double largest = values.maxCoeff();
   if (values.minCoeff() < -1e-9 * largest)
-    throw std::invalid_argument("SqrtOfSingularInformation: the information has a negative eigenvalue");
+    throw std::invalid_argument(
+        "SqrtOfSingularInformation: the information has a negative eigenvalue");
   int rank = 0;
   for (int i = 0; i < 6; ++i) rank += values[i] > relative_threshold * largest;
   S.resize(rank, 6);

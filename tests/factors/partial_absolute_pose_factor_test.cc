@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // An absolute pose with a singular information matrix: whitening, Jacobians, and no pull along
 // what it does not observe.
+#include "mbfuse/factors/partial_absolute_pose_factor.h"
+
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "mbfuse/factors/absolute_pose_factor.h"
-#include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/sqrt_information.h"
 #include "testing/factor_checks.h"
 #include "testing/random_poses.h"
@@ -50,8 +51,9 @@ TEST(PartialAbsolutePoseFactor, TheSquareRootKeepsOnlyObservedDirections) {
   bad(0, 1) += 1.0;
   EXPECT_THROW(SqrtOfSingularInformation(bad), std::invalid_argument);
   EXPECT_THROW(SqrtOfSingularInformation(-full), std::invalid_argument);
-  EXPECT_THROW(PartialAbsolutePoseFactor::Create(Pose3(), SqrtOfSingularInformation(Matrix6d::Zero())),
-               std::invalid_argument);
+  EXPECT_THROW(
+      PartialAbsolutePoseFactor::Create(Pose3(), SqrtOfSingularInformation(Matrix6d::Zero())),
+      std::invalid_argument);
 }
 
 TEST(PartialAbsolutePoseFactor, WhitensObservedDirectionsAndIgnoresTheNullSpace) {
@@ -69,7 +71,8 @@ TEST(PartialAbsolutePoseFactor, WhitensObservedDirectionsAndIgnoresTheNullSpace)
         // Along the corridor: any offset, no residual.
         EXPECT_LT(Residuals(*at, {PosePlus(x, 2.0 * v)}).norm(), 1e-9);
       } else {
-        EXPECT_NEAR(Residuals(*at, {PosePlus(x, 1e-4 * v)}).norm(), 1e-4 * std::sqrt(lambda),
+        EXPECT_NEAR(Residuals(*at, {PosePlus(x, 1e-4 * v)}).norm(),
+                    1e-4 * std::sqrt(lambda),
                     1e-3 * 1e-4 * std::sqrt(lambda));
       }
     }
@@ -83,10 +86,11 @@ TEST(PartialAbsolutePoseFactor, JacobiansMatchNumeric) {
   int k = 0;
   for (const Pose3& x : states) {
     // Rank 5 (the corridor) and rank 6, about measurements near and far from the state.
-    const Matrix6d W = k++ % 2 ? CorridorInformation(rng)
-                               : testing::RandomCovariance<6>(rng).inverse().eval();
-    const Pose3 measured = k % 3 ? PosePlus(x, 0.1 * testing::RandomVector(rng, 1.0).replicate<2, 1>())
-                                 : RandomPose(rng);
+    const Matrix6d W =
+        k++ % 2 ? CorridorInformation(rng) : testing::RandomCovariance<6>(rng).inverse().eval();
+    const Pose3 measured =
+        k % 3 ? PosePlus(x, 0.1 * testing::RandomVector(rng, 1.0).replicate<2, 1>())
+              : RandomPose(rng);
     const auto cost = PartialAbsolutePoseFactor::Create(measured, SqrtOfSingularInformation(W));
     testing::ExpectJacobiansMatchNumeric(*cost, {x});
   }
@@ -99,7 +103,8 @@ TEST(PartialAbsolutePoseFactor, NoPullAlongTheNullSpace) {
   std::mt19937 rng(8);
   const Matrix6d W = CorridorInformation(rng);
   const Pose3 fix(Eigen::Vector3d(4.0, 1.2, 1.5), Eigen::Quaterniond::Identity());
-  const Pose3 prior_pose(Eigen::Vector3d(1.0, 1.0, 1.4), ExpSO3<double>(Eigen::Vector3d(0.01, 0, 0.02)));
+  const Pose3 prior_pose(Eigen::Vector3d(1.0, 1.0, 1.4),
+                         ExpSO3<double>(Eigen::Vector3d(0.01, 0, 0.02)));
   const Matrix6d prior_covariance = (Vector6d() << 1, 1, 1, 0.1, 0.1, 0.1).finished().asDiagonal();
   const auto fix_cost = PartialAbsolutePoseFactor::Create(fix, SqrtOfSingularInformation(W));
   const auto prior_cost =

@@ -5,14 +5,13 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/depth_model/depth_check.h"
 #include "mbfuse/depth_model/model_surface.h"
 #include "testing/rendered_scene.h"
-
-#include <Eigen/Eigenvalues>
 
 namespace mbfuse {
 namespace {
@@ -31,9 +30,18 @@ double Area(const std::vector<Eigen::Vector2d>& p, const std::vector<std::array<
 TEST(ModelSurfaceTest, EarClippingCoversConcaveWallsExactly) {
   // A wall 6 m x 2.5 m around two door openings 0.9 m x 2.1 m, traced along the floor (the
   // generator's outline): concave, with straight-through vertices.
-  const std::vector<Eigen::Vector2d> wall = {{0, 0},   {0.75, 0}, {0.75, 2.1}, {1.65, 2.1},
-                                             {1.65, 0}, {3, 0},    {4, 0},      {4, 2.1},
-                                             {4.9, 2.1}, {4.9, 0}, {6, 0},      {6, 2.5},
+  const std::vector<Eigen::Vector2d> wall = {{0, 0},
+                                             {0.75, 0},
+                                             {0.75, 2.1},
+                                             {1.65, 2.1},
+                                             {1.65, 0},
+                                             {3, 0},
+                                             {4, 0},
+                                             {4, 2.1},
+                                             {4.9, 2.1},
+                                             {4.9, 0},
+                                             {6, 0},
+                                             {6, 2.5},
                                              {0, 2.5}};
   const double expected = 6 * 2.5 - 2 * 0.9 * 2.1;
   EXPECT_NEAR(Area(wall, TriangulatePolygon(wall)), expected, 1e-9);
@@ -96,21 +104,30 @@ TEST(DepthCheckTest, TheTruePoseAgreesAndAPoseTenCentimetresOffDoesNot) {
       auto score = [&](const Pose3& pose) {
         return CheckDepth(surface, frame.depth_m, frame.camera, pose, options).score();
       };
-      const DepthAgreement at_truth = CheckDepth(surface, frame.depth_m, frame.camera, truth, options);
+      const DepthAgreement at_truth =
+          CheckDepth(surface, frame.depth_m, frame.camera, truth, options);
       ASSERT_TRUE(at_truth.checked(options));
       EXPECT_GT(at_truth.score(), 0.7);  // Door leaves stand 12 cm behind the model's door faces.
       double moved = 0.0, turned = 0.0;
       for (const double sign : {-1.0, 1.0}) {
         for (int axis = 0; axis < 3; ++axis) {
-          const Eigen::Vector3d step = sign * 0.1 * (truth.rotation() * Eigen::Vector3d::Unit(axis));
+          const Eigen::Vector3d step =
+              sign * 0.1 * (truth.rotation() * Eigen::Vector3d::Unit(axis));
           moved += score(Pose3(truth.translation() + step, truth.rotation())) / 6;
         }
         const Eigen::Quaterniond turn(Eigen::AngleAxisd(sign * 3 * kDeg, Eigen::Vector3d::UnitY()));
         turned = std::max(turned, score(Pose3(truth.translation(), truth.rotation() * turn)));
       }
-      std::printf("%s t=%4.1f: agreement at the truth %.2f, 10 cm off %.2f (mean of 6), 3 deg turned "
-                  "%.2f (best of 2); %d rays in %.2f ms\n",
-                  name, t, at_truth.score(), moved, turned, at_truth.compared, at_truth.time_ms);
+      std::printf(
+          "%s t=%4.1f: agreement at the truth %.2f, 10 cm off %.2f (mean of 6), 3 deg turned "
+          "%.2f (best of 2); %d rays in %.2f ms\n",
+          name,
+          t,
+          at_truth.score(),
+          moved,
+          turned,
+          at_truth.compared,
+          at_truth.time_ms);
       EXPECT_LT(moved, at_truth.score() - 0.2);
       EXPECT_LT(turned, at_truth.score() - 0.2);
     }
@@ -134,8 +151,12 @@ TEST(DepthAlignmentTest, RankSixInACornerFiveInACorridorNullAlongItsAxis) {
       // Level, 1.2 m from the wall: neither floor nor ceiling in view. The wall alone fixes the
       // distance to it and two turns; nothing along it, nor the roll about its normal.
       {"facing the plain wall", Pose3(Eigen::Vector3d(1.2, 6.0, 1.5), LookRotation(-180, 0)), 3},
-      {"looking along the corridor", Pose3(Eigen::Vector3d(1.2, 3.0, 1.5), LookRotation(90, -5)), 5},
-      {"into the south-west corner", Pose3(Eigen::Vector3d(1.4, 1.6, 1.5), LookRotation(-135, -35)), 6},
+      {"looking along the corridor",
+       Pose3(Eigen::Vector3d(1.2, 3.0, 1.5), LookRotation(90, -5)),
+       5},
+      {"into the south-west corner",
+       Pose3(Eigen::Vector3d(1.4, 1.6, 1.5), LookRotation(-135, -35)),
+       6},
   };
   for (const AlignmentCase& c : cases) {
     SCOPED_TRACE(c.what);
@@ -143,13 +164,20 @@ TEST(DepthAlignmentTest, RankSixInACornerFiveInACorridorNullAlongItsAxis) {
     Vector6d error;
     error << 0.03, -0.025, 0.02, 0.015, -0.02, 0.025;  // 4.5 cm, 1.9 degrees.
     const Pose3 predicted = PosePlus(c.truth, error);
-    const DepthAlignment a = AlignDepthToModel(surface, frame.depth_m, frame.camera, predicted, options);
+    const DepthAlignment a =
+        AlignDepthToModel(surface, frame.depth_m, frame.camera, predicted, options);
     ASSERT_TRUE(a.ok) << a.why;
     EXPECT_EQ(a.rank, c.rank);
-    std::printf("%s: rank %d, %d points, rms %.1f mm, %.2f ms; aligned %.1f mm / %.2f deg from the "
-                "truth\n", c.what, a.rank, a.points, 1e3 * a.rms_m, a.time_ms,
-                1e3 * (a.T_M_C.translation() - c.truth.translation()).norm(),
-                a.T_M_C.rotation().angularDistance(c.truth.rotation()) / kDeg);
+    std::printf(
+        "%s: rank %d, %d points, rms %.1f mm, %.2f ms; aligned %.1f mm / %.2f deg from the "
+        "truth\n",
+        c.what,
+        a.rank,
+        a.points,
+        1e3 * a.rms_m,
+        a.time_ms,
+        1e3 * (a.T_M_C.translation() - c.truth.translation()).norm(),
+        a.T_M_C.rotation().angularDistance(c.truth.rotation()) / kDeg);
     const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(a.information);
     if (c.rank == 3) {
       // The closed form of one plane x = 0: free are y, z and the rotation about x_M, which is

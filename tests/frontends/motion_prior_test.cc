@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The motion prior that carries the estimate through gaps in odometry: its velocity, and the
 // consistency of its covariance (Monte Carlo NEES through the smoother).
+#include "mbfuse/pipeline/motion_prior.h"
+
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/pipeline/motion_prior.h"
 
 namespace mbfuse {
 namespace {
@@ -103,8 +104,10 @@ TEST(MotionPriorTest, ItsCovarianceCoversAWrongVelocityThroughAGap) {
   const double with_rotation = GapNees(0.3, 400, 12, false);
   EXPECT_GT(with_rotation, 5.0);
   EXPECT_LT(with_rotation, 7.0);
-  std::printf("motion prior NEES over a 2 s gap: %.2f (velocity error only), %.2f (and turn rate)\n",
-              translation_only, with_rotation);
+  std::printf(
+      "motion prior NEES over a 2 s gap: %.2f (velocity error only), %.2f (and turn rate)\n",
+      translation_only,
+      with_rotation);
 }
 
 }  // namespace

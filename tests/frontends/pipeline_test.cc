@@ -3,9 +3,8 @@
 #include <fstream>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "mbfuse/pipeline/run.h"
 #include "mbfuse/pipeline/sequence_source.h"

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Initialisation from clicked points: any >= 4 model points, coplanar or not, or a clear error.
+#include "mbfuse/model_tracker/pose_from_points.h"
+
 #include <cmath>
 #include <random>
 #include <string>
@@ -8,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/model_tracker/model_tracker.h"
-#include "mbfuse/model_tracker/pose_from_points.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/rendered_scene.h"
 #include "testing/temp_dir.h"
@@ -48,8 +49,8 @@ TEST(PoseFromPointsTest, TheTrackerInitialisesFromFourNonCoplanarPoints) {
   const RgbdFrame frame = scene.Frame(truth, 0);
   // A box 1.5 m in front of the camera (its points only need to project; they need not be on the
   // building for the pose to follow from them).
-  const Eigen::Vector3d ahead = truth.rotation() * Eigen::Vector3d(-0.08, -0.03, 1.5) +
-                                truth.translation();
+  const Eigen::Vector3d ahead =
+      truth.rotation() * Eigen::Vector3d(-0.08, -0.03, 1.5) + truth.translation();
   const std::vector<Eigen::Vector3d> points = BoxPoints(ahead);
   ModelTracker tracker(dir / "building.cao", KinectCamera());
   const Pose3 found = tracker.InitFromPoints(frame, points, Pixels(KinectCamera(), truth, points));
@@ -57,9 +58,9 @@ TEST(PoseFromPointsTest, TheTrackerInitialisesFromFourNonCoplanarPoints) {
   EXPECT_LT(found.rotation().angularDistance(truth.rotation()), 0.05 * kDeg);
 }
 
-
-// Cameras 0.3-0.6 m from the box (it fills a third of the image or more, as in the tutorials), looking at it from the front, the left and above; clicks with
-// 0.3 px noise. The target: 1 cm and 1 degree.
+// Cameras 0.3-0.6 m from the box (it fills a third of the image or more, as in the tutorials),
+// looking at it from the front, the left and above; clicks with 0.3 px noise. The target: 1 cm and
+// 1 degree.
 TEST(PoseFromPointsTest, FourNonCoplanarBoxPointsGiveThePoseFromManyViews) {
   const PinholeCamera camera = KinectCamera();
   const std::vector<Eigen::Vector3d> box = BoxPoints(Eigen::Vector3d::Zero());
@@ -84,10 +85,10 @@ TEST(PoseFromPointsTest, FourNonCoplanarBoxPointsGiveThePoseFromManyViews) {
 
 TEST(PoseFromPointsTest, CoplanarDoorCornersAndManyPointsWorkToo) {
   const PinholeCamera camera = KinectCamera();
-  const Pose3 truth(Eigen::Vector3d(0.3, -0.2, -2.5), Eigen::Quaterniond(
-      Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())));
-  const std::vector<Eigen::Vector3d> door = {
-      {0, 0, 0}, {0.9, 0, 0}, {0.9, 2.0, 0}, {0, 2.0, 0}};
+  const Pose3 truth(
+      Eigen::Vector3d(0.3, -0.2, -2.5),
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())));
+  const std::vector<Eigen::Vector3d> door = {{0, 0, 0}, {0.9, 0, 0}, {0.9, 2.0, 0}, {0, 2.0, 0}};
   const Pose3 from_door = PoseFromPoints(camera, door, Pixels(camera, truth, door));
   EXPECT_LT((from_door.translation() - truth.translation()).norm(), 1e-6);
   std::vector<Eigen::Vector3d> many = door;
@@ -103,15 +104,17 @@ TEST(PoseFromPointsTest, UnusableClicksGiveTheReason) {
   const std::vector<Eigen::Vector3d> box = BoxPoints(Eigen::Vector3d::Zero());
   const std::vector<Eigen::Vector2d> pixels = Pixels(camera, truth, box);
   // A door.2d.txt with fewer lines than door.init.
-  MBFUSE_EXPECT_THROW_WITH(
-      PoseFromPoints(camera, box, {pixels[0], pixels[1], pixels[2]}), std::invalid_argument,
-      "4 points and 3 pixels");
+  MBFUSE_EXPECT_THROW_WITH(PoseFromPoints(camera, box, {pixels[0], pixels[1], pixels[2]}),
+                           std::invalid_argument,
+                           "4 points and 3 pixels");
   MBFUSE_EXPECT_THROW_WITH(
       PoseFromPoints(camera, {box[0], box[1], box[2]}, {pixels[0], pixels[1], pixels[2]}),
-      std::invalid_argument, "at least 4");
+      std::invalid_argument,
+      "at least 4");
   const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {0.1, 0, 0}, {0.2, 0, 0}, {0.3, 0, 0}};
   MBFUSE_EXPECT_THROW_WITH(PoseFromPoints(camera, line, Pixels(camera, truth, line)),
-                           std::invalid_argument, "collinear");
+                           std::invalid_argument,
+                           "collinear");
   std::vector<Eigen::Vector2d> nan = pixels;
   nan[2].x() = std::nan("");
   MBFUSE_EXPECT_THROW_WITH(PoseFromPoints(camera, box, nan), std::invalid_argument, "finite");

@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   mbfuse::RunOptions options;
   std::string config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
-  app.add_option("--sequences", sequences, std::string("Sequences, each ") + mbfuse::SequenceKinds())
+  app.add_option(
+         "--sequences", sequences, std::string("Sequences, each ") + mbfuse::SequenceKinds())
       ->required();
   app.add_option("--modes", modes, "Comma-separated modes");
   app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")

@@ -29,8 +29,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   CLI::App app{
       "Run odometry + ViSP model tracker + fusion on an RGB-D sequence and its building model."};
-  app.add_option(
-         "--sequence", sequence, std::string("The sequence: ") + mbfuse::SequenceKinds())
+  app.add_option("--sequence", sequence, std::string("The sequence: ") + mbfuse::SequenceKinds())
       ->required();
   std::vector<std::string> mode_names = {"model"};
   for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes()) {
@@ -48,10 +47,11 @@ int main(int argc, char** argv) {
   app.add_option(
          "--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")
       ->check(CLI::IsMember({"points", "groundtruth"}));
-  app.add_option("--model",
-                 options.model_path,
-                 "Wireframe (.cao/.wrl); default the sequence's own (<sequence>/model/building.cao, "
-                 "Castle-simu's Models/chateau.cao)");
+  app.add_option(
+      "--model",
+      options.model_path,
+      "Wireframe (.cao/.wrl); default the sequence's own (<sequence>/model/building.cao, "
+      "Castle-simu's Models/chateau.cao)");
   app.add_option("--frames", options.max_frames, "Process at most this many frames")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--tracker-every",
@@ -124,8 +124,8 @@ int main(int argc, char** argv) {
       if (f.estimate) {
         // The colour says which measurement held the pose (BGR).
         const std::string held = f.HeldBy();
-        const cv::Scalar color = held == "tracker"  ? cv::Scalar(0, 220, 0)
-                                 : held == "depth"  ? cv::Scalar(255, 200, 0)
+        const cv::Scalar color = held == "tracker"    ? cv::Scalar(0, 220, 0)
+                                 : held == "depth"    ? cv::Scalar(255, 200, 0)
                                  : held == "odometry" ? cv::Scalar(0, 140, 255)
                                                       : cv::Scalar(200, 0, 255);
         for (const auto& e : mbfuse::VisibleEdges(model, frame.camera, 0.1, f.estimate->T_M_C)) {
@@ -138,7 +138,8 @@ int main(int argc, char** argv) {
         }
       }
       const std::string label =
-          options.pipeline.mode + (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
+          options.pipeline.mode +
+          (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
           (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "") +
           (f.alignment ? "  depth rank " + std::to_string(f.alignment->rank) : "");
       cv::putText(image,

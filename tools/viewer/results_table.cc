@@ -28,13 +28,12 @@ std::string ResultsTable(const nlohmann::json& reports) {
     const auto& m = r["metrics"];
     const auto& a = r["absolute"];
     md << "| " << r["sequence"].get<std::string>() << " | " << r["mode"].get<std::string>()
-       << (r.contains("failure") ? " (no pose)" : "") << " | "
-       << r["frames"].get<int>() << " | " << Cell(m, "availability", "%.3f") << " | "
-       << Cell(m, "longest_gap_s", "%.2f") << " | " << Cell(m, "ate_rmse_m", "%.4f") << " | "
-       << Cell(m, "ate_max_m", "%.4f") << " | " << Cell(m, "max_jump_m", "%.4f") << " | "
-       << Cell(m, "online_max_jump_m", "%.4f") << " | " << a["accepted"].get<int64_t>() << " / "
-       << a["received"].get<int64_t>() << " | " << r["events"]["lost"].get<int>() << " / "
-       << r["events"]["reacquired"].get<int>() << " | "
+       << (r.contains("failure") ? " (no pose)" : "") << " | " << r["frames"].get<int>() << " | "
+       << Cell(m, "availability", "%.3f") << " | " << Cell(m, "longest_gap_s", "%.2f") << " | "
+       << Cell(m, "ate_rmse_m", "%.4f") << " | " << Cell(m, "ate_max_m", "%.4f") << " | "
+       << Cell(m, "max_jump_m", "%.4f") << " | " << Cell(m, "online_max_jump_m", "%.4f") << " | "
+       << a["accepted"].get<int64_t>() << " / " << a["received"].get<int64_t>() << " | "
+       << r["events"]["lost"].get<int>() << " / " << r["events"]["reacquired"].get<int>() << " | "
        << Cell(r["timing_ms"]["frame"], "median", "%.1f") << " | "
        << Cell(r["timing_ms"]["frame"], "p95", "%.1f") << " |\n";
   }

@@ -49,7 +49,8 @@ Normal Linearize(const ModelSurface& surface,
       if (!(std::abs(r) <= max_residual_m))
         continue;
       const double along_normal = std::abs(n.dot(directions.col(k)));
-      const double sensor = std::max(o.noise.min_sigma_m, o.noise.axial_coefficient * point.z * point.z);
+      const double sensor =
+          std::max(o.noise.min_sigma_m, o.noise.axial_coefficient * point.z * point.z);
       const double sigma = std::max(o.noise.min_sigma_m, sensor * along_normal);
       const double whitened = std::abs(r) / sigma;
       const double huber = whitened <= o.huber_sigmas ? 1.0 : o.huber_sigmas / whitened;
@@ -98,7 +99,8 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                                  double search_m) {
   const auto start = std::chrono::steady_clock::now();
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
-    throw std::invalid_argument("AlignDepthToModel: the depth image is not CV_32FC1 of the camera's size");
+    throw std::invalid_argument(
+        "AlignDepthToModel: the depth image is not CV_32FC1 of the camera's size");
   DepthAlignment out;
   out.T_M_C = T_M_C_predicted;
   auto finish = [&](const std::string& why) {
@@ -114,8 +116,9 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
     const float* row = depth_m.ptr<float>(v);
     for (int u = step / 2; u < camera.width; u += step) {
       if (row[u] > 0.0f && std::isfinite(row[u])) {
-        points.push_back({Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0),
-                          static_cast<double>(row[u])});
+        points.push_back(
+            {Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0),
+             static_cast<double>(row[u])});
       }
     }
   }
@@ -125,7 +128,8 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
     // Coarse to fine: the first steps take points as far from their face as the prediction may
     // be off, so that a prediction some decimetres or degrees off still finds its walls.
-    const double search = std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
+    const double search =
+        std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
     const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
     const Normal normal = Linearize(surface, points, T, options, gate);
     if (normal.points < options.min_points)
@@ -135,13 +139,15 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
         ObservedDirections(options.information_scale * normal.H, options.max_sigma);
     if (observed.values.size() == 0)
       return finish("the depth observes no direction of the pose");
-    const Eigen::VectorXd coordinates = -(options.information_scale * observed.basis.transpose() *
-                                          normal.g).cwiseQuotient(observed.values);
+    const Eigen::VectorXd coordinates =
+        -(options.information_scale * observed.basis.transpose() * normal.g)
+             .cwiseQuotient(observed.values);
     T = PosePlus(T, Vector6d(observed.basis * coordinates));
   }
   const Normal final_normal = Linearize(surface, points, T, options, options.max_residual_m);
   if (final_normal.points < options.min_points)
-    return finish("too few depth points on the model (" + std::to_string(final_normal.points) + ")");
+    return finish("too few depth points on the model (" + std::to_string(final_normal.points) +
+                  ")");
   const Observed observed =
       ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
   out.T_M_C = T;
@@ -153,8 +159,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   floor << Eigen::Vector3d::Constant(std::pow(options.sigma_position_floor_m, 2)),
       Eigen::Vector3d::Constant(std::pow(options.sigma_rotation_floor_rad, 2));
   const Eigen::MatrixXd& V = observed.basis;
-  Eigen::MatrixXd covariance =
-      V.transpose() * floor.asDiagonal() * V;
+  Eigen::MatrixXd covariance = V.transpose() * floor.asDiagonal() * V;
   covariance.diagonal() += observed.values.cwiseInverse();
   out.information = V * covariance.inverse() * V.transpose();
   out.information = 0.5 * (out.information + out.information.transpose()).eval();

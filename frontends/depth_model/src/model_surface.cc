@@ -29,7 +29,8 @@ std::vector<std::array<int, 3>> TriangulatePolygon(const std::vector<Eigen::Vect
   if (n < 3)
     return triangles;
   double area = 0.0;
-  for (int i = 0; i < n; ++i) area += Cross(Eigen::Vector2d::Zero(), polygon[i], polygon[(i + 1) % n]);
+  for (int i = 0; i < n; ++i)
+    area += Cross(Eigen::Vector2d::Zero(), polygon[i], polygon[(i + 1) % n]);
   std::vector<int> ring;
   for (int i = 0; i < n; ++i) ring.push_back(area >= 0.0 ? i : n - 1 - i);  // Counter-clockwise.
   double scale = 0.0;
@@ -95,7 +96,8 @@ ModelSurface::ModelSurface(const PolygonModel& model) {
     }
     for (const std::array<int, 3>& t : TriangulatePolygon(flat)) {
       const std::vector<int>& ids = model.faces[f].vertices;
-      mesh.triangles.push_back({ids[static_cast<size_t>(t[0])], ids[static_cast<size_t>(t[1])],
+      mesh.triangles.push_back({ids[static_cast<size_t>(t[0])],
+                                ids[static_cast<size_t>(t[1])],
                                 ids[static_cast<size_t>(t[2])]});
       face_of_triangle_.push_back(static_cast<int>(f));
     }

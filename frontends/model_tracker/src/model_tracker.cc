@@ -15,11 +15,11 @@
 #include <visp3/core/vpTrackingException.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
+#include "depth_gates.h"
 #include "mbfuse/evaluation/statistics.h"
 #include "mbfuse/evaluation/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
-#include "depth_gates.h"
 #include "model_edges.h"
 
 namespace mbfuse {

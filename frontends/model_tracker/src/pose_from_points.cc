@@ -19,12 +19,13 @@ void RequireSpread(const std::vector<Eigen::Vector3d>& points_M) {
   for (const Eigen::Vector3d& p : points_M) mean += p;
   mean /= static_cast<double>(points_M.size());
   Eigen::MatrixXd centred(points_M.size(), 3);
-  for (size_t i = 0; i < points_M.size(); ++i) centred.row(static_cast<Eigen::Index>(i)) =
-      (points_M[i] - mean).transpose();
+  for (size_t i = 0; i < points_M.size(); ++i)
+    centred.row(static_cast<Eigen::Index>(i)) = (points_M[i] - mean).transpose();
   const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::MatrixXd>(centred).singularValues();
   if (!(s[0] > 1e-9) || s[1] < 1e-3 * s[0])
-    throw std::invalid_argument("PoseFromPoints: the 3D points are collinear or repeated; click "
-                                "at least 4 points that span a plane");
+    throw std::invalid_argument(
+        "PoseFromPoints: the 3D points are collinear or repeated; click "
+        "at least 4 points that span a plane");
 }
 
 }  // namespace
@@ -34,9 +35,9 @@ Pose3 PoseFromPoints(const PinholeCamera& camera,
                      const std::vector<Eigen::Vector2d>& pixels,
                      double max_rms_px) {
   if (points_M.size() < 4 || points_M.size() != pixels.size()) {
-    throw std::invalid_argument("PoseFromPoints: need at least 4 3D points with one pixel each (got " +
-                                Count(points_M.size()) + " points and " + Count(pixels.size()) +
-                                " pixels)");
+    throw std::invalid_argument(
+        "PoseFromPoints: need at least 4 3D points with one pixel each (got " +
+        Count(points_M.size()) + " points and " + Count(pixels.size()) + " pixels)");
   }
   for (size_t i = 0; i < points_M.size(); ++i) {
     if (!points_M[i].allFinite() || !pixels[i].allFinite())

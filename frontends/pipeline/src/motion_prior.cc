@@ -8,7 +8,8 @@ namespace mbfuse {
 
 MotionPrior::MotionPrior(const MotionPriorOptions& options) : options_(options) {
   if (!(options.sigma_m_per_s > 0.0) || !(options.sigma_rad_per_s > 0.0) ||
-      !(options.baseline_s > 0.0) || !std::isfinite(options.sigma_m_per_s + options.sigma_rad_per_s))
+      !(options.baseline_s > 0.0) ||
+      !std::isfinite(options.sigma_m_per_s + options.sigma_rad_per_s))
     throw std::invalid_argument("MotionPriorOptions: the sigmas and the baseline must be > 0");
 }
 

@@ -36,7 +36,8 @@ Pipeline::Pipeline(const std::string& model_path,
 const char* PipelineFrame::HeldBy() const {
   if (!estimate)
     return "none";
-  if (track.valid() && (!verdict || *verdict == Verdict::kAccepted || *verdict == Verdict::kInitialized))
+  if (track.valid() &&
+      (!verdict || *verdict == Verdict::kAccepted || *verdict == Verdict::kInitialized))
     return "tracker";
   if (alignment_verdict && *alignment_verdict == Verdict::kAccepted)
     return "depth";
@@ -72,9 +73,10 @@ void Pipeline::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
   const Stopwatch time;
   // Search as far as the prediction may be off: 3 sigma of its largest position uncertainty.
   const double sigma_m = std::sqrt(std::max(
-      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(latest->covariance.topLeftCorner<3, 3>())
-               .eigenvalues()
-               .maxCoeff()));
+      0.0,
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(latest->covariance.topLeftCorner<3, 3>())
+          .eigenvalues()
+          .maxCoeff()));
   out->alignment = AlignDepthToModel(
       *surface_, frame.depth_m, camera_, latest->T_M_C, options_.depth_alignment, 3.0 * sigma_m);
   if (out->alignment->ok) {
@@ -168,8 +170,9 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     }
   }
   // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
-  const bool tracker_held = out.track.valid() && out.verdict &&
-                            (*out.verdict == Verdict::kAccepted || *out.verdict == Verdict::kInitialized);
+  const bool tracker_held =
+      out.track.valid() && out.verdict &&
+      (*out.verdict == Verdict::kAccepted || *out.verdict == Verdict::kInitialized);
   if (fuser_ && (!tracker_held || options_.depth_alignment_with_tracker))
     AlignDepth(frame, &out);
   // 4. The estimate at this frame.

@@ -121,7 +121,8 @@ RunOutput RunSequence(const std::string& folder,
   // --init groundtruth: the pose at the first frame that was read, once it is known.
   bool initialised = options.init == InitMode::kPoints;
   auto initialise_at = [&](int64_t t_ns) {
-    const std::vector<StampedPose> first = AssociatedTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth);
+    const std::vector<StampedPose> first =
+        AssociatedTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth);
     if (first.empty())
       throw std::runtime_error(folder + ": no ground truth at the first frame");
     pipeline.SetInitialization(InitMode::kPose, {}, {}, first[0].T_M_C);
@@ -132,9 +133,9 @@ RunOutput RunSequence(const std::string& folder,
   out.truth = truth;
   // Live devices have no length: progress counts up to max_frames, or shows frames so far.
   const int length = sequence.size();
-  const int total = options.max_frames > 0 ? (length < 0 ? options.max_frames
-                                                          : std::min(options.max_frames, length))
-                                           : length;
+  const int total = options.max_frames > 0
+                        ? (length < 0 ? options.max_frames : std::min(options.max_frames, length))
+                        : length;
   std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms;
   int frames = 0, skipped = 0, with_pose = 0, lost_events = 0, reacquired_events = 0, closures = 0;
   int tracked = 0, valid = 0;
@@ -230,7 +231,8 @@ RunOutput RunSequence(const std::string& folder,
   for (const PoseEstimate& e : pipeline.Trajectory()) out.trajectory.push_back(ToStamped(e));
   // A run that ends without a pose has its last gap too.
   if (last_t >= 0)
-    longest_gap_s = std::max(longest_gap_s, (last_t - (last_pose_t < 0 ? first_t : last_pose_t)) * 1e-9);
+    longest_gap_s =
+        std::max(longest_gap_s, (last_t - (last_pose_t < 0 ? first_t : last_pose_t)) * 1e-9);
 
   nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
                             {"longest_gap_s", longest_gap_s}};
@@ -275,8 +277,11 @@ RunOutput RunSequence(const std::string& folder,
         {"reacquired", reacquired_events},
         {"loop_closures_accepted", closures},
         {"motion_priors", pipeline.motion_priors()}}},
-      {"depth_alignment", {{"aligned", aligned}, {"accepted", alignment_accepted},
-                           {"gated", alignment_gated}, {"ranks", alignment_ranks}}},
+      {"depth_alignment",
+       {{"aligned", aligned},
+        {"accepted", alignment_accepted},
+        {"gated", alignment_gated},
+        {"ranks", alignment_ranks}}},
       {"held_by", held_by},
       {"per_frame", per_frame},
       {"timing_ms",

@@ -41,8 +41,8 @@ class Fuser {
     (void)closure;
     return Verdict::kIgnored;
   }
-  /// Adds an absolute pose that observes only some directions (PartialAbsolutePose), at the stamp of
-  /// an existing state; it never initialises. The smoother (and batch) fuse it behind a
+  /// Adds an absolute pose that observes only some directions (PartialAbsolutePose), at the stamp
+  /// of an existing state; it never initialises. The smoother (and batch) fuse it behind a
   /// chi-squared gate with as many degrees of freedom as the information's rank; kTooOld if no
   /// state has its stamp, kIgnored if it observes nothing or the mode does not take it (filters).
   /// @throws std::invalid_argument if the information is not finite, symmetric and PSD.

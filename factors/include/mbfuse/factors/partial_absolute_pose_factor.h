@@ -15,8 +15,8 @@ namespace mbfuse {
 /// only part of the pose, such as depth aligned to the walls of a corridor (nothing along it).
 /// Throws std::invalid_argument if W is not finite and symmetric, or has a clearly negative
 /// eigenvalue.
-Eigen::Matrix<double, Eigen::Dynamic, 6> SqrtOfSingularInformation(const Matrix6d& information,
-                                                                   double relative_threshold = 1e-9);
+Eigen::Matrix<double, Eigen::Dynamic, 6> SqrtOfSingularInformation(
+    const Matrix6d& information, double relative_threshold = 1e-9);
 
 /// An absolute pose that observes only some directions of the pose (rank r <= 6 information):
 ///   e = T_M_C [-] T_M_C_meas = [ t - t_meas ; Log(q_meas^-1 * q) ]   (AbsolutePoseFactor's e)

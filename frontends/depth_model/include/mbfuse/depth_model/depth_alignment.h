@@ -18,8 +18,8 @@ struct DepthAlignmentOptions {
   int iterations = 6;     ///< Gauss-Newton steps from the prediction.
   /// A point farther than this from the face its ray hits is not on it (clutter, wrong face)...
   double max_residual_m = 0.12;
-  /// ...after the first steps, which search as far as the prediction may be off (AlignDepthToModel's
-  /// search_m), halving each step, at most this far.
+  /// ...after the first steps, which search as far as the prediction may be off
+  /// (AlignDepthToModel's search_m), halving each step, at most this far.
   double max_search_m = 1.0;
   double huber_sigmas = 2.0;  ///< Points beyond this many sigmas get Huber weights.
   /// A direction known worse than this (metres; radians count as metres at 1 m) is unobserved.
@@ -44,8 +44,8 @@ struct DepthAlignment {
   /// corridor gives 5: nothing along its axis.
   Matrix6d information = Matrix6d::Zero();
   int rank = 0;
-  int points = 0;        ///< Depth points on a model face within max_residual_m at the end.
-  double rms_m = 0.0;    ///< Their point-to-plane residuals' root mean square.
+  int points = 0;      ///< Depth points on a model face within max_residual_m at the end.
+  double rms_m = 0.0;  ///< Their point-to-plane residuals' root mean square.
   double time_ms = 0.0;
 };
 

@@ -23,10 +23,10 @@ struct DepthNoiseModel {
 
 struct DepthCheckOptions {
   bool enabled = true;
-  int grid_step_px = 16;        ///< Rays on a grid this coarse: 1,200 at 640 x 480.
-  double agree_sigmas = 3.0;    ///< A ray agrees when |z_measured - z_model| <= this * Sigma(z).
-  int min_compared = 50;        ///< Fewer rays with both depths: no verdict.
-  double min_agreement = 0.6;   ///< Below this fraction of agreeing rays: a wrong pose.
+  int grid_step_px = 16;       ///< Rays on a grid this coarse: 1,200 at 640 x 480.
+  double agree_sigmas = 3.0;   ///< A ray agrees when |z_measured - z_model| <= this * Sigma(z).
+  int min_compared = 50;       ///< Fewer rays with both depths: no verdict.
+  double min_agreement = 0.6;  ///< Below this fraction of agreeing rays: a wrong pose.
   /// Without a prediction to start from (the tracker alone), a pose that the depth, aligned to
   /// the model from it, moves farther than this is a wrong pose too: sharper than the agreement,
   /// which a pose 10-30 cm off can still pass with 0.65-0.85 (measured). With a prediction the
@@ -41,7 +41,7 @@ struct DepthAgreement {
   int rays = 0;      ///< Cast.
   int compared = 0;  ///< With a measured depth and a model face hit.
   int agree = 0;
-  int nearer = 0;   ///< Measured nearer than the model: something not in the model, or a wrong pose.
+  int nearer = 0;  ///< Measured nearer than the model: something not in the model, or a wrong pose.
   int farther = 0;  ///< Measured beyond the model: seeing through a modelled wall, a wrong pose.
   double time_ms = 0.0;
 

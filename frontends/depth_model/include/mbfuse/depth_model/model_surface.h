@@ -26,7 +26,8 @@ class ModelSurface {
   const TriangleIndex& index() const { return *index_; }
   /// The model face a triangle of index().mesh() belongs to.
   int FaceOf(int triangle) const { return face_of_triangle_[static_cast<size_t>(triangle)]; }
-  /// Unit normal n and offset d of face i's plane: n . x = d for x on it (n as PolygonModel::Normal).
+  /// Unit normal n and offset d of face i's plane: n . x = d for x on it (n as
+  /// PolygonModel::Normal).
   const Eigen::Vector3d& FaceNormal(int face) const { return normals_[static_cast<size_t>(face)]; }
   double FaceOffset(int face) const { return offsets_[static_cast<size_t>(face)]; }
 

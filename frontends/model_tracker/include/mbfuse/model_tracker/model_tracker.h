@@ -112,10 +112,10 @@ enum class TrackStatus {
   kTooFewFeatures,
   kProjectionError,  ///< Edges do not fit the image well enough.
   kJump,
-  kDegenerate,  ///< The visible model does not pin the pose down (see max_sigma_*).
+  kDegenerate,     ///< The visible model does not pin the pose down (see max_sigma_*).
   kDepthMismatch,  ///< The measured depth disagrees with the model's at the tracked pose.
   kStaleStart,     ///< No hint, and the last valid pose is too old to start from (see above).
-  kBadInput,    ///< Frame of the wrong size or type.
+  kBadInput,       ///< Frame of the wrong size or type.
 };
 const char* ToString(TrackStatus status);
 

@@ -59,7 +59,7 @@ struct PipelineFrame {
   std::optional<Verdict> verdict;  ///< The fuser's verdict on the tracker's pose.
   int loop_closures_accepted = 0;
   bool motion_prior = false;  ///< The motion prior carried the estimate to this frame.
-  std::optional<DepthAlignment> alignment;    ///< When the depth was aligned to the model.
+  std::optional<DepthAlignment> alignment;   ///< When the depth was aligned to the model.
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
 
@@ -113,7 +113,7 @@ class Pipeline {
   int motion_priors_ = 0;
   MotionPrior motion_prior_;
   std::unique_ptr<ModelSurface> surface_;  // For the depth alignment (.cao models).
-  std::vector<PoseEstimate> model_only_;  // "model" mode's trajectory.
+  std::vector<PoseEstimate> model_only_;   // "model" mode's trajectory.
 };
 
 }  // namespace mbfuse

@@ -35,10 +35,10 @@ struct RunOutput {
 };
 
 /// Runs the pipeline over a sequence (any kind OpenSequence reads: a TUM folder such as
-/// mbfuse_gen's output, ViSP's Castle-simu, an .oni recording, a live OpenNI2 device). Throws std::runtime_error with one clear message when the sequence, its
-/// model or its initialisation files are unusable (clicks that no pose fits included, before the
-/// first frame); single bad frames are skipped and counted.
-/// `progress(done, total)` is called after every frame.
+/// mbfuse_gen's output, ViSP's Castle-simu, an .oni recording, a live OpenNI2 device). Throws
+/// std::runtime_error with one clear message when the sequence, its model or its initialisation
+/// files are unusable (clicks that no pose fits included, before the first frame); single bad
+/// frames are skipped and counted. `progress(done, total)` is called after every frame.
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress = {});

@@ -15,9 +15,9 @@
 
 namespace mbfuse {
 
-/// Kinect-like depth errors (docs/model_tracker.md, "Depth check"): axial Gaussian noise growing with z^2
-/// (Khoshelham & Elberink 2012), quantisation in the disparity domain, no depth outside the range,
-/// at grazing angles and on the far side of depth discontinuities.
+/// Kinect-like depth errors (docs/model_tracker.md, "Depth check"): axial Gaussian noise growing
+/// with z^2 (Khoshelham & Elberink 2012), quantisation in the disparity domain, no depth outside
+/// the range, at grazing angles and on the far side of depth discontinuities.
 struct DepthNoiseOptions {
   double axial_sigma_coefficient = 1.425e-3;  ///< sigma_z = c z^2 (metres).
   /// Disparity quantisation: z = k / round(k / z) with k = subpixel_steps * f * baseline.
