@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/depth_model/depth_alignment.h"
 
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
+
+#include "mbfuse/evaluation/stopwatch.h"
 
 namespace mbfuse {
 namespace {
@@ -49,9 +50,8 @@ Normal Linearize(const ModelSurface& surface,
       if (!(std::abs(r) <= max_residual_m))
         continue;
       const double along_normal = std::abs(n.dot(directions.col(k)));
-      const double sensor =
-          std::max(o.noise.min_sigma_m, o.noise.axial_coefficient * point.z * point.z);
-      const double sigma = std::max(o.noise.min_sigma_m, sensor * along_normal);
+      const double sigma =
+          std::max(o.noise.min_sigma_m, o.noise.SensorSigma(point.z) * along_normal);
       const double whitened = std::abs(r) / sigma;
       const double huber = whitened <= o.huber_sigmas ? 1.0 : o.huber_sigmas / whitened;
       const double w = huber / (sigma * sigma);
@@ -97,7 +97,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                                  const Pose3& T_M_C_predicted,
                                  const DepthAlignmentOptions& options,
                                  double search_m) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch timer;
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
     throw std::invalid_argument(
         "AlignDepthToModel: the depth image is not CV_32FC1 of the camera's size");
@@ -106,8 +106,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   auto finish = [&](const std::string& why) {
     out.why = why;
     out.ok = why.empty();
-    out.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out.time_ms = timer.ElapsedMs();
     return out;
   };
   std::vector<DepthPoint> points;
@@ -125,11 +124,10 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   if (static_cast<int>(points.size()) < options.min_points)
     return finish("too few depth pixels (" + std::to_string(points.size()) + ")");
   Pose3 T = T_M_C_predicted;
+  // Coarse to fine: the first steps take points as far from their face as the prediction may be
+  // off, so that a prediction some decimetres or degrees off still finds its walls.
+  const double search = std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    // Coarse to fine: the first steps take points as far from their face as the prediction may
-    // be off, so that a prediction some decimetres or degrees off still finds its walls.
-    const double search =
-        std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
     const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
     const Normal normal = Linearize(surface, points, T, options, gate);
     if (normal.points < options.min_points)

@@ -2,14 +2,19 @@
 #include "mbfuse/depth_model/depth_check.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
+#include "mbfuse/evaluation/stopwatch.h"
+
 namespace mbfuse {
 
+double DepthNoiseModel::SensorSigma(double z_m) const {
+  return std::max(min_sigma_m, axial_coefficient * z_m * z_m);
+}
+
 double DepthNoiseModel::Sigma(double z_m) const {
-  const double sensor = std::max(min_sigma_m, axial_coefficient * z_m * z_m);
+  const double sensor = SensorSigma(z_m);
   return std::sqrt(sensor * sensor + model_tolerance_m * model_tolerance_m);
 }
 
@@ -18,7 +23,7 @@ DepthAgreement CheckDepth(const ModelSurface& surface,
                           const PinholeCamera& camera,
                           const Pose3& T_M_C,
                           const DepthCheckOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch timer;
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
     throw std::invalid_argument("CheckDepth: the depth image is not CV_32FC1 of the camera's size");
   DepthAgreement out;
@@ -60,8 +65,7 @@ DepthAgreement CheckDepth(const ModelSurface& surface,
     }
   }
   flush();
-  out.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  out.time_ms = timer.ElapsedMs();
   return out;
 }
 

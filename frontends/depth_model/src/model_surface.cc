@@ -2,7 +2,6 @@
 #include "mbfuse/depth_model/model_surface.h"
 
 #include <cmath>
-#include <list>
 #include <stdexcept>
 
 namespace mbfuse {

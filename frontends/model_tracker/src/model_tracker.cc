@@ -361,6 +361,8 @@ std::vector<std::array<Eigen::Vector2d, 2>> ModelTracker::ProjectedModel(const P
 
 std::vector<Eigen::Vector2d> ModelTracker::MovingEdgeSites() const { return impl_->Sites(); }
 
+const ModelSurface* ModelTracker::surface() const { return impl_->surface.get(); }
+
 TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C) {
   Impl& s = *impl_;
   const ModelTrackerOptions& o = s.options;

@@ -7,7 +7,6 @@
 #include <Eigen/Eigenvalues>
 
 #include "mbfuse/evaluation/stopwatch.h"
-#include "mbfuse/model/polygon_model.h"
 
 namespace mbfuse {
 Pipeline::Pipeline(const std::string& model_path,
@@ -29,15 +28,19 @@ Pipeline::Pipeline(const std::string& model_path,
       !std::isfinite(options.absolute_covariance_scale))
     throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
-  if (fuser_ && options.depth_alignment.enabled && IsCaoFile(model_path))
-    surface_ = std::make_unique<ModelSurface>(ReadCao(model_path));
+  if (fuser_ && options.depth_alignment.enabled)
+    surface_ = tracker_->surface();  // The tracker's: the model is read and indexed once.
+}
+
+bool PipelineFrame::TrackerHeld() const {
+  return track.valid() &&
+         (!verdict || *verdict == Verdict::kAccepted || *verdict == Verdict::kInitialized);
 }
 
 const char* PipelineFrame::HeldBy() const {
   if (!estimate)
     return "none";
-  if (track.valid() &&
-      (!verdict || *verdict == Verdict::kAccepted || *verdict == Verdict::kInitialized))
+  if (TrackerHeld())
     return "tracker";
   if (alignment_verdict && *alignment_verdict == Verdict::kAccepted)
     return "depth";
@@ -170,10 +173,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     }
   }
   // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
-  const bool tracker_held =
-      out.track.valid() && out.verdict &&
-      (*out.verdict == Verdict::kAccepted || *out.verdict == Verdict::kInitialized);
-  if (fuser_ && (!tracker_held || options_.depth_alignment_with_tracker))
+  if (fuser_ && (!out.TrackerHeld() || options_.depth_alignment_with_tracker))
     AlignDepth(frame, &out);
   // 4. The estimate at this frame.
   if (fuser_) {

@@ -17,6 +17,8 @@ struct DepthNoiseModel {
   double min_sigma_m = 0.002;
   double model_tolerance_m = 0.02;  ///< Walls a little off the model, furniture-free models.
 
+  /// The sensor's own standard deviation along its ray at depth z.
+  double SensorSigma(double z_m) const;
   /// The standard deviation that a measured depth z may differ from the model's, sensor and model.
   double Sigma(double z_m) const;
 };

@@ -178,6 +178,8 @@ class ModelTracker {
   std::vector<std::array<Eigen::Vector2d, 2>> ProjectedModel(const Pose3& T_M_C) const;
   /// Pixels of the moving-edge sites ViSP sampled in the last Track() (for tests and overlays).
   std::vector<Eigen::Vector2d> MovingEdgeSites() const;
+  /// The model's faces for ray casts (the depth check's), or nullptr for a .wrl model.
+  const ModelSurface* surface() const;
 
  private:
   struct Impl;

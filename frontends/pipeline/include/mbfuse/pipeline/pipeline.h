@@ -63,6 +63,8 @@ struct PipelineFrame {
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
 
+  /// Whether the tracker's pose was fused (or taken, in model mode) this frame.
+  bool TrackerHeld() const;
   /// Which measurement held this frame's estimate: "tracker", "depth", "odometry",
   /// "motion_prior" or "none".
   const char* HeldBy() const;
@@ -112,7 +114,7 @@ class Pipeline {
   int frames_ = 0;
   int motion_priors_ = 0;
   MotionPrior motion_prior_;
-  std::unique_ptr<ModelSurface> surface_;  // For the depth alignment (.cao models).
+  const ModelSurface* surface_ = nullptr;  // The tracker's, for the depth alignment (.cao models).
   std::vector<PoseEstimate> model_only_;   // "model" mode's trajectory.
 };
 
