@@ -4,6 +4,7 @@ mbfuse_add_library(estimator
   src/fuser_base.cc
   src/fuser_factory.cc
   src/linearization.cc
+  src/model_only_fuser.cc
   src/options.cc
   src/sliding_window_smoother.cc
   src/types.cc

@@ -31,7 +31,8 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/filter_fuser_test.cc
   estimator/gate_closed_form_test.cc
   estimator/loop_closure_test.cc
-  estimator/partial_absolute_test.cc)
+  estimator/partial_absolute_test.cc
+  estimator/model_only_fuser_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::simulation)
 
 # Monte Carlo tests: seconds each, labelled slow; CI runs them too.
@@ -53,7 +54,8 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/pipeline_config_test.cc
     frontends/tin_to_polygon_test.cc
     frontends/model_projection_test.cc
-    frontends/motion_prior_test.cc)
+    frontends/motion_prior_test.cc
+    frontends/model_files_test.cc)
   target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::pipeline
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -40,7 +40,7 @@ std::vector<std::string> Split(const std::string& list) {
 // Parses a comma-separated list with `parse`; prints one clear line and returns nullopt on an
 // unknown name.
 template <typename Parse>
-auto ParseList(const std::string& list, Parse parse, const char* what, const char* expected)
+auto ParseList(const std::string& list, Parse parse, const char* what, const std::string& expected)
     -> std::optional<std::vector<typename decltype(parse(std::string_view()))::value_type>> {
   std::vector<typename decltype(parse(std::string_view()))::value_type> items;
   for (const std::string& name : Split(list)) {
@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       "model-based poses (5 Hz, with dropouts and outliers) and prints ATE (model frame, no "
       "alignment), RPE, largest jump, NEES and per-update time per mode."};
   std::string scenarios = "hallway,door_sweep";
-  std::string modes_list = "odometry,reset,reset_gated,ekf,smoothing,batch";
+  std::string modes_list = mbfuse::FusionModeNames(",");
   int seeds = 10;
   uint32_t first_seed = 1;
   std::string json_path;
@@ -137,8 +137,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  const auto parsed_modes = ParseList(
-      modes_list, mbfuse::ParseFusionMode, "mode", "odometry, reset, ekf, smoothing, batch");
+  const auto parsed_modes =
+      ParseList(modes_list, mbfuse::ParseFusionMode, "mode", mbfuse::FusionModeNames());
   const auto parsed_scenarios = ParseList(
       scenarios, mbfuse::ParseSimScenario, "scenario", "hallway, door_sweep, long, chain");
   if (!parsed_modes || !parsed_scenarios) {

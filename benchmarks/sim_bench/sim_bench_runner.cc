@@ -28,11 +28,11 @@ ModeRun RunMode(FusionMode mode,
     run.update_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
             .count());
-    if (event.kind == SimEvent::Kind::kOdometry) {
-      if (const auto latest = fuser->Latest()) {
-        run.online.push_back(Stamped(*latest));
-      }
-    }
+    // The online estimate whenever it reaches a new stamp: after each odometry, or, in model
+    // mode (no motion model), after each absolute pose.
+    const auto latest = fuser->Latest();
+    if (latest && (run.online.empty() || latest->t_ns > run.online.back().t_ns))
+      run.online.push_back(Stamped(*latest));
   }
   for (const PoseEstimate& estimate : fuser->Trajectory()) {
     run.trajectory.push_back(Stamped(estimate));

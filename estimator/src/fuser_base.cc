@@ -199,19 +199,11 @@ bool FuserBase::PassesGate(double mahalanobis_sq, int dof) {
 PoseEstimate FuserBase::MakeEstimate(int64_t t_ns,
                                      const Pose3& T_M_C,
                                      const Matrix6d& covariance) const {
-  PoseEstimate estimate;
-  estimate.t_ns = t_ns;
-  estimate.T_M_C = T_M_C;
-  estimate.covariance = covariance;
-  const Pose3 T_C_B = options_.T_B_C.Inverse();
-  estimate.T_M_B = T_M_C * T_C_B;
-  const Matrix6d J = ComposeJacobianLeft(T_M_C, T_C_B);
-  estimate.covariance_body = J * covariance * J.transpose();
   const auto timeout_ns = static_cast<int64_t>(options_.fused_timeout_s * kNsPerS);
-  estimate.status = last_accepted_t_ns_ && t_ns - *last_accepted_t_ns_ <= timeout_ns
-                        ? EstimateStatus::kFused
-                        : EstimateStatus::kDeadReckoning;
-  return estimate;
+  const EstimateStatus status = last_accepted_t_ns_ && t_ns - *last_accepted_t_ns_ <= timeout_ns
+                                    ? EstimateStatus::kFused
+                                    : EstimateStatus::kDeadReckoning;
+  return EstimateWithBody(t_ns, T_M_C, covariance, options_.T_B_C, status);
 }
 
 }  // namespace mbfuse

@@ -3,12 +3,15 @@
 
 #include "mbfuse/estimator/filter_fuser.h"
 #include "mbfuse/estimator/fuser.h"
+#include "mbfuse/estimator/model_only_fuser.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
 
 namespace mbfuse {
 
 const char* ToString(FusionMode mode) {
   switch (mode) {
+    case FusionMode::kModel:
+      return "model";
     case FusionMode::kOdometry:
       return "odometry";
     case FusionMode::kReset:
@@ -26,7 +29,8 @@ const char* ToString(FusionMode mode) {
 }
 
 const std::vector<FusionMode>& AllFusionModes() {
-  static const std::vector<FusionMode> kModes = {FusionMode::kOdometry,
+  static const std::vector<FusionMode> kModes = {FusionMode::kModel,
+                                                 FusionMode::kOdometry,
                                                  FusionMode::kReset,
                                                  FusionMode::kResetGated,
                                                  FusionMode::kEkf,
@@ -35,13 +39,15 @@ const std::vector<FusionMode>& AllFusionModes() {
   return kModes;
 }
 
-std::string FusionModeNames() {
+std::string FusionModeNames(const std::string& separator) {
   std::string names;
   for (const FusionMode mode : AllFusionModes()) {
-    names += (names.empty() ? "" : ", ") + std::string(ToString(mode));
+    names += (names.empty() ? "" : separator) + std::string(ToString(mode));
   }
   return names;
 }
+
+bool UsesOdometry(FusionMode mode) { return mode != FusionMode::kModel; }
 
 std::optional<FusionMode> ParseFusionMode(std::string_view name) {
   for (const FusionMode mode : AllFusionModes()) {
@@ -56,6 +62,8 @@ std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
                                  const FuserOptions& options,
                                  const SmootherOptions& smoother) {
   switch (mode) {
+    case FusionMode::kModel:
+      return std::make_unique<ModelOnlyFuser>(options);
     case FusionMode::kOdometry:
       return std::make_unique<FilterFuser>(FilterFuser::Update::kNone, options);
     case FusionMode::kReset:

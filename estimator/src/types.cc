@@ -23,4 +23,21 @@ const char* ToString(Verdict verdict) {
   return "unknown";
 }
 
+PoseEstimate EstimateWithBody(int64_t t_ns,
+                              const Pose3& T_M_C,
+                              const Matrix6d& covariance,
+                              const Pose3& T_B_C,
+                              EstimateStatus status) {
+  PoseEstimate estimate;
+  estimate.t_ns = t_ns;
+  estimate.T_M_C = T_M_C;
+  estimate.covariance = covariance;
+  const Pose3 T_C_B = T_B_C.Inverse();
+  estimate.T_M_B = T_M_C * T_C_B;
+  const Matrix6d J = ComposeJacobianLeft(T_M_C, T_C_B);
+  estimate.covariance_body = J * covariance * J.transpose();
+  estimate.status = status;
+  return estimate;
+}
+
 }  // namespace mbfuse

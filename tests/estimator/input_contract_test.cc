@@ -109,16 +109,14 @@ TEST_P(InputContract, AcceptsValidInputAfterRejections) {
   bad.covariance(0, 0) = -1.0;
   EXPECT_THROW(fuser_->AddOdometry(bad), std::invalid_argument);
   fuser_->AddOdometry(NextOdometry());
-  EXPECT_EQ(fuser_->Latest()->t_ns, NextOdometry().t_to_ns);
+  // Model mode has no motion model: its estimate stays at the last absolute pose.
+  EXPECT_EQ(fuser_->Latest()->t_ns,
+            GetParam() == FusionMode::kModel ? before_.back().t_ns : NextOdometry().t_to_ns);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModes,
                          InputContract,
-                         ::testing::Values(FusionMode::kOdometry,
-                                           FusionMode::kReset,
-                                           FusionMode::kEkf,
-                                           FusionMode::kSmoothing,
-                                           FusionMode::kBatch),
+                         ::testing::ValuesIn(AllFusionModes()),
                          [](const auto& param_info) {
                            return std::string(ToString(param_info.param));
                          });

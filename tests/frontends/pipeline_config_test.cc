@@ -9,7 +9,7 @@ namespace {
 
 TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
   RunOptions options;
-  options.pipeline.mode = "reset";  // Changed, so the file must set it back.
+  options.pipeline.mode = FusionMode::kReset;  // Changed, so the file must set it back.
   options.pipeline.smoother.window_size = 3;
   ReadPipelineConfig(MBFUSE_SOURCE_DIR "/config/pipeline.yaml", &options);
   const PipelineOptions defaults;
@@ -46,7 +46,7 @@ TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
   RunOptions options;
   testing::WriteText(dir / "a.yaml", "mode: \"ekf\"\nsmoother:\n  window_size: 30\n");
   ReadPipelineConfig(dir / "a.yaml", &options);
-  EXPECT_EQ(options.pipeline.mode, "ekf");
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
   EXPECT_EQ(options.pipeline.smoother.window_size, 30);
   testing::WriteText(dir / "b.yaml", "tracker:\n  max_jump: 0.1\n");
   MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "b.yaml", &options),
@@ -59,6 +59,12 @@ TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
                            "c.yaml",
                            "smoother.window_size",
                            "integer");
+  testing::WriteText(dir / "m.yaml", "mode: \"kalman\"\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "m.yaml", &options),
+                           std::runtime_error,
+                           "m.yaml",
+                           "mode",
+                           "smoothing");
   testing::WriteText(dir / "d.yaml", "init: \"clicks\"\n");
   MBFUSE_EXPECT_THROW_WITH(
       ReadPipelineConfig(dir / "d.yaml", &options), std::runtime_error, "d.yaml", "clicks");
@@ -70,14 +76,14 @@ TEST(PipelineConfigTest, TheCommandLineWinsWhereItWasGiven) {
   testing::TempDir dir;
   testing::WriteText(dir / "e.yaml", "mode: \"ekf\"\ntracker_every_n_frames: 5\n");
   RunOptions options;
-  options.pipeline.mode = "reset";  // As if given on the command line.
+  options.pipeline.mode = FusionMode::kReset;  // As if given on the command line.
   MergePipelineConfig(dir / "e.yaml", {/*mode=*/true, false, false}, &options);
-  EXPECT_EQ(options.pipeline.mode, "reset");
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kReset);
   EXPECT_EQ(options.pipeline.tracker_every_n_frames, 5);
   MergePipelineConfig(dir / "e.yaml", {}, &options);
-  EXPECT_EQ(options.pipeline.mode, "ekf");
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
   MergePipelineConfig("", {}, &options);  // No file: nothing changes.
-  EXPECT_EQ(options.pipeline.mode, "ekf");
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
 }
 
 }  // namespace

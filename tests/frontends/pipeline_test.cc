@@ -37,14 +37,14 @@ class PipelineTest : public ::testing::Test {
 std::string* PipelineTest::folder_ = nullptr;
 
 TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
-  for (const char* mode : {"model", "odometry", "reset", "ekf", "smoothing", "batch"}) {
-    SCOPED_TRACE(mode);
+  for (const FusionMode mode : AllFusionModes()) {
+    SCOPED_TRACE(ToString(mode));
     RunOptions options;
     options.pipeline.mode = mode;
     const RunOutput run = RunSequence(*folder_, options);
     const auto& m = run.report["metrics"];
     EXPECT_EQ(run.report["frames"].get<int>(), 45);
-    EXPECT_EQ(run.report["mode"].get<std::string>(), mode);
+    EXPECT_EQ(run.report["mode"].get<std::string>(), ToString(mode));
     for (const char* key : {"ate_rmse_m",
                             "ate_max_m",
                             "rpe_trans_rmse_m",
@@ -58,7 +58,7 @@ TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
       EXPECT_TRUE(run.report["timing_ms"][stage].contains("p95")) << stage;
     }
     EXPECT_GT(run.report["peak_rss_mb"].get<double>(), 0.0);
-    if (mode != std::string("model")) {
+    if (mode != FusionMode::kModel) {
       EXPECT_EQ(m["availability"].get<double>(), 1.0);
       EXPECT_LT(m["ate_rmse_m"].get<double>(), 0.05);  // Initialised from the clicked door.
     }
@@ -67,9 +67,9 @@ TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
 
 TEST_F(PipelineTest, SmoothingBeatsResetOnTheSameFrames) {
   RunOptions options;
-  options.pipeline.mode = "reset";
+  options.pipeline.mode = FusionMode::kReset;
   const double reset = RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
-  options.pipeline.mode = "smoothing";
+  options.pipeline.mode = FusionMode::kSmoothing;
   const double smoothing =
       RunSequence(*folder_, options).report["metrics"]["ate_rmse_m"].get<double>();
   EXPECT_LT(smoothing, reset);
@@ -102,8 +102,6 @@ TEST_F(PipelineTest, BadInputGivesOneClearErrorOrASkippedFrame) {
   testing::WriteText(empty + "/rgb.txt", "# nothing\n");
   testing::WriteText(empty + "/depth.txt", "# nothing\n");
   MBFUSE_EXPECT_THROW_WITH(RunSequence(empty, options), std::runtime_error, "empty");
-  options.pipeline.mode = "kalman";
-  MBFUSE_EXPECT_THROW_WITH(RunSequence(*folder_, options), std::invalid_argument, "kalman");
 }
 
 // Tried as a new user would: clicks that no pose fits (listed in another order than door.init's
@@ -136,8 +134,8 @@ TEST_F(PipelineTest, ARunWithoutAPoseReportsAFailureAndNoAte) {
   // Black colour images: the tracker finds no edge, odometry no feature.
   for (const auto& e : std::filesystem::directory_iterator(copy + "/rgb"))
     cv::imwrite(e.path().string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0)));
-  for (const char* mode : {"model", "smoothing"}) {
-    SCOPED_TRACE(mode);
+  for (const FusionMode mode : {FusionMode::kModel, FusionMode::kSmoothing}) {
+    SCOPED_TRACE(ToString(mode));
     RunOptions options;
     options.pipeline.mode = mode;
     const RunOutput run = RunSequence(copy, options);

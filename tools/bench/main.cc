@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -36,14 +37,15 @@ std::vector<std::string> Split(const std::string& list) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> sequences;
-  std::string modes = "model,odometry,reset,reset_gated,ekf,smoothing,batch", out, init = "points";
+  std::string modes = mbfuse::FusionModeNames(","), out, init = "points";
   mbfuse::RunOptions options;
   std::string config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
   app.add_option(
          "--sequences", sequences, std::string("Sequences, each ") + mbfuse::SequenceKinds())
       ->required();
-  app.add_option("--modes", modes, "Comma-separated modes");
+  app.add_option("--modes", modes, "Comma-separated modes, of " + mbfuse::FusionModeNames())
+      ->capture_default_str();
   app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")
       ->required();
   app.add_option("--init", init, "points or groundtruth")
@@ -55,6 +57,18 @@ int main(int argc, char** argv) {
   app.add_option(
       "--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
   CLI11_PARSE(app, argc, argv);
+  std::vector<mbfuse::FusionMode> parsed_modes;
+  for (const std::string& name : Split(modes)) {
+    const std::optional<mbfuse::FusionMode> mode = mbfuse::ParseFusionMode(name);
+    if (!mode) {
+      std::fprintf(stderr,
+                   "mbfuse_bench: unknown mode '%s' (%s)\n",
+                   name.c_str(),
+                   mbfuse::FusionModeNames().c_str());
+      return 2;
+    }
+    parsed_modes.push_back(*mode);
+  }
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
   try {
@@ -72,8 +86,9 @@ int main(int argc, char** argv) {
       std::vector<mbfuse::ViewerTrajectory> viewed;
       nlohmann::json sequence_results = nlohmann::json::array();
       std::string name;
-      for (const std::string& mode : Split(modes)) {
-        options.pipeline.mode = mode;
+      for (const mbfuse::FusionMode parsed_mode : parsed_modes) {
+        options.pipeline.mode = parsed_mode;
+        const std::string mode = mbfuse::ToString(parsed_mode);
         std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
         const mbfuse::RunOutput run =
             mbfuse::RunSequence(sequence, options, [&](int done, int total) {

@@ -31,15 +31,15 @@ int main(int argc, char** argv) {
       "Run odometry + ViSP model tracker + fusion on an RGB-D sequence and its building model."};
   app.add_option("--sequence", sequence, std::string("The sequence: ") + mbfuse::SequenceKinds())
       ->required();
-  std::vector<std::string> mode_names = {"model"};
-  for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes()) {
-    mode_names.emplace_back(mbfuse::ToString(mode));
-  }
+  std::map<std::string, mbfuse::FusionMode> modes_by_name;
+  for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes())
+    modes_by_name[mbfuse::ToString(mode)] = mode;
   app.add_option("--mode",
                  options.pipeline.mode,
-                 "model (the tracker alone), " + mbfuse::FusionModeNames() +
-                     " (reset: the paper, ungated; reset_gated: behind the chi-squared gate)")
-      ->check(CLI::IsMember(mode_names));
+                 mbfuse::FusionModeNames() +
+                     " (model: the tracker alone; reset: the paper, ungated; reset_gated: behind "
+                     "the chi-squared gate)")
+      ->transform(CLI::CheckedTransformer(modes_by_name));
   app.add_option("--out",
                  out,
                  "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
         }
       }
       const std::string label =
-          options.pipeline.mode +
+          std::string(mbfuse::ToString(options.pipeline.mode)) +
           (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
           (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "") +
           (f.alignment ? "  depth rank " + std::to_string(f.alignment->rank) : "");
@@ -209,7 +209,8 @@ int main(int argc, char** argv) {
     std::ofstream(out + "/report.json") << result.report.dump(2) << '\n';
     // The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
     mbfuse::ViewerData page;
-    page.title = result.report["sequence"].get<std::string>() + ": " + options.pipeline.mode;
+    page.title = result.report["sequence"].get<std::string>() + ": " +
+                 mbfuse::ToString(options.pipeline.mode);
     page.model_edges = model.EdgeSegments();
     page.mesh_path = sequence + "/model/building.ply";
     if (map)
@@ -218,7 +219,7 @@ int main(int argc, char** argv) {
     if (!truth.empty())
       page.trajectories.push_back({"ground truth", truth, {}});
     page.trajectories.push_back(
-        {options.pipeline.mode, result.trajectory, result.tracker_valid_ns});
+        {mbfuse::ToString(options.pipeline.mode), result.trajectory, result.tracker_valid_ns});
     page.overlays = overlays;
     page.results_markdown = mbfuse::ResultsTable(nlohmann::json::array({result.report}));
     page.camera = camera;
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
     const auto& m = result.report["metrics"];
     std::printf("%s %s: %d frames, availability %.3f",
                 result.report["sequence"].get<std::string>().c_str(),
-                options.pipeline.mode.c_str(),
+                mbfuse::ToString(options.pipeline.mode),
                 result.report["frames"].get<int>(),
                 m["availability"].get<double>());
     if (m.contains("ate_rmse_m"))

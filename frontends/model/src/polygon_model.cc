@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <set>
@@ -161,7 +162,21 @@ void WriteCao(const std::string& path, const PolygonModel& model) {
     throw std::runtime_error("error while writing " + path);
 }
 
-PolygonModel ReadCao(const std::string& path) {
+namespace {
+
+// `including`: the files whose load(...) lines led here, outermost first. A file that loads
+// itself, directly or through others, would recurse until the stack overflows.
+PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::string>* including) {
+  constexpr size_t kMaxLoadDepth = 32;
+  const std::string canonical = std::filesystem::weakly_canonical(path).string();
+  if (std::find(including->begin(), including->end(), canonical) != including->end()) {
+    throw std::runtime_error(including->back() + ": load(\"" + path +
+                             "\") closes a cycle of sub-models");
+  }
+  if (including->size() >= kMaxLoadDepth) {
+    throw std::runtime_error(including->back() + ": sub-models nested deeper than " +
+                             std::to_string(kMaxLoadDepth));
+  }
   CommentedLineReader reader(path);
   {
     std::istringstream words = reader.NextOrThrow("the V1 header");
@@ -183,7 +198,13 @@ PolygonModel ReadCao(const std::string& path) {
     const std::string part = line.substr(open + 1, close - open - 1);
     const size_t slash = path.find_last_of('/');
     const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-    AppendModel(ReadCao(folder + part), &model);
+    including->push_back(canonical);
+    try {
+      AppendModel(ReadCaoIncludedFrom(folder + part, including), &model);
+    } catch (const std::runtime_error& e) {
+      throw reader.Error(std::string("in ") + line + ": " + e.what());
+    }
+    including->pop_back();
     words = reader.NextOrThrow("the point count");
   }
   PolygonModel own;
@@ -278,6 +299,13 @@ PolygonModel ReadCao(const std::string& path) {
     throw std::runtime_error(e.what());
   }
   return model;
+}
+
+}  // namespace
+
+PolygonModel ReadCao(const std::string& path) {
+  std::vector<std::string> including;
+  return ReadCaoIncludedFrom(path, &including);
 }
 
 void WriteVispInitFile(const std::string& path, const std::vector<Eigen::Vector3d>& points) {

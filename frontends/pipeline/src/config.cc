@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -43,6 +44,16 @@ Setter Text(std::string* target) {
   };
 }
 
+Setter Mode(FusionMode* target) {
+  return [target](const cv::FileNode& n) {
+    const std::optional<FusionMode> mode =
+        n.isString() ? ParseFusionMode(static_cast<std::string>(n)) : std::nullopt;
+    if (!mode)
+      throw std::invalid_argument("expected one of " + FusionModeNames());
+    *target = *mode;
+  };
+}
+
 }  // namespace
 
 void ReadPipelineConfig(const std::string& path, RunOptions* options) {
@@ -51,7 +62,7 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
   std::string init;
   const std::map<std::string, std::map<std::string, Setter>> sections = {
       {"",
-       {{"mode", Text(&p.mode)},
+       {{"mode", Mode(&p.mode)},
         {"init", Text(&init)},
         {"tracker_every_n_frames", Integer(&p.tracker_every_n_frames)},
         {"motion_prior_sigma_m_per_s", Number(&p.motion_prior.sigma_m_per_s)},

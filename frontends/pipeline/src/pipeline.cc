@@ -13,22 +13,16 @@ Pipeline::Pipeline(const std::string& model_path,
                    const PinholeCamera& camera,
                    const PipelineOptions& options)
     : options_(options), camera_(camera), motion_prior_(options.motion_prior) {
-  if (options.mode != "model") {
-    const std::optional<FusionMode> mode = ParseFusionMode(options.mode);
-    if (!mode) {
-      throw std::invalid_argument("unknown mode '" + options.mode + "' (model, " +
-                                  FusionModeNames() + ")");
-    }
-    fuser_ = MakeFuser(*mode, options.fuser, options.smoother);
+  fuser_ = MakeFuser(options.mode, options.fuser, options.smoother);
+  if (UsesOdometry(options.mode))
     odometry_ = MakeFeatureOdometry(camera, options.odometry);
-  }
   if (options.tracker_every_n_frames < 1)
     throw std::invalid_argument("tracker_every_n_frames must be >= 1");
   if (!(options.absolute_covariance_scale >= 1.0) ||
       !std::isfinite(options.absolute_covariance_scale))
     throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
-  if (fuser_ && options.depth_alignment.enabled)
+  if (UsesOdometry(options.mode) && options.depth_alignment.enabled)
     surface_ = tracker_->surface();  // The tracker's: the model is read and indexed once.
 }
 
@@ -115,7 +109,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     return out;
   }
   // 1. Odometry (the fuser buffers it until the first absolute pose initialises it).
-  if (fuser_) {
+  if (odometry_) {
     const Stopwatch odometry_time;
     const OdometryResult odometry = odometry_->Process(frame);
     out.odometry_ms = odometry_time.ElapsedMs();
@@ -139,62 +133,48 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     out.fuser_ms += fuse_time.ElapsedMs();
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
-  const bool odometry_only = options_.mode == "odometry" && fuser_ && fuser_->Latest();
+  const bool odometry_only = options_.mode == FusionMode::kOdometry && fuser_->Latest();
   if (!odometry_only && index % options_.tracker_every_n_frames == 0) {
     std::optional<Pose3> hint;
-    if (fuser_) {
-      const std::optional<PoseEstimate> latest = fuser_->Latest();
-      if (latest && latest->t_ns == frame.t_ns)
-        hint = latest->T_M_C;
-    }
+    const std::optional<PoseEstimate> latest = fuser_->Latest();
+    if (latest && latest->t_ns == frame.t_ns)
+      hint = latest->T_M_C;
     out.track = tracker_->Track(frame, hint);
     out.tracked = true;
     out.tracker_ms = out.track.time_ms;
     if (out.track.valid()) {
-      if (fuser_) {
-        const Stopwatch absolute_time;
-        try {
-          AbsolutePose pose = *out.track.pose;
+      const Stopwatch absolute_time;
+      try {
+        AbsolutePose pose = *out.track.pose;
+        // The inflation makes up for the tracker's frame-to-frame correlation when fusing; the
+        // tracker alone reports its own covariance.
+        if (UsesOdometry(options_.mode))
           pose.covariance *= options_.absolute_covariance_scale;
-          out.verdict = fuser_->AddAbsolute(pose);
-        } catch (const std::invalid_argument& e) {
-          out.track.status = TrackStatus::kBadInput;
-          out.track.reason = std::string("fuser refused the pose: ") + e.what();
-        }
-        out.fuser_ms += absolute_time.ElapsedMs();
-      } else {
-        PoseEstimate estimate;
-        estimate.t_ns = frame.t_ns;
-        estimate.T_M_C = out.track.pose->T_M_C;
-        estimate.covariance = out.track.pose->covariance;
-        estimate.status = EstimateStatus::kFused;
-        model_only_.push_back(estimate);
+        out.verdict = fuser_->AddAbsolute(pose);
+      } catch (const std::invalid_argument& e) {
+        out.track.status = TrackStatus::kBadInput;
+        out.track.reason = std::string("fuser refused the pose: ") + e.what();
       }
+      out.fuser_ms += absolute_time.ElapsedMs();
     }
   }
   // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
-  if (fuser_ && (!out.TrackerHeld() || options_.depth_alignment_with_tracker))
+  if (!out.TrackerHeld() || options_.depth_alignment_with_tracker)
     AlignDepth(frame, &out);
   // 4. The estimate at this frame.
-  if (fuser_) {
-    const std::optional<PoseEstimate> latest = fuser_->Latest();
-    if (latest && latest->t_ns == frame.t_ns) {
-      out.estimate = latest;
-    }
+  const std::optional<PoseEstimate> latest = fuser_->Latest();
+  if (latest && latest->t_ns == frame.t_ns) {
+    out.estimate = latest;
     // The velocity comes from frames that odometry measured: through a gap it stays what it was
     // before (estimates carried by the prior itself would feed its own errors back into it).
-    if (latest && latest->t_ns == frame.t_ns && out.odometry_ok)
+    if (out.odometry_ok)
       motion_prior_.Observe(*latest);
-  } else if (!model_only_.empty() && model_only_.back().t_ns == frame.t_ns) {
-    out.estimate = model_only_.back();
   }
   return out;
 }
 
-std::vector<PoseEstimate> Pipeline::Trajectory() const {
-  return fuser_ ? fuser_->Trajectory() : model_only_;
-}
+std::vector<PoseEstimate> Pipeline::Trajectory() const { return fuser_->Trajectory(); }
 
-Diagnostics Pipeline::diagnostics() const { return fuser_ ? fuser_->diagnostics() : Diagnostics{}; }
+Diagnostics Pipeline::diagnostics() const { return fuser_->diagnostics(); }
 
 }  // namespace mbfuse

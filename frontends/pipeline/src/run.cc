@@ -177,7 +177,7 @@ RunOutput RunSequence(const std::string& folder,
       first_t = f.t_ns;
     last_t = f.t_ns;
     nlohmann::json row = {{"t", f.t_ns * 1e-9}, {"held_by", f.HeldBy()}};
-    if (options.pipeline.mode != "model")
+    if (UsesOdometry(options.pipeline.mode))
       row["odometry"] = f.odometry_ok ? "ok" : f.odometry_failure;
     ++held_by[f.HeldBy()];
     if (f.tracked) {
@@ -256,7 +256,7 @@ RunOutput RunSequence(const std::string& folder,
   out.report = {
       {"sequence", opened.name},
       {"source", opened.kind},
-      {"mode", options.pipeline.mode},
+      {"mode", ToString(options.pipeline.mode)},
       {"frames", frames},
       {"skipped_frames", skipped},
       {"skip_reasons", skip_reasons},

@@ -28,7 +28,8 @@ class Fuser {
  public:
   virtual ~Fuser() = default;
 
-  /// Adds a relative pose; the estimate at t_to_ns is available from Latest() on return.
+  /// Adds a relative pose; the estimate at t_to_ns is available from Latest() on return (in every
+  /// mode but kModel, which has no motion model).
   virtual void AddOdometry(const RelativePose& odometry) = 0;
   /// Adds an absolute pose; the first one initialises the estimator.
   virtual Verdict AddAbsolute(const AbsolutePose& measurement) = 0;
@@ -62,16 +63,21 @@ class Fuser {
   [[nodiscard]] virtual Diagnostics diagnostics() const = 0;
 };
 
-/// The fusion modes that need no images (docs/estimator.md).
+/// The fusion modes (docs/estimator.md); one list, used by every tool, config and report.
+///  - kModel is no fusion: the absolute poses alone (the model tracker's trajectory).
+///  - kOdometry is dead reckoning from the first absolute pose.
 ///  - kReset is the paper's hard reset: every absolute pose re-anchors the estimate, ungated.
 ///  - kResetGated is the same behind the chi-squared gate that ekf and smoothing use.
-enum class FusionMode { kOdometry, kReset, kResetGated, kEkf, kSmoothing, kBatch };
+enum class FusionMode { kModel, kOdometry, kReset, kResetGated, kEkf, kSmoothing, kBatch };
 
 const char* ToString(FusionMode mode);
 /// Every mode, in the order the tools list them.
 const std::vector<FusionMode>& AllFusionModes();
-/// Their names, comma-separated ("odometry, reset, reset_gated, ekf, smoothing, batch").
-std::string FusionModeNames();
+/// Their names joined by `separator` ("model, odometry, reset, reset_gated, ekf, smoothing,
+/// batch").
+std::string FusionModeNames(const std::string& separator = ", ");
+/// Whether the mode uses relative motion (all but kModel): callers skip computing it otherwise.
+bool UsesOdometry(FusionMode mode);
 /// Parses a name from FusionModeNames().
 std::optional<FusionMode> ParseFusionMode(std::string_view name);
 

@@ -66,6 +66,14 @@ enum class Verdict {
 
 const char* ToString(Verdict verdict);
 
+/// An estimate of the camera pose with the body pose and covariance derived from it
+/// (T_M_B = T_M_C * T_B_C^-1, its covariance moved through the composition's Jacobian).
+PoseEstimate EstimateWithBody(int64_t t_ns,
+                              const Pose3& T_M_C,
+                              const Matrix6d& covariance,
+                              const Pose3& T_B_C,
+                              EstimateStatus status);
+
 /// Counters and timings, for reports and tests.
 struct Diagnostics {
   int64_t odometry_received = 0;

@@ -22,8 +22,8 @@ enum class InitMode {
 };
 
 struct PipelineOptions {
-  /// "model" (tracker alone) or a name of FusionModeNames().
-  std::string mode = "smoothing";
+  /// kModel is the tracker alone (docs/estimator.md lists the modes).
+  FusionMode mode = FusionMode::kSmoothing;
   FuserOptions fuser;
   SmootherOptions smoother;
   OdometryOptions odometry;
@@ -92,7 +92,7 @@ class Pipeline {
   /// The best estimate of every frame that has one (smoothed where the mode smooths).
   std::vector<PoseEstimate> Trajectory() const;
   Diagnostics diagnostics() const;
-  const std::string& mode() const { return options_.mode; }
+  FusionMode mode() const { return options_.mode; }
   /// How many times the motion prior carried the estimate over a gap in odometry.
   int motion_priors() const { return motion_priors_; }
 
@@ -104,8 +104,8 @@ class Pipeline {
 
   PipelineOptions options_;
   PinholeCamera camera_;
-  std::unique_ptr<Fuser> fuser_;  // Null in "model" mode.
-  std::unique_ptr<RgbdOdometry> odometry_;
+  std::unique_ptr<Fuser> fuser_;
+  std::unique_ptr<RgbdOdometry> odometry_;  // Null where the mode uses no odometry (model).
   std::unique_ptr<ModelTracker> tracker_;
   InitMode init_mode_ = InitMode::kPoints;
   std::vector<Eigen::Vector3d> init_points_;
@@ -115,7 +115,6 @@ class Pipeline {
   int motion_priors_ = 0;
   MotionPrior motion_prior_;
   const ModelSurface* surface_ = nullptr;  // The tracker's, for the depth alignment (.cao models).
-  std::vector<PoseEstimate> model_only_;   // "model" mode's trajectory.
 };
 
 }  // namespace mbfuse
