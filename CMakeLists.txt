@@ -10,17 +10,20 @@ option(MBFUSE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_BUILD_BENCHMARKS "Build the benchmark executables" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_BUILD_TOOLS "Build the command-line tools (mbfuse_sim_bench)" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_WERROR "Treat warnings as errors" OFF)
+set(MBFUSE_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined (the asan-ubsan preset)")
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MbfuseHelpers)
+mbfuse_enable_sanitizers("${MBFUSE_SANITIZE}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 
 add_subdirectory(factors)
 add_subdirectory(estimator)
+add_subdirectory(common)
 add_subdirectory(evaluation)
 add_subdirectory(simulation)
 
@@ -47,6 +50,11 @@ endif()
 if(MBFUSE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+option(MBFUSE_BUILD_FUZZERS "Build the reader fuzz harnesses (replayers unless MBFUSE_FUZZ)" ${MBFUSE_BUILD_TESTS})
+if(MBFUSE_BUILD_FUZZERS AND MBFUSE_BUILD_FRONTENDS)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()
 
 # Package export: find_package(mbfuse) gives mbfuse::factors, mbfuse::estimator, mbfuse::simulation.

@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/mapping/cloud_to_mesh.h"
 
 int main() {

@@ -14,7 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
+#include "mbfuse/evaluation/alignment.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/io/visp_castle_sequence.h"
@@ -105,19 +106,17 @@ int main(int argc, char** argv) {
       err_r += e.rotation().angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / M_PI;
       dist += gt.translation().norm();
     }
-    // ATE after SE(3) alignment (Horn/Umeyama, no scale) of positions.
-    Eigen::Matrix3Xd est(3, stamps.size()), gt(3, stamps.size());
-    for (size_t i = 0; i < stamps.size(); ++i) {
-      est.col(static_cast<Eigen::Index>(i)) = estimate.at(stamps[i]).translation();
-      gt.col(static_cast<Eigen::Index>(i)) = truth.at(stamps[i]).translation();
+    // ATE after rigid alignment (Horn/Umeyama, no scale) of positions.
+    std::vector<StampedPose> estimated, truth_at;
+    for (const int64_t t : stamps) {
+      estimated.push_back({t, estimate.at(t), Matrix6d::Zero()});
+      truth_at.push_back({t, truth.at(t), Matrix6d::Zero()});
     }
-    double ate = 0.0;
-    if (stamps.size() >= 3) {
-      const Eigen::Matrix4d S = Eigen::umeyama(est, gt, false);
-      const Eigen::Matrix3Xd aligned =
-          (S.topLeftCorner<3, 3>() * est).colwise() + S.topRightCorner<3, 1>();
-      ate = std::sqrt((aligned - gt).colwise().squaredNorm().mean());
-    }
+    const double ate =
+        stamps.size() >= 3
+            ? CompareTrajectories(Transformed(AlignRigid(estimated, truth_at), estimated), truth_at)
+                  .ate_rmse_m
+            : 0.0;
     const SampleSummary t = Summarize(times);
     const SampleSummary n = Summarize(nees);
     const SampleSummary cn = Summarize(closure_nees);

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/statistics.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 

@@ -13,7 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/io/visp_castle_sequence.h"

@@ -17,3 +17,18 @@ function(mbfuse_set_warnings target)
     "$<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Wall;-Wextra;-Wpedantic;-Wshadow>"
     "$<$<AND:$<BOOL:${MBFUSE_WERROR}>,$<CXX_COMPILER_ID:GNU,Clang,AppleClang>>:-Werror>")
 endfunction()
+
+# mbfuse_enable_sanitizers("address,undefined"): instruments everything built from here on and makes
+# any undefined behaviour fatal, so a test that hits it fails instead of printing and passing.
+function(mbfuse_enable_sanitizers sanitizers)
+  if(NOT sanitizers)
+    return()
+  endif()
+  add_compile_options(-fsanitize=${sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${sanitizers})
+  # With __SANITIZE_ADDRESS__ defined, Eigen stops trusting glibc's 16-byte aligned malloc and
+  # switches to its own offset-allocating scheme; matrices that the uninstrumented libceres
+  # allocated with plain malloc are then freed by that scheme (a bad free). glibc's malloc is
+  # aligned, so telling Eigen so keeps one allocator on both sides.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endfunction()

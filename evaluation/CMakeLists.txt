@@ -1,2 +1,3 @@
-mbfuse_add_library(evaluation src/statistics.cc src/trajectory_metrics.cc src/tum_trajectory.cc)
-target_link_libraries(mbfuse_evaluation PUBLIC mbfuse::factors)
+# Estimates against ground truth: association, alignment, ATE / RPE / NEES.
+mbfuse_add_library(evaluation src/trajectory_metrics.cc src/association.cc src/alignment.cc)
+target_link_libraries(mbfuse_evaluation PUBLIC mbfuse::common)

@@ -41,6 +41,11 @@ mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
   estimator/gating_test.cc)
 target_link_libraries(estimator_slow_test PRIVATE mbfuse::simulation mbfuse::evaluation)
 
+mbfuse_add_test_suite(evaluation_test LABEL unit SOURCES
+  evaluation/association_test.cc
+  evaluation/alignment_test.cc)
+target_link_libraries(evaluation_test PRIVATE mbfuse::evaluation)
+
 add_subdirectory(install)
 add_subdirectory(tools)
 

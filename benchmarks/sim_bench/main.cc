@@ -16,8 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/evaluation/statistics.h"
-#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/common/statistics.h"
+#include "mbfuse/common/tum_trajectory.h"
 #include "sim_bench_runner.h"
 
 namespace {

@@ -1,7 +1,7 @@
 # Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found).
 mbfuse_add_library(io src/frame_source.cc src/tum_sequence.cc src/visp_castle_sequence.cc
   src/depth_registration.cc)
-target_link_libraries(mbfuse_io PUBLIC mbfuse::geometry mbfuse::evaluation opencv_core
+target_link_libraries(mbfuse_io PUBLIC mbfuse::geometry mbfuse::common opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc)
 
 # OpenNI2 (live sensors and .oni playback) when the library is installed.

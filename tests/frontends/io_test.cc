@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/io/depth_registration.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/io/visp_castle_sequence.h"

@@ -264,17 +264,30 @@ TEST(ModelTrackerTest, TracksVispsCastleSequence) {
 }
 
 // ViSP's parser chatter is silenced by redirecting std::cout (process-wide) while the model loads;
-// whatever happens, std::cout must point back where it did. ViSP 3.5 reports a .cao that declares
-// more points than it holds as a vpException ("cannot read line"), measured; we report it as a
-// runtime_error naming the file.
+// whatever happens, std::cout must point back where it did. A .cao that declares more points than
+// it holds is refused by our reader before ViSP sees it; a .wrl that Coin cannot parse is refused
+// inside the redirected scope, by a std::runtime_error rather than a vpException.
 TEST(ModelTrackerTest, RestoresStdCoutWhenTheModelCannotLoad) {
   const testing::TempDir dir;
   testing::WriteText(dir / "huge.cao", "V1\n999999999999\n0 0 0\n");
+  testing::WriteText(dir / "broken.wrl", "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n");
   std::streambuf* const before = std::cout.rdbuf();
-  EXPECT_THROW(ModelTracker(dir / "huge.cao", KinectCamera()), std::runtime_error);
-  EXPECT_EQ(std::cout.rdbuf(), before);
-  EXPECT_THROW(ModelTracker(dir / "missing.cao", KinectCamera()), std::runtime_error);
-  EXPECT_EQ(std::cout.rdbuf(), before);
+  for (const char* file : {"huge.cao", "missing.cao", "broken.wrl", "missing.wrl"}) {
+    SCOPED_TRACE(file);
+    MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / file, KinectCamera()), std::runtime_error, file);
+    EXPECT_EQ(std::cout.rdbuf(), before);
+  }
+}
+
+// Found by the fuzz harness visp_model: ViSP 3.5 dereferenced Coin's null scene for any .wrl that
+// Coin cannot parse, and the process died (a segfault, whatever the caller caught).
+TEST(ModelTrackerTest, AWrlThatCoinCannotParseIsRefusedNotCrashedOn) {
+  const testing::TempDir dir;
+  testing::WriteText(dir / "not_vrml.wrl", "V1\n3\n0 0 0\n1 0 0\n0 1 0\n0\n0\n1\n3 0 1 2\n");
+  MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / "not_vrml.wrl", KinectCamera()),
+                           std::runtime_error,
+                           "not_vrml.wrl",
+                           "Coin");
 }
 
 // Every option out of range is refused with its name, before ViSP sees it.

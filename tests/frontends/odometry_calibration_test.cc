@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
 #include "testing/rendered_scene.h"

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/sim/scenario.h"
 
 namespace mbfuse {

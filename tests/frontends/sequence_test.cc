@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/edge_profile.h"

@@ -8,7 +8,7 @@
 #include <visp3/core/vpImageConvert.h>
 #include <visp3/mbt/vpMbGenericTracker.h>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/edge_profile.h"
 #include "testing/temp_dir.h"

@@ -5,5 +5,6 @@ add_test(NAME install.ConsumerBuildsAgainstInstalledPackage
     -DEXAMPLE_SOURCE=${PROJECT_SOURCE_DIR}/examples/embed_estimator/main.cc
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
     -DGENERATOR=${CMAKE_GENERATOR}
+    "-DSANITIZE=${MBFUSE_SANITIZE}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install.ConsumerBuildsAgainstInstalledPackage PROPERTIES LABELS "unit" TIMEOUT 300)

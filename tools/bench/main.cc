@@ -12,7 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
-#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"

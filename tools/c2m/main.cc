@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/mapping/cloud_to_mesh.h"
 

@@ -5,10 +5,11 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <Eigen/Geometry>
 
+#include "mbfuse/common/tum_trajectory.h"
+#include "mbfuse/evaluation/alignment.h"
+#include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
-#include "mbfuse/evaluation/tum_trajectory.h"
 
 int main(int argc, char** argv) {
   std::string estimate_path, truth_path, align = "none";
@@ -25,35 +26,16 @@ int main(int argc, char** argv) {
   try {
     std::vector<mbfuse::StampedPose> estimate = mbfuse::ReadTumTrajectory(estimate_path);
     const std::vector<mbfuse::StampedPose> truth = mbfuse::ReadTumTrajectory(truth_path);
-    // Pair every estimate with the nearest ground truth within the tolerance, re-stamped to it.
-    std::vector<mbfuse::StampedPose> matched_estimate, matched_truth;
-    size_t j = 0;
-    for (const mbfuse::StampedPose& e : estimate) {
-      while (j + 1 < truth.size() &&
-             std::llabs(truth[j + 1].t_ns - e.t_ns) <= std::llabs(truth[j].t_ns - e.t_ns))
-        ++j;
-      if (truth.empty() || std::llabs(truth[j].t_ns - e.t_ns) > max_difference_s * 1e9)
-        continue;
-      matched_estimate.push_back(e);
-      mbfuse::StampedPose t = truth[j];
-      t.t_ns = e.t_ns;
-      matched_truth.push_back(t);
-    }
-    if (matched_estimate.size() < 2)
+    // Each estimate paired with the nearest ground truth within the tolerance, re-stamped to it.
+    mbfuse::AssociatedPoses pairs =
+        mbfuse::AssociateWithTruth(estimate, truth, static_cast<int64_t>(max_difference_s * 1e9));
+    if (pairs.estimate.size() < 2)
       throw std::runtime_error("fewer than 2 estimates match a ground-truth stamp");
-    if (align == "se3") {
-      Eigen::Matrix3Xd a(3, matched_estimate.size()), b(3, matched_truth.size());
-      for (size_t i = 0; i < matched_estimate.size(); ++i) {
-        a.col(static_cast<Eigen::Index>(i)) = matched_estimate[i].T_M_C.translation();
-        b.col(static_cast<Eigen::Index>(i)) = matched_truth[i].T_M_C.translation();
-      }
-      const Eigen::Matrix4d S = Eigen::umeyama(a, b, false);
-      const mbfuse::Pose3 T(S.topRightCorner<3, 1>(),
-                            Eigen::Quaterniond(Eigen::Matrix3d(S.topLeftCorner<3, 3>())));
-      for (mbfuse::StampedPose& e : matched_estimate) e.T_M_C = T * e.T_M_C;
-    }
+    if (align == "se3")
+      pairs.estimate =
+          mbfuse::Transformed(mbfuse::AlignRigid(pairs.estimate, pairs.truth), pairs.estimate);
     const mbfuse::TrajectoryErrors errors =
-        mbfuse::CompareTrajectories(matched_estimate, matched_truth);
+        mbfuse::CompareTrajectories(pairs.estimate, pairs.truth);
     std::printf(
         "matched %d of %zu poses (align %s)\nate_rmse_m %.6f\nate_max_m %.6f\nrotation_rmse_deg "
         "%.4f\n"

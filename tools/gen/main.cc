@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/sim/sequence_generator.h"
 
 int main(int argc, char** argv) {

@@ -13,7 +13,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/mapping/point_map.h"
 #include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"

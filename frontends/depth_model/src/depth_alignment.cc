@@ -7,7 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 
 namespace mbfuse {
 namespace {

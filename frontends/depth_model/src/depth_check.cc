@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 
 namespace mbfuse {
 

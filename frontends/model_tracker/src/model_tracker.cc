@@ -16,11 +16,12 @@
 #include <visp3/mbt/vpMbGenericTracker.h>
 
 #include "depth_gates.h"
-#include "mbfuse/evaluation/statistics.h"
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/statistics.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "model_edges.h"
+#include "vrml_check.h"
 
 namespace mbfuse {
 namespace {
@@ -305,6 +306,13 @@ ModelTracker::ModelTracker(const std::string& model_path,
   t.setDisplayFeatures(
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
 
+  // Our reader first: ViSP's parser trusts the counts and indices in a .cao file, and only what
+  // ours accepts reaches it.
+  if (IsCaoFile(model_path)) {
+    s.model = ReadCao(model_path);
+    s.occlusion.emplace(*s.model);
+    s.surface = std::make_unique<ModelSurface>(*s.model);
+  }
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
   // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
   // loads and restored on every way out of that scope, exceptions included.
@@ -312,6 +320,8 @@ ModelTracker::ModelTracker(const std::string& model_path,
     std::ostringstream parser_chatter;
     const CoutRedirect silence(parser_chatter.rdbuf());
     try {
+      if (!IsCaoFile(model_path))
+        CheckVrmlReadable(model_path);
       t.loadModel(model_path);
     } catch (const vpException& e) {
       throw std::runtime_error(model_path +
@@ -320,11 +330,6 @@ ModelTracker::ModelTracker(const std::string& model_path,
   }
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
-  if (IsCaoFile(model_path)) {
-    s.model = ReadCao(model_path);
-    s.occlusion.emplace(*s.model);
-    s.surface = std::make_unique<ModelSurface>(*s.model);
-  }
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
   if (options.clipping) {
     t.setNearClippingDistance(options.near_clip_m);

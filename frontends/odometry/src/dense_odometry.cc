@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
 
 namespace mbfuse {

@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 
 namespace mbfuse {
 Pipeline::Pipeline(const std::string& model_path,

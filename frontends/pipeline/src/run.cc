@@ -9,8 +9,10 @@
 
 #include <sys/resource.h>
 
-#include "mbfuse/evaluation/statistics.h"
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/statistics.h"
+#include "mbfuse/common/stopwatch.h"
+#include "mbfuse/evaluation/association.h"
+#include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "mbfuse/pipeline/sequence_source.h"
@@ -30,31 +32,9 @@ double PeakRssMb() {
   return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes.
 }
 
-/// Ground truth at each estimate's stamp: the nearest pose within 10 ms (exact for synthetic
-/// sequences, nearest mocap sample for real TUM ones), re-stamped to the estimate.
-std::vector<StampedPose> AssociatedTruth(const std::vector<StampedPose>& estimates,
-                                         const std::vector<StampedPose>& truth) {
-  std::vector<StampedPose> matched;
-  for (const StampedPose& e : estimates) {
-    auto it =
-        std::lower_bound(truth.begin(), truth.end(), e.t_ns, [](const StampedPose& p, int64_t t) {
-          return p.t_ns < t;
-        });
-    const StampedPose* best = nullptr;
-    for (auto candidate : {it, it == truth.begin() ? it : it - 1}) {
-      if (candidate == truth.end())
-        continue;
-      if (!best || std::llabs(candidate->t_ns - e.t_ns) < std::llabs(best->t_ns - e.t_ns))
-        best = &*candidate;
-    }
-    if (best && std::llabs(best->t_ns - e.t_ns) <= 10'000'000) {
-      StampedPose p = *best;
-      p.t_ns = e.t_ns;
-      matched.push_back(p);
-    }
-  }
-  return matched;
-}
+/// Ground truth is matched to estimates within 10 ms: exact for synthetic sequences, the nearest
+/// mocap sample for real TUM ones.
+constexpr int64_t kTruthMatchNs = 10'000'000;
 
 StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
 
@@ -121,11 +101,11 @@ RunOutput RunSequence(const std::string& folder,
   // --init groundtruth: the pose at the first frame that was read, once it is known.
   bool initialised = options.init == InitMode::kPoints;
   auto initialise_at = [&](int64_t t_ns) {
-    const std::vector<StampedPose> first =
-        AssociatedTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth);
-    if (first.empty())
+    const AssociatedPoses first =
+        AssociateWithTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth, kTruthMatchNs);
+    if (first.truth.empty())
       throw std::runtime_error(folder + ": no ground truth at the first frame");
-    pipeline.SetInitialization(InitMode::kPose, {}, {}, first[0].T_M_C);
+    pipeline.SetInitialization(InitMode::kPose, {}, {}, first.truth[0].T_M_C);
     initialised = true;
   };
 
@@ -238,10 +218,10 @@ RunOutput RunSequence(const std::string& folder,
                             {"longest_gap_s", longest_gap_s}};
   // A run without a pose has no error to report: an ATE of an empty trajectory would read as 0.
   if (!truth.empty() && !out.trajectory.empty()) {
-    const TrajectoryErrors best =
-        CompareTrajectories(out.trajectory, AssociatedTruth(out.trajectory, truth));
-    const TrajectoryErrors online =
-        CompareTrajectories(out.online, AssociatedTruth(out.online, truth));
+    const AssociatedPoses best_pairs = AssociateWithTruth(out.trajectory, truth, kTruthMatchNs);
+    const AssociatedPoses online_pairs = AssociateWithTruth(out.online, truth, kTruthMatchNs);
+    const TrajectoryErrors best = CompareTrajectories(best_pairs.estimate, best_pairs.truth);
+    const TrajectoryErrors online = CompareTrajectories(online_pairs.estimate, online_pairs.truth);
     metrics.update({{"ate_rmse_m", best.ate_rmse_m},
                     {"ate_max_m", best.ate_max_m},
                     {"rpe_trans_rmse_m", best.rpe_trans_rmse_m},

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mbfuse/evaluation/stopwatch.h"
+#include "mbfuse/common/stopwatch.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/sim/random.h"
 

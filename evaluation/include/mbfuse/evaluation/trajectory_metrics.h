@@ -1,19 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-#include <cstdint>
 #include <vector>
 
-#include "mbfuse/factors/pose3.h"
+#include "mbfuse/common/stamped_pose.h"
 
 namespace mbfuse {
-
-/// A pose at a time, optionally with a covariance over the Pose3Manifold tangent.
-struct StampedPose {
-  int64_t t_ns = 0;
-  Pose3 T_M_C;
-  Matrix6d covariance = Matrix6d::Zero();
-};
 
 /// Errors of an estimated trajectory against ground truth, matched by exact stamp (no alignment:
 /// both are in the model frame). Estimates with no ground truth at their stamp are skipped.

@@ -8,7 +8,7 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/common/stamped_pose.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 
 namespace mbfuse {

@@ -9,7 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "mbfuse/evaluation/tum_trajectory.h"  // FormatSeconds, ParseSecondsToNs.
+#include "mbfuse/common/stamp_association.h"  // AssociateStamps.
+#include "mbfuse/common/tum_trajectory.h"     // FormatSeconds, ParseSecondsToNs.
 #include "mbfuse/io/frame_source.h"
 
 namespace mbfuse {
@@ -24,12 +25,6 @@ struct TumIndexEntry {
 /// Reads a TUM index file. '#' and blank lines are skipped. Throws std::runtime_error naming the
 /// file and line for a missing file or a line that is not "timestamp filename".
 std::vector<TumIndexEntry> ReadTumIndex(const std::string& path);
-
-/// Pairs of indices (i into a, j into b) with |a_i - b_j| < max_difference_ns, chosen as TUM's
-/// associate.py does: closest pairs first, each stamp used once; returned in order of a.
-std::vector<std::pair<size_t, size_t>> AssociateStamps(const std::vector<int64_t>& a,
-                                                       const std::vector<int64_t>& b,
-                                                       int64_t max_difference_ns);
 
 /// Intrinsics when a folder has no camera.yaml: TUM's published calibration when the folder name
 /// says freiburg1/2/3 (or fr1/fr2/fr3), else the Kinect default. `how` says which was used.

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/common/stamped_pose.h"
 #include "mbfuse/pipeline/pipeline.h"
 
 namespace mbfuse {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/evaluation/statistics.h"
+#include "mbfuse/common/statistics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/evaluation/tum_trajectory.h"
+#include "mbfuse/common/tum_trajectory.h"
 
 #include <cctype>
 #include <cerrno>

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/common/stamped_pose.h"
 
 namespace mbfuse {
 

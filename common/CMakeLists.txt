@@ -1,0 +1,4 @@
+# What every component shares and the estimator does not need: stamped poses and TUM trajectory
+# files, stamp association, timing and sample statistics.
+mbfuse_add_library(common src/statistics.cc src/tum_trajectory.cc src/stamp_association.cc)
+target_link_libraries(mbfuse_common PUBLIC mbfuse::factors)

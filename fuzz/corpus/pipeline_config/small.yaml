@@ -1,0 +1,4 @@
+%YAML:1.0
+---
+mode: reset
+window_size: 5
