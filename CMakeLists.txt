@@ -25,7 +25,9 @@ add_subdirectory(factors)
 add_subdirectory(estimator)
 add_subdirectory(common)
 add_subdirectory(evaluation)
-add_subdirectory(simulation)
+if(MBFUSE_BUILD_TESTS OR MBFUSE_BUILD_BENCHMARKS OR MBFUSE_BUILD_TOOLS)
+  add_subdirectory(benchmarks/measurement_streams)
+endif()
 
 if(MBFUSE_BUILD_TOOLS OR MBFUSE_BUILD_BENCHMARKS)
   find_package(CLI11 REQUIRED)
@@ -57,7 +59,7 @@ if(MBFUSE_BUILD_FUZZERS AND MBFUSE_BUILD_FRONTENDS)
   add_subdirectory(fuzz)
 endif()
 
-# Package export: find_package(mbfuse) gives mbfuse::factors, mbfuse::estimator, mbfuse::simulation.
+# Package export: find_package(mbfuse) gives the libraries above (docs/architecture.md).
 install(EXPORT mbfuseTargets NAMESPACE mbfuse:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)
 configure_package_config_file(cmake/mbfuseConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfig.cmake

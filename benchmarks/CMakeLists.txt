@@ -1,12 +1,12 @@
 add_executable(mbfuse_sim_bench sim_bench/main.cc sim_bench/sim_bench_runner.cc)
 target_link_libraries(mbfuse_sim_bench PRIVATE
-  mbfuse::estimator mbfuse::simulation mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
+  mbfuse::estimator mbfuse::measurement_streams mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
 mbfuse_set_warnings(mbfuse_sim_bench)
 
 if(MBFUSE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(smoother_benchmark estimator_benchmark.cc)
-  target_link_libraries(smoother_benchmark PRIVATE mbfuse::estimator mbfuse::simulation benchmark::benchmark)
+  target_link_libraries(smoother_benchmark PRIVATE mbfuse::estimator mbfuse::measurement_streams benchmark::benchmark)
   mbfuse_set_warnings(smoother_benchmark)
 endif()
 

@@ -5,20 +5,20 @@
 #include <benchmark/benchmark.h>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/simulation/measurement_simulator.h"
+#include "mbfuse/measurement_streams/measurement_streams.h"
 
 namespace {
 
 constexpr int kBlock = 700;
 
-const mbfuse::SimulatedSequence& LongSequence() {
-  static const mbfuse::SimulatedSequence sequence =
-      mbfuse::Simulate(mbfuse::SimScenario::kLong, mbfuse::SimulationOptions(), 1);
+const mbfuse::SimulatedStreams& LongSequence() {
+  static const mbfuse::SimulatedStreams sequence =
+      mbfuse::SimulateStreams(mbfuse::StreamScenario::kLongLoop, mbfuse::StreamOptions(), 1);
   return sequence;
 }
 
-void Apply(mbfuse::Fuser& fuser, const mbfuse::SimEvent& event) {
-  if (event.kind == mbfuse::SimEvent::Kind::kOdometry) {
+void Apply(mbfuse::Fuser& fuser, const mbfuse::StreamEvent& event) {
+  if (event.kind == mbfuse::StreamEvent::Kind::kOdometry) {
     fuser.AddOdometry(event.odometry);
   } else {
     benchmark::DoNotOptimize(fuser.AddAbsolute(event.absolute));

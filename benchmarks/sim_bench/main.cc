@@ -15,9 +15,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/common/tum_trajectory.h"
+#include "mbfuse/estimator/fuser.h"
 #include "sim_bench_runner.h"
 
 namespace {
@@ -109,14 +109,14 @@ int main(int argc, char** argv) {
       "mbfuse_sim_bench: runs fusion modes on identical simulated odometry (30 Hz, drifting) and "
       "model-based poses (5 Hz, with dropouts and outliers) and prints ATE (model frame, no "
       "alignment), RPE, largest jump, NEES and per-update time per mode."};
-  std::string scenarios = "hallway,door_sweep";
+  std::string scenarios = "corridor_walk,door_turns";
   std::string modes_list = mbfuse::FusionModeNames(",");
   int seeds = 10;
   uint32_t first_seed = 1;
   std::string json_path;
   std::string out_dir;
   app.add_option(
-         "--scenario,--scenarios", scenarios, "comma-separated: hallway, door_sweep, long, chain")
+         "--scenario,--scenarios", scenarios, "comma-separated: " + mbfuse::StreamScenarioNames())
       ->capture_default_str();
   app.add_option("--modes", modes_list, "comma-separated: " + mbfuse::FusionModeNames())
       ->capture_default_str();
@@ -139,8 +139,8 @@ int main(int argc, char** argv) {
 
   const auto parsed_modes =
       ParseList(modes_list, mbfuse::ParseFusionMode, "mode", mbfuse::FusionModeNames());
-  const auto parsed_scenarios = ParseList(
-      scenarios, mbfuse::ParseSimScenario, "scenario", "hallway, door_sweep, long, chain");
+  const auto parsed_scenarios =
+      ParseList(scenarios, mbfuse::ParseStreamScenario, "scenario", mbfuse::StreamScenarioNames());
   if (!parsed_modes || !parsed_scenarios) {
     return 2;
   }
@@ -148,14 +148,14 @@ int main(int argc, char** argv) {
 
   nlohmann::json all = nlohmann::json::array();
   try {
-    for (const mbfuse::SimScenario scenario : *parsed_scenarios) {
+    for (const mbfuse::StreamScenario scenario : *parsed_scenarios) {
       std::map<FusionMode, ModeSummary> summaries;
       std::map<FusionMode, std::vector<double>> update_ms;
       for (int i = 0; i < seeds; ++i) {
         const uint32_t seed = first_seed + static_cast<uint32_t>(i);
         std::fprintf(stderr, "\r%s: seed %d/%d", mbfuse::ToString(scenario), i + 1, seeds);
-        const mbfuse::SimulatedSequence sequence =
-            mbfuse::Simulate(scenario, mbfuse::SimulationOptions(), seed);
+        const mbfuse::SimulatedStreams sequence =
+            mbfuse::SimulateStreams(scenario, mbfuse::StreamOptions(), seed);
         const std::vector<mbfuse::StampedPose> groundtruth = mbfuse::Groundtruth(sequence);
         if (i == 0 && !out_dir.empty()) {
           std::filesystem::create_directories(out_dir);

@@ -14,13 +14,13 @@ StampedPose Stamped(const PoseEstimate& estimate) {
 
 ModeRun RunMode(FusionMode mode,
                 const SmootherOptions& smoother,
-                const SimulatedSequence& sequence) {
+                const SimulatedStreams& sequence) {
   ModeRun run;
   const auto fuser = MakeFuser(mode, FuserOptions(), smoother);
   run.update_ms.reserve(sequence.events.size());
-  for (const SimEvent& event : sequence.events) {
+  for (const StreamEvent& event : sequence.events) {
     const auto start = std::chrono::steady_clock::now();
-    if (event.kind == SimEvent::Kind::kOdometry) {
+    if (event.kind == StreamEvent::Kind::kOdometry) {
       fuser->AddOdometry(event.odometry);
     } else {
       fuser->AddAbsolute(event.absolute);
@@ -41,7 +41,7 @@ ModeRun RunMode(FusionMode mode,
   return run;
 }
 
-std::vector<StampedPose> Groundtruth(const SimulatedSequence& sequence) {
+std::vector<StampedPose> Groundtruth(const SimulatedStreams& sequence) {
   std::vector<StampedPose> poses;
   for (std::size_t k = 0; k < sequence.stamps_ns.size(); ++k) {
     poses.push_back(StampedPose{sequence.stamps_ns[k], sequence.groundtruth[k], Matrix6d::Zero()});

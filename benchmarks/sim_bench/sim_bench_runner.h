@@ -6,7 +6,7 @@
 
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
-#include "mbfuse/simulation/measurement_simulator.h"
+#include "mbfuse/measurement_streams/measurement_streams.h"
 
 namespace mbfuse {
 
@@ -18,9 +18,7 @@ struct ModeRun {
   Diagnostics diagnostics;
 };
 
-ModeRun RunMode(FusionMode mode,
-                const SmootherOptions& smoother,
-                const SimulatedSequence& sequence);
+ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedStreams& sequence);
 
 /// Per-mode metrics, averaged over seeds (maxima: the largest over seeds).
 struct ModeSummary {
@@ -39,6 +37,6 @@ struct ModeSummary {
   double gated = 0.0;
 };
 
-std::vector<StampedPose> Groundtruth(const SimulatedSequence& sequence);
+std::vector<StampedPose> Groundtruth(const SimulatedStreams& sequence);
 
 }  // namespace mbfuse

@@ -14,11 +14,12 @@ class Consistency : public ::testing::TestWithParam<FusionMode> {};
 
 TEST_P(Consistency, MonteCarloNeesIsInsideTheChiSquaredBand) {
   constexpr int kRuns = 40;
-  SimulationOptions options = testing::ConsistentOptions();
+  StreamOptions options = testing::ConsistentOptions();
   options.duration_s = 6.0;
   std::vector<double> nees_sum;  // Per online step, summed over runs.
   for (int run = 0; run < kRuns; ++run) {
-    const SimulatedSequence sequence = Simulate(SimScenario::kHallway, options, 1000 + run);
+    const SimulatedStreams sequence =
+        SimulateStreams(StreamScenario::kCorridorWalk, options, 1000 + run);
     auto fuser = MakeFuser(GetParam());
     const testing::RunResult result = testing::RunFuser(*fuser, sequence);
     nees_sum.resize(result.online.size(), 0.0);

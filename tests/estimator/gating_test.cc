@@ -15,10 +15,10 @@ TEST_P(Gating, RejectsOutliersAndKeepsInliers) {
   int outliers_rejected = 0;
   int inliers = 0;
   int inliers_accepted = 0;
-  for (uint32_t seed = 0; seed < 4; ++seed) {
-    SimulationOptions options;  // Default drift, dropouts and 10% outliers.
+  for (uint32_t seed = 0; seed < 5; ++seed) {  // Enough for 100+ outliers.
+    StreamOptions options;                     // Default drift, dropouts and 10% outliers.
     options.duration_s = 60.0;
-    const SimulatedSequence sequence = Simulate(SimScenario::kChain, options, seed);
+    const SimulatedStreams sequence = SimulateStreams(StreamScenario::kChain, options, seed);
     auto fuser = MakeFuser(GetParam());
     const testing::RunResult result = testing::RunFuser(*fuser, sequence);
     for (std::size_t i = 1; i < result.verdicts.size(); ++i) {  // 0 initialised.

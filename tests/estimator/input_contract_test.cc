@@ -16,9 +16,9 @@ class InputContract : public ::testing::TestWithParam<FusionMode> {
  protected:
   void SetUp() override {
     fuser_ = MakeFuser(GetParam());
-    SimulationOptions options = testing::ConsistentOptions();
+    StreamOptions options = testing::ConsistentOptions();
     options.duration_s = 0.5;
-    sequence_ = Simulate(SimScenario::kChain, options, 42);
+    sequence_ = SimulateStreams(StreamScenario::kChain, options, 42);
     testing::RunFuser(*fuser_, sequence_);
     before_ = fuser_->Trajectory();
     diagnostics_before_ = fuser_->diagnostics();
@@ -57,7 +57,7 @@ class InputContract : public ::testing::TestWithParam<FusionMode> {
   }
 
   std::unique_ptr<Fuser> fuser_;
-  SimulatedSequence sequence_;
+  SimulatedStreams sequence_;
   std::vector<PoseEstimate> before_;
   Diagnostics diagnostics_before_;
 };
@@ -139,13 +139,13 @@ TEST(FuserOptions, InvalidOptionsAreRejectedAtConstruction) {
 
 // Odometry that arrives before the first absolute pose is kept and replayed forward.
 TEST(Fuser, ReplaysOdometryThatArrivedBeforeInitialization) {
-  SimulationOptions options = testing::ConsistentOptions();
+  StreamOptions options = testing::ConsistentOptions();
   options.duration_s = 1.0;
-  const SimulatedSequence sequence = Simulate(SimScenario::kChain, options, 3);
+  const SimulatedStreams sequence = SimulateStreams(StreamScenario::kChain, options, 3);
   auto fuser = MakeFuser(FusionMode::kSmoothing);
   int odometry = 0;
-  for (const SimEvent& event : sequence.events) {
-    if (event.kind == SimEvent::Kind::kOdometry && odometry++ < 10) {
+  for (const StreamEvent& event : sequence.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry && odometry++ < 10) {
       fuser->AddOdometry(event.odometry);
     }
   }

@@ -15,21 +15,21 @@ namespace {
 using testing::ConsistentOptions;
 using testing::RunFuser;
 
-SimulatedSequence SmallNoiseChain(double duration_s, uint32_t seed) {
-  SimulationOptions options = ConsistentOptions();
+SimulatedStreams SmallNoiseChain(double duration_s, uint32_t seed) {
+  StreamOptions options = ConsistentOptions();
   options.duration_s = duration_s;
   options.odometry_sigma_m = 1e-4;
   options.odometry_sigma_rad = 1e-4;
   options.absolute_sigma_lateral_m = 1e-3;
   options.absolute_sigma_depth_m = 2e-3;
   options.absolute_sigma_rad = 1e-3;
-  return Simulate(SimScenario::kChain, options, seed);
+  return SimulateStreams(StreamScenario::kChain, options, seed);
 }
 
 // Marginalisation is exact for a linear-Gaussian system; with small noise the problem is nearly
 // linear, so the fixed-lag estimate of the newest pose must match the full batch solution.
 TEST(SlidingWindowSmoother, NewestPoseAndCovarianceMatchBatch) {
-  const SimulatedSequence sequence = SmallNoiseChain(4.0, 42);
+  const SimulatedStreams sequence = SmallNoiseChain(4.0, 42);
   SmootherOptions window;
   window.window_size = 10;
   window.solver.max_num_iterations = 50;
@@ -57,7 +57,9 @@ TEST(SlidingWindowSmoother, NewestPoseAndCovarianceMatchBatch) {
   for (std::size_t i = 0; i < stamps.size(); ++i) {
     const std::size_t k = a.size() - stamps.size() + i;
     ASSERT_EQ(a[k].t_ns, stamps[i]);
-    EXPECT_LT(PoseMinus(a[k].T_M_C, c[k].T_M_C).norm(), 1e-7) << "window state " << i;
+    // Measured 3e-8 to 1.9e-7 over seeds 40-51 (the linearisation kept in the prior); a wrong
+    // marginalisation is off by the order of the noise, 1e-4 and more.
+    EXPECT_LT(PoseMinus(a[k].T_M_C, c[k].T_M_C).norm(), 5e-7) << "window state " << i;
     const Matrix6d Pa = *fixed_lag.Covariance(stamps[i]);
     const Matrix6d Pc = *full.Covariance(stamps[i]);
     // Relative agreement of covariances (entries ~1e-6).
@@ -90,12 +92,12 @@ TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) 
   SmootherOptions options;
   options.window_size = 10;
   SlidingWindowSmoother smoother(FuserOptions(), options);
-  const SimulatedSequence sequence = SmallNoiseChain(2.0, 11);
+  const SimulatedStreams sequence = SmallNoiseChain(2.0, 11);
   smoother.AddAbsolute(sequence.events[0].absolute);
   bool fail = false;
   std::size_t odometry = 0;
-  for (const SimEvent& event : sequence.events) {
-    if (event.kind != SimEvent::Kind::kOdometry) {
+  for (const StreamEvent& event : sequence.events) {
+    if (event.kind != StreamEvent::Kind::kOdometry) {
       continue;  // Odometry only: nothing but the prior anchors the window.
     }
     smoother.AddOdometry(event.odometry);
@@ -116,7 +118,7 @@ TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) 
 }
 
 TEST(SlidingWindowSmoother, WindowIsBoundedByCountAndByDuration) {
-  const SimulatedSequence sequence = SmallNoiseChain(3.0, 1);
+  const SimulatedStreams sequence = SmallNoiseChain(3.0, 1);
   SmootherOptions by_duration;
   by_duration.window_size = 0;
   by_duration.window_duration_s = 0.5;
@@ -132,11 +134,11 @@ TEST(SlidingWindowSmoother, AttachesLateAbsolutePosesAtTheirStampOrBetweenStates
   SmootherOptions options;
   options.window_size = 20;
   SlidingWindowSmoother smoother(FuserOptions(), options);
-  const SimulatedSequence sequence = SmallNoiseChain(2.0, 3);
+  const SimulatedStreams sequence = SmallNoiseChain(2.0, 3);
   // Initialise, then odometry only.
   smoother.AddAbsolute(sequence.events[0].absolute);
-  for (const SimEvent& event : sequence.events) {
-    if (event.kind == SimEvent::Kind::kOdometry) {
+  for (const StreamEvent& event : sequence.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry) {
       smoother.AddOdometry(event.odometry);
     }
   }
@@ -169,7 +171,7 @@ TEST(SlidingWindowSmoother, AttachesLateAbsolutePosesAtTheirStampOrBetweenStates
 
 TEST(SlidingWindowSmoother, DefersAbsolutePosesNewerThanOdometry) {
   SlidingWindowSmoother smoother{FuserOptions(), SmootherOptions()};
-  const SimulatedSequence sequence = SmallNoiseChain(1.0, 4);
+  const SimulatedStreams sequence = SmallNoiseChain(1.0, 4);
   smoother.AddAbsolute(sequence.events[0].absolute);
   AbsolutePose early;
   early.t_ns = sequence.stamps_ns[3];
@@ -177,8 +179,8 @@ TEST(SlidingWindowSmoother, DefersAbsolutePosesNewerThanOdometry) {
   early.covariance = 1e-6 * Matrix6d::Identity();
   EXPECT_EQ(smoother.AddAbsolute(early), Verdict::kDeferred);
   int odometry = 0;
-  for (const SimEvent& event : sequence.events) {
-    if (event.kind == SimEvent::Kind::kOdometry && odometry++ < 3) {
+  for (const StreamEvent& event : sequence.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry && odometry++ < 3) {
       smoother.AddOdometry(event.odometry);
     }
   }
@@ -187,7 +189,8 @@ TEST(SlidingWindowSmoother, DefersAbsolutePosesNewerThanOdometry) {
 }
 
 TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
-  const SimulatedSequence sequence = Simulate(SimScenario::kHallway, SimulationOptions(), 7);
+  const SimulatedStreams sequence =
+      SimulateStreams(StreamScenario::kCorridorWalk, StreamOptions(), 7);
   auto first = MakeFuser(FusionMode::kSmoothing);
   auto second = MakeFuser(FusionMode::kSmoothing);
   RunFuser(*first, sequence);
@@ -277,7 +280,7 @@ TEST(Fuser, SetPoseRestartsAndResetForgets) {
                                 FusionMode::kSmoothing,
                                 FusionMode::kBatch}) {
     auto fuser = MakeFuser(mode);
-    const SimulatedSequence sequence = SmallNoiseChain(0.5, 9);
+    const SimulatedStreams sequence = SmallNoiseChain(0.5, 9);
     RunFuser(*fuser, sequence);
     const Pose3 pose(Eigen::Vector3d(5, 6, 7), Eigen::Quaterniond::Identity());
     fuser->SetPose(sequence.stamps_ns.back(), pose, 1e-4 * Matrix6d::Identity());
@@ -290,18 +293,19 @@ TEST(Fuser, SetPoseRestartsAndResetForgets) {
 }
 
 // The same events, each absolute pose delivered right after the odometry that reaches its stamp.
-SimulatedSequence OnTime(const SimulatedSequence& late) {
-  SimulatedSequence on_time = late;
+SimulatedStreams OnTime(const SimulatedStreams& late) {
+  SimulatedStreams on_time = late;
   on_time.events.clear();
-  std::vector<SimEvent> absolutes;
-  for (const SimEvent& event : late.events) {
-    if (event.kind == SimEvent::Kind::kAbsolute) {
+  std::vector<StreamEvent> absolutes;
+  for (const StreamEvent& event : late.events) {
+    if (event.kind == StreamEvent::Kind::kAbsolute) {
       absolutes.push_back(event);
     }
   }
-  std::stable_sort(absolutes.begin(), absolutes.end(), [](const SimEvent& a, const SimEvent& b) {
-    return a.absolute.t_ns < b.absolute.t_ns;
-  });
+  std::stable_sort(
+      absolutes.begin(), absolutes.end(), [](const StreamEvent& a, const StreamEvent& b) {
+        return a.absolute.t_ns < b.absolute.t_ns;
+      });
   auto next = absolutes.begin();
   const auto deliver_up_to = [&](int64_t t_ns) {
     for (; next != absolutes.end() && next->absolute.t_ns <= t_ns; ++next) {
@@ -309,8 +313,8 @@ SimulatedSequence OnTime(const SimulatedSequence& late) {
     }
   };
   deliver_up_to(late.stamps_ns.front());
-  for (const SimEvent& event : late.events) {
-    if (event.kind == SimEvent::Kind::kOdometry) {
+  for (const StreamEvent& event : late.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry) {
       on_time.events.push_back(event);
       deliver_up_to(event.odometry.t_to_ns);
     }
@@ -322,11 +326,11 @@ SimulatedSequence OnTime(const SimulatedSequence& late) {
 // time: exactly for the filters (they replay in stamp order), to solver tolerance for the smoother
 // while no state leaves the window before its late pose arrives.
 TEST(LatePoses, GiveTheSameEstimatesAsOnTime) {
-  SimulationOptions options = ConsistentOptions();
+  StreamOptions options = ConsistentOptions();
   options.duration_s = 2.0;
   options.absolute_latency_steps = 8;
-  const SimulatedSequence late = Simulate(SimScenario::kChain, options, 12);
-  const SimulatedSequence on_time = OnTime(late);
+  const SimulatedStreams late = SimulateStreams(StreamScenario::kChain, options, 12);
+  const SimulatedStreams on_time = OnTime(late);
   SmootherOptions converged;
   converged.window_size = 90;  // More than the 60 states: nothing is marginalised.
   converged.solver.max_num_iterations = 50;

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/simulation/measurement_simulator.h"
+#include "mbfuse/measurement_streams/measurement_streams.h"
 
 namespace mbfuse::testing {
 
@@ -16,10 +16,10 @@ struct RunResult {
   std::vector<bool> outlier;  ///< Ground truth for each verdict.
 };
 
-inline RunResult RunFuser(Fuser& fuser, const SimulatedSequence& sequence) {
+inline RunResult RunFuser(Fuser& fuser, const SimulatedStreams& sequence) {
   RunResult result;
-  for (const SimEvent& event : sequence.events) {
-    if (event.kind == SimEvent::Kind::kOdometry) {
+  for (const StreamEvent& event : sequence.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry) {
       fuser.AddOdometry(event.odometry);
       if (const auto latest = fuser.Latest()) {
         result.online.push_back(*latest);
@@ -33,8 +33,8 @@ inline RunResult RunFuser(Fuser& fuser, const SimulatedSequence& sequence) {
 }
 
 /// Simulation options with no unmodelled error: no drift, no outliers, no dropouts.
-inline SimulationOptions ConsistentOptions() {
-  SimulationOptions options;
+inline StreamOptions ConsistentOptions() {
+  StreamOptions options;
   options.odometry_yaw_bias_rad_per_s = 0.0;
   options.odometry_scale_error = 0.0;
   options.outlier_probability = 0.0;
@@ -43,7 +43,7 @@ inline SimulationOptions ConsistentOptions() {
 }
 
 /// Index of the ground-truth pose at a stamp (stamps are k / rate).
-inline std::size_t FrameAt(const SimulatedSequence& sequence, int64_t t_ns) {
+inline std::size_t FrameAt(const SimulatedStreams& sequence, int64_t t_ns) {
   for (std::size_t k = 0; k < sequence.stamps_ns.size(); ++k) {
     if (sequence.stamps_ns[k] == t_ns) {
       return k;

@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "mbfuse/sim/random.h"
+#include "mbfuse/common/random.h"
 
 namespace mbfuse {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "mbfuse/sim/random.h"
+#include "mbfuse/common/random.h"
 
 namespace mbfuse {
 namespace {

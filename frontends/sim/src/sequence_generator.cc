@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/common/random.h"
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/io/tum_sequence.h"
-#include "mbfuse/sim/random.h"
 
 namespace mbfuse {
 namespace fs = std::filesystem;

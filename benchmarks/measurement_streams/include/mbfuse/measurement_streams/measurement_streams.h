@@ -11,22 +11,29 @@
 
 namespace mbfuse {
 
-/// Simulated scenarios (no images): a ground-truth camera trajectory in a z-up model frame and a
-/// rule for when the model-based tracker can see the model.
-enum class SimScenario {
-  kHallway,    ///< Walk 30 s down a corridor at ~1 m/s past four doors; the model is seen while a
-               ///< door is 0.5-5 m ahead, so sightings alternate with 2 s gaps.
-  kDoorSweep,  ///< 3 m in front of a door, turn away to +-80 deg yaw and back, twice; the model is
-               ///< seen only within 25 deg of facing the door (seconds without it each turn).
-  kLong,       ///< 360 s around a 20 m x 10 m corridor loop (10,000+ updates), 4 s seen / 3 s not.
-  kChain       ///< 10 s straight walk with the model always in view (for tests).
+// The measurement-stream simulator: odometry and model-based pose streams with their noise,
+// drift, dropouts and outliers, without images. For the estimator's tests and mbfuse_sim_bench;
+// not installed. (The image simulator, frontends/sim, renders whole RGB-D sequences.)
+
+/// Streams scenarios (no images): a ground-truth camera trajectory in a z-up model frame and a
+/// rule for when the model-based tracker can see the model. Named apart from the image
+/// simulator's scenarios, which are other runs.
+enum class StreamScenario {
+  kCorridorWalk,  ///< Walk 30 s down a corridor at ~1 m/s past four doors; the model is seen
+                  ///< while a door is 0.5-5 m ahead, so sightings alternate with 2 s gaps.
+  kDoorTurns,     ///< 3 m in front of a door, turn away to +-80 deg yaw and back, twice; the
+                  ///< model is seen only within 25 deg of facing the door (seconds without it).
+  kLongLoop,  ///< 360 s around a 20 m x 10 m corridor loop (10,000+ updates), 4 s seen / 3 s not.
+  kChain      ///< 10 s straight walk with the model always in view (for tests).
 };
 
-const char* ToString(SimScenario scenario);
-std::optional<SimScenario> ParseSimScenario(std::string_view name);
+const char* ToString(StreamScenario scenario);
+std::optional<StreamScenario> ParseStreamScenario(std::string_view name);
+/// Every scenario's name joined by `separator` ("corridor_walk, door_turns, long_loop, chain").
+std::string StreamScenarioNames(const std::string& separator = ", ");
 
 /// Noise, drift and failure models of the simulated sensors.
-struct SimulationOptions {
+struct StreamOptions {
   /// Duration [s]; 0 takes the scenario's own.
   double duration_s = 0.0;
   /// Odometry rate [Hz]; one state per odometry step.
@@ -54,7 +61,7 @@ struct SimulationOptions {
 };
 
 /// One measurement arrival, in the order a fuser receives them.
-struct SimEvent {
+struct StreamEvent {
   enum class Kind { kOdometry, kAbsolute };
   Kind kind = Kind::kOdometry;
   RelativePose odometry;
@@ -62,17 +69,21 @@ struct SimEvent {
   bool outlier = false;  ///< Ground truth about an absolute pose.
 };
 
-struct SimulatedSequence {
+struct SimulatedStreams {
   std::vector<int64_t> stamps_ns;
   std::vector<Pose3> groundtruth;  ///< T_M_C at each stamp.
-  std::vector<SimEvent> events;
+  std::vector<StreamEvent> events;
 };
 
 /// Simulates a scenario; deterministic for a seed. The first event is an inlier absolute pose at
 /// the first stamp, so every fuser initialises at t = 0.
-SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& options, uint32_t seed);
+SimulatedStreams SimulateStreams(StreamScenario scenario,
+                                 const StreamOptions& options,
+                                 uint32_t seed);
 
 /// The ground-truth trajectory alone (no noise), for tests that build their own measurements.
-std::vector<Pose3> ScenarioTrajectory(SimScenario scenario, double duration_s, double rate_hz);
+std::vector<Pose3> StreamScenarioTrajectory(StreamScenario scenario,
+                                            double duration_s,
+                                            double rate_hz);
 
 }  // namespace mbfuse

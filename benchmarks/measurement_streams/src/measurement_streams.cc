@@ -1,26 +1,27 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/simulation/measurement_simulator.h"
+#include "mbfuse/measurement_streams/measurement_streams.h"
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include <Eigen/Cholesky>
+
+#include "mbfuse/common/random.h"
 
 namespace mbfuse {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
-double DefaultDuration(SimScenario scenario) {
+double DefaultDuration(StreamScenario scenario) {
   switch (scenario) {
-    case SimScenario::kHallway:
+    case StreamScenario::kCorridorWalk:
       return 30.0;
-    case SimScenario::kDoorSweep:
+    case StreamScenario::kDoorTurns:
       return 20.0;
-    case SimScenario::kLong:
+    case StreamScenario::kLongLoop:
       return 360.0;
-    case SimScenario::kChain:
+    case StreamScenario::kChain:
       return 10.0;
   }
   return 10.0;
@@ -41,23 +42,23 @@ Pose3 CameraPose(const Eigen::Vector3d& p, double yaw, double pitch, double roll
   return Pose3(p, q.normalized());
 }
 
-Pose3 TruthAt(SimScenario scenario, double t) {
+Pose3 TruthAt(StreamScenario scenario, double t) {
   const double sway = 0.03 * std::sin(2.0 * M_PI * 1.8 * t);  // Walking gait.
   const double pitch = 2.0 * kDegToRad * std::sin(2.0 * M_PI * 0.9 * t);
   const double roll = 1.5 * kDegToRad * std::sin(2.0 * M_PI * 0.5 * t + 0.3);
   switch (scenario) {
-    case SimScenario::kHallway:
-    case SimScenario::kChain: {
+    case StreamScenario::kCorridorWalk:
+    case StreamScenario::kChain: {
       const double yaw = 10.0 * kDegToRad * std::sin(2.0 * M_PI * 0.1 * t);
       return CameraPose(Eigen::Vector3d(1.0 * t, sway, 1.5 + 0.5 * sway), yaw, pitch, roll);
     }
-    case SimScenario::kDoorSweep: {
+    case StreamScenario::kDoorTurns: {
       // The door is at +x; the camera turns away to +80 deg and -80 deg, with a 10 s period.
       const double yaw = 80.0 * kDegToRad * std::sin(2.0 * M_PI * t / 10.0);
       return CameraPose(
           Eigen::Vector3d(0.1 * std::sin(0.3 * t), 0.1 * sway, 1.5), yaw, pitch, roll);
     }
-    case SimScenario::kLong: {
+    case StreamScenario::kLongLoop: {
       // Around a 20 x 10 m rectangle at 1 m/s (60 m per lap), turning smoothly at the corners.
       constexpr double kLap = 60.0;
       const double s = std::fmod(t, kLap);
@@ -88,11 +89,11 @@ Pose3 TruthAt(SimScenario scenario, double t) {
   return Pose3::Identity();
 }
 
-bool ModelVisible(SimScenario scenario, double t, const Pose3& truth) {
+bool ModelVisible(StreamScenario scenario, double t, const Pose3& truth) {
   switch (scenario) {
-    case SimScenario::kChain:
+    case StreamScenario::kChain:
       return true;
-    case SimScenario::kHallway: {
+    case StreamScenario::kCorridorWalk: {
       const double x = truth.translation().x();
       for (const double door_x : {5.0, 12.0, 19.0, 26.0, 33.0}) {
         const double ahead = door_x - x;
@@ -102,49 +103,54 @@ bool ModelVisible(SimScenario scenario, double t, const Pose3& truth) {
       }
       return false;
     }
-    case SimScenario::kDoorSweep: {
+    case StreamScenario::kDoorTurns: {
       const Eigen::Vector3d forward = truth.rotation() * Eigen::Vector3d::UnitZ();
       return std::atan2(std::abs(forward.y()), forward.x()) < 25.0 * kDegToRad;
     }
-    case SimScenario::kLong:
+    case StreamScenario::kLongLoop:
       return std::fmod(t, 7.0) < 4.0;
   }
   return false;
 }
 
-Vector6d Sample(std::mt19937& rng, const Matrix6d& covariance) {
-  std::normal_distribution<double> n(0.0, 1.0);
+Vector6d Sample(SplitMix64& rng, const Matrix6d& covariance) {
   Vector6d z;
   for (int i = 0; i < 6; ++i) {
-    z(i) = n(rng);
+    z(i) = rng.Gaussian();
   }
   return covariance.llt().matrixL() * z;
 }
 
-Eigen::Vector3d RandomUnit(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+Eigen::Vector3d RandomUnit(SplitMix64& rng) {
+  const double x = rng.Gaussian();
+  const double y = rng.Gaussian();
+  const double z = rng.Gaussian();
+  return Eigen::Vector3d(x, y, z).normalized();
 }
 
 }  // namespace
 
-const char* ToString(SimScenario scenario) {
+const char* ToString(StreamScenario scenario) {
   switch (scenario) {
-    case SimScenario::kHallway:
-      return "hallway";
-    case SimScenario::kDoorSweep:
-      return "door_sweep";
-    case SimScenario::kLong:
-      return "long";
-    case SimScenario::kChain:
+    case StreamScenario::kCorridorWalk:
+      return "corridor_walk";
+    case StreamScenario::kDoorTurns:
+      return "door_turns";
+    case StreamScenario::kLongLoop:
+      return "long_loop";
+    case StreamScenario::kChain:
       return "chain";
   }
   return "unknown";
 }
 
-std::optional<SimScenario> ParseSimScenario(std::string_view name) {
-  for (const SimScenario s :
-       {SimScenario::kHallway, SimScenario::kDoorSweep, SimScenario::kLong, SimScenario::kChain}) {
+constexpr StreamScenario kAllStreamScenarios[] = {StreamScenario::kCorridorWalk,
+                                                  StreamScenario::kDoorTurns,
+                                                  StreamScenario::kLongLoop,
+                                                  StreamScenario::kChain};
+
+std::optional<StreamScenario> ParseStreamScenario(std::string_view name) {
+  for (const StreamScenario s : kAllStreamScenarios) {
     if (name == ToString(s)) {
       return s;
     }
@@ -152,7 +158,16 @@ std::optional<SimScenario> ParseSimScenario(std::string_view name) {
   return std::nullopt;
 }
 
-std::vector<Pose3> ScenarioTrajectory(SimScenario scenario, double duration_s, double rate_hz) {
+std::string StreamScenarioNames(const std::string& separator) {
+  std::string names;
+  for (const StreamScenario s : kAllStreamScenarios)
+    names += (names.empty() ? "" : separator) + std::string(ToString(s));
+  return names;
+}
+
+std::vector<Pose3> StreamScenarioTrajectory(StreamScenario scenario,
+                                            double duration_s,
+                                            double rate_hz) {
   const double duration = duration_s > 0.0 ? duration_s : DefaultDuration(scenario);
   const int frames = static_cast<int>(std::round(duration * rate_hz)) + 1;
   std::vector<Pose3> poses;
@@ -163,11 +178,16 @@ std::vector<Pose3> ScenarioTrajectory(SimScenario scenario, double duration_s, d
   return poses;
 }
 
-SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& options, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  SimulatedSequence sequence;
-  sequence.groundtruth = ScenarioTrajectory(scenario, options.duration_s, options.odometry_rate_hz);
+SimulatedStreams SimulateStreams(StreamScenario scenario,
+                                 const StreamOptions& options,
+                                 uint32_t seed) {
+  // The generator the image simulator uses too: a seed gives the same streams with every standard
+  // library (std::normal_distribution's algorithm is the library's choice).
+  SplitMix64 rng(seed);
+  auto uniform = [](SplitMix64& r) { return r.Uniform(); };
+  SimulatedStreams sequence;
+  sequence.groundtruth =
+      StreamScenarioTrajectory(scenario, options.duration_s, options.odometry_rate_hz);
   const double dt = 1.0 / options.odometry_rate_hz;
   for (std::size_t k = 0; k < sequence.groundtruth.size(); ++k) {
     sequence.stamps_ns.push_back(static_cast<int64_t>(std::llround(k * dt * 1e9)));
@@ -204,8 +224,8 @@ SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& option
         noise.tail<3>() = (10.0 + 10.0 * uniform(rng)) * kDegToRad * RandomUnit(rng);
       }
     }
-    SimEvent event;
-    event.kind = SimEvent::Kind::kAbsolute;
+    StreamEvent event;
+    event.kind = StreamEvent::Kind::kAbsolute;
     event.absolute.t_ns = sequence.stamps_ns[k];
     event.absolute.T_M_C = PosePlus(truth, noise);
     event.absolute.covariance = covariance;
@@ -213,7 +233,7 @@ SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& option
     return event;
   };
 
-  std::vector<std::pair<std::size_t, SimEvent>> pending;  // (deliver at step, event)
+  std::vector<std::pair<std::size_t, StreamEvent>> pending;  // (deliver at step, event)
   sequence.events.push_back(absolute_at(0, false));
   for (std::size_t k = 1; k < sequence.groundtruth.size(); ++k) {
     const Pose3 truth_step = sequence.groundtruth[k - 1].Inverse() * sequence.groundtruth[k];
@@ -224,8 +244,8 @@ SimulatedSequence Simulate(SimScenario scenario, const SimulationOptions& option
         truth_step.translation() * (1.0 + options.odometry_scale_error),
         truth_step.rotation() *
             ExpSO3<double>(Eigen::Vector3d(options.odometry_yaw_bias_rad_per_s * dt * up_C)));
-    SimEvent odometry;
-    odometry.kind = SimEvent::Kind::kOdometry;
+    StreamEvent odometry;
+    odometry.kind = StreamEvent::Kind::kOdometry;
     odometry.odometry.t_from_ns = sequence.stamps_ns[k - 1];
     odometry.odometry.t_to_ns = sequence.stamps_ns[k];
     odometry.odometry.T_from_to = PosePlus(biased, Sample(rng, odometry_covariance));
