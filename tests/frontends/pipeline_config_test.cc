@@ -59,6 +59,16 @@ TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
                            "c.yaml",
                            "smoother.window_size",
                            "integer");
+  // Found by fuzzing: a document that is a list, or a section that is a number, threw OpenCV's
+  // own exception (cv::Exception, not a runtime_error naming the file).
+  testing::WriteText(dir / "list.yaml", "- 1\n- 2\n");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadPipelineConfig(dir / "list.yaml", &options), std::runtime_error, "list.yaml", "key");
+  testing::WriteText(dir / "section.yaml", "fuser: 3\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "section.yaml", &options),
+                           std::runtime_error,
+                           "section.yaml",
+                           "'fuser'");
   testing::WriteText(dir / "m.yaml", "mode: \"kalman\"\n");
   MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "m.yaml", &options),
                            std::runtime_error,
@@ -70,6 +80,18 @@ TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
       ReadPipelineConfig(dir / "d.yaml", &options), std::runtime_error, "d.yaml", "clicks");
   MBFUSE_EXPECT_THROW_WITH(
       ReadPipelineConfig(dir / "none.yaml", &options), std::runtime_error, "none.yaml");
+}
+
+// Found by fuzzing: an empty file threw OpenCV's assertion; every key is optional, so it sets
+// nothing.
+TEST(PipelineConfigTest, AnEmptyFileChangesNothing) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "empty.yaml", "");
+  RunOptions options;
+  options.pipeline.mode = FusionMode::kEkf;
+  ReadPipelineConfig(dir / "empty.yaml", &options);
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
+  EXPECT_EQ(options.pipeline.smoother.window_size, RunOptions().pipeline.smoother.window_size);
 }
 
 TEST(PipelineConfigTest, TheCommandLineWinsWhereItWasGiven) {

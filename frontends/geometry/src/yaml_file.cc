@@ -28,6 +28,10 @@ cv::FileStorage OpenYamlFile(const std::string& path, const std::string& what) {
   } catch (const cv::Exception& e) {
     throw std::runtime_error(path + ": the " + what + " is not valid YAML (" + e.msg + ")");
   }
+  // Looking a key up in a document that is a list or a scalar throws OpenCV's own exception (found
+  // by the fuzz harnesses camera_yaml and pipeline_config); an empty document has no keys.
+  if (!fs.root().isMap() && !fs.root().isNone())
+    throw std::runtime_error(path + ": the " + what + " must hold 'key: value' lines");
   return fs;
 }
 

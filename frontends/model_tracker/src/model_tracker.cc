@@ -310,8 +310,12 @@ ModelTracker::ModelTracker(const std::string& model_path,
   // ours accepts reaches it.
   if (IsCaoFile(model_path)) {
     s.model = ReadCao(model_path);
-    s.occlusion.emplace(*s.model);
-    s.surface = std::make_unique<ModelSurface>(*s.model);
+    try {
+      s.occlusion.emplace(*s.model);
+      s.surface = std::make_unique<ModelSurface>(*s.model);
+    } catch (const std::invalid_argument& e) {  // E.g. no face with an area (found by fuzzing).
+      throw std::runtime_error(model_path + ": " + e.what());
+    }
   }
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
   // our tools' output clean. std::cout is process-wide, so it is silenced only while the model

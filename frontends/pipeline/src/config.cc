@@ -114,11 +114,15 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
         {"depth_min_agreement", Number(&p.tracker.depth_check.min_agreement)}}},
   };
   auto apply = [&](const std::string& section, const cv::FileNode& node) {
+    if (node.isNone())
+      return;  // An empty file or section sets nothing.
+    if (!node.isMap())
+      throw std::runtime_error(path + ": '" + section + "' must hold 'key: value' lines");
     for (const std::string& key : node.keys()) {
       const std::string where = section.empty() ? key : section + "." + key;
       const cv::FileNode value = node[key];
-      if (section.empty() && value.isMap() && sections.count(key))
-        continue;  // Handled below.
+      if (section.empty() && !key.empty() && sections.count(key))
+        continue;  // A section: handled below.
       const auto& setters = sections.at(section);
       const auto it = setters.find(key);
       if (it == setters.end())
