@@ -59,8 +59,14 @@ if(MBFUSE_BUILD_FUZZERS AND MBFUSE_BUILD_FRONTENDS)
   add_subdirectory(fuzz)
 endif()
 
-# Package export: find_package(mbfuse) gives the libraries above (docs/architecture.md).
-install(EXPORT mbfuseTargets NAMESPACE mbfuse:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)
+# Package export, one component per export set: find_package(mbfuse COMPONENTS estimator) needs
+# Eigen and Ceres only; evaluation adds nothing; frontends needs the SDKs (docs/architecture.md).
+get_property(MBFUSE_COMPONENTS GLOBAL PROPERTY MBFUSE_COMPONENTS)
+list(REMOVE_DUPLICATES MBFUSE_COMPONENTS)
+foreach(component ${MBFUSE_COMPONENTS})
+  install(EXPORT mbfuse_${component}Targets NAMESPACE mbfuse:: FILE mbfuse_${component}Targets.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)
+endforeach()
 configure_package_config_file(cmake/mbfuseConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)

@@ -1,5 +1,10 @@
-# mbfuse_add_library(name sources...): target mbfuse_<name>, alias mbfuse::<name>, installed and exported.
+# mbfuse_add_library(name sources...): target mbfuse_<name>, alias mbfuse::<name>, installed and
+# exported in the package component MBFUSE_COMPONENT names (set by the folder: estimator,
+# evaluation or frontends), so that a user can ask for a component without the others' SDKs.
 function(mbfuse_add_library name)
+  if(NOT MBFUSE_COMPONENT)
+    message(FATAL_ERROR "mbfuse_add_library(${name}): MBFUSE_COMPONENT is not set in this folder")
+  endif()
   add_library(mbfuse_${name} ${ARGN})
   add_library(mbfuse::${name} ALIAS mbfuse_${name})
   set_target_properties(mbfuse_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
@@ -8,7 +13,8 @@ function(mbfuse_add_library name)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   mbfuse_set_warnings(mbfuse_${name})
   target_compile_definitions(mbfuse_${name} PRIVATE $<$<CONFIG:Debug>:EIGEN_INITIALIZE_MATRICES_BY_NAN>)
-  install(TARGETS mbfuse_${name} EXPORT mbfuseTargets)
+  install(TARGETS mbfuse_${name} EXPORT mbfuse_${MBFUSE_COMPONENT}Targets)
+  set_property(GLOBAL APPEND PROPERTY MBFUSE_COMPONENTS ${MBFUSE_COMPONENT})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 

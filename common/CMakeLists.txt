@@ -1,3 +1,4 @@
+set(MBFUSE_COMPONENT evaluation)  # The package component (cmake/mbfuseConfig.cmake.in).
 # What every component shares and the estimator does not need: stamped poses and TUM trajectory
 # files, stamp association, timing and sample statistics.
 mbfuse_add_library(common src/statistics.cc src/tum_trajectory.cc src/stamp_association.cc)

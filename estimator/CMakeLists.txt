@@ -1,3 +1,4 @@
+set(MBFUSE_COMPONENT estimator)  # The package component (cmake/mbfuseConfig.cmake.in).
 mbfuse_add_library(estimator
   src/chi_squared.cc
   src/filter_fuser.cc

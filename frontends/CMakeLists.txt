@@ -2,6 +2,7 @@
 # (docs/architecture.md, "Layout and dependency rules").
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d rgbd videoio)
 find_package(embree 3 REQUIRED)
+set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cmake.in).
 
 add_subdirectory(geometry)
 add_subdirectory(model)

@@ -27,6 +27,6 @@ for name in "${harnesses[@]}"; do
     echo "   FOUND: see build-fuzz/$name.log and $findings/"
   fi
   grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb" \
-    "build-fuzz/$name.log" | sed 's/^/   /'
+    "build-fuzz/$name.log" | sed 's/^/   /' || true
 done
 exit $status

@@ -1,4 +1,4 @@
-add_test(NAME install.ConsumerBuildsAgainstInstalledPackage
+add_test(NAME install.ConsumersFindTheComponentsTheyNeed
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
@@ -6,5 +6,6 @@ add_test(NAME install.ConsumerBuildsAgainstInstalledPackage
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
     -DGENERATOR=${CMAKE_GENERATOR}
     "-DSANITIZE=${MBFUSE_SANITIZE}"
+    -DFRONTENDS=${MBFUSE_BUILD_FRONTENDS}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
-set_tests_properties(install.ConsumerBuildsAgainstInstalledPackage PROPERTIES LABELS "unit" TIMEOUT 300)
+set_tests_properties(install.ConsumersFindTheComponentsTheyNeed PROPERTIES LABELS "unit" TIMEOUT 300)

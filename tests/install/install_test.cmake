@@ -1,5 +1,9 @@
-# Installs the build tree into a scratch prefix, builds a consumer project with find_package(mbfuse)
-# against it, and runs it.
+# Installs the build tree into a scratch prefix, then, as two users would:
+#  1. builds the estimator example with find_package(mbfuse COMPONENTS estimator) while OpenCV,
+#     ViSP, Embree, nlohmann_json and Coin cannot be found, and runs it (a navigation stack that
+#     links the estimator alone needs none of the frontends' SDKs);
+#  2. configures a project with find_package(mbfuse) (every component) and checks the frontends'
+#     targets exist.
 file(REMOVE_RECURSE ${WORK_DIR})
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE result OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -13,9 +17,19 @@ set(sanitizer_flags)
 if(SANITIZE)
   set(sanitizer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE}" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE}")
 endif()
-run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
+set(no_sdks)
+foreach(sdk OpenCV VISP embree nlohmann_json Coin)
+  list(APPEND no_sdks -DCMAKE_DISABLE_FIND_PACKAGE_${sdk}=ON)
+endforeach()
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/estimator -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DEXAMPLE_SOURCE=${EXAMPLE_SOURCE} -DCMAKE_BUILD_TYPE=Release
-    ${sanitizer_flags})
-run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
-run(${WORK_DIR}/build/consumer)
-message(STATUS "consumer built against the installed package and ran")
+    -DMBFUSE_COMPONENTS=estimator ${no_sdks} ${sanitizer_flags})
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/estimator)
+run(${WORK_DIR}/estimator/consumer)
+message(STATUS "the estimator consumer built against the installed package without the SDKs and ran")
+if(FRONTENDS)
+  run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/all -G ${GENERATOR}
+      -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+      "-DEXPECT_TARGETS=mbfuse::estimator;mbfuse::evaluation;mbfuse::pipeline;mbfuse::model_tracker")
+  message(STATUS "find_package(mbfuse) with every component defines the frontends' targets")
+endif()
