@@ -76,8 +76,9 @@ endif()
 if(MBFUSE_BUILD_FRONTENDS)
   find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_mbt)
   mbfuse_add_test_suite(visp_model_test LABEL unit SOURCES frontends/visp_model_test.cc)
-  target_link_libraries(visp_model_test PRIVATE mbfuse::sim mbfuse::evaluation visp_core visp_mbt
-    opencv_imgproc)
+  target_link_libraries(visp_model_test PRIVATE mbfuse::sim mbfuse::evaluation mbfuse::model_tracker
+    visp_core visp_mbt opencv_imgproc)
+  target_include_directories(visp_model_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/model_tracker/src)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)

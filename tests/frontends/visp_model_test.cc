@@ -12,19 +12,10 @@
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/edge_profile.h"
 #include "testing/temp_dir.h"
+#include "visp_pose.h"  // The tracker's own conversion, not a copy of it.
 
 namespace mbfuse {
 namespace {
-
-vpHomogeneousMatrix ToVisp(const Pose3& T) {
-  vpHomogeneousMatrix M;
-  const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) M[r][c] = R(r, c);
-    M[r][3] = T.translation()[r];
-  }
-  return M;
-}
 
 struct Projection {
   int segments = 0;
@@ -70,6 +61,34 @@ double FractionWithin(const std::vector<double>& values, double limit) {
   int within = 0;
   for (double v : values) within += v <= limit;
   return values.empty() ? 0.0 : within / static_cast<double>(values.size());
+}
+
+// The tracker's conversion, against ViSP's own arithmetic: a point mapped by the matrix is the
+// point mapped by the pose, and the round trip is exact to rounding.
+TEST(VispPoseTest, ConversionAgreesWithVispsOwnTransformAndRoundTrips) {
+  const Pose3 T(
+      Eigen::Vector3d(0.3, -1.2, 2.5),
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -0.5).normalized())));
+  const vpHomogeneousMatrix M = ToVisp(T);
+  const Eigen::Vector3d p(0.4, 0.1, -3.0);
+  vpColVector point(4);
+  point[0] = p.x();
+  point[1] = p.y();
+  point[2] = p.z();
+  point[3] = 1.0;
+  const vpColVector mapped = M * point;
+  const Eigen::Vector3d expected = T * p;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(mapped[i], expected[i], 1e-12);
+  const Pose3 back = FromVisp(M);
+  EXPECT_LT((back.translation() - T.translation()).norm(), 1e-12);
+  EXPECT_LT(back.rotation().angularDistance(T.rotation()), 1e-12);
+  // ViSP's inverse is our inverse (cMo against oMc).
+  const Pose3 inverse = FromVisp(M.inverse());
+  EXPECT_LT((inverse.translation() - T.Inverse().translation()).norm(), 1e-12);
+  EXPECT_TRUE(IsFinite(M));
+  vpHomogeneousMatrix broken = M;
+  broken[1][2] = std::nan("");
+  EXPECT_FALSE(IsFinite(broken));
 }
 
 TEST(VispModelTest, TrackerLoadsTheCaoAndProjectsItOntoTheRenderedEdges) {

@@ -21,6 +21,7 @@
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "model_edges.h"
+#include "visp_pose.h"
 #include "vrml_check.h"
 
 namespace mbfuse {
@@ -42,36 +43,6 @@ class CoutRedirect {
 // ViSP names a one-camera tracker "Camera" and an n-camera one "Camera1".."Cameran"; the
 // alphabetically first is the reference (colour) camera.
 const char* const kDepthCamera = "Camera2";
-
-vpHomogeneousMatrix ToVisp(const Pose3& T) {
-  vpHomogeneousMatrix M;
-  const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) M[r][c] = R(r, c);
-    M[r][3] = T.translation()[r];
-  }
-  return M;
-}
-
-Pose3 FromVisp(const vpHomogeneousMatrix& M) {
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R(r, c) = M[r][c];
-    t[r] = M[r][3];
-  }
-  return Pose3(t, Eigen::Quaterniond(R).normalized());
-}
-
-bool IsFinite(const vpHomogeneousMatrix& M) {
-  for (unsigned r = 0; r < 4; ++r) {
-    for (unsigned c = 0; c < 4; ++c) {
-      if (!std::isfinite(M[r][c]))
-        return false;
-    }
-  }
-  return true;
-}
 
 double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b) / kDegToRad;
