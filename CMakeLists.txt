@@ -8,7 +8,7 @@ endif()
 option(MBFUSE_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_BUILD_BENCHMARKS "Build the benchmark executables" ${PROJECT_IS_TOP_LEVEL})
-option(MBFUSE_BUILD_TOOLS "Build the command-line tools (mbfuse_sim_bench)" ${PROJECT_IS_TOP_LEVEL})
+option(MBFUSE_BUILD_TOOLS "Build the command-line tools (mbfuse_gen, mbfuse_run, mbfuse_bench, ...)" ${PROJECT_IS_TOP_LEVEL})
 option(MBFUSE_WERROR "Treat warnings as errors" OFF)
 set(MBFUSE_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined (the asan-ubsan preset)")
 

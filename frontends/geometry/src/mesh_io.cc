@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // PLY and OBJ reading and writing for meshes and point clouds.
 #include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -214,7 +217,7 @@ class PlyReader {
       if (property.is_list) {
         ReadBytes(bytes, PlyTypeSize(property.count_type), element, row);
         const double count = DecodeBinary(property.count_type, bytes);
-        if (count < 0 || count > 1e6)
+        if (!(count >= 0 && count <= 1e6))  // NaN too: a float count type can hold one.
           throw Truncated(element, row, "bad list length");
         for (int i = 0; i < static_cast<int>(count); ++i) {
           ReadBytes(bytes, PlyTypeSize(property.type), element, row);
@@ -242,7 +245,7 @@ class PlyReader {
       if (!(words >> value))
         throw Truncated(element, row, "missing or non-numeric value");
       if (element.properties[p].is_list) {
-        if (value < 0 || value > 1e6)
+        if (!(value >= 0 && value <= 1e6))
           throw Truncated(element, row, "bad list length");
         for (int i = 0; i < static_cast<int>(value); ++i) {
           double item = 0.0;
@@ -273,6 +276,22 @@ class PlyReader {
   bool binary_ = false;
   std::vector<PlyElement> elements_;
 };
+
+// Values are read as doubles; converting one outside the target type's range is undefined
+// behaviour (found by fuzzing: a colour of 550), so each is checked first.
+int ToInteger(double value, const std::string& path, const std::string& where) {
+  if (!(value >= std::numeric_limits<int>::min() && value <= std::numeric_limits<int>::max()) ||
+      value != std::floor(value)) {
+    throw PlyError(path, where + ": " + std::to_string(value) + " is not an integer index");
+  }
+  return static_cast<int>(value);
+}
+
+uint8_t ToColour(double value, const std::string& path, const std::string& where) {
+  if (!(value >= 0.0 && value <= 255.0))
+    throw PlyError(path, where + ": colour " + std::to_string(value) + " is outside 0-255");
+  return static_cast<uint8_t>(value);
+}
 
 int FindProperty(const PlyElement& element, std::initializer_list<const char*> names) {
   for (size_t p = 0; p < element.properties.size(); ++p) {
@@ -329,9 +348,10 @@ PlyContents ReadPly(const std::string& path, bool need_faces) {
         if (static_cast<int>(e) == vertex_element) {
           contents.mesh.vertices.emplace_back(scalars[x], scalars[y], scalars[z]);
           if (has_color) {
-            contents.colors.push_back({static_cast<uint8_t>(scalars[r]),
-                                       static_cast<uint8_t>(scalars[g]),
-                                       static_cast<uint8_t>(scalars[b])});
+            const std::string where = "vertex " + std::to_string(contents.mesh.vertices.size() - 1);
+            contents.colors.push_back({ToColour(scalars[r], path, where),
+                                       ToColour(scalars[g], path, where),
+                                       ToColour(scalars[b], path, where)});
           }
         } else if (static_cast<int>(e) == face_element) {
           if (list.size() < 3) {
@@ -339,12 +359,13 @@ PlyContents ReadPly(const std::string& path, bool need_faces) {
                            "face " + std::to_string(contents.mesh.triangles.size()) +
                                " has fewer than 3 vertices");
           }
+          const std::string where = "face " + std::to_string(contents.mesh.triangles.size());
           for (size_t k = 1; k + 1 < list.size(); ++k) {  // Fan-triangulate polygons.
-            contents.mesh.triangles.push_back({static_cast<int>(list[0]),
-                                               static_cast<int>(list[k]),
-                                               static_cast<int>(list[k + 1])});
+            contents.mesh.triangles.push_back({ToInteger(list[0], path, where),
+                                               ToInteger(list[k], path, where),
+                                               ToInteger(list[k + 1], path, where)});
             if (label >= 0)
-              contents.mesh.labels.push_back(static_cast<int>(scalars[label]));
+              contents.mesh.labels.push_back(ToInteger(scalars[label], path, where));
           }
         }
       });

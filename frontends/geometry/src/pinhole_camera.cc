@@ -52,13 +52,25 @@ double ReadNumber(const cv::FileStorage& fs, const std::string& path, const char
   return static_cast<double>(node);
 }
 
+/// A whole number of pixels; refused before the conversion to int, which is undefined out of
+/// range (found by fuzzing: 4e+80).
+int ReadImageSize(const cv::FileStorage& fs, const std::string& path, const char* key) {
+  constexpr double kMaxPixels = 100000.0;
+  const double value = ReadNumber(fs, path, key);
+  if (!(value >= 1.0 && value <= kMaxPixels) || value != std::floor(value)) {
+    throw std::runtime_error(path + ": '" + key + "' must be a whole number of pixels in [1, " +
+                             std::to_string(static_cast<int>(kMaxPixels)) + "]");
+  }
+  return static_cast<int>(value);
+}
+
 }  // namespace
 
 PinholeCamera ReadCameraYaml(const std::string& path) {
   const cv::FileStorage fs = OpenYamlFile(path, "camera file");
   PinholeCamera camera;
-  camera.width = static_cast<int>(ReadNumber(fs, path, "image_width"));
-  camera.height = static_cast<int>(ReadNumber(fs, path, "image_height"));
+  camera.width = ReadImageSize(fs, path, "image_width");
+  camera.height = ReadImageSize(fs, path, "image_height");
   camera.fx = ReadNumber(fs, path, "fx");
   camera.fy = ReadNumber(fs, path, "fy");
   camera.cx = ReadNumber(fs, path, "cx");

@@ -27,6 +27,9 @@ cv::FileStorage OpenYamlFile(const std::string& path, const std::string& what) {
     }
   } catch (const cv::Exception& e) {
     throw std::runtime_error(path + ": the " + what + " is not valid YAML (" + e.msg + ")");
+  } catch (const std::length_error& e) {
+    // OpenCV's parser lets this out for some malformed documents (found by fuzzing).
+    throw std::runtime_error(path + ": the " + what + " is not valid YAML (" + e.what() + ")");
   }
   // Looking a key up in a document that is a list or a scalar throws OpenCV's own exception (found
   // by the fuzz harnesses camera_yaml and pipeline_config); an empty document has no keys.

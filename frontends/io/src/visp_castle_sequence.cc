@@ -99,7 +99,15 @@ PinholeCamera ReadVispCameraXml(const std::string& path, int width, int height) 
     if (!std::regex_search(block, match, pattern)) {
       throw std::runtime_error(path + ": <camera> has no <" + tag + ">");
     }
-    return std::stod(match[1]);
+    // The pattern lets through text that is no number ("-", "1e", "1e999"): std::stod would
+    // throw its own exceptions without the file's name (found by fuzzing).
+    const std::string digits = match[1];
+    char* parsed_to = nullptr;
+    errno = 0;
+    const double number = std::strtod(digits.c_str(), &parsed_to);
+    if (parsed_to != digits.c_str() + digits.size() || errno == ERANGE || !std::isfinite(number))
+      throw std::runtime_error(path + ": <camera><" + tag + "> is not a number: " + digits);
+    return number;
   };
   PinholeCamera camera;
   camera.width = width;
