@@ -14,6 +14,8 @@ seconds=${SECONDS_PER_HARNESS:-600}
 if [ $# -gt 0 ]; then harnesses=("$@"); else
   harnesses=(); for f in fuzz/harnesses/*.cc; do harnesses+=("$(basename "$f" .cc)"); done
 fi
+# Coin's one-time allocations are not ours to fix (fuzz/lsan.supp says which).
+export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 status=0
 for name in "${harnesses[@]}"; do
   work=build-fuzz/corpus/$name        # Grows here; the committed seeds stay as they are.
