@@ -4,11 +4,12 @@ set -euo pipefail
 # Estimator: Ceres, Eigen, SuiteSparse. Frontends: OpenCV (images, features, contrib's rgbd
 # odometry), ViSP and its dataset, OpenNI2, Embree (ray casts and closest points). Tools and tests:
 # CLI11, nlohmann-json, GoogleTest, Google Benchmark; Chromium for the results viewer's browser
-# test (driven by puppeteer-core from npm, below).
+# test (driven by puppeteer-core from npm, below); Coin (the tracker checks .wrl models with it);
+# clang 14 with its runtime (libFuzzer, sanitizers) and clang-tidy for the fuzz and tidy presets.
 packages=(cmake ninja-build g++ ccache pkg-config libceres-dev libeigen3-dev libsuitesparse-dev
           libopencv-dev libopencv-contrib-dev libvisp-dev visp-images-data libopenni2-dev
           libembree-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev chromium)
+          nlohmann-json3-dev chromium libcoin-dev clang-14 libclang-rt-14-dev clang-tidy-14)
 command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
