@@ -9,7 +9,7 @@ set -euo pipefail
 packages=(cmake ninja-build g++ ccache pkg-config libceres-dev libeigen3-dev libsuitesparse-dev
           libopencv-dev libopencv-contrib-dev libvisp-dev visp-images-data libopenni2-dev
           libembree-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev chromium libcoin-dev clang-14 libclang-rt-14-dev clang-tidy-14)
+          nlohmann-json3-dev chromium libcoin-dev clang libclang-rt-14-dev clang-tidy)
 command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
