@@ -250,6 +250,13 @@ TEST(VispCastleSequenceTest, BadFilesNameThemselves) {
   WriteText(dir / "short.bin", std::string("\x10\x00\x00\x00\x10\x00\x00\x00\x01\x02", 10));
   MBFUSE_EXPECT_THROW_WITH(
       ReadVispDepthBin(dir / "short.bin", 1e-3), std::runtime_error, "short.bin", "truncated");
+  // A header that declares 10000 x 10000 (the largest accepted) over 10 bytes of data is refused
+  // by its size, before 200 MB are allocated for it.
+  WriteText(dir / "huge.bin", std::string("\x10\x27\x00\x00\x10\x27\x00\x00\x01\x02", 10));
+  MBFUSE_EXPECT_THROW_WITH(ReadVispDepthBin(dir / "huge.bin", 1e-3),
+                           std::runtime_error,
+                           "huge.bin",
+                           "10000x10000, 200000008 bytes; the file has 10");
   WriteText(dir / "header.bin", "");
   MBFUSE_EXPECT_THROW_WITH(
       ReadVispDepthBin(dir / "header.bin", 1e-3), std::runtime_error, "bad header");

@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -49,6 +50,17 @@ cv::Mat ReadVispDepthBin(const std::string& path, double metres_per_unit) {
   in.read(reinterpret_cast<char*>(&width), 4);
   if (!in || height == 0 || width == 0 || height > 10000 || width > 10000) {
     throw std::runtime_error(path + ": not a ViSP depth file (bad header)");
+  }
+  // The header's size is checked against the file's before allocating: a corrupt header must not
+  // cost 200 MB (10000 x 10000 x 2 bytes) to find that the file is short.
+  const uint64_t expected_bytes = 8 + 2ull * width * height;
+  std::error_code size_error;
+  const uint64_t file_bytes = std::filesystem::file_size(path, size_error);
+  if (size_error || file_bytes < expected_bytes) {
+    throw std::runtime_error(path + ": truncated (header says " + std::to_string(width) + "x" +
+                             std::to_string(height) + ", " + std::to_string(expected_bytes) +
+                             " bytes; the file has " +
+                             (size_error ? std::string("?") : std::to_string(file_bytes)) + ")");
   }
   cv::Mat raw(static_cast<int>(height), static_cast<int>(width), CV_16UC1);
   in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(2ull * width * height));
