@@ -22,7 +22,7 @@ function(mbfuse_add_fuzz_harness name)
       list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     endif()
     add_test(NAME fuzz.${name}.ReplaysCorpusAndFindings COMMAND fuzz_${name} ${inputs})
-    set_tests_properties(fuzz.${name}.ReplaysCorpusAndFindings PROPERTIES LABELS unit TIMEOUT 120)
+    set_tests_properties(fuzz.${name}.ReplaysCorpusAndFindings PROPERTIES LABELS unit TIMEOUT 60)  # A hang is a finding too.
   endif()
   set(MBFUSE_FUZZ_HARNESSES ${MBFUSE_FUZZ_HARNESSES} ${name} PARENT_SCOPE)
 endfunction()

@@ -94,6 +94,19 @@ TEST(PipelineConfigTest, AnEmptyFileChangesNothing) {
   EXPECT_EQ(options.pipeline.smoother.window_size, RunOptions().pipeline.smoother.window_size);
 }
 
+// Found by fuzzing: OpenCV's parser never returned on "---t:0\nx: -\n." (no final newline). A
+// marker line stands alone; text glued to it is refused, a missing final newline added.
+TEST(PipelineConfigTest, InputThatHangsOpenCvIsRefusedOrRepaired) {
+  testing::TempDir dir;
+  RunOptions options;
+  testing::WriteText(dir / "hang.yaml", "---t:0\nx: -\n.");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadPipelineConfig(dir / "hang.yaml", &options), std::runtime_error, "hang.yaml:1", "---");
+  testing::WriteText(dir / "marker.yaml", "---\nmode: \"ekf\"");  // No final newline.
+  ReadPipelineConfig(dir / "marker.yaml", &options);
+  EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
+}
+
 TEST(PipelineConfigTest, TheCommandLineWinsWhereItWasGiven) {
   testing::TempDir dir;
   testing::WriteText(dir / "e.yaml", "mode: \"ekf\"\ntracker_every_n_frames: 5\n");

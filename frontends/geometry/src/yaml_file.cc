@@ -16,6 +16,21 @@ cv::FileStorage OpenYamlFile(const std::string& path, const std::string& what) {
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
+  // OpenCV 4.6's parser loops forever on some malformed documents (found by fuzzing; the smallest:
+  // "---t:0\nx: -\n." with no final newline). Both ingredients are refused or repaired first: a
+  // line that starts with "---" glued to more text (in YAML, "---" marks a document only when a
+  // space or the line's end follows), and a last line without its newline.
+  std::istringstream lines(yaml);
+  std::string line;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    if (line.rfind("---", 0) == 0 && line.size() > 3 && line[3] != ' ' && line[3] != '\t' &&
+        line[3] != '\r') {
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": the " + what +
+                               " has '---' followed by text; a YAML document marker stands alone");
+    }
+  }
+  if (!yaml.empty() && yaml.back() != '\n')
+    yaml += '\n';
   // OpenCV's reader insists on its directive; hand-written files often lack it.
   if (yaml.rfind("%YAML", 0) != 0)
     yaml = "%YAML:1.0\n" + yaml;
