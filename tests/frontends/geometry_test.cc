@@ -53,6 +53,28 @@ TEST(PinholeCameraTest, ReadsHandWrittenYamlAndNamesMissingKeys) {
   MBFUSE_EXPECT_THROW_WITH(ReadCameraYaml(dir / "absent.yaml"), std::runtime_error, "absent.yaml");
 }
 
+// The reader hands OpenCV only simple YAML (OpenCV 4.6 hangs on some malformed documents): what
+// calibration tools write is read, with tags, block lists and comments; other lines are refused
+// by number.
+TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesOtherSyntaxByLine) {
+  TempDir dir;
+  const std::string keys =
+      "image_width: 640 # px\nimage_height: 480\nfx: 525.\nfy: 525.\ncx: 319.5\ncy: 239.5\n"
+      "depth_scale: 5000.\n";
+  WriteText(
+      dir / "calibration.yaml",
+      "%YAML:1.0\n---\n" + keys +
+          "camera_matrix: !!opencv-matrix\n  rows: 3\n  dt: d\n  data: [ 525., 0, 3.195e+2 ]\n"
+          "names:\n  - 'colour'\n  - \"depth\"\n");
+  EXPECT_EQ(ReadCameraYaml(dir / "calibration.yaml").width, 640);
+  WriteText(dir / "flow_map.yaml", keys + "extra: {a: 1}\n");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "flow_map.yaml"), std::runtime_error, "flow_map.yaml:8", "key: value");
+  WriteText(dir / "binary.yaml", keys + "name: caf\xc3\xa9\n");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "binary.yaml"), std::runtime_error, "binary.yaml:8");
+}
+
 TEST(PinholeCameraTest, ProjectInvertsRay) {
   const PinholeCamera camera = KinectCamera();
   const Eigen::Vector3d p = 2.5 * camera.Ray(100.25, 400.5);

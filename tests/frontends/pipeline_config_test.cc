@@ -95,13 +95,16 @@ TEST(PipelineConfigTest, AnEmptyFileChangesNothing) {
 }
 
 // Found by fuzzing: OpenCV's parser never returned on "---t:0\nx: -\n." (no final newline). A
-// marker line stands alone; text glued to it is refused, a missing final newline added.
+// reader takes the simple YAML these files are written in; the rest is refused by line, and a
+// missing final newline is added.
 TEST(PipelineConfigTest, InputThatHangsOpenCvIsRefusedOrRepaired) {
   testing::TempDir dir;
   RunOptions options;
   testing::WriteText(dir / "hang.yaml", "---t:0\nx: -\n.");
-  MBFUSE_EXPECT_THROW_WITH(
-      ReadPipelineConfig(dir / "hang.yaml", &options), std::runtime_error, "hang.yaml:1", "---");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "hang.yaml", &options),
+                           std::runtime_error,
+                           "hang.yaml:1",
+                           "key: value");
   testing::WriteText(dir / "marker.yaml", "---\nmode: \"ekf\"");  // No final newline.
   ReadPipelineConfig(dir / "marker.yaml", &options);
   EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);

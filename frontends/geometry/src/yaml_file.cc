@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/geometry/yaml_file.h"
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -8,6 +10,101 @@
 #include <opencv2/core.hpp>
 
 namespace mbfuse {
+namespace {
+
+bool IsPlainChar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '+' ||
+         c == '-' || c == '/';
+}
+
+/// Consumes one scalar at `i`: a quoted string or a plain word. False if there is none.
+bool SkipScalar(const std::string& line, size_t* i) {
+  if (*i < line.size() && (line[*i] == '"' || line[*i] == '\'')) {
+    const char quote = line[*i];
+    const size_t close = line.find(quote, *i + 1);
+    if (close == std::string::npos || line.find('\\', *i + 1) < close)
+      return false;
+    *i = close + 1;
+    return true;
+  }
+  const size_t begin = *i;
+  while (*i < line.size() && IsPlainChar(line[*i])) ++*i;
+  return *i > begin;
+}
+
+void SkipSpaces(const std::string& line, size_t* i) {
+  while (*i < line.size() && (line[*i] == ' ' || line[*i] == '\t')) ++*i;
+}
+
+/// One line of the subset: blank, a comment, "key:" (a section or a tag such as !!opencv-matrix
+/// may follow), "key: scalar", "key: [scalar, ...]" or "- scalar", each with an optional comment.
+bool IsSimpleYamlLine(const std::string& line) {
+  size_t i = 0;
+  SkipSpaces(line, &i);
+  if (i < line.size() && line[i] == '-' && i + 1 < line.size() && line[i + 1] == ' ') {
+    i += 2;
+    SkipSpaces(line, &i);
+    if (!SkipScalar(line, &i))
+      return false;
+  } else if (i < line.size() && line[i] != '#') {
+    if (!std::isalpha(static_cast<unsigned char>(line[i])) && line[i] != '_')
+      return false;
+    while (i < line.size() && (IsPlainChar(line[i]) && line[i] != '/')) ++i;
+    if (i >= line.size() || line[i] != ':')
+      return false;
+    ++i;
+    SkipSpaces(line, &i);
+    if (i < line.size() && line[i] == '[') {
+      ++i;
+      SkipSpaces(line, &i);
+      while (i < line.size() && line[i] != ']') {
+        if (!SkipScalar(line, &i))
+          return false;
+        SkipSpaces(line, &i);
+        if (i < line.size() && line[i] == ',') {
+          ++i;
+          SkipSpaces(line, &i);
+        } else if (i >= line.size() || line[i] != ']') {
+          return false;
+        }
+      }
+      if (i >= line.size())
+        return false;
+      ++i;
+    } else if (line.compare(i, 2, "!!") == 0) {
+      i += 2;
+      if (!SkipScalar(line, &i))
+        return false;
+    } else if (i < line.size() && line[i] != '#' && !SkipScalar(line, &i)) {
+      return false;
+    }
+  }
+  SkipSpaces(line, &i);
+  return i == line.size() || line[i] == '#';
+}
+
+/// The subset of YAML these files use (what OpenCV writes and people type): an optional %YAML
+/// directive first, "---" alone, and IsSimpleYamlLine lines, in printable ASCII.
+void CheckSimpleYaml(const std::string& yaml, const std::string& path, const std::string& what) {
+  std::istringstream lines(yaml);
+  std::string line;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
+    const bool printable = std::all_of(
+        line.begin(), line.end(), [](char c) { return c == '\t' || (c >= ' ' && c <= '~'); });
+    const bool directive =
+        number == 1 && (line.rfind("%YAML:1.", 0) == 0 || line.rfind("%YAML 1.", 0) == 0);
+    const bool marker =
+        line.rfind("---", 0) == 0 && line.find_first_not_of(" \t", 3) == std::string::npos;
+    if (!printable || !(directive || marker || IsSimpleYamlLine(line))) {
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": the " + what +
+                               " line is not 'key: value', 'key: [a, b]', 'key:' or '- value'");
+    }
+  }
+}
+
+}  // namespace
 
 cv::FileStorage OpenYamlFile(const std::string& path, const std::string& what) {
   std::ifstream in(path);
@@ -17,18 +114,9 @@ cv::FileStorage OpenYamlFile(const std::string& path, const std::string& what) {
   text << in.rdbuf();
   std::string yaml = text.str();
   // OpenCV 4.6's parser loops forever on some malformed documents (found by fuzzing; the smallest:
-  // "---t:0\nx: -\n." with no final newline). Both ingredients are refused or repaired first: a
-  // line that starts with "---" glued to more text (in YAML, "---" marks a document only when a
-  // space or the line's end follows), and a last line without its newline.
-  std::istringstream lines(yaml);
-  std::string line;
-  for (int number = 1; std::getline(lines, line); ++number) {
-    if (line.rfind("---", 0) == 0 && line.size() > 3 && line[3] != ' ' && line[3] != '\t' &&
-        line[3] != '\r') {
-      throw std::runtime_error(path + ":" + std::to_string(number) + ": the " + what +
-                               " has '---' followed by text; a YAML document marker stands alone");
-    }
-  }
+  // "---t:0\nx: -\n." with no final newline), so it is handed only the simple YAML these files
+  // are written in, and a last line gets its newline.
+  CheckSimpleYaml(yaml, path, what);
   if (!yaml.empty() && yaml.back() != '\n')
     yaml += '\n';
   // OpenCV's reader insists on its directive; hand-written files often lack it.
