@@ -78,6 +78,24 @@ std::ofstream OpenForWriting(const std::string& path) {
   return out;
 }
 
+/// Whether nothing but spaces is left on the line: a count or a coordinate followed by more text
+/// ("0F", "-0.08x") was read as the number before it, and ViSP's parser then choked on the file
+/// ours accepted (found by fuzzing).
+bool AtEnd(std::istringstream& words) {
+  words >> std::ws;
+  return words.eof();
+}
+
+/// After a face's indices only ViSP's options (name=..., useLod=...) may follow.
+bool OnlyOptionsLeft(std::istringstream& words) {
+  std::string option;
+  while (words >> option) {
+    if (option.find('=') == std::string::npos)
+      return false;
+  }
+  return true;
+}
+
 /// Reads non-empty lines with '#' comments stripped, remembering line numbers for messages.
 class CommentedLineReader {
  public:
@@ -110,8 +128,8 @@ class CommentedLineReader {
   int ReadCount(const std::string& what) {
     std::istringstream words = NextOrThrow(what);
     int count = -1;
-    if (!(words >> count) || count < 0)
-      throw Error("expected the number of " + what);
+    if (!(words >> count) || count < 0 || !AtEnd(words))
+      throw Error("expected the number of " + what + " alone on its line");
     return count;
   }
 
@@ -209,21 +227,21 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
   }
   PolygonModel own;
   int count = -1;
-  if (!(words >> count) || count < 0)
-    throw reader.Error("expected the number of points");
+  if (!(words >> count) || count < 0 || !AtEnd(words))
+    throw reader.Error("expected the number of points alone on its line");
   for (int i = 0; i < count; ++i) {
     std::istringstream point = reader.NextOrThrow("point " + std::to_string(i));
     Eigen::Vector3d p;
-    if (!(point >> p.x() >> p.y() >> p.z()))
-      throw reader.Error("malformed point");
+    if (!(point >> p.x() >> p.y() >> p.z()) || !AtEnd(point))
+      throw reader.Error("malformed point (expected x y z)");
     own.points.push_back(p);
   }
   const int line_count = reader.ReadCount("lines");
   for (int i = 0; i < line_count; ++i) {
     std::istringstream line = reader.NextOrThrow("line " + std::to_string(i));
     std::array<int, 2> l{};
-    if (!(line >> l[0] >> l[1]))
-      throw reader.Error("malformed line");
+    if (!(line >> l[0] >> l[1]) || !AtEnd(line))
+      throw reader.Error("malformed line (expected two point indices)");
     own.lines.push_back(l);
   }
   const int faces_from_lines = reader.ReadCount("faces from lines");
@@ -241,6 +259,8 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
       }
       edges.push_back(own.lines[index]);
     }
+    if (!OnlyOptionsLeft(face))
+      throw reader.Error("face from lines has more indices than its count");
     PolygonFace polygon;
     int current = edges[0][1];
     polygon.vertices.push_back(edges[0][0]);
@@ -272,6 +292,8 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
     }
     std::string option;
     while (face >> option) {
+      if (option.find('=') == std::string::npos)
+        throw reader.Error("face from points has more indices than its count");
       if (option.rfind("name=", 0) == 0)
         polygon.name = option.substr(5);
     }
@@ -280,13 +302,13 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
   std::istringstream rest;
   if (reader.Next(&rest)) {
     int cylinders = 0;
-    if (!(rest >> cylinders))
+    if (!(rest >> cylinders) || !AtEnd(rest))
       throw reader.Error("expected the number of cylinders");
     if (cylinders != 0)
       throw reader.Error("cylinders are not supported");
     if (reader.Next(&rest)) {
       int circles = 0;
-      if (!(rest >> circles))
+      if (!(rest >> circles) || !AtEnd(rest))
         throw reader.Error("expected the number of circles");
       if (circles != 0)
         throw reader.Error("circles are not supported");
@@ -323,8 +345,8 @@ std::vector<Eigen::Vector3d> ReadVispInitFile(const std::string& path) {
   for (int i = 0; i < count; ++i) {
     std::istringstream words = reader.NextOrThrow("point " + std::to_string(i));
     Eigen::Vector3d p;
-    if (!(words >> p.x() >> p.y() >> p.z()))
-      throw reader.Error("malformed 3D point");
+    if (!(words >> p.x() >> p.y() >> p.z()) || !AtEnd(words))
+      throw reader.Error("malformed 3D point (expected x y z)");
     points.push_back(p);
   }
   return points;
@@ -344,7 +366,7 @@ std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path) {
   std::istringstream words;
   while (reader.Next(&words)) {
     Eigen::Vector2d p;
-    if (!(words >> p.x() >> p.y()))
+    if (!(words >> p.x() >> p.y()) || !AtEnd(words))
       throw reader.Error("expected 'u v'");
     points.push_back(p);
   }
