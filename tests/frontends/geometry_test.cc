@@ -54,8 +54,8 @@ TEST(PinholeCameraTest, ReadsHandWrittenYamlAndNamesMissingKeys) {
 }
 
 // The reader hands OpenCV only simple YAML (OpenCV 4.6 hangs on some malformed documents): what
-// calibration tools write is read, with tags, block lists and comments; other lines are refused
-// by number.
+// calibration tools write is read, with tags, comments and lists; other lines (flow maps,
+// misaligned list items, non-ASCII text) are refused by number.
 TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesOtherSyntaxByLine) {
   TempDir dir;
   const std::string keys =
@@ -65,11 +65,14 @@ TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesOtherSyntaxByLine) {
       dir / "calibration.yaml",
       "%YAML:1.0\n---\n" + keys +
           "camera_matrix: !!opencv-matrix\n  rows: 3\n  dt: d\n  data: [ 525., 0, 3.195e+2 ]\n"
-          "names:\n  - 'colour'\n  - \"depth\"\n");
+          "names:\n  - 'colour'\n  - \"depth\" # comment\n");
   EXPECT_EQ(ReadCameraYaml(dir / "calibration.yaml").width, 640);
   WriteText(dir / "flow_map.yaml", keys + "extra: {a: 1}\n");
   MBFUSE_EXPECT_THROW_WITH(
       ReadCameraYaml(dir / "flow_map.yaml"), std::runtime_error, "flow_map.yaml:8", "key: value");
+  WriteText(dir / "block_list.yaml", keys + "names:\n  - colour\n - depth\n");  // Misaligned.
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "block_list.yaml"), std::runtime_error, "block_list.yaml:10");
   WriteText(dir / "binary.yaml", keys + "name: caf\xc3\xa9\n");
   MBFUSE_EXPECT_THROW_WITH(
       ReadCameraYaml(dir / "binary.yaml"), std::runtime_error, "binary.yaml:8");

@@ -36,58 +36,71 @@ void SkipSpaces(const std::string& line, size_t* i) {
   while (*i < line.size() && (line[*i] == ' ' || line[*i] == '\t')) ++*i;
 }
 
-/// One line of the subset: blank, a comment, "key:" (a section or a tag such as !!opencv-matrix
-/// may follow), "key: scalar", "key: [scalar, ...]" or "- scalar", each with an optional comment.
-bool IsSimpleYamlLine(const std::string& line) {
+/// What a line of the subset is: blank or a comment, "key:" that opens a section or list (a tag
+/// such as !!opencv-matrix may follow), "key: scalar" or "key: [scalar, ...]", or "- scalar", each
+/// with an optional comment.
+enum class YamlLine { kInvalid, kNothing, kOpenKey, kKeyValue, kListItem };
+
+YamlLine ClassifyYamlLine(const std::string& line) {
   size_t i = 0;
   SkipSpaces(line, &i);
-  if (i < line.size() && line[i] == '-' && i + 1 < line.size() && line[i + 1] == ' ') {
+  YamlLine kind = YamlLine::kNothing;
+  if (i + 1 < line.size() && line[i] == '-' && line[i + 1] == ' ') {
     i += 2;
     SkipSpaces(line, &i);
     if (!SkipScalar(line, &i))
-      return false;
+      return YamlLine::kInvalid;
+    kind = YamlLine::kListItem;
   } else if (i < line.size() && line[i] != '#') {
     if (!std::isalpha(static_cast<unsigned char>(line[i])) && line[i] != '_')
-      return false;
+      return YamlLine::kInvalid;
     while (i < line.size() && (IsPlainChar(line[i]) && line[i] != '/')) ++i;
     if (i >= line.size() || line[i] != ':')
-      return false;
+      return YamlLine::kInvalid;
     ++i;
     SkipSpaces(line, &i);
+    kind = YamlLine::kKeyValue;
     if (i < line.size() && line[i] == '[') {
       ++i;
       SkipSpaces(line, &i);
       while (i < line.size() && line[i] != ']') {
         if (!SkipScalar(line, &i))
-          return false;
+          return YamlLine::kInvalid;
         SkipSpaces(line, &i);
         if (i < line.size() && line[i] == ',') {
           ++i;
           SkipSpaces(line, &i);
         } else if (i >= line.size() || line[i] != ']') {
-          return false;
+          return YamlLine::kInvalid;
         }
       }
       if (i >= line.size())
-        return false;
+        return YamlLine::kInvalid;
       ++i;
     } else if (line.compare(i, 2, "!!") == 0) {
       i += 2;
       if (!SkipScalar(line, &i))
-        return false;
-    } else if (i < line.size() && line[i] != '#' && !SkipScalar(line, &i)) {
-      return false;
+        return YamlLine::kInvalid;
+      kind = YamlLine::kOpenKey;
+    } else if (i == line.size() || line[i] == '#') {
+      kind = YamlLine::kOpenKey;
+    } else if (!SkipScalar(line, &i)) {
+      return YamlLine::kInvalid;
     }
   }
   SkipSpaces(line, &i);
-  return i == line.size() || line[i] == '#';
+  return i == line.size() || line[i] == '#' ? kind : YamlLine::kInvalid;
 }
 
 /// The subset of YAML these files use (what OpenCV writes and people type): an optional %YAML
-/// directive first, "---" alone, and IsSimpleYamlLine lines, in printable ASCII.
+/// directive first, "---" alone, and ClassifyYamlLine lines in printable ASCII, indented with
+/// spaces. A "- value" item must sit under a "key:" line, indented deeper, and in line with the
+/// items before it: OpenCV 4.6 hangs on lists indented otherwise (found by fuzzing).
 void CheckSimpleYaml(const std::string& yaml, const std::string& path, const std::string& what) {
   std::istringstream lines(yaml);
   std::string line;
+  int open_key_indent = -1;  // Of the last "key:" line that a list may follow.
+  int item_indent = -1;      // Of the current list's items.
   for (int number = 1; std::getline(lines, line); ++number) {
     if (!line.empty() && line.back() == '\r')
       line.pop_back();
@@ -97,9 +110,25 @@ void CheckSimpleYaml(const std::string& yaml, const std::string& path, const std
         number == 1 && (line.rfind("%YAML:1.", 0) == 0 || line.rfind("%YAML 1.", 0) == 0);
     const bool marker =
         line.rfind("---", 0) == 0 && line.find_first_not_of(" \t", 3) == std::string::npos;
-    if (!printable || !(directive || marker || IsSimpleYamlLine(line))) {
+    const int indent = static_cast<int>(std::min(line.find_first_not_of(' '), line.size()));
+    const YamlLine kind = printable && !directive && !marker && line[indent] != '\t'
+                              ? ClassifyYamlLine(line)
+                              : YamlLine::kNothing;
+    bool valid = printable && kind != YamlLine::kInvalid;
+    if (kind == YamlLine::kListItem) {
+      valid = valid && open_key_indent >= 0 && indent > open_key_indent &&
+              (item_indent < 0 || indent == item_indent);
+      item_indent = indent;
+    } else if (kind == YamlLine::kOpenKey || kind == YamlLine::kKeyValue) {
+      open_key_indent = kind == YamlLine::kOpenKey ? indent : -1;
+      item_indent = -1;
+    } else if (printable && !directive && !marker && line[indent] == '\t') {
+      valid = false;
+    }
+    if (!valid) {
       throw std::runtime_error(path + ":" + std::to_string(number) + ": the " + what +
-                               " line is not 'key: value', 'key: [a, b]', 'key:' or '- value'");
+                               " line is not 'key: value', 'key: [a, b]', 'key:' or a '- value' "
+                               "under its key");
     }
   }
 }
