@@ -4,6 +4,7 @@
 // pose covariances, time per frame.
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,7 +24,8 @@
 
 using namespace mbfuse;  // A benchmark's main: brevity over qualification.
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string sequence_arg;
   std::string method = "orb";
   std::string json_path;
@@ -169,4 +171,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

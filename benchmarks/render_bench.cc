@@ -2,6 +2,7 @@
 // mbfuse_render_bench: per-frame time of the synthetic RGB-D renderer on one core, per scenario
 // (rendering only: ray casting, texture, shading, image and depth noise; no PNG writing).
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -15,7 +16,8 @@
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   int frames = 60;
   int blur = 1;
   std::string json_path;
@@ -62,4 +64,7 @@ int main(int argc, char** argv) {
         << nlohmann::json{{"motion_blur_samples", blur}, {"scenarios", results}}.dump(2) << '\n';
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

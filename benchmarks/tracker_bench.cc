@@ -3,6 +3,7 @@
 // validity, false-valid rate, NEES of the reported covariance, re-acquisition, time per frame.
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -83,7 +84,8 @@ double RotationDeg(const Pose3& a, const Pose3& b) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string sequence_arg;
   std::string hint = "none";
   std::string init = "auto";
@@ -323,4 +325,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

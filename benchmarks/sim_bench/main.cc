@@ -2,6 +2,7 @@
 // mbfuse_sim_bench: every fusion mode on identical simulated measurements (no images), many seeds.
 #include <algorithm>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -104,7 +105,8 @@ void PrintTable(const std::string& scenario,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   CLI::App app{
       "mbfuse_sim_bench: runs fusion modes on identical simulated odometry (30 Hz, drifting) and "
       "model-based poses (5 Hz, with dropouts and outliers) and prints ATE (model frame, no "
@@ -211,4 +213,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

@@ -8,7 +8,8 @@
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/pipeline.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s SEQUENCE_FOLDER\n", argv[0]);
     return 2;
@@ -42,4 +43,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

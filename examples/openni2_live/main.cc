@@ -10,7 +10,8 @@
 #include "mbfuse/io/openni2_source.h"
 #include "mbfuse/pipeline/pipeline.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   if (argc < 3) {
     std::fprintf(stderr, "usage: %s MODEL.cao INIT_POSE.txt [URI]\n", argv[0]);
     return 2;
@@ -50,4 +51,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

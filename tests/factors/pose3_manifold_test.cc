@@ -24,7 +24,7 @@ using ceres::XPlusZeroIsXAt;
 
 // y with the quaternion sign for which Minus(y, x) is the short rotation, so that
 // Plus(x, Minus(y, x)) == y holds in the ambient space too.
-Vector SameHemisphere(const Pose3& x, Pose3 y) {
+Vector SameHemisphere(const Pose3& x, const Pose3& y) {
   Eigen::Quaterniond q = y.rotation();
   if ((x.rotation().conjugate() * q).w() < 0.0) {
     q.coeffs() *= -1.0;

@@ -78,6 +78,7 @@ TEST(Pose3, InterpolationHitsEndpointsAndMidpoint) {
 TEST(Pose3, CompositionJacobiansMatchNumeric) {
   std::mt19937 rng(3);
   std::vector<std::pair<Pose3, Pose3>> cases;
+  cases.reserve(50 + 2 * EdgePoses().size());
   for (int trial = 0; trial < 50; ++trial) {
     cases.emplace_back(RandomPose(rng), RandomPose(rng));
   }

@@ -2,6 +2,7 @@
 // mbfuse_bench: sequences x modes through the whole pipeline; results.json (a list of report.json
 // objects), results.md (one table), and per-run trajectories.
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -35,7 +36,8 @@ std::vector<std::string> Split(const std::string& list) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::vector<std::string> sequences;
   std::string modes = mbfuse::FusionModeNames(","), out, init = "points";
   mbfuse::RunOptions options;
@@ -168,4 +170,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

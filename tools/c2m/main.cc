@@ -2,6 +2,7 @@
 // mbfuse_c2m: cloud-to-mesh distance statistics (the paper's Table 1; CloudCompare's C2M).
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <string>
 
@@ -50,7 +51,8 @@ void WriteHistogramSvg(const std::string& path,
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string cloud_path, mesh_path, json_path, histogram_path;
   bool signed_distance = false;
   int threads = 2;
@@ -106,4 +108,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

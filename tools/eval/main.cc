@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_eval: ATE / RPE of a TUM trajectory against ground truth (docs/executables.md).
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -11,7 +12,8 @@
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string estimate_path, truth_path, align = "none";
   double max_difference_s = 0.01;
   CLI::App app{
@@ -54,4 +56,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

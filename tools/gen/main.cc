@@ -11,7 +11,8 @@
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/sim/sequence_generator.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   mbfuse::GeneratorOptions options;
   std::string out;
   bool no_noise = false;
@@ -57,4 +58,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_run: the whole pipeline on one sequence (docs/executables.md).
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/common/tum_trajectory.h"
+#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/mapping/point_map.h"
 #include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"
@@ -22,7 +23,8 @@
 #include "results_table.h"
 #include "viewer.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string sequence, out, init = "points";
   mbfuse::RunOptions options;
   std::string config;
@@ -249,4 +251,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

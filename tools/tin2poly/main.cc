@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_tin2poly: triangle mesh (TIN) to the polygon wireframe ViSP tracks (the paper's 2.3).
 #include <cstdio>
+#include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mbfuse/model/tin_to_polygon.h"
 
-int main(int argc, char** argv) {
+// Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
+int main(int argc, char** argv) try {
   std::string in, out, wrl;
   mbfuse::TinToPolygonOptions options;
   options.flatten_relief_m = 0.15;  // A model for ViSP's edge tracker (see --help).
@@ -53,4 +55,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+  return 1;
 }

@@ -105,12 +105,14 @@ struct ModelTracker::Impl {
       return;
     const int w = frame.depth_m.cols;
     const int h = frame.depth_m.rows;
-    if (cloud.size() != static_cast<size_t>(w * h))
-      cloud.assign(static_cast<size_t>(w * h), vpColVector(3, 0.0));
+    const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
+    if (cloud.size() != pixels)
+      cloud.assign(pixels, vpColVector(3, 0.0));
     for (int v = 0; v < h; ++v) {
       const float* row = frame.depth_m.ptr<float>(v);
       for (int u = 0; u < w; ++u) {
-        vpColVector& p = cloud[static_cast<size_t>(v * w + u)];
+        vpColVector& p =
+            cloud[static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u)];
         const double z = row[u] > 0.0f ? row[u] : 0.0;  // ViSP ignores points with z <= 0.
         p[0] = (u - camera.cx) / camera.fx * z;
         p[1] = (v - camera.cy) / camera.fy * z;
@@ -330,7 +332,7 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
 Pose3 ModelTracker::InitFromPoints(const RgbdFrame& frame,
                                    const std::vector<Eigen::Vector3d>& points_M,
                                    const std::vector<Eigen::Vector2d>& pixels) {
-  const Pose3 T_M_C = PoseFromPoints(impl_->camera, points_M, pixels);
+  Pose3 T_M_C = PoseFromPoints(impl_->camera, points_M, pixels);
   InitFromPose(frame, T_M_C);
   return T_M_C;
 }
