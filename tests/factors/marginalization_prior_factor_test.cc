@@ -34,6 +34,7 @@ TEST(MarginalizationPriorFactor, IsLinearInTheManifoldMinus) {
   const auto cost = MarginalizationPriorFactor::Create(xbar, S, b);
   Eigen::VectorXd d = 0.1 * RandomMatrix(rng, 18, 1);
   std::vector<Pose3> x;
+  x.reserve(3);
   for (int i = 0; i < 3; ++i) {
     x.push_back(PosePlus<double>(xbar[i], d.segment<6>(6 * i)));
   }

@@ -16,7 +16,7 @@ cv::Mat RegisterDepth(const cv::Mat& depth_m,
   }
   cv::Mat registered = cv::Mat::zeros(color_camera.height, color_camera.width, CV_32FC1);
   const Eigen::Matrix3d R = T_color_depth.rotation().toRotationMatrix();
-  const Eigen::Vector3d t = T_color_depth.translation();
+  const Eigen::Vector3d& t = T_color_depth.translation();
   for (int v = 0; v < depth_m.rows; ++v) {
     const float* row = depth_m.ptr<float>(v);
     for (int u = 0; u < depth_m.cols; ++u) {

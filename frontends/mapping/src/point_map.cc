@@ -31,7 +31,7 @@ void PointMap::Integrate(const RgbdFrame& frame, const Pose3& T_M_C) {
         "PointMap::Integrate: needs CV_32FC1 depth registered to CV_8UC3 colour");
   }
   const Eigen::Matrix3d R = T_M_C.rotation().toRotationMatrix();
-  const Eigen::Vector3d t = T_M_C.translation();
+  const Eigen::Vector3d& t = T_M_C.translation();
   for (int v = 0; v < frame.depth_m.rows; v += options_.pixel_step) {
     const float* depth = frame.depth_m.ptr<float>(v);
     const cv::Vec3b* color = frame.bgr.ptr<cv::Vec3b>(v);
