@@ -15,6 +15,7 @@ TEST(AssociateWithTruth, PairsTheClosestWithinTheToleranceOnceAndRestampsTheTrut
   constexpr int64_t kMs = 1'000'000;
   // Ground truth at 100 Hz (mocap), estimates at ~30 Hz with jitter, one far from any sample.
   std::vector<StampedPose> truth;
+  truth.reserve(20);
   for (int k = 0; k < 20; ++k) truth.push_back(At(k * 10 * kMs, k));
   const std::vector<StampedPose> estimate = {
       At(2 * kMs, 100), At(36 * kMs, 101), At(64 * kMs, 102), At(500 * kMs, 103)};

@@ -119,6 +119,7 @@ TEST(RelativePoseFactor, WhiteningMatchesCovariance) {
 TEST(RelativePoseFactor, JacobiansMatchNumeric) {
   std::mt19937 rng(5);
   std::vector<std::pair<Pose3, Pose3>> cases;
+  cases.reserve(kNumTrials + 3 * EdgePoses().size());
   for (int trial = 0; trial < kNumTrials; ++trial) {
     cases.emplace_back(RandomPose(rng), RandomPose(rng));
   }
