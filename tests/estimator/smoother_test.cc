@@ -202,6 +202,8 @@ TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
     const auto va = a[i].T_M_C.ToVector();
     const auto vb = b[i].T_M_C.ToVector();
     EXPECT_EQ(std::memcmp(va.data(), vb.data(), sizeof(double) * kPoseSize), 0) << "state " << i;
+    // Bit identity is what this test asserts (== would equate -0 and 0); hence memcmp.
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
     EXPECT_EQ(std::memcmp(a[i].covariance.data(), b[i].covariance.data(), sizeof(double) * 36), 0);
   }
 }
