@@ -49,11 +49,8 @@ FuserBase::FuserBase(const FuserOptions& options) : options_(options) {
 void FuserBase::AddOdometry(const RelativePose& odometry_in) {
   const RelativePose odometry = ValidatedRelativePose(odometry_in);
   if (!initialized()) {
-    if (!preinit_odometry_.empty() && odometry.t_from_ns != last_odometry_t_ns_) {
-      throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
-                                  " ns does not chain from the previous one ending at t=" +
-                                  std::to_string(last_odometry_t_ns_) + " ns");
-    }
+    if (!preinit_odometry_.empty())
+      CheckChainsFrom(odometry, last_odometry_t_ns_);
     ++diagnostics_.odometry_received;
     last_odometry_t_ns_ = odometry.t_to_ns;
     preinit_odometry_.push_back(odometry);

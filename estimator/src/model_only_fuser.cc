@@ -18,11 +18,8 @@ ModelOnlyFuser::ModelOnlyFuser(const FuserOptions& options) : options_(options) 
 void ModelOnlyFuser::AddOdometry(const RelativePose& odometry_in) {
   // Refused the same way as in every mode, though unused: a caller's bug shows in any mode.
   const RelativePose odometry = ValidatedRelativePose(odometry_in);
-  if (last_odometry_t_ns_ && odometry.t_from_ns != *last_odometry_t_ns_) {
-    throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
-                                " ns does not chain from the previous one ending at t=" +
-                                std::to_string(*last_odometry_t_ns_) + " ns");
-  }
+  if (last_odometry_t_ns_)
+    CheckChainsFrom(odometry, *last_odometry_t_ns_);
   last_odometry_t_ns_ = odometry.t_to_ns;
   ++diagnostics_.odometry_received;
 }

@@ -47,4 +47,12 @@ AbsolutePose ValidatedAbsolutePose(const AbsolutePose& measurement) {
   return valid;
 }
 
+void CheckChainsFrom(const RelativePose& odometry, int64_t previous_t_to_ns) {
+  if (odometry.t_from_ns != previous_t_to_ns) {
+    throw std::invalid_argument("odometry from t=" + std::to_string(odometry.t_from_ns) +
+                                " ns does not chain from the previous one ending at t=" +
+                                std::to_string(previous_t_to_ns) + " ns");
+  }
+}
+
 }  // namespace mbfuse
