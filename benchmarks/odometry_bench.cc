@@ -95,6 +95,7 @@ int main(int argc, char** argv) try {
     }
     // Drift: relative errors over 1 s (all overlapping pairs of estimated frames).
     std::vector<int64_t> stamps;
+    stamps.reserve(estimate.size());
     for (const auto& [t, pose] : estimate) stamps.push_back(t);
     double err_t = 0, err_r = 0, dist = 0;
     for (size_t i = 0, j = 0; i < stamps.size(); ++i) {

@@ -265,6 +265,7 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
     return std::nullopt;
   }
   std::vector<int> indices;
+  indices.reserve(stamps.size());
   for (const int64_t t_ns : stamps) {
     indices.push_back(StateIndex(t_ns));
   }
@@ -389,6 +390,7 @@ void SlidingWindowSmoother::MarginalizeOldest() {
   // since the oldest stamp is the smallest.
   std::sort(order.begin() + 1, order.end());
   std::vector<internal::PoseBlock> values;
+  values.reserve(order.size());
   for (const int64_t t_ns : order) {
     values.push_back(states_[StateIndex(t_ns)].x);
   }

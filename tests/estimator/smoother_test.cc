@@ -201,6 +201,7 @@ TEST(SlidingWindowSmoother, IsBitForBitDeterministic) {
   for (std::size_t i = 0; i < a.size(); ++i) {
     const auto va = a[i].T_M_C.ToVector();
     const auto vb = b[i].T_M_C.ToVector();
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): bit identity, as below.
     EXPECT_EQ(std::memcmp(va.data(), vb.data(), sizeof(double) * kPoseSize), 0) << "state " << i;
     // Bit identity is what this test asserts (== would equate -0 and 0); hence memcmp.
     // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)

@@ -94,7 +94,7 @@ TEST(TumFilesTest, AssociationIsGreedyClosestFirstAndOneToOne) {
 // A folder laid out exactly like a real TUM download: comment headers, unequal rgb and depth
 // stamps, ground truth at its own rate, no camera.yaml.
 std::string MakeTumLikeFolder(const TempDir& dir) {
-  const std::string folder = dir / "rgbd_dataset_freiburg1_xyz";
+  std::string folder = dir / "rgbd_dataset_freiburg1_xyz";
   std::filesystem::create_directories(folder + "/rgb");
   std::filesystem::create_directories(folder + "/depth");
   std::string rgb =

@@ -33,6 +33,7 @@ std::vector<Eigen::Vector2d> Pixels(const PinholeCamera& camera,
                                     const Pose3& T_M_C,
                                     const std::vector<Eigen::Vector3d>& points_M) {
   std::vector<Eigen::Vector2d> pixels;
+  pixels.reserve(points_M.size());
   const Pose3 T_C_M = T_M_C.Inverse();
   for (const Eigen::Vector3d& p : points_M)
     pixels.push_back(camera.Project(T_C_M.rotation() * p + T_C_M.translation()));

@@ -31,6 +31,7 @@ std::vector<std::array<int, 3>> TriangulatePolygon(const std::vector<Eigen::Vect
   for (int i = 0; i < n; ++i)
     area += Cross(Eigen::Vector2d::Zero(), polygon[i], polygon[(i + 1) % n]);
   std::vector<int> ring;
+  ring.reserve(polygon.size());
   for (int i = 0; i < n; ++i) ring.push_back(area >= 0.0 ? i : n - 1 - i);  // Counter-clockwise.
   double scale = 0.0;
   for (const Eigen::Vector2d& p : polygon) scale = std::max(scale, p.cwiseAbs().maxCoeff());

@@ -32,7 +32,7 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
   trace->ids.create(height, width, CV_32SC1);
   trace->cos_incidence.create(height, width, CV_32FC1);
   const Eigen::Matrix3d R_M_C = T_M_C.rotation().toRotationMatrix();
-  const Eigen::Vector3d origin = T_M_C.translation();
+  const Eigen::Vector3d& origin = T_M_C.translation();
   constexpr double kMaxDistance = 1e3;
   Eigen::Matrix<double, 3, 8> directions;
   RayHit hits[8];

@@ -24,6 +24,9 @@ struct RunOptions {
   std::function<void(const std::string&)> on_problem;
 };
 
+// The implicit noexcept move goes through nlohmann::json's noexcept move constructor, whose
+// payload reset clang-tidy takes for a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct RunOutput {
   /// docs/executables.md's report.json keys (and more). A run in which no frame got a pose has a
   /// "failure" key saying why, and no error metrics.
