@@ -111,3 +111,11 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(mapping_test LABEL unit SOURCES frontends/mapping_test.cc)
   target_link_libraries(mapping_test PRIVATE mbfuse::mapping mbfuse::sim)
 endif()
+
+# The ROS node's conversions and input checks (no ROS master needed); the node's integration
+# tests are in ros/, labelled ros.
+if(MBFUSE_HAVE_ROS)
+  mbfuse_add_test_suite(ros_test LABEL unit SOURCES ros/conversions_test.cc
+    ros/measurement_input_test.cc ros/image_input_test.cc)
+  target_link_libraries(ros_test PRIVATE mbfuse_ros_bridge)
+endif()

@@ -1,0 +1,288 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "fuser_node.h"
+
+#include <diagnostic_msgs/DiagnosticStatus.h>
+
+#include "image_input.h"
+#include "mbfuse/model/polygon_model.h"
+#include "ros_conversions.h"
+
+namespace mbfuse::ros_bridge {
+namespace {
+
+constexpr double kLogEveryS = 5.0;
+constexpr uint32_t kInputQueue = 50;  // Measurements are small; images are queued by the worker.
+
+const char* InputName(NodeParameters::Input input) {
+  return input == NodeParameters::Input::kImages ? "images" : "measurements";
+}
+
+}  // namespace
+
+FuserNode::FuserNode(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeParameters parameters)
+    : nh_(std::move(nh)),
+      private_nh_(std::move(private_nh)),
+      parameters_(std::move(parameters)),
+      output_(nh_,
+              parameters_.frames,
+              parameters_.publish_tf,
+              parameters_.transform_time_offset_s,
+              parameters_.transform_timeout_s) {
+  if (parameters_.input == NodeParameters::Input::kMeasurements) {
+    fuser_ = MakeFuser(parameters_.run.pipeline.mode,
+                       parameters_.run.pipeline.fuser,
+                       parameters_.run.pipeline.smoother);
+    differential_.emplace(parameters_.frames, parameters_.T_B_C);
+    odometry_sub_ =
+        nh_.subscribe(parameters_.odom_topic, kInputQueue, &FuserNode::OnOdometry, this);
+    pose_sub_ = nh_.subscribe(parameters_.pose_topic, kInputQueue, &FuserNode::OnPose, this);
+  } else {
+    color_sub_ =
+        std::make_unique<message_filters::Subscriber<Image>>(nh_, "rgb/image_rect_color", 5);
+    depth_sub_ =
+        std::make_unique<message_filters::Subscriber<Image>>(nh_, "depth_registered/image_raw", 5);
+    info_sub_ =
+        std::make_unique<message_filters::Subscriber<CameraInfo>>(nh_, "rgb/camera_info", 5);
+    sync_ = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(
+        SyncPolicy(10), *color_sub_, *depth_sub_, *info_sub_);
+    sync_->registerCallback(&FuserNode::OnImages, this);
+    worker_ = std::thread(&FuserNode::ProcessFrames, this);
+  }
+  set_pose_sub_ = nh_.subscribe("set_pose", 5, &FuserNode::OnSetPoseTopic, this);
+  set_pose_srv_ = nh_.advertiseService("set_pose", &FuserNode::OnSetPoseService, this);
+  reset_srv_ = nh_.advertiseService("reset", &FuserNode::OnReset, this);
+  diagnostics_timer_ =
+      nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { PublishDiagnostics(); });
+  ROS_INFO("mbfuse_node: %s input, mode %s",
+           InputName(parameters_.input),
+           ToString(parameters_.run.pipeline.mode));
+}
+
+FuserNode::~FuserNode() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  queue_changed_.notify_all();
+  if (worker_.joinable())
+    worker_.join();
+}
+
+void FuserNode::Reject(const std::string& what, const std::string& reason) {
+  ++counts_["rejected_" + reason];
+  ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s rejected: %s", what.c_str(), reason.c_str());
+}
+
+void FuserNode::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const DifferentialOdometry::Result result = differential_->Add(*msg);
+  if (!result.rejected.empty()) {
+    Reject("odometry", result.rejected);
+    return;
+  }
+  if (!result.relative)
+    return;
+  try {
+    fuser_->AddOdometry(*result.relative);
+    ++counts_["odometry"];
+  } catch (const std::invalid_argument& e) {
+    Reject("odometry", "fuser_refused");
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s", e.what());
+    return;
+  }
+  if (const auto latest = fuser_->Latest(); latest && latest->t_ns == result.relative->t_to_ns)
+    PublishEstimate(*latest);
+}
+
+void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const AbsoluteResult result = ToAbsolutePose(*msg, parameters_.frames, parameters_.T_B_C);
+  if (!result.rejected.empty()) {
+    Reject("pose", result.rejected);
+    return;
+  }
+  const std::optional<PoseEstimate> before = fuser_->Latest();
+  if (!parameters_.smooth_lagged_data && before && result.pose->t_ns < before->t_ns) {
+    Reject("pose", "lagged");
+    return;
+  }
+  try {
+    const Verdict verdict = fuser_->AddAbsolute(*result.pose);
+    ++counts_[std::string("pose_") + ToString(verdict)];
+    if (verdict == Verdict::kInitialized || verdict == Verdict::kAccepted) {
+      if (const auto latest = fuser_->Latest())
+        PublishEstimate(*latest);
+    }
+  } catch (const std::invalid_argument& e) {
+    Reject("pose", "fuser_refused");
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s", e.what());
+  }
+}
+
+void FuserNode::OnImages(const Image::ConstPtr& color,
+                         const Image::ConstPtr& depth,
+                         const CameraInfo::ConstPtr& info) {
+  std::string why;
+  const std::optional<PinholeCamera> camera = FromCameraInfo(*info, &why);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!camera) {
+    Reject("camera_info", "bad_camera_info");
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: camera_info: %s", why.c_str());
+    return;
+  }
+  FrameResultOrReason converted = ToRgbdFrame(*color, *depth, *camera);
+  if (!converted.frame) {
+    Reject("image", converted.rejected);
+    return;
+  }
+  if (converted.frame->t_ns <= last_frame_ns_) {
+    Reject("image", reject::kStampNotIncreasing);
+    return;
+  }
+  last_frame_ns_ = converted.frame->t_ns;
+  converted.frame->index = frames_++;
+  queue_.push_back(std::move(*converted.frame));
+  if (static_cast<int>(queue_.size()) > parameters_.queue_size) {
+    queue_.pop_front();
+    ++counts_["frames_dropped"];
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: the pipeline is behind; dropping frames");
+  }
+  queue_changed_.notify_one();
+}
+
+void FuserNode::StartPipeline(const PinholeCamera& camera) {
+  pipeline_ =
+      std::make_unique<Pipeline>(parameters_.run.model_path, camera, parameters_.run.pipeline);
+  restart_requested_ = false;
+  if (restart_pose_) {
+    pipeline_->SetInitialization(InitMode::kPose, {}, {}, *restart_pose_);
+    restart_pose_.reset();
+  } else if (parameters_.run.init == InitMode::kPoints) {
+    const auto points = ReadVispInitFile(parameters_.init_file);
+    const auto pixels = ReadImagePoints(parameters_.clicks_file);
+    pipeline_->SetInitialization(InitMode::kPoints, points, pixels);
+  } else {
+    pipeline_->SetInitialization(InitMode::kPose, {}, {}, parameters_.initial_pose);
+  }
+}
+
+void FuserNode::ProcessFrames() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    queue_changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    if (stopping_)
+      return;
+    RgbdFrame frame = std::move(queue_.front());
+    queue_.pop_front();
+    try {
+      if (!pipeline_ || restart_requested_)
+        StartPipeline(frame.camera);
+    } catch (const std::exception& e) {
+      // The model or init files broke after start-up checks: nothing can run; say so and wait.
+      ++counts_["pipeline_start_failed"];
+      ROS_ERROR_THROTTLE(kLogEveryS, "mbfuse_node: cannot start the pipeline: %s", e.what());
+      continue;
+    }
+    // The pipeline runs unlocked, so that callbacks queue (and drop) frames meanwhile; only this
+    // thread touches pipeline_ (services ask for a restart through restart_requested_).
+    Pipeline* pipeline = pipeline_.get();
+    lock.unlock();
+    const PipelineFrame result = pipeline->Process(frame);
+    lock.lock();
+    ++counts_["frames_processed"];
+    pipeline_diagnostics_ = pipeline->diagnostics();
+    if (result.track.valid())
+      ++counts_["tracker_valid"];
+    if (result.verdict)
+      ++counts_[std::string("pose_") + ToString(*result.verdict)];
+    if (!result.tracked && !result.track.reason.empty())
+      ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: tracker: %s", result.track.reason.c_str());
+    if (result.estimate)
+      PublishEstimate(*result.estimate);
+    else
+      ++counts_["frames_without_pose"];
+  }
+}
+
+void FuserNode::PublishEstimate(const PoseEstimate& estimate) {
+  // Lost: no absolute pose accepted for the fused timeout; re-acquired: one accepted again.
+  if (last_status_ == EstimateStatus::kFused && estimate.status == EstimateStatus::kDeadReckoning)
+    ++counts_["lost"];
+  if (last_status_ == EstimateStatus::kDeadReckoning && estimate.status == EstimateStatus::kFused)
+    ++counts_["reacquired"];
+  last_status_ = estimate.status;
+  output_.Publish(estimate);
+}
+
+bool FuserNode::SetPose(const PoseMsg& msg) {
+  const AbsoluteResult result = ToAbsolutePose(msg, parameters_.frames, parameters_.T_B_C);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!result.rejected.empty()) {
+    Reject("set_pose", result.rejected);
+    return false;
+  }
+  ++counts_["set_pose"];
+  last_status_.reset();
+  if (fuser_) {
+    fuser_->SetPose(result.pose->t_ns, result.pose->T_M_C, result.pose->covariance);
+    differential_->Reset();
+  } else {
+    restart_pose_ = result.pose->T_M_C;
+    restart_requested_ = true;
+  }
+  ROS_INFO("mbfuse_node: pose set");
+  return true;
+}
+
+bool FuserNode::OnSetPoseService(mbfuse_ros::SetPose::Request& request,
+                                 mbfuse_ros::SetPose::Response& /*response*/) {
+  return SetPose(request.pose);
+}
+
+void FuserNode::OnSetPoseTopic(const PoseMsg::ConstPtr& msg) { SetPose(*msg); }
+
+bool FuserNode::OnReset(std_srvs::Empty::Request& /*request*/,
+                        std_srvs::Empty::Response& /*response*/) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["reset"];
+  last_status_.reset();
+  if (fuser_) {
+    fuser_->Reset();
+    differential_->Reset();
+  } else {
+    // The next frame builds a new pipeline, initialised as at start-up.
+    restart_pose_.reset();
+    restart_requested_ = true;
+  }
+  ROS_INFO("mbfuse_node: reset");
+  return true;
+}
+
+void FuserNode::PublishDiagnostics() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::map<std::string, std::string> values;
+  for (const auto& [key, count] : counts_) values[key] = std::to_string(count);
+  values["input"] = InputName(parameters_.input);
+  values["mode"] = ToString(parameters_.run.pipeline.mode);
+  values["tf_parent"] =
+      output_.publishes_map_to_odom() ? parameters_.frames.odom : parameters_.frames.base_link;
+  const std::optional<Diagnostics> fuser =
+      fuser_ ? std::optional<Diagnostics>(fuser_->diagnostics()) : pipeline_diagnostics_;
+  if (fuser) {
+    values["accepted"] = std::to_string(fuser->absolute_accepted);
+    values["gated"] = std::to_string(fuser->absolute_gated);
+    values["too_old"] = std::to_string(fuser->absolute_too_old);
+  }
+  uint8_t level = diagnostic_msgs::DiagnosticStatus::OK;
+  std::string message = "fused";
+  if (!last_status_) {
+    level = diagnostic_msgs::DiagnosticStatus::WARN;
+    message = "not initialised";
+  } else if (*last_status_ == EstimateStatus::kDeadReckoning) {
+    level = diagnostic_msgs::DiagnosticStatus::WARN;
+    message = "dead reckoning";
+  }
+  output_.PublishDiagnostics(level, message, values);
+}
+
+}  // namespace mbfuse::ros_bridge

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/exact_time.h>
+#include <message_filters/synchronizer.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Empty.h>
+
+#include "mbfuse/estimator/fuser.h"
+#include "mbfuse/pipeline/pipeline.h"
+#include "mbfuse_ros/SetPose.h"
+#include "measurement_input.h"
+#include "node_parameters.h"
+#include "output_publisher.h"
+
+namespace mbfuse::ros_bridge {
+
+/// mbfuse_node (docs/ros.md): the fuser behind ROS topics, in one of two inputs.
+///  - Images: colour + registered depth + CameraInfo, synchronised by stamp, run through the
+///    whole pipeline on a worker thread. Frames wait in a queue of `queue_size`; when the
+///    pipeline falls behind, the oldest waiting frame is dropped and counted, never queued
+///    without bound.
+///  - Measurements: nav_msgs/Odometry as relative motion and PoseWithCovarianceStamped as
+///    absolute poses, into the fuser alone, in the callback.
+/// Bad messages are counted by reason (diagnostics) and logged at a throttled rate; none stops
+/// the node.
+class FuserNode {
+ public:
+  FuserNode(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeParameters parameters);
+  ~FuserNode();
+  FuserNode(const FuserNode&) = delete;
+  FuserNode& operator=(const FuserNode&) = delete;
+
+ private:
+  using Image = sensor_msgs::Image;
+  using CameraInfo = sensor_msgs::CameraInfo;
+  using PoseMsg = geometry_msgs::PoseWithCovarianceStamped;
+  using SyncPolicy = message_filters::sync_policies::ExactTime<Image, Image, CameraInfo>;
+
+  void OnOdometry(const nav_msgs::Odometry::ConstPtr& msg);
+  void OnPose(const PoseMsg::ConstPtr& msg);
+  void OnImages(const Image::ConstPtr& color,
+                const Image::ConstPtr& depth,
+                const CameraInfo::ConstPtr& info);
+  void ProcessFrames();
+  /// Builds the pipeline for `camera`, initialised as the parameters (or a set_pose) say.
+  void StartPipeline(const PinholeCamera& camera);
+  bool OnSetPoseService(mbfuse_ros::SetPose::Request& request,
+                        mbfuse_ros::SetPose::Response& response);
+  void OnSetPoseTopic(const PoseMsg::ConstPtr& msg);
+  bool OnReset(std_srvs::Empty::Request& request, std_srvs::Empty::Response& response);
+  /// Restarts from a pose (measurements: the fuser; images: the pipeline, at the next frame).
+  bool SetPose(const PoseMsg& msg);
+  void Reject(const std::string& what, const std::string& reason);
+  void PublishEstimate(const PoseEstimate& estimate);
+  void PublishDiagnostics();
+
+  ros::NodeHandle nh_, private_nh_;
+  NodeParameters parameters_;
+  OutputPublisher output_;
+
+  std::mutex mutex_;  // Guards everything below: callbacks, services and the worker share it.
+  std::unique_ptr<Fuser> fuser_;  // Measurements input.
+  std::optional<DifferentialOdometry> differential_;
+  std::unique_ptr<Pipeline> pipeline_;  // Images input; built at the first frame.
+  bool restart_requested_ = false;      // Images: reset or set_pose, done at the next frame.
+  std::optional<Pose3> restart_pose_;   // The set_pose's pose, if it was one.
+  std::optional<Diagnostics> pipeline_diagnostics_;  // After the last frame.
+  int64_t last_frame_ns_ = -1;
+  int frames_ = 0;
+  std::map<std::string, int64_t> counts_;
+  std::optional<EstimateStatus> last_status_;
+
+  std::deque<RgbdFrame> queue_;  // Frames waiting for the pipeline.
+  std::condition_variable queue_changed_;
+  bool stopping_ = false;
+  std::thread worker_;
+
+  ros::Subscriber odometry_sub_, pose_sub_, set_pose_sub_;
+  std::unique_ptr<message_filters::Subscriber<Image>> color_sub_, depth_sub_;
+  std::unique_ptr<message_filters::Subscriber<CameraInfo>> info_sub_;
+  std::unique_ptr<message_filters::Synchronizer<SyncPolicy>> sync_;
+  ros::ServiceServer set_pose_srv_, reset_srv_;
+  ros::Timer diagnostics_timer_;
+};
+
+}  // namespace mbfuse::ros_bridge

@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "node_parameters.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+#include "mbfuse/estimator/chi_squared.h"
+#include "mbfuse/pipeline/config.h"
+
+namespace mbfuse::ros_bridge {
+namespace {
+
+// A pose parameter [x y z qx qy qz qw]; throws naming it when it is not seven finite numbers.
+Pose3 ReadPose(const ros::NodeHandle& nh, const std::string& name, const Pose3& fallback) {
+  std::vector<double> v;
+  if (!nh.getParam(name, v))
+    return fallback;
+  const bool finite = std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  if (v.size() != 7 || !finite || Eigen::Vector4d(v[3], v[4], v[5], v[6]).norm() < 1e-9) {
+    throw std::runtime_error("~" + name + ": expected [x, y, z, qx, qy, qz, qw] (metres, unit " +
+                             "quaternion), got " + std::to_string(v.size()) + " values");
+  }
+  return Pose3(Eigen::Vector3d(v[0], v[1], v[2]),
+               Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized());
+}
+
+}  // namespace
+
+NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
+  NodeParameters p;
+  const std::string input = nh.param<std::string>("input", "images");
+  if (input == "images")
+    p.input = NodeParameters::Input::kImages;
+  else if (input == "measurements")
+    p.input = NodeParameters::Input::kMeasurements;
+  else
+    throw std::runtime_error("~input: '" + input + "' (images, measurements)");
+
+  // The pipeline.yaml first, the parameters over it.
+  const std::string config = nh.param<std::string>("config", "");
+  if (!config.empty())
+    ReadPipelineConfig(config, &p.run);
+  if (nh.hasParam("mode")) {
+    const std::string mode = nh.param<std::string>("mode", "");
+    const std::optional<FusionMode> parsed = ParseFusionMode(mode);
+    if (!parsed)
+      throw std::runtime_error("~mode: '" + mode + "' (" + FusionModeNames() + ")");
+    p.run.pipeline.mode = *parsed;
+  }
+  if (nh.hasParam("window_size"))
+    p.run.pipeline.smoother.window_size = nh.param<int>("window_size", 90);
+
+  nh.param<std::string>("map_frame", p.frames.map, "map");
+  nh.param<std::string>("odom_frame", p.frames.odom, "odom");
+  nh.param<std::string>("base_link_frame", p.frames.base_link, "base_link");
+  nh.param<std::string>("camera_frame", p.frames.camera, "camera_rgb_optical_frame");
+  nh.param<bool>("publish_tf", p.publish_tf, true);
+  nh.param<double>("transform_time_offset", p.transform_time_offset_s, 0.0);
+  nh.param<double>("transform_timeout", p.transform_timeout_s, 0.0);
+  nh.param<bool>("smooth_lagged_data", p.smooth_lagged_data, true);
+  nh.param<int>("queue_size", p.queue_size, 2);
+  if (p.queue_size < 1)
+    throw std::runtime_error("~queue_size: must be at least 1");
+  // robot_localization's history_length is how far back lagged data is fused.
+  if (nh.hasParam("history_length")) {
+    const double history = nh.param<double>("history_length", 0.0);
+    if (!(history > 0.0))
+      throw std::runtime_error("~history_length: must be positive seconds");
+    p.run.pipeline.fuser.history_s = history;
+    p.run.pipeline.smoother.window_duration_s = history;
+  }
+  // robot_localization gates by Mahalanobis distance; the fuser by a chi-squared quantile.
+  if (nh.hasParam("pose0_rejection_threshold")) {
+    const double d = nh.param<double>("pose0_rejection_threshold", 0.0);
+    if (!(d > 0.0))
+      throw std::runtime_error("~pose0_rejection_threshold: must be a positive distance");
+    p.run.pipeline.fuser.gate_quantile = ChiSquaredCdf(6, d * d);
+  }
+  p.T_B_C = ReadPose(nh, "base_link_to_camera", Pose3());
+  p.run.pipeline.fuser.T_B_C = p.T_B_C;
+  // A node runs for hours: only Latest() is read, so nothing needs every past estimate.
+  p.run.pipeline.fuser.keep_trajectory = false;
+
+  p.odom_topic = nh.param<std::string>("odom0", "odom0");
+  p.pose_topic = nh.param<std::string>("pose0", "pose0");
+  if (p.input == NodeParameters::Input::kMeasurements &&
+      !nh.param<bool>("odom0_differential", true)) {
+    throw std::runtime_error(
+        "~odom0_differential: false is not supported: the fuser takes "
+        "odometry as relative motion (robot_localization's differential)");
+  }
+
+  if (p.input == NodeParameters::Input::kImages) {
+    p.run.model_path = nh.param<std::string>("model", "");
+    if (p.run.model_path.empty() || !std::filesystem::exists(p.run.model_path))
+      throw std::runtime_error("~model: '" + p.run.model_path + "': no such model (.cao or .wrl)");
+    const std::string init = nh.param<std::string>("init", "points");
+    const std::string model_dir = std::filesystem::path(p.run.model_path).parent_path().string();
+    if (init == "points") {
+      p.run.init = InitMode::kPoints;
+      p.init_file = nh.param<std::string>("init_file", model_dir + "/door.init");
+      p.clicks_file = nh.param<std::string>("clicks_file", model_dir + "/door.2d.txt");
+      for (const std::string& file : {p.init_file, p.clicks_file}) {
+        if (!std::filesystem::exists(file))
+          throw std::runtime_error("~init points: " + file +
+                                   ": no such file (~init_file, ~clicks_file)");
+      }
+    } else if (init == "pose") {
+      if (!nh.hasParam("initial_pose"))
+        throw std::runtime_error("~init pose needs ~initial_pose [x, y, z, qx, qy, qz, qw]");
+      p.run.init = InitMode::kPose;
+      p.initial_pose = ReadPose(nh, "initial_pose", Pose3());
+    } else {
+      throw std::runtime_error("~init: '" + init + "' (points, pose)");
+    }
+  }
+  return p;
+}
+
+}  // namespace mbfuse::ros_bridge
