@@ -130,6 +130,37 @@ TEST_F(OdometryTest, DeterministicForTheSameInput) {
   EXPECT_EQ(r1.odometry->covariance, r2.odometry->covariance);
 }
 
+// A recording replayed with other stamps (a rosbag moves mbfuse_gen's epoch 0 to 10^9 s) must give
+// the same motion: the RANSAC seeds follow the time since the first frame, not the epoch.
+TEST_F(OdometryTest, SameMotionWhateverTheEpoch) {
+  std::vector<RgbdFrame> frames;
+  for (int k = 0; k < 6; ++k) {
+    const Pose3 pose(Eigen::Vector3d(8.0 + 0.02 * k, 1.5 - 0.01 * k, 1.4),
+                     LookRotation(-40.0 + 1.2 * k, -5.0));
+    frames.push_back(Frame(pose, k * 33'333'333));
+  }
+  std::vector<OdometryResult> at_zero;
+  auto reference = MakeFeatureOdometry(KinectCamera());
+  for (const RgbdFrame& frame : frames) at_zero.push_back(reference->Process(frame));
+  for (const int64_t epoch :
+       {int64_t{1'305'031'098'665'900'000}, int64_t{1'000'000'000'000'000'000}}) {
+    auto shifted = MakeFeatureOdometry(KinectCamera());
+    for (size_t k = 0; k < frames.size(); ++k) {
+      RgbdFrame frame = frames[k];
+      frame.t_ns += epoch;
+      const OdometryResult result = shifted->Process(frame);
+      ASSERT_EQ(result.odometry.has_value(), at_zero[k].odometry.has_value());
+      if (!result.odometry)
+        continue;
+      EXPECT_EQ(result.odometry->t_to_ns - epoch, at_zero[k].odometry->t_to_ns);
+      EXPECT_EQ(result.odometry->T_from_to.translation(),
+                at_zero[k].odometry->T_from_to.translation())
+          << "frame " << k << ", epoch " << epoch;
+      EXPECT_EQ(result.odometry->covariance, at_zero[k].odometry->covariance);
+    }
+  }
+}
+
 TEST_F(OdometryTest, OpenCvDenseOdometryRuns) {
   auto dense = MakeDenseOdometry(KinectCamera(), "rgbd");
   const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));

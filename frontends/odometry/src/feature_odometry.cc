@@ -64,6 +64,8 @@ class FeatureOdometry final : public RgbdOdometry {
       return finish();
     }
     FrameFeatures current = Extract(frame);
+    if (!first_t_ns_)
+      first_t_ns_ = frame.t_ns;
     if (!reference_) {
       reference_ = current;
       AddKeyframe(current);
@@ -148,8 +150,10 @@ class FeatureOdometry final : public RgbdOdometry {
       }
     }
     *match_count = static_cast<int>(matches.size());
+    // Seeded by the time since the first frame, not by the epoch: the same recording with
+    // shifted stamps (a rosbag's) draws the same samples and gives the same motion.
     return internal::EstimateMotion(
-        matches, camera_, options_, options_.seed ^ static_cast<uint64_t>(cur.t_ns));
+        matches, camera_, options_, options_.seed ^ static_cast<uint64_t>(cur.t_ns - *first_t_ns_));
   }
 
   std::vector<RelativePose> CloseLoops(const FrameFeatures& current) {
@@ -196,6 +200,7 @@ class FeatureOdometry final : public RgbdOdometry {
   cv::Ptr<cv::Feature2D> detector_;
   int norm_ = cv::NORM_HAMMING;
   std::optional<FrameFeatures> reference_;
+  std::optional<int64_t> first_t_ns_;  // The first frame's stamp: the RANSAC seeds' origin.
   std::deque<FrameFeatures> keyframes_;
   int failures_in_a_row_ = 0;
   int successes_ = 0;
