@@ -57,3 +57,9 @@ mbfuse_set_warnings(mbfuse_to_bag)
 
 install(TARGETS mbfuse_node mbfuse_to_bag RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES launch/mbfuse.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/mbfuse/launch)
+
+# benchmarks/README.md: the latency from an image's stamp to the node's pose, fed live.
+add_executable(mbfuse_ros_latency_bench src/latency_bench.cc)
+target_link_libraries(mbfuse_ros_latency_bench PRIVATE mbfuse_ros_bridge mbfuse::common
+  CLI11::CLI11 nlohmann_json::nlohmann_json)
+mbfuse_set_warnings(mbfuse_ros_latency_bench)

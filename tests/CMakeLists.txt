@@ -118,4 +118,28 @@ if(MBFUSE_HAVE_ROS)
   mbfuse_add_test_suite(ros_test LABEL unit SOURCES ros/conversions_test.cc
     ros/measurement_input_test.cc ros/image_input_test.cc)
   target_link_libraries(ros_test PRIVATE mbfuse_ros_bridge)
+  # Like the other tools: --help, and a clear non-zero exit for a sequence that is not there.
+  foreach(tool mbfuse_to_bag mbfuse_ros_latency_bench)
+    add_test(NAME tools.${tool}.help COMMAND ${tool} --help)
+    set_tests_properties(tools.${tool}.help PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "--")
+  endforeach()
+  add_test(NAME tools.mbfuse_to_bag.missing_sequence
+           COMMAND mbfuse_to_bag ${CMAKE_CURRENT_BINARY_DIR}/no_such_sequence ${CMAKE_CURRENT_BINARY_DIR}/x.bag)
+  set_tests_properties(tools.mbfuse_to_bag.missing_sequence PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "mbfuse_to_bag: .*no_such_sequence")
+endif()
+if(MBFUSE_HAVE_ROS)
+  # One process for the three end-to-end tests, so that they share one ROS master and one
+  # generated sequence (a minute to render). .ci/run runs label ros when ROS is installed.
+  add_executable(ros_node_test ros/node_test.cc ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench/sim_bench_runner.cc)
+  target_include_directories(ros_node_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros
+    ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench)
+  target_link_libraries(ros_node_test PRIVATE mbfuse_ros_bridge mbfuse::measurement_streams
+    mbfuse::evaluation GTest::gtest GTest::gtest_main)
+  target_compile_definitions(ros_node_test PRIVATE MBFUSE_NODE="$<TARGET_FILE:mbfuse_node>"
+    MBFUSE_TO_BAG="$<TARGET_FILE:mbfuse_to_bag>" MBFUSE_GEN="$<TARGET_FILE:mbfuse_gen>")
+  mbfuse_set_warnings(ros_node_test)
+  add_test(NAME ros.mbfuse_node.EndToEnd COMMAND ros_node_test)
+  # Alone: at half speed the node must keep up, which it cannot promise beside two other tests.
+  set_tests_properties(ros.mbfuse_node.EndToEnd PROPERTIES LABELS ros TIMEOUT 900 RUN_SERIAL TRUE)
 endif()

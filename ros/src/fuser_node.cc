@@ -46,6 +46,7 @@ FuserNode::FuserNode(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeParamet
     sync_ = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(
         SyncPolicy(10), *color_sub_, *depth_sub_, *info_sub_);
     sync_->registerCallback(&FuserNode::OnImages, this);
+    sync_->registerDropCallback(&FuserNode::OnIncompleteFrame, this);
     worker_ = std::thread(&FuserNode::ProcessFrames, this);
   }
   set_pose_sub_ = nh_.subscribe("set_pose", 5, &FuserNode::OnSetPoseTopic, this);
@@ -148,6 +149,16 @@ void FuserNode::OnImages(const Image::ConstPtr& color,
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: the pipeline is behind; dropping frames");
   }
   queue_changed_.notify_one();
+}
+
+void FuserNode::OnIncompleteFrame(const Image::ConstPtr& /*color*/,
+                                  const Image::ConstPtr& /*depth*/,
+                                  const CameraInfo::ConstPtr& /*info*/) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["frames_incomplete"];
+  ROS_WARN_THROTTLE(kLogEveryS,
+                    "mbfuse_node: a frame came without its colour, depth or "
+                    "camera_info (lost on the way, or stamped apart)");
 }
 
 void FuserNode::StartPipeline(const PinholeCamera& camera) {

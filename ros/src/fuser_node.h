@@ -56,6 +56,11 @@ class FuserNode {
   void OnImages(const Image::ConstPtr& color,
                 const Image::ConstPtr& depth,
                 const CameraInfo::ConstPtr& info);
+  /// A stamp for which one or two of the three messages came (the others were lost or are
+  /// stamped apart): counted, since it never becomes a frame.
+  void OnIncompleteFrame(const Image::ConstPtr& color,
+                         const Image::ConstPtr& depth,
+                         const CameraInfo::ConstPtr& info);
   void ProcessFrames();
   /// Builds the pipeline for `camera`, initialised as the parameters (or a set_pose) say.
   void StartPipeline(const PinholeCamera& camera);

@@ -67,7 +67,7 @@ int WriteBag(const BagOptions& options) {
     sensor_msgs::Image color = mbfuse::ros_bridge::ToColorImage(read.frame);
     sensor_msgs::Image depth = mbfuse::ros_bridge::ToDepthImage(read.frame);
     color.header.frame_id = depth.header.frame_id = options.camera_frame;
-    info.header.stamp = stamp;
+    color.header.stamp = depth.header.stamp = info.header.stamp = stamp;
     bag.write(options.ns + "/rgb/image_rect_color", stamp, color);
     bag.write(options.ns + "/depth_registered/image_raw", stamp, depth);
     bag.write(options.ns + "/rgb/camera_info", stamp, info);

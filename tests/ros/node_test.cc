@@ -1,0 +1,337 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// mbfuse_node end to end, against its own ROS master on a free port (ctest label "ros"):
+//  - images: a generated 300-frame sequence written by mbfuse_to_bag, played by rosbag at half
+//    speed, gives mbfuse_run's online trajectory, every frame, with TF at every image stamp;
+//    played too fast, frames are dropped and counted, never queued without bound;
+//  - measurements: the simulated streams as Odometry and PoseWithCovarianceStamped give
+//    mbfuse_sim_bench's smoothing estimates.
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "mbfuse/measurement_streams/measurement_streams.h"
+#include "mbfuse/pipeline/run.h"
+#include "ros_conversions.h"
+#include "ros_processes.h"
+#include "sim_bench_runner.h"
+
+namespace mbfuse::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using ros_bridge::ChildProcess;
+using ros_bridge::FreePort;
+using ros_bridge::FromPoseMsg;
+using ros_bridge::FromRosCovariance;
+using ros_bridge::ToNanoseconds;
+using ros_bridge::ToRosTime;
+using ros_bridge::WaitFor;
+
+namespace fs = std::filesystem;
+
+// mbfuse_to_bag's epoch for sequences that start at 0.
+constexpr int64_t kEpochNs = 1'000'000'000LL * 1'000'000'000LL;
+
+// One master, one ROS client in this process, and one generated sequence (with its bag) for
+// all the tests.
+class RosNodeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    work_ = fs::temp_directory_path() / ("mbfuse_ros_node_test_" + std::to_string(::getpid()));
+    fs::create_directories(work_);
+    const std::string uri = "http://127.0.0.1:" + std::to_string(FreePort());
+    ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
+    ::setenv("ROS_LOG_DIR", (work_ / "ros_log").c_str(), 1);
+    ::setenv("ROS_HOME", work_.c_str(), 1);
+    master_ = new ChildProcess({"rosmaster", "--core", "-p", uri.substr(uri.rfind(':') + 1)},
+                               (work_ / "master.log").string());
+    int argc = 0;
+    ros::init(argc, nullptr, "mbfuse_node_test", ros::init_options::NoSigintHandler);
+    ASSERT_TRUE(WaitFor([] { return ros::master::check(); }, 20s)) << "no master at " << uri;
+    spinner_ = new ros::AsyncSpinner(2);
+    spinner_->start();
+  }
+  static void TearDownTestSuite() {
+    spinner_->stop();
+    ros::shutdown();
+    delete spinner_;
+    delete master_;
+    std::error_code ignored;
+    fs::remove_all(work_, ignored);
+  }
+
+  // The hallway sequence (300 frames) and its bag, made once.
+  static void MakeSequence() {
+    if (!bag_.empty())
+      return;
+    sequence_ = (work_ / "hallway").string();
+    ChildProcess gen(
+        {MBFUSE_GEN, "--scenario", "hallway", "--frames", "300", "--out", sequence_, "--quiet"},
+        (work_ / "gen.log").string());
+    ASSERT_EQ(gen.Wait(600s), 0) << "mbfuse_gen failed: " << (work_ / "gen.log");
+    const std::string bag = (work_ / "hallway.bag").string();
+    ChildProcess to_bag({MBFUSE_TO_BAG, sequence_, bag, "--quiet"},
+                        (work_ / "to_bag.log").string());
+    ASSERT_EQ(to_bag.Wait(300s), 0) << "mbfuse_to_bag failed: " << (work_ / "to_bag.log");
+    bag_ = bag;
+  }
+
+  std::unique_ptr<ChildProcess> StartNode(const std::vector<std::string>& arguments,
+                                          const std::string& log) {
+    std::vector<std::string> argv = {MBFUSE_NODE};
+    argv.insert(argv.end(), arguments.begin(), arguments.end());
+    auto node = std::make_unique<ChildProcess>(argv, (work_ / log).string());
+    // Up once its output topic is advertised.
+    EXPECT_TRUE(
+        WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !node->Running(); }, 30s));
+    EXPECT_TRUE(node->Running()) << "mbfuse_node exited: " << (work_ / log);
+    return node;
+  }
+
+  void SetUp() override {
+    ros::NodeHandle nh;
+    odometry_sub_ = nh.subscribe<nav_msgs::Odometry>(
+        "/odometry/filtered", 1000, [this](const nav_msgs::Odometry::ConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          received_.push_back(*msg);
+        });
+    diagnostics_sub_ = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 10, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& status : msg->status) {
+            for (const auto& kv : status.values) counts_[kv.key] = kv.value;
+          }
+          ++diagnostics_received_;
+        });
+  }
+
+  std::vector<nav_msgs::Odometry> Received() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_;
+  }
+  size_t ReceivedCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_.size();
+  }
+  // The node's counter `key` from its next diagnostics (0 when it has not counted any).
+  int64_t FreshCount(const std::string& key) {
+    int before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = diagnostics_received_;
+    }
+    EXPECT_TRUE(WaitFor(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return diagnostics_received_ > before + 1;
+        },
+        10s));
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counts_.count(key) ? std::stoll(counts_[key]) : 0;
+  }
+  // Waits until nothing new arrived for `quiet` (the node has drained its queue).
+  void WaitUntilQuiet(std::chrono::duration<double> quiet) {
+    size_t last = ReceivedCount();
+    auto since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - since < quiet) {
+      std::this_thread::sleep_for(50ms);
+      if (ReceivedCount() != last) {
+        last = ReceivedCount();
+        since = std::chrono::steady_clock::now();
+      }
+    }
+  }
+
+  std::vector<std::string> ImageRemaps() const {
+    return {"_model:=" + sequence_ + "/model/building.cao",
+            "rgb/image_rect_color:=/camera/rgb/image_rect_color",
+            "depth_registered/image_raw:=/camera/depth_registered/image_raw",
+            "rgb/camera_info:=/camera/rgb/camera_info"};
+  }
+
+  static inline fs::path work_;
+  static inline ChildProcess* master_ = nullptr;
+  static inline ros::AsyncSpinner* spinner_ = nullptr;
+  static inline std::string sequence_, bag_;
+
+  ros::Subscriber odometry_sub_, diagnostics_sub_;
+  std::mutex mutex_;
+  std::vector<nav_msgs::Odometry> received_;
+  std::map<std::string, std::string> counts_;
+  int diagnostics_received_ = 0;
+};
+
+TEST_F(RosNodeTest, ImagesAtHalfSpeedGiveMbfuseRunsTrajectoryAndTfAtEveryFrame) {
+  MakeSequence();
+  ASSERT_FALSE(bag_.empty());
+  tf2_ros::Buffer tf_buffer(ros::Duration(3600.0));
+  tf2_ros::TransformListener tf_listener(tf_buffer);
+  const auto node = StartNode(ImageRemaps(), "node_images.log");
+  ChildProcess play({"rosbag", "play", "-q", "-r", "0.5", bag_}, (work_ / "play.log").string());
+  ASSERT_EQ(play.Wait(300s), 0) << (work_ / "play.log");
+  WaitUntilQuiet(3s);
+  EXPECT_EQ(FreshCount("frames_dropped"), 0);
+  EXPECT_EQ(FreshCount("frames_processed"), 300);
+
+  const RunOutput reference = RunSequence(sequence_, RunOptions());
+  const std::vector<nav_msgs::Odometry> received = Received();
+  ASSERT_EQ(received.size(), reference.online.size());
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (size_t i = 0; i < received.size(); ++i) {
+    ASSERT_EQ(ToNanoseconds(received[i].header.stamp) - kEpochNs, reference.online[i].t_ns);
+    EXPECT_EQ(received[i].header.frame_id, "map");
+    EXPECT_EQ(received[i].child_frame_id, "base_link");
+    const Vector6d d = PoseMinus(FromPoseMsg(received[i].pose.pose), reference.online[i].T_M_C);
+    worst_m = std::max(worst_m, d.head<3>().norm());
+    worst_rad = std::max(worst_rad, d.tail<3>().norm());
+    // TF resolves the estimate at every image stamp.
+    EXPECT_TRUE(tf_buffer.canTransform("map", "base_link", received[i].header.stamp))
+        << "frame " << i;
+  }
+  EXPECT_LE(worst_m, 1e-3);
+  EXPECT_LE(worst_rad, 1e-3);
+  std::printf("images: %zu poses, largest difference to mbfuse_run %.3g m, %.3g rad\n",
+              received.size(),
+              worst_m,
+              worst_rad);
+}
+
+// Three times the recorded rate is more than this machine runs the pipeline at: frames must be
+// dropped and counted, every frame that arrived accounted for, and the node must not have queued
+// them: once the bag has ended, at most the frame in hand and the queue's (2) come out.
+TEST_F(RosNodeTest, ImagesTooFastAreDroppedAndCountedNotQueued) {
+  MakeSequence();
+  ASSERT_FALSE(bag_.empty());
+  const auto node = StartNode(ImageRemaps(), "node_fast.log");
+  ChildProcess play({"rosbag", "play", "-q", "-r", "3", bag_}, (work_ / "play_fast.log").string());
+  ASSERT_EQ(play.Wait(300s), 0) << (work_ / "play_fast.log");
+  const size_t at_end = ReceivedCount();
+  WaitUntilQuiet(3s);
+  const size_t after_end = ReceivedCount() - at_end;
+  const int64_t dropped = FreshCount("frames_dropped");
+  const int64_t processed = FreshCount("frames_processed");
+  const int64_t incomplete = FreshCount("frames_incomplete");
+  EXPECT_GT(dropped, 0);
+  EXPECT_GT(processed, 0);
+  EXPECT_EQ(static_cast<int64_t>(ReceivedCount()), processed);
+  // What got through the transport is accounted for (rosbag may lose some on the way).
+  EXPECT_LE(dropped + processed + incomplete, 300);
+  // The frame being processed, the two waiting, and one arriving meanwhile.
+  EXPECT_LE(after_end, 4u);
+  std::printf("3x: %lld processed, %lld dropped, %lld incomplete, %zu poses after the bag ended\n",
+              static_cast<long long>(processed),
+              static_cast<long long>(dropped),
+              static_cast<long long>(incomplete),
+              after_end);
+}
+
+TEST_F(RosNodeTest, MeasurementsGiveTheSimBenchsSmoothingEstimates) {
+  const SimulatedStreams streams =
+      SimulateStreams(StreamScenario::kCorridorWalk, StreamOptions(), 1);
+  const ModeRun reference = RunMode(FusionMode::kSmoothing, SmootherOptions(), streams);
+  // The node's verdicts are the reference's: replay them to know when to wait for a publish.
+  std::vector<Verdict> verdicts;
+  {
+    const auto fuser = MakeFuser(FusionMode::kSmoothing);
+    for (const StreamEvent& event : streams.events) {
+      if (event.kind == StreamEvent::Kind::kOdometry)
+        fuser->AddOdometry(event.odometry);
+      else
+        verdicts.push_back(fuser->AddAbsolute(event.absolute));
+    }
+  }
+  const auto node = StartNode({"_input:=measurements", "_odom0:=/wheel/odom", "_pose0:=/visp/pose"},
+                              "node_measurements.log");
+  ros::NodeHandle nh;
+  ros::Publisher odometry_pub = nh.advertise<nav_msgs::Odometry>("/wheel/odom", 1000);
+  ros::Publisher pose_pub =
+      nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/visp/pose", 1000);
+  ASSERT_TRUE(WaitFor(
+      [&] { return odometry_pub.getNumSubscribers() > 0 && pose_pub.getNumSubscribers() > 0; },
+      20s));
+  const auto wait_for = [&](size_t count) {
+    return WaitFor([&] { return ReceivedCount() >= count; }, 5s);
+  };
+  size_t expected = 0, absolute_index = 0;
+  Pose3 T_O_B;
+  bool first_odometry = true;
+  for (const StreamEvent& event : streams.events) {
+    if (event.kind == StreamEvent::Kind::kOdometry) {
+      const RelativePose& step = event.odometry;
+      nav_msgs::Odometry msg;
+      msg.header.frame_id = "odom";
+      msg.child_frame_id = "base_link";
+      if (first_odometry) {  // The chain's start: the odometry frame's origin.
+        msg.header.stamp = ToRosTime(kEpochNs + step.t_from_ns);
+        msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
+        msg.twist.covariance[0] = 1.0;
+        odometry_pub.publish(msg);
+        first_odometry = false;
+      }
+      T_O_B = T_O_B * step.T_from_to;
+      const double dt = (step.t_to_ns - step.t_from_ns) * 1e-9;
+      msg.header.stamp = ToRosTime(kEpochNs + step.t_to_ns);
+      msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
+      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.twist.covariance.data()) =
+          step.covariance / (dt * dt);
+      odometry_pub.publish(msg);
+      ASSERT_TRUE(wait_for(++expected)) << "no estimate for odometry to " << step.t_to_ns;
+    } else {
+      geometry_msgs::PoseWithCovarianceStamped msg;
+      msg.header.stamp = ToRosTime(kEpochNs + event.absolute.t_ns);
+      msg.header.frame_id = "map";
+      msg.pose.pose = ros_bridge::ToPoseMsg(event.absolute.T_M_C);
+      const auto ros = ros_bridge::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
+      std::copy(ros.begin(), ros.end(), msg.pose.covariance.begin());
+      pose_pub.publish(msg);
+      const Verdict verdict = verdicts.at(absolute_index++);
+      if (verdict == Verdict::kAccepted || verdict == Verdict::kInitialized)
+        ASSERT_TRUE(wait_for(++expected)) << "no estimate after an accepted pose";
+      else
+        std::this_thread::sleep_for(20ms);  // Nothing is published for a gated pose.
+    }
+  }
+  // The first estimate at each stamp is the one the sim bench records as online.
+  std::vector<nav_msgs::Odometry> online;
+  for (const nav_msgs::Odometry& msg : Received()) {
+    if (online.empty() || msg.header.stamp > online.back().header.stamp)
+      online.push_back(msg);
+  }
+  ASSERT_EQ(online.size(), reference.online.size());
+  double worst_m = 0.0, worst_rad = 0.0, worst_covariance = 0.0;
+  for (size_t i = 0; i < online.size(); ++i) {
+    ASSERT_EQ(ToNanoseconds(online[i].header.stamp) - kEpochNs, reference.online[i].t_ns);
+    const Pose3 pose = FromPoseMsg(online[i].pose.pose);
+    const Vector6d d = PoseMinus(pose, reference.online[i].T_M_C);
+    worst_m = std::max(worst_m, d.head<3>().norm());
+    worst_rad = std::max(worst_rad, d.tail<3>().norm());
+    const Matrix6d covariance = FromRosCovariance(online[i].pose.covariance, pose);
+    worst_covariance = std::max(worst_covariance,
+                                (covariance - reference.online[i].covariance).norm() /
+                                    reference.online[i].covariance.norm());
+  }
+  // The solver stops at its tolerances: 1e-6 is far below the estimates' spread (centimetres).
+  EXPECT_LT(worst_m, 1e-6);
+  EXPECT_LT(worst_rad, 1e-6);
+  EXPECT_LT(worst_covariance, 1e-6);
+  EXPECT_EQ(FreshCount("pose_accepted") + FreshCount("pose_initialized"),
+            reference.diagnostics.absolute_accepted);
+  std::printf("measurements: %zu estimates, largest difference %.3g m, %.3g rad, covariance %.3g\n",
+              online.size(),
+              worst_m,
+              worst_rad,
+              worst_covariance);
+}
+
+}  // namespace
+}  // namespace mbfuse::testing
