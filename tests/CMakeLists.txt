@@ -129,9 +129,9 @@ if(MBFUSE_HAVE_ROS)
     PASS_REGULAR_EXPRESSION "mbfuse_to_bag: .*no_such_sequence")
 endif()
 if(MBFUSE_HAVE_ROS)
-  # One process for the three end-to-end tests, so that they share one ROS master and one
+  # One process for the end-to-end tests, so that they share one ROS master and one
   # generated sequence (a minute to render). .ci/run runs label ros when ROS is installed.
-  add_executable(ros_node_test ros/node_test.cc ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench/sim_bench_runner.cc)
+  add_executable(ros_node_test ros/node_test.cc ros/node_robustness_test.cc ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench/sim_bench_runner.cc)
   target_include_directories(ros_node_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros
     ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench)
   target_link_libraries(ros_node_test PRIVATE mbfuse_ros_bridge mbfuse::measurement_streams

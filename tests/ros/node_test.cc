@@ -22,154 +22,19 @@
 #include "mbfuse/measurement_streams/measurement_streams.h"
 #include "mbfuse/pipeline/run.h"
 #include "ros_conversions.h"
-#include "ros_processes.h"
+#include "ros_node_fixture.h"
 #include "sim_bench_runner.h"
 
 namespace mbfuse::testing {
 namespace {
 
-using namespace std::chrono_literals;
-using ros_bridge::ChildProcess;
-using ros_bridge::FreePort;
+// The master and this process's ROS client, for all the tests of the executable.
+::testing::Environment* const kRos = ::testing::AddGlobalTestEnvironment(new RosEnvironment);
+
 using ros_bridge::FromPoseMsg;
 using ros_bridge::FromRosCovariance;
 using ros_bridge::ToNanoseconds;
 using ros_bridge::ToRosTime;
-using ros_bridge::WaitFor;
-
-namespace fs = std::filesystem;
-
-// mbfuse_to_bag's epoch for sequences that start at 0.
-constexpr int64_t kEpochNs = 1'000'000'000LL * 1'000'000'000LL;
-
-// One master, one ROS client in this process, and one generated sequence (with its bag) for
-// all the tests.
-class RosNodeTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    work_ = fs::temp_directory_path() / ("mbfuse_ros_node_test_" + std::to_string(::getpid()));
-    fs::create_directories(work_);
-    const std::string uri = "http://127.0.0.1:" + std::to_string(FreePort());
-    ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
-    ::setenv("ROS_LOG_DIR", (work_ / "ros_log").c_str(), 1);
-    ::setenv("ROS_HOME", work_.c_str(), 1);
-    master_ = new ChildProcess({"rosmaster", "--core", "-p", uri.substr(uri.rfind(':') + 1)},
-                               (work_ / "master.log").string());
-    int argc = 0;
-    ros::init(argc, nullptr, "mbfuse_node_test", ros::init_options::NoSigintHandler);
-    ASSERT_TRUE(WaitFor([] { return ros::master::check(); }, 20s)) << "no master at " << uri;
-    spinner_ = new ros::AsyncSpinner(2);
-    spinner_->start();
-  }
-  static void TearDownTestSuite() {
-    spinner_->stop();
-    ros::shutdown();
-    delete spinner_;
-    delete master_;
-    std::error_code ignored;
-    fs::remove_all(work_, ignored);
-  }
-
-  // The hallway sequence (300 frames) and its bag, made once.
-  static void MakeSequence() {
-    if (!bag_.empty())
-      return;
-    sequence_ = (work_ / "hallway").string();
-    ChildProcess gen(
-        {MBFUSE_GEN, "--scenario", "hallway", "--frames", "300", "--out", sequence_, "--quiet"},
-        (work_ / "gen.log").string());
-    ASSERT_EQ(gen.Wait(600s), 0) << "mbfuse_gen failed: " << (work_ / "gen.log");
-    const std::string bag = (work_ / "hallway.bag").string();
-    ChildProcess to_bag({MBFUSE_TO_BAG, sequence_, bag, "--quiet"},
-                        (work_ / "to_bag.log").string());
-    ASSERT_EQ(to_bag.Wait(300s), 0) << "mbfuse_to_bag failed: " << (work_ / "to_bag.log");
-    bag_ = bag;
-  }
-
-  std::unique_ptr<ChildProcess> StartNode(const std::vector<std::string>& arguments,
-                                          const std::string& log) {
-    std::vector<std::string> argv = {MBFUSE_NODE};
-    argv.insert(argv.end(), arguments.begin(), arguments.end());
-    auto node = std::make_unique<ChildProcess>(argv, (work_ / log).string());
-    // Up once its output topic is advertised.
-    EXPECT_TRUE(
-        WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !node->Running(); }, 30s));
-    EXPECT_TRUE(node->Running()) << "mbfuse_node exited: " << (work_ / log);
-    return node;
-  }
-
-  void SetUp() override {
-    ros::NodeHandle nh;
-    odometry_sub_ = nh.subscribe<nav_msgs::Odometry>(
-        "/odometry/filtered", 1000, [this](const nav_msgs::Odometry::ConstPtr& msg) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          received_.push_back(*msg);
-        });
-    diagnostics_sub_ = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-        "/diagnostics", 10, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          for (const auto& status : msg->status) {
-            for (const auto& kv : status.values) counts_[kv.key] = kv.value;
-          }
-          ++diagnostics_received_;
-        });
-  }
-
-  std::vector<nav_msgs::Odometry> Received() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return received_;
-  }
-  size_t ReceivedCount() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return received_.size();
-  }
-  // The node's counter `key` from its next diagnostics (0 when it has not counted any).
-  int64_t FreshCount(const std::string& key) {
-    int before = 0;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      before = diagnostics_received_;
-    }
-    EXPECT_TRUE(WaitFor(
-        [&] {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return diagnostics_received_ > before + 1;
-        },
-        10s));
-    std::lock_guard<std::mutex> lock(mutex_);
-    return counts_.count(key) ? std::stoll(counts_[key]) : 0;
-  }
-  // Waits until nothing new arrived for `quiet` (the node has drained its queue).
-  void WaitUntilQuiet(std::chrono::duration<double> quiet) {
-    size_t last = ReceivedCount();
-    auto since = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - since < quiet) {
-      std::this_thread::sleep_for(50ms);
-      if (ReceivedCount() != last) {
-        last = ReceivedCount();
-        since = std::chrono::steady_clock::now();
-      }
-    }
-  }
-
-  std::vector<std::string> ImageRemaps() const {
-    return {"_model:=" + sequence_ + "/model/building.cao",
-            "rgb/image_rect_color:=/camera/rgb/image_rect_color",
-            "depth_registered/image_raw:=/camera/depth_registered/image_raw",
-            "rgb/camera_info:=/camera/rgb/camera_info"};
-  }
-
-  static inline fs::path work_;
-  static inline ChildProcess* master_ = nullptr;
-  static inline ros::AsyncSpinner* spinner_ = nullptr;
-  static inline std::string sequence_, bag_;
-
-  ros::Subscriber odometry_sub_, diagnostics_sub_;
-  std::mutex mutex_;
-  std::vector<nav_msgs::Odometry> received_;
-  std::map<std::string, std::string> counts_;
-  int diagnostics_received_ = 0;
-};
 
 TEST_F(RosNodeTest, ImagesAtHalfSpeedGiveMbfuseRunsTrajectoryAndTfAtEveryFrame) {
   MakeSequence();
@@ -177,8 +42,9 @@ TEST_F(RosNodeTest, ImagesAtHalfSpeedGiveMbfuseRunsTrajectoryAndTfAtEveryFrame) 
   tf2_ros::Buffer tf_buffer(ros::Duration(3600.0));
   tf2_ros::TransformListener tf_listener(tf_buffer);
   const auto node = StartNode(ImageRemaps(), "node_images.log");
-  ChildProcess play({"rosbag", "play", "-q", "-r", "0.5", bag_}, (work_ / "play.log").string());
-  ASSERT_EQ(play.Wait(300s), 0) << (work_ / "play.log");
+  ChildProcess play({"rosbag", "play", "-q", "-r", "0.5", bag_},
+                    (RosEnvironment::work / "play.log").string());
+  ASSERT_EQ(play.Wait(300s), 0) << (RosEnvironment::work / "play.log");
   WaitUntilQuiet(3s);
   EXPECT_EQ(FreshCount("frames_dropped"), 0);
   EXPECT_EQ(FreshCount("frames_processed"), 300);
@@ -213,8 +79,9 @@ TEST_F(RosNodeTest, ImagesTooFastAreDroppedAndCountedNotQueued) {
   MakeSequence();
   ASSERT_FALSE(bag_.empty());
   const auto node = StartNode(ImageRemaps(), "node_fast.log");
-  ChildProcess play({"rosbag", "play", "-q", "-r", "3", bag_}, (work_ / "play_fast.log").string());
-  ASSERT_EQ(play.Wait(300s), 0) << (work_ / "play_fast.log");
+  ChildProcess play({"rosbag", "play", "-q", "-r", "3", bag_},
+                    (RosEnvironment::work / "play_fast.log").string());
+  ASSERT_EQ(play.Wait(300s), 0) << (RosEnvironment::work / "play_fast.log");
   const size_t at_end = ReceivedCount();
   WaitUntilQuiet(3s);
   const size_t after_end = ReceivedCount() - at_end;

@@ -1,0 +1,243 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// mbfuse_node under bad input, with someone else's odom->base_link, and through its services:
+// bad messages are counted by reason and the node goes on; TF goes map->odom; the hint is the
+// map in the camera; reset forgets, set_pose restarts from the pose given.
+#include <limits>
+
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Empty.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "image_input.h"
+#include "mbfuse_ros/SetPose.h"
+#include "ros_node_fixture.h"
+
+namespace mbfuse::testing {
+namespace {
+
+using ros_bridge::FromPoseMsg;
+using ros_bridge::FromTransformMsg;
+using ros_bridge::ToNanoseconds;
+using ros_bridge::ToPoseMsg;
+using ros_bridge::ToRosTime;
+
+constexpr int64_t kStepNs = 33'333'333;
+
+Pose3 PoseAt(int k) {
+  return Pose3(Eigen::Vector3d(1.0 + 0.02 * k, 2.0, 1.4),
+               Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d::UnitZ())));
+}
+
+// Measurements input with its publishers, odometry of base_link in odom at k * 33 ms.
+class MeasurementsNode : public RosNodeTest {
+ protected:
+  void StartMeasurementsNode(const std::string& log) {
+    node_ = StartNode({"_input:=measurements", "_odom0:=/odom", "_pose0:=/pose"}, log);
+    ros::NodeHandle nh;
+    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("/odom", 100);
+    pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/pose", 100);
+    ASSERT_TRUE(WaitFor(
+        [&] { return odometry_pub_.getNumSubscribers() > 0 && pose_pub_.getNumSubscribers() > 0; },
+        20s));
+  }
+  nav_msgs::Odometry Odometry(int k) const {
+    nav_msgs::Odometry msg;
+    msg.header.stamp = ToRosTime(kEpochNs + k * kStepNs);
+    msg.header.frame_id = "odom";
+    msg.child_frame_id = "base_link";
+    msg.pose.pose = ToPoseMsg(PoseAt(k));
+    for (int i = 0; i < 6; ++i) msg.twist.covariance[7 * i] = 1e-2;
+    return msg;
+  }
+  geometry_msgs::PoseWithCovarianceStamped Absolute(int k, const Pose3& T_M_B) const {
+    geometry_msgs::PoseWithCovarianceStamped msg;
+    msg.header.stamp = ToRosTime(kEpochNs + k * kStepNs);
+    msg.header.frame_id = "map";
+    msg.pose.pose = ToPoseMsg(T_M_B);
+    for (int i = 0; i < 6; ++i) msg.pose.covariance[7 * i] = 1e-4;
+    return msg;
+  }
+  // Publishes and waits for one more estimate (or, with expect_estimate false, lets it settle).
+  template <typename Msg>
+  bool PublishAndWait(const ros::Publisher& pub, const Msg& msg, bool expect_estimate = true) {
+    const size_t before = ReceivedCount();
+    pub.publish(msg);
+    if (!expect_estimate) {
+      std::this_thread::sleep_for(100ms);
+      return ReceivedCount() == before;
+    }
+    return WaitFor([&] { return ReceivedCount() > before; }, 5s);
+  }
+  Pose3 LastPose() { return FromPoseMsg(Received().back().pose.pose); }
+
+  std::unique_ptr<ChildProcess> node_;
+  ros::Publisher odometry_pub_, pose_pub_;
+};
+
+TEST_F(MeasurementsNode, BadMessagesAreCountedByReasonAndTheNodeGoesOn) {
+  StartMeasurementsNode("node_bad_measurements.log");
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(0), false));
+  ASSERT_TRUE(PublishAndWait(pose_pub_, Absolute(0, Pose3())));  // Initialises.
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(1)));
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  nav_msgs::Odometry bad = Odometry(2);
+  bad.pose.pose.position.x = nan;
+  EXPECT_TRUE(PublishAndWait(odometry_pub_, bad, false));
+  EXPECT_TRUE(PublishAndWait(odometry_pub_, Odometry(1), false));  // Not after the last.
+  bad = Odometry(2);
+  bad.child_frame_id = "wheels";
+  EXPECT_TRUE(PublishAndWait(odometry_pub_, bad, false));
+  auto bad_pose = Absolute(1, Pose3());
+  bad_pose.pose.covariance[21] = nan;
+  EXPECT_TRUE(PublishAndWait(pose_pub_, bad_pose, false));
+  bad_pose = Absolute(1, Pose3());
+  bad_pose.header.frame_id = "world";
+  EXPECT_TRUE(PublishAndWait(pose_pub_, bad_pose, false));
+  bad_pose = Absolute(1, Pose3());
+  bad_pose.pose.covariance[0] = -1.0;
+  EXPECT_TRUE(PublishAndWait(pose_pub_, bad_pose, false));
+
+  // Still running, and the chain is intact: the next good odometry gives the next estimate.
+  ASSERT_TRUE(node_->Running());
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(2)));
+  EXPECT_EQ(ToNanoseconds(Received().back().header.stamp), kEpochNs + 2 * kStepNs);
+  EXPECT_LT((LastPose().translation() - (PoseAt(0).Inverse() * PoseAt(2)).translation()).norm(),
+            1e-9);
+  EXPECT_EQ(FreshCount("rejected_not_finite"), 2);
+  EXPECT_EQ(FreshCount("rejected_stamp_not_increasing"), 1);
+  EXPECT_EQ(FreshCount("rejected_unknown_frame"), 2);
+  EXPECT_EQ(FreshCount("rejected_bad_covariance"), 1);
+  EXPECT_EQ(FreshCount("odometry"), 2);
+}
+
+// REP-105: with someone else's odom->base_link, the node publishes map->odom, and map->base_link
+// through it is the estimate. The hint is the map in the camera frame.
+TEST_F(MeasurementsNode, TfGoesToOdomWhenOdomToBaseLinkExistsAndTheHintIsTheMapInTheCamera) {
+  tf2_ros::Buffer buffer(ros::Duration(3600.0));
+  tf2_ros::TransformListener listener(buffer);
+  tf2_ros::TransformBroadcaster broadcaster;
+  std::mutex hint_mutex;
+  std::vector<geometry_msgs::TransformStamped> hints;
+  ros::NodeHandle nh;
+  ros::Subscriber hint_sub = nh.subscribe<geometry_msgs::TransformStamped>(
+      "/object_position_hint", 10, [&](const geometry_msgs::TransformStamped::ConstPtr& msg) {
+        std::lock_guard<std::mutex> lock(hint_mutex);
+        hints.push_back(*msg);
+      });
+  StartMeasurementsNode("node_tf.log");
+  // Wheel odometry's TF, over the stamps used below.
+  for (int k = 0; k <= 3; ++k) {
+    geometry_msgs::TransformStamped odom_base;
+    odom_base.header.stamp = ToRosTime(kEpochNs + k * kStepNs);
+    odom_base.header.frame_id = "odom";
+    odom_base.child_frame_id = "base_link";
+    odom_base.transform = ros_bridge::ToTransformMsg(PoseAt(k));
+    broadcaster.sendTransform(odom_base);
+  }
+  ASSERT_TRUE(WaitFor([&] { return buffer.canTransform("odom", "base_link", ros::Time(0)); }, 5s));
+  const Pose3 T_M_B0(Eigen::Vector3d(5.0, -1.0, 0.2),
+                     Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ())));
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(0), false));
+  ASSERT_TRUE(PublishAndWait(pose_pub_, Absolute(0, T_M_B0)));
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(1)));
+  const ros::Time stamp = ToRosTime(kEpochNs + kStepNs);
+  ASSERT_TRUE(WaitFor([&] { return buffer.canTransform("map", "base_link", stamp); }, 5s));
+  std::string parent;
+  EXPECT_TRUE(buffer._getParent("base_link", stamp, parent));
+  EXPECT_EQ(parent, "odom");
+  const Pose3 via_tf =
+      FromTransformMsg(buffer.lookupTransform("map", "base_link", stamp).transform);
+  EXPECT_LT(PoseMinus(via_tf, LastPose()).norm(), 1e-6);
+  EXPECT_EQ(FreshValue("tf_parent"), "odom");
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        std::lock_guard<std::mutex> lock(hint_mutex);
+        return hints.size() >= 2;
+      },
+      5s));
+  std::lock_guard<std::mutex> lock(hint_mutex);
+  EXPECT_EQ(hints.back().header.frame_id, "camera_rgb_optical_frame");
+  EXPECT_EQ(hints.back().child_frame_id, "map");
+  // base_link is the camera here (identity extrinsic): the hint is the estimate's inverse.
+  EXPECT_LT(PoseMinus(FromTransformMsg(hints.back().transform), LastPose().Inverse()).norm(), 1e-9);
+}
+
+TEST_F(MeasurementsNode, ResetForgetsAndSetPoseRestartsFromThePose) {
+  StartMeasurementsNode("node_services.log");
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(0), false));
+  ASSERT_TRUE(PublishAndWait(pose_pub_, Absolute(0, Pose3())));
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(1)));
+  ros::NodeHandle nh;
+  std_srvs::Empty reset;
+  ASSERT_TRUE(ros::service::waitForService("/reset", 5000));
+  ASSERT_TRUE(ros::service::call("/reset", reset));
+  // Not initialised any more: odometry alone gives no estimate.
+  EXPECT_TRUE(PublishAndWait(odometry_pub_, Odometry(2), false));
+  EXPECT_TRUE(PublishAndWait(odometry_pub_, Odometry(3), false));
+  mbfuse_ros::SetPose set_pose;
+  const Pose3 restart(Eigen::Vector3d(10.0, 20.0, 1.0), Eigen::Quaterniond::Identity());
+  set_pose.request.pose = Absolute(3, restart);
+  ASSERT_TRUE(ros::service::call("/set_pose", set_pose));
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(3), false));  // The chain restarts here.
+  ASSERT_TRUE(PublishAndWait(odometry_pub_, Odometry(4)));
+  const Pose3 expected = restart * (PoseAt(3).Inverse() * PoseAt(4));
+  EXPECT_LT(PoseMinus(LastPose(), expected).norm(), 1e-9);
+  EXPECT_EQ(FreshCount("reset"), 1);
+  EXPECT_EQ(FreshCount("set_pose"), 1);
+}
+
+// Images input: wrong encodings, sizes and stamps are counted, and a good frame still runs.
+TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
+  MakeSequence();
+  ASSERT_FALSE(sequence_.empty());
+  const auto node =
+      StartNode({"_model:=" + sequence_ + "/model/building.cao"}, "node_bad_images.log");
+  ros::NodeHandle nh;
+  ros::Publisher color = nh.advertise<sensor_msgs::Image>("rgb/image_rect_color", 10);
+  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("depth_registered/image_raw", 10);
+  ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("rgb/camera_info", 10);
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return color.getNumSubscribers() > 0 && depth.getNumSubscribers() > 0 &&
+               info.getNumSubscribers() > 0;
+      },
+      20s));
+  PinholeCamera camera;  // 640 x 480, as the sequence.
+  RgbdFrame frame;
+  frame.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  frame.depth_m = cv::Mat(480, 640, CV_32FC1, cv::Scalar(2.0F));
+  const auto publish =
+      [&](int k, const std::function<void(sensor_msgs::Image&, sensor_msgs::Image&)>& spoil) {
+        frame.t_ns = kEpochNs + k * kStepNs;
+        sensor_msgs::Image c = ros_bridge::ToColorImage(frame), d = ros_bridge::ToDepthImage(frame);
+        sensor_msgs::CameraInfo i = ros_bridge::ToCameraInfo(camera);
+        i.header.stamp = c.header.stamp;
+        spoil(c, d);
+        color.publish(c);
+        depth.publish(d);
+        info.publish(i);
+        std::this_thread::sleep_for(200ms);
+      };
+  publish(1, [](auto&, auto&) {});  // Good (a blank frame: no pose, but processed).
+  publish(2, [](auto& c, auto&) { c.encoding = "bayer_rggb8"; });
+  publish(3, [](auto&, auto& d) { d.encoding = "64FC1"; });
+  publish(4, [](auto&, auto& d) { d.width = 320; });
+  publish(5, [](auto& c, auto&) { c.data.resize(100); });
+  publish(0, [](auto&, auto&) {});  // Before the last frame.
+  publish(6, [](auto&, auto&) {});  // Good again.
+  EXPECT_TRUE(node->Running());
+  EXPECT_EQ(FreshCount("rejected_unsupported_encoding"), 2);
+  EXPECT_EQ(FreshCount("rejected_size_mismatch"), 1);
+  EXPECT_EQ(FreshCount("rejected_truncated_image"), 1);
+  EXPECT_EQ(FreshCount("rejected_stamp_not_increasing"), 1);
+  EXPECT_EQ(FreshCount("frames_processed"), 2);
+}
+
+}  // namespace
+}  // namespace mbfuse::testing

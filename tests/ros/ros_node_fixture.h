@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include "ros_conversions.h"
+#include "ros_processes.h"
+
+namespace mbfuse::testing {
+
+using namespace std::chrono_literals;
+using ros_bridge::ChildProcess;
+using ros_bridge::FreePort;
+using ros_bridge::WaitFor;
+
+namespace fs = std::filesystem;
+
+// mbfuse_to_bag's epoch for sequences that start at 0.
+constexpr int64_t kEpochNs = 1'000'000'000LL * 1'000'000'000LL;
+
+// One master and one ROS client in this process for every test (a gtest environment, since
+// ros::init may run once per process).
+class RosEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    work = fs::temp_directory_path() / ("mbfuse_ros_node_test_" + std::to_string(::getpid()));
+    fs::create_directories(work);
+    const std::string uri = "http://127.0.0.1:" + std::to_string(FreePort());
+    ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
+    ::setenv("ROS_LOG_DIR", (work / "ros_log").c_str(), 1);
+    ::setenv("ROS_HOME", work.c_str(), 1);
+    master_ = std::make_unique<ChildProcess>(
+        std::vector<std::string>{"rosmaster", "--core", "-p", uri.substr(uri.rfind(':') + 1)},
+        (work / "master.log").string());
+    int argc = 0;
+    ros::init(argc, nullptr, "mbfuse_node_test", ros::init_options::NoSigintHandler);
+    ASSERT_TRUE(WaitFor([] { return ros::master::check(); }, 20s)) << "no master at " << uri;
+    spinner_ = std::make_unique<ros::AsyncSpinner>(2);
+    spinner_->start();
+  }
+  void TearDown() override {
+    spinner_->stop();
+    ros::shutdown();
+    spinner_.reset();
+    master_.reset();
+    std::error_code ignored;
+    fs::remove_all(work, ignored);
+  }
+
+  static inline fs::path work;  // Logs, the sequence and its bag.
+
+ private:
+  std::unique_ptr<ChildProcess> master_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+};
+
+// Subscribes to the node's outputs; one generated sequence (with its bag) for all the tests.
+class RosNodeTest : public ::testing::Test {
+ protected:
+  // The hallway sequence (300 frames) and its bag, made once.
+  static void MakeSequence() {
+    if (!bag_.empty())
+      return;
+    sequence_ = (RosEnvironment::work / "hallway").string();
+    ChildProcess gen(
+        {MBFUSE_GEN, "--scenario", "hallway", "--frames", "300", "--out", sequence_, "--quiet"},
+        (RosEnvironment::work / "gen.log").string());
+    ASSERT_EQ(gen.Wait(600s), 0) << "mbfuse_gen failed: " << (RosEnvironment::work / "gen.log");
+    const std::string bag = (RosEnvironment::work / "hallway.bag").string();
+    ChildProcess to_bag({MBFUSE_TO_BAG, sequence_, bag, "--quiet"},
+                        (RosEnvironment::work / "to_bag.log").string());
+    ASSERT_EQ(to_bag.Wait(300s), 0)
+        << "mbfuse_to_bag failed: " << (RosEnvironment::work / "to_bag.log");
+    bag_ = bag;
+  }
+
+  std::unique_ptr<ChildProcess> StartNode(const std::vector<std::string>& arguments,
+                                          const std::string& log) {
+    std::vector<std::string> argv = {MBFUSE_NODE};
+    argv.insert(argv.end(), arguments.begin(), arguments.end());
+    auto node = std::make_unique<ChildProcess>(argv, (RosEnvironment::work / log).string());
+    // Up once its output topic is advertised.
+    EXPECT_TRUE(
+        WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !node->Running(); }, 30s));
+    EXPECT_TRUE(node->Running()) << "mbfuse_node exited: " << (RosEnvironment::work / log);
+    return node;
+  }
+
+  void SetUp() override {
+    ros::NodeHandle nh;
+    odometry_sub_ = nh.subscribe<nav_msgs::Odometry>(
+        "/odometry/filtered", 1000, [this](const nav_msgs::Odometry::ConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          received_.push_back(*msg);
+        });
+    diagnostics_sub_ = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 10, [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const auto& status : msg->status) {
+            for (const auto& kv : status.values) counts_[kv.key] = kv.value;
+          }
+          ++diagnostics_received_;
+        });
+  }
+
+  std::vector<nav_msgs::Odometry> Received() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_;
+  }
+  size_t ReceivedCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_.size();
+  }
+  // The node's counter `key` from its next diagnostics (0 when it has not counted any).
+  int64_t FreshCount(const std::string& key) {
+    const std::string value = FreshValue(key);
+    return value.empty() ? 0 : std::stoll(value);
+  }
+  // The value of `key` in the node's next diagnostics ("" when it has none).
+  std::string FreshValue(const std::string& key) {
+    int before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = diagnostics_received_;
+    }
+    EXPECT_TRUE(WaitFor(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return diagnostics_received_ > before + 1;
+        },
+        10s));
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counts_.count(key) ? counts_[key] : "";
+  }
+  // Waits until nothing new arrived for `quiet` (the node has drained its queue).
+  void WaitUntilQuiet(std::chrono::duration<double> quiet) {
+    size_t last = ReceivedCount();
+    auto since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - since < quiet) {
+      std::this_thread::sleep_for(50ms);
+      if (ReceivedCount() != last) {
+        last = ReceivedCount();
+        since = std::chrono::steady_clock::now();
+      }
+    }
+  }
+
+  std::vector<std::string> ImageRemaps() const {
+    return {"_model:=" + sequence_ + "/model/building.cao",
+            "rgb/image_rect_color:=/camera/rgb/image_rect_color",
+            "depth_registered/image_raw:=/camera/depth_registered/image_raw",
+            "rgb/camera_info:=/camera/rgb/camera_info"};
+  }
+
+  static inline std::string sequence_, bag_;
+
+  ros::Subscriber odometry_sub_, diagnostics_sub_;
+  std::mutex mutex_;
+  std::vector<nav_msgs::Odometry> received_;
+  std::map<std::string, std::string> counts_;
+  int diagnostics_received_ = 0;
+};
+
+}  // namespace mbfuse::testing
