@@ -55,8 +55,26 @@ add_executable(mbfuse_to_bag src/mbfuse_to_bag.cc)
 target_link_libraries(mbfuse_to_bag PRIVATE mbfuse_ros_bridge CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_to_bag)
 
+# A ROS package for roslaunch and rosrun, without catkin: package.xml, the launch file and the
+# node under one folder, which ROS_PACKAGE_PATH points at (roslaunch looks for the node's
+# executable inside the package's folder). In the build tree: build/ros/package/mbfuse.
+set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/package/mbfuse)
+add_custom_target(mbfuse_ros_package ALL
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${package_dir}/launch ${package_dir}/nodes
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/package.xml ${package_dir}/
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/launch/mbfuse.launch
+          ${package_dir}/launch/
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mbfuse_node> ${package_dir}/nodes/mbfuse_node
+  VERBATIM)
+add_dependencies(mbfuse_ros_package mbfuse_node)
 install(TARGETS mbfuse_node mbfuse_to_bag RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/mbfuse)
 install(FILES launch/mbfuse.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/mbfuse/launch)
+file(RELATIVE_PATH node_from_package ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/mbfuse_node)
+install(CODE "file(MAKE_DIRECTORY \$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes)
+  file(CREATE_LINK ${node_from_package}
+       \$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes/mbfuse_node SYMBOLIC)")
 
 # benchmarks/README.md: the latency from an image's stamp to the node's pose, fed live.
 add_executable(mbfuse_ros_latency_bench src/latency_bench.cc)

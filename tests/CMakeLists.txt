@@ -137,7 +137,8 @@ if(MBFUSE_HAVE_ROS)
   target_link_libraries(ros_node_test PRIVATE mbfuse_ros_bridge mbfuse::measurement_streams
     mbfuse::evaluation GTest::gtest GTest::gtest_main)
   target_compile_definitions(ros_node_test PRIVATE MBFUSE_NODE="$<TARGET_FILE:mbfuse_node>"
-    MBFUSE_TO_BAG="$<TARGET_FILE:mbfuse_to_bag>" MBFUSE_GEN="$<TARGET_FILE:mbfuse_gen>")
+    MBFUSE_TO_BAG="$<TARGET_FILE:mbfuse_to_bag>" MBFUSE_GEN="$<TARGET_FILE:mbfuse_gen>"
+    MBFUSE_ROS_PACKAGE_PATH="${PROJECT_BINARY_DIR}/ros/package")
   mbfuse_set_warnings(ros_node_test)
   add_test(NAME ros.mbfuse_node.EndToEnd COMMAND ros_node_test)
   # Alone: at half speed the node must keep up, which it cannot promise beside two other tests.

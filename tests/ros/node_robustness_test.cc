@@ -239,5 +239,22 @@ TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
   EXPECT_EQ(FreshCount("frames_processed"), 2);
 }
 
+// The launch file, through roslaunch, finds the node in the build tree's package folder, and
+// every parameter it sets has the type the node reads (a wrong one would stop the node).
+TEST_F(RosNodeTest, TheLaunchFileStartsTheNode) {
+  MakeSequence();
+  ASSERT_FALSE(sequence_.empty());
+  ::setenv("ROS_PACKAGE_PATH", MBFUSE_ROS_PACKAGE_PATH, 1);
+  ChildProcess launch({"roslaunch", "mbfuse", "mbfuse.launch",
+                       "model:=" + sequence_ + "/model/building.cao"},
+                      (RosEnvironment::work / "roslaunch.log").string());
+  EXPECT_TRUE(WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !launch.Running(); },
+                      60s));
+  ASSERT_TRUE(launch.Running()) << RosEnvironment::work / "roslaunch.log";
+  EXPECT_EQ(FreshValue("input"), "images");
+  EXPECT_EQ(FreshValue("mode"), "smoothing");
+  EXPECT_EQ(FreshValue("tf_parent"), "base_link");
+}
+
 }  // namespace
 }  // namespace mbfuse::testing
