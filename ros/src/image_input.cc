@@ -27,6 +27,20 @@ cv::Mat View(const sensor_msgs::Image& image, int type, std::size_t bytes_per_pi
                  image.step);
 }
 
+// The pixels of `mat` as a message, rows packed.
+sensor_msgs::Image ImageOf(const cv::Mat& mat, const char* encoding, int64_t t_ns) {
+  sensor_msgs::Image image;
+  image.header.stamp = ToRosTime(t_ns);
+  image.width = mat.cols;
+  image.height = mat.rows;
+  image.encoding = encoding;
+  image.step = static_cast<uint32_t>(mat.cols * mat.elemSize());
+  image.data.resize(static_cast<std::size_t>(image.step) * image.height);
+  const cv::Mat continuous = mat.isContinuous() ? mat : mat.clone();
+  std::memcpy(image.data.data(), continuous.data, image.data.size());
+  return image;
+}
+
 }  // namespace
 
 std::optional<PinholeCamera> FromCameraInfo(const sensor_msgs::CameraInfo& info, std::string* why) {
@@ -140,29 +154,11 @@ FrameResultOrReason ToRgbdFrame(const sensor_msgs::Image& color,
 }
 
 sensor_msgs::Image ToColorImage(const RgbdFrame& frame) {
-  sensor_msgs::Image image;
-  image.header.stamp = ToRosTime(frame.t_ns);
-  image.width = frame.bgr.cols;
-  image.height = frame.bgr.rows;
-  image.encoding = "bgr8";
-  image.step = image.width * 3;
-  image.data.resize(static_cast<std::size_t>(image.step) * image.height);
-  const cv::Mat continuous = frame.bgr.isContinuous() ? frame.bgr : frame.bgr.clone();
-  std::memcpy(image.data.data(), continuous.data, image.data.size());
-  return image;
+  return ImageOf(frame.bgr, "bgr8", frame.t_ns);
 }
 
 sensor_msgs::Image ToDepthImage(const RgbdFrame& frame) {
-  sensor_msgs::Image image;
-  image.header.stamp = ToRosTime(frame.t_ns);
-  image.width = frame.depth_m.cols;
-  image.height = frame.depth_m.rows;
-  image.encoding = "32FC1";
-  image.step = image.width * 4;
-  image.data.resize(static_cast<std::size_t>(image.step) * image.height);
-  const cv::Mat continuous = frame.depth_m.isContinuous() ? frame.depth_m : frame.depth_m.clone();
-  std::memcpy(image.data.data(), continuous.data, image.data.size());
-  return image;
+  return ImageOf(frame.depth_m, "32FC1", frame.t_ns);
 }
 
 }  // namespace mbfuse::ros_bridge
