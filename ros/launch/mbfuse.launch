@@ -14,9 +14,9 @@
   <node pkg="mbfuse" type="mbfuse_node" name="mbfuse_node" output="screen">
     <param name="input" value="$(arg input)"/>
     <param name="config" value="$(arg config)"/>
-    <!-- Fusion: mode and window_size override the config file's. -->
-    <param name="mode" value="smoothing"/>        <!-- model | odometry | reset | reset_gated | ekf | smoothing | batch -->
-    <param name="window_size" value="90"/>        <!-- states in the smoother's window -->
+    <!-- Fusion: mode and window_size, when set, override the config file's (defaults: smoothing, 90 states).
+    <param name="mode" value="smoothing"/>           model | odometry | reset | reset_gated | ekf | smoothing | batch
+    <param name="window_size" value="90"/>           states in the smoother's window -->
     <!-- robot_localization's names. -->
     <param name="map_frame" value="map"/>
     <param name="odom_frame" value="odom"/>       <!-- map->odom is published once someone publishes odom->base_link -->

@@ -272,7 +272,13 @@ bool FuserNode::OnReset(std_srvs::Empty::Request& /*request*/,
 void FuserNode::PublishDiagnostics() {
   std::lock_guard<std::mutex> lock(mutex_);
   std::map<std::string, std::string> values;
-  for (const auto& [key, count] : counts_) values[key] = std::to_string(count);
+  int64_t skipped = 0;  // Every message refused, whatever the reason.
+  for (const auto& [key, count] : counts_) {
+    values[key] = std::to_string(count);
+    if (key.rfind("rejected_", 0) == 0)
+      skipped += count;
+  }
+  values["skipped"] = std::to_string(skipped);
   values["input"] = InputName(parameters_.input);
   values["mode"] = ToString(parameters_.run.pipeline.mode);
   values["tf_parent"] =

@@ -114,6 +114,7 @@ TEST_F(MeasurementsNode, BadMessagesAreCountedByReasonAndTheNodeGoesOn) {
   EXPECT_EQ(FreshCount("rejected_unknown_frame"), 2);
   EXPECT_EQ(FreshCount("rejected_bad_covariance"), 1);
   EXPECT_EQ(FreshCount("odometry"), 2);
+  EXPECT_EQ(FreshCount("skipped"), 6);
 }
 
 // REP-105: with someone else's odom->base_link, the node publishes map->odom, and map->base_link
@@ -245,11 +246,13 @@ TEST_F(RosNodeTest, TheLaunchFileStartsTheNode) {
   MakeSequence();
   ASSERT_FALSE(sequence_.empty());
   ::setenv("ROS_PACKAGE_PATH", MBFUSE_ROS_PACKAGE_PATH, 1);
-  ChildProcess launch({"roslaunch", "mbfuse", "mbfuse.launch",
-                       "model:=" + sequence_ + "/model/building.cao"},
-                      (RosEnvironment::work / "roslaunch.log").string());
-  EXPECT_TRUE(WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !launch.Running(); },
-                      60s));
+  ros::param::del("/mbfuse_node");  // roslaunch sets them all; none may come from earlier tests.
+  ASSERT_TRUE(WaitFor([&] { return odometry_sub_.getNumPublishers() == 0; }, 10s));
+  ChildProcess launch(
+      {"roslaunch", "mbfuse", "mbfuse.launch", "model:=" + sequence_ + "/model/building.cao"},
+      (RosEnvironment::work / "roslaunch.log").string());
+  EXPECT_TRUE(
+      WaitFor([&] { return odometry_sub_.getNumPublishers() > 0 || !launch.Running(); }, 60s));
   ASSERT_TRUE(launch.Running()) << RosEnvironment::work / "roslaunch.log";
   EXPECT_EQ(FreshValue("input"), "images");
   EXPECT_EQ(FreshValue("mode"), "smoothing");

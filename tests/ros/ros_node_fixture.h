@@ -88,6 +88,11 @@ class RosNodeTest : public ::testing::Test {
 
   std::unique_ptr<ChildProcess> StartNode(const std::vector<std::string>& arguments,
                                           const std::string& log) {
+    // A node's private parameters outlive it on the parameter server: an earlier test's
+    // _input:=measurements would otherwise still hold.
+    ros::param::del("/mbfuse_node");
+    // The earlier node's publisher, while it deregisters, must not pass for this one's.
+    EXPECT_TRUE(WaitFor([&] { return odometry_sub_.getNumPublishers() == 0; }, 10s));
     std::vector<std::string> argv = {MBFUSE_NODE};
     argv.insert(argv.end(), arguments.begin(), arguments.end());
     auto node = std::make_unique<ChildProcess>(argv, (RosEnvironment::work / log).string());
