@@ -72,9 +72,9 @@ install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/mbfuse)
 install(FILES launch/mbfuse.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/mbfuse/launch)
 file(RELATIVE_PATH node_from_package ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/mbfuse_node)
-install(CODE "file(MAKE_DIRECTORY \$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes)
+install(CODE "file(MAKE_DIRECTORY \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes)
   file(CREATE_LINK ${node_from_package}
-       \$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes/mbfuse_node SYMBOLIC)")
+       \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/mbfuse/nodes/mbfuse_node SYMBOLIC)")
 
 # benchmarks/README.md: the latency from an image's stamp to the node's pose, fed live.
 add_executable(mbfuse_ros_latency_bench src/latency_bench.cc)

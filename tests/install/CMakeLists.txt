@@ -7,5 +7,6 @@ add_test(NAME install.ConsumersFindTheComponentsTheyNeed
     -DGENERATOR=${CMAKE_GENERATOR}
     "-DSANITIZE=${MBFUSE_SANITIZE}"
     -DFRONTENDS=${MBFUSE_BUILD_FRONTENDS}
+    -DROS=${MBFUSE_HAVE_ROS}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install.ConsumersFindTheComponentsTheyNeed PROPERTIES LABELS "unit" TIMEOUT 300)

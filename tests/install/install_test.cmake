@@ -3,7 +3,9 @@
 #     ViSP, Embree, nlohmann_json and Coin cannot be found, and runs it (a navigation stack that
 #     links the estimator alone needs none of the frontends' SDKs);
 #  2. configures a project with find_package(mbfuse) (every component) and checks the frontends'
-#     targets exist.
+#     targets exist;
+#  3. with ROS, checks that the ROS package folder (share/mbfuse) holds the node, inside the
+#     prefix, so that roslaunch finds it.
 file(REMOVE_RECURSE ${WORK_DIR})
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE result OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -32,4 +34,12 @@ if(FRONTENDS)
       -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
       "-DEXPECT_TARGETS=mbfuse::estimator;mbfuse::evaluation;mbfuse::pipeline;mbfuse::model_tracker")
   message(STATUS "find_package(mbfuse) with every component defines the frontends' targets")
+endif()
+if(ROS)
+  set(node ${WORK_DIR}/prefix/share/mbfuse/nodes/mbfuse_node)
+  if(NOT IS_SYMLINK ${node} OR NOT EXISTS ${node} OR NOT EXISTS ${WORK_DIR}/prefix/share/mbfuse/package.xml
+     OR NOT EXISTS ${WORK_DIR}/prefix/share/mbfuse/launch/mbfuse.launch)
+    message(FATAL_ERROR "the installed ROS package is incomplete: ${node} must link to bin/mbfuse_node")
+  endif()
+  message(STATUS "the installed ROS package holds package.xml, the launch file and the node")
 endif()
