@@ -19,9 +19,8 @@ const char* InputName(NodeParameters::Input input) {
 
 }  // namespace
 
-FuserNode::FuserNode(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeParameters parameters)
-    : nh_(std::move(nh)),
-      private_nh_(std::move(private_nh)),
+FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
+    : nh_(nh),
       parameters_(std::move(parameters)),
       output_(nh_,
               parameters_.frames,

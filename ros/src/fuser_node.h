@@ -40,7 +40,8 @@ namespace mbfuse::ros_bridge {
 /// the node.
 class FuserNode {
  public:
-  FuserNode(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeParameters parameters);
+  /// `nh`: where the topics and services go; the parameters are read beforehand (from ~).
+  FuserNode(const ros::NodeHandle& nh, NodeParameters parameters);
   ~FuserNode();
   FuserNode(const FuserNode&) = delete;
   FuserNode& operator=(const FuserNode&) = delete;
@@ -74,7 +75,7 @@ class FuserNode {
   void PublishEstimate(const PoseEstimate& estimate);
   void PublishDiagnostics();
 
-  ros::NodeHandle nh_, private_nh_;
+  ros::NodeHandle nh_;
   NodeParameters parameters_;
   OutputPublisher output_;
 

@@ -13,8 +13,7 @@ int main(int argc, char** argv) {
   try {
     ros::NodeHandle nh;
     ros::NodeHandle private_nh("~");
-    mbfuse::ros_bridge::FuserNode node(
-        nh, private_nh, mbfuse::ros_bridge::ReadNodeParameters(private_nh));
+    mbfuse::ros_bridge::FuserNode node(nh, mbfuse::ros_bridge::ReadNodeParameters(private_nh));
     // One callback thread, so measurements reach the fuser in the order they arrived; the
     // images' pipeline runs on the node's own worker thread.
     ros::spin();
