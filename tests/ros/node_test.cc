@@ -91,8 +91,9 @@ TEST_F(RosNodeTest, ImagesTooFastAreDroppedAndCountedNotQueued) {
   EXPECT_GT(dropped, 0);
   EXPECT_GT(processed, 0);
   EXPECT_EQ(static_cast<int64_t>(ReceivedCount()), processed);
-  // What got through the transport is accounted for (rosbag may lose some on the way).
-  EXPECT_LE(dropped + processed + incomplete, 300);
+  // Every whole frame is processed or dropped, once (rosbag may lose some on the way; the
+  // parts of a frame that came apart are counted as incomplete, possibly more than once).
+  EXPECT_LE(dropped + processed, 300);
   // The frame being processed, the two waiting, and one arriving meanwhile.
   EXPECT_LE(after_end, 4u);
   std::printf("3x: %lld processed, %lld dropped, %lld incomplete, %zu poses after the bag ended\n",
