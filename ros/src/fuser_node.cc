@@ -101,10 +101,13 @@ void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
     Reject("pose", result.rejected);
     return;
   }
-  const std::optional<PoseEstimate> before = fuser_->Latest();
-  if (!parameters_.smooth_lagged_data && before && result.pose->t_ns < before->t_ns) {
-    Reject("pose", "lagged");
-    return;
+  // Latest() is not free (the smoother's marginal covariance): only asked when it decides.
+  if (!parameters_.smooth_lagged_data) {
+    const std::optional<PoseEstimate> latest = fuser_->Latest();
+    if (latest && result.pose->t_ns < latest->t_ns) {
+      Reject("pose", "lagged");
+      return;
+    }
   }
   try {
     const Verdict verdict = fuser_->AddAbsolute(*result.pose);

@@ -11,6 +11,12 @@
 namespace mbfuse::ros_bridge {
 namespace {
 
+template <typename Range>
+bool Finite(const Range& values) {
+  return std::all_of(
+      std::begin(values), std::end(values), [](double v) { return std::isfinite(v); });
+}
+
 bool AllFinite(const geometry_msgs::Pose& pose, const RosCovariance& covariance) {
   const double values[] = {pose.position.x,
                            pose.position.y,
@@ -19,13 +25,9 @@ bool AllFinite(const geometry_msgs::Pose& pose, const RosCovariance& covariance)
                            pose.orientation.y,
                            pose.orientation.z,
                            pose.orientation.w};
-  const bool finite =
-      std::all_of(std::begin(values), std::end(values), [](double v) { return std::isfinite(v); });
   const double norm = std::abs(pose.orientation.x) + std::abs(pose.orientation.y) +
                       std::abs(pose.orientation.z) + std::abs(pose.orientation.w);
-  return finite && norm > 0.0 && std::all_of(covariance.begin(), covariance.end(), [](double v) {
-           return std::isfinite(v);
-         });
+  return Finite(values) && norm > 0.0 && Finite(covariance);
 }
 
 bool HasTwistCovariance(const nav_msgs::Odometry& msg) {
@@ -52,10 +54,7 @@ DifferentialOdometry::Result DifferentialOdometry::Add(const nav_msgs::Odometry&
     result.rejected = reject::kUnknownFrame;
     return result;
   }
-  if (!AllFinite(msg.pose.pose, msg.pose.covariance) ||
-      !std::all_of(msg.twist.covariance.begin(), msg.twist.covariance.end(), [](double v) {
-        return std::isfinite(v);
-      })) {
+  if (!AllFinite(msg.pose.pose, msg.pose.covariance) || !Finite(msg.twist.covariance)) {
     result.rejected = reject::kNotFinite;
     return result;
   }
