@@ -36,3 +36,10 @@ if(MBFUSE_BUILD_FRONTENDS)
   target_link_libraries(mbfuse_c2m_bench PRIVATE mbfuse::mapping mbfuse::evaluation)
   mbfuse_set_warnings(mbfuse_c2m_bench)
 endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
+  add_executable(mbfuse_localization_bench localization_bench.cc)
+  target_link_libraries(mbfuse_localization_bench PRIVATE mbfuse::pipeline mbfuse::evaluation
+    CLI11::CLI11 nlohmann_json::nlohmann_json)
+  mbfuse_set_warnings(mbfuse_localization_bench)
+endif()

@@ -2,7 +2,7 @@
 # mbfuse_run / mbfuse_bench configuration (--config FILE). Every key is optional; the values here
 # are the defaults. Command-line options given explicitly win over the file.
 mode: "smoothing"             # model | odometry | reset | reset_gated | ekf | smoothing | batch
-init: "points"                # points (model/door.init + door.2d.txt) | groundtruth
+init: "points"                # points (model/door.init + door.2d.txt) | groundtruth | auto (found from the frames)
 tracker_every_n_frames: 1     # run the model tracker on every n-th frame
 motion_prior_sigma_m_per_s: 0.3    # where odometry fails: constant velocity, sigma growing this much per second
 motion_prior_sigma_rad_per_s: 1.0
@@ -15,6 +15,12 @@ depth_alignment:              # depth aligned to the model's planes, fused along
   max_sigma: 0.5              # a direction known worse than this (m; rad at 1 m) is not observed
   sigma_position_floor_m: 0.003
   sigma_rotation_floor_rad: 0.002
+relocalization:               # the search for the pose after a loss (always on with init auto)
+  enabled: 0
+  after_lost_s: 1.0           # search once the tracker has held no frame for this long...
+  max_position_sigma_m: 0.5   # ...or the fused position is this uncertain
+  region_sigmas: 3.0          # look this many sigmas around the estimate first, doubling if nothing fits
+  kidnap_quantile: 0.999      # a found pose beyond this chi-squared quantile (6 dof) restarts the window
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"

@@ -87,6 +87,11 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
+  mbfuse_add_test_suite(localization_test LABEL unit SOURCES frontends/localization_test.cc)
+  target_link_libraries(localization_test PRIVATE mbfuse::localization mbfuse::sim mbfuse::estimator)
+endif()
+
+if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(model_tracker_test LABEL unit SOURCES frontends/model_tracker_test.cc
     frontends/model_edges_test.cc frontends/pose_from_points_test.cc
     frontends/tracker_gates_test.cc)
@@ -105,6 +110,10 @@ endif()
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc)
   target_link_libraries(pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim)
+  mbfuse_add_test_suite(localization_pipeline_test LABEL slow SOURCES
+    frontends/localization_pipeline_test.cc)
+  target_link_libraries(localization_pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim
+    mbfuse::evaluation)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)

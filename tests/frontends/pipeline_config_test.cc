@@ -35,6 +35,16 @@ TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
             defaults.depth_alignment.sigma_position_floor_m);
   EXPECT_EQ(options.pipeline.depth_alignment.sigma_rotation_floor_rad,
             defaults.depth_alignment.sigma_rotation_floor_rad);
+  EXPECT_EQ(options.pipeline.relocalization.enabled, defaults.relocalization.enabled);
+  EXPECT_EQ(options.pipeline.relocalization.after_lost_s, defaults.relocalization.after_lost_s);
+  EXPECT_EQ(options.pipeline.relocalization.max_position_sigma_m,
+            defaults.relocalization.max_position_sigma_m);
+  EXPECT_EQ(options.pipeline.relocalization.region_sigmas, defaults.relocalization.region_sigmas);
+  EXPECT_EQ(options.pipeline.relocalization.kidnap_quantile,
+            defaults.relocalization.kidnap_quantile);
+  EXPECT_EQ(options.init, InitMode::kPoints);
+  EXPECT_EQ(ParseInitMode("auto"), InitMode::kAuto);
+  EXPECT_THROW(ParseInitMode("clicks"), std::invalid_argument);
   EXPECT_EQ(options.pipeline.tracker.depth_check.enabled, defaults.tracker.depth_check.enabled);
   EXPECT_EQ(options.pipeline.tracker.depth_check.min_agreement,
             defaults.tracker.depth_check.min_agreement);

@@ -50,8 +50,8 @@ int main(int argc, char** argv) try {
       ->capture_default_str();
   app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")
       ->required();
-  app.add_option("--init", init, "points or groundtruth")
-      ->check(CLI::IsMember({"points", "groundtruth"}));
+  app.add_option("--init", init, "points, groundtruth or auto (found from the frames)")
+      ->check(CLI::IsMember({"points", "groundtruth", "auto"}));
   app.add_option("--tracker-every",
                  options.pipeline.tracker_every_n_frames,
                  "Model tracker on every n-th frame");

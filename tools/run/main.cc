@@ -47,8 +47,8 @@ int main(int argc, char** argv) try {
                  "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
       ->required();
   app.add_option(
-         "--init", init, "points (model/door.init + door.2d.txt, as clicked) or groundtruth")
-      ->check(CLI::IsMember({"points", "groundtruth"}));
+         "--init", init, "points (model/door.init + door.2d.txt, as clicked), groundtruth, or auto (found from the frames; relocalises after a loss)")
+      ->check(CLI::IsMember({"points", "groundtruth", "auto"}));
   app.add_option(
       "--model",
       options.model_path,

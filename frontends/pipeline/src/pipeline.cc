@@ -12,7 +12,10 @@ namespace mbfuse {
 Pipeline::Pipeline(const std::string& model_path,
                    const PinholeCamera& camera,
                    const PipelineOptions& options)
-    : options_(options), camera_(camera), motion_prior_(options.motion_prior) {
+    : options_(options),
+      camera_(camera),
+      motion_prior_(options.motion_prior),
+      model_path_(model_path) {
   fuser_ = MakeFuser(options.mode, options.fuser, options.smoother);
   if (UsesOdometry(options.mode))
     odometry_ = MakeFeatureOdometry(camera, options.odometry);
@@ -51,6 +54,8 @@ void Pipeline::SetInitialization(InitMode mode,
   init_points_ = points_M;
   init_pixels_ = pixels;
   init_pose_ = pose;
+  if (mode == InitMode::kAuto)
+    EnsureLocalizer();  // A model the search cannot use fails now, not at the first frame.
 }
 
 bool Pipeline::CarryOn(int64_t t_ns) {
@@ -88,6 +93,8 @@ void Pipeline::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
 }
 
 void Pipeline::Initialize(const RgbdFrame& frame) {
+  if (init_mode_ == InitMode::kAuto)
+    return;  // Localize() initialises once the search has a winner.
   if (init_mode_ == InitMode::kPoints) {
     tracker_->InitFromPoints(frame, init_points_, init_pixels_);
   } else {
@@ -109,6 +116,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     return out;
   }
   // 1. Odometry (the fuser buffers it until the first absolute pose initialises it).
+  std::optional<Pose3> motion;  // From the previous frame, for the localizer's hypotheses.
   if (odometry_) {
     const Stopwatch odometry_time;
     const OdometryResult odometry = odometry_->Process(frame);
@@ -120,6 +128,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
         out.motion_prior = CarryOn(odometry.odometry->t_from_ns);
         fuser_->AddOdometry(*odometry.odometry);
         out.odometry_ok = true;
+        if (odometry.odometry->t_from_ns == previous_ns_)
+          motion = odometry.odometry->T_from_to;
         for (const RelativePose& closure : odometry.loop_closures) {
           out.loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
         }
@@ -131,6 +141,12 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     if (!out.odometry_ok)
       out.motion_prior = CarryOn(frame.t_ns);  // No texture: carry the estimate on.
     out.fuser_ms += fuse_time.ElapsedMs();
+  }
+  previous_ns_ = frame.t_ns;
+  if (!tracker_->initialized() && init_mode_ == InitMode::kAuto) {
+    Localize(frame, motion, &out);
+    if (!tracker_->initialized())
+      return out;
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
   const bool odometry_only = options_.mode == FusionMode::kOdometry && fuser_->Latest();
@@ -170,10 +186,19 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     if (out.odometry_ok)
       motion_prior_.Observe(*latest);
   }
+  // 5. Lost for too long: look for the pose again.
+  if (Relocalizes())
+    WatchForLoss(frame, motion, &out);
+  if (out.localization == LocalizationStatus::kNoPose && out.estimate)
+    out.localization = LocalizationStatus::kTracking;
   return out;
 }
 
-std::vector<PoseEstimate> Pipeline::Trajectory() const { return fuser_->Trajectory(); }
+std::vector<PoseEstimate> Pipeline::Trajectory() const {
+  std::vector<PoseEstimate> trajectory = before_kidnaps_;
+  for (const PoseEstimate& e : fuser_->Trajectory()) trajectory.push_back(e);
+  return trajectory;
+}
 
 Diagnostics Pipeline::diagnostics() const { return fuser_->diagnostics(); }
 

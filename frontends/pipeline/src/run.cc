@@ -49,6 +49,35 @@ std::vector<double> QuarterMedians(const std::vector<double>& ms) {
   return medians;
 }
 
+/// The localisation summary: when the first pose came and how far from the truth it was, what the
+/// search kept, and each recovery.
+nlohmann::json Localization(const std::optional<PoseEstimate>& first_pose,
+                            int64_t first_t,
+                            const std::vector<StampedPose>& truth,
+                            const std::map<std::string, int>& states,
+                            int max_hypotheses,
+                            const nlohmann::json& recoveries,
+                            int kidnaps,
+                            const std::vector<double>& search_ms) {
+  nlohmann::json out = {{"states", states},
+                        {"max_hypotheses", max_hypotheses},
+                        {"recoveries", recoveries},
+                        {"kidnaps", kidnaps},
+                        {"search_ms", Timing(search_ms)}};
+  if (!first_pose)
+    return out;
+  out["time_to_first_pose_s"] = (first_pose->t_ns - first_t) * 1e-9;
+  const AssociatedPoses pair =
+      AssociateWithTruth({ToStamped(*first_pose)}, truth, kTruthMatchNs);
+  if (!pair.truth.empty()) {
+    out["first_pose_error_m"] =
+        (pair.estimate[0].T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
+    out["first_pose_error_deg"] =
+        pair.estimate[0].T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
+  }
+  return out;
+}
+
 }  // namespace
 
 InitMode ParseInitMode(const std::string& name) {
@@ -56,7 +85,9 @@ InitMode ParseInitMode(const std::string& name) {
     return InitMode::kPoints;
   if (name == "groundtruth")
     return InitMode::kGroundTruth;
-  throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth)");
+  if (name == "auto")
+    return InitMode::kAuto;
+  throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth, auto)");
 }
 
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
@@ -95,11 +126,17 @@ RunOutput RunSequence(const std::string& folder,
       throw std::runtime_error(init + " + " + clicks + ": " + e.what());
     }
     pipeline.SetInitialization(InitMode::kPoints, points, pixels);
+  } else if (options.init == InitMode::kAuto) {
+    try {
+      pipeline.SetInitialization(InitMode::kAuto);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
   } else if (truth.empty()) {
     throw std::runtime_error(folder + ": --init groundtruth needs ground truth (groundtruth.txt)");
   }
   // --init groundtruth: the pose at the first frame that was read, once it is known.
-  bool initialised = options.init == InitMode::kPoints;
+  bool initialised = options.init == InitMode::kPoints || options.init == InitMode::kAuto;
   auto initialise_at = [&](int64_t t_ns) {
     const AssociatedPoses first =
         AssociateWithTruth({{t_ns, Pose3(), Matrix6d::Zero()}}, truth, kTruthMatchNs);
@@ -125,7 +162,11 @@ RunOutput RunSequence(const std::string& folder,
   bool was_valid = false, lost = false;
   std::string first_init_failure;
   int aligned = 0, alignment_accepted = 0, alignment_gated = 0;
-  std::map<std::string, int> alignment_ranks, held_by;
+  std::map<std::string, int> alignment_ranks, held_by, localization_states;
+  std::vector<double> search_ms;
+  int max_hypotheses = 0, kidnaps = 0;
+  std::optional<PoseEstimate> first_pose;
+  nlohmann::json recoveries = nlohmann::json::array();
   // One row per processed frame: what the tracker said, the depth check's agreement, the depth
   // alignment's rank and the fuser's verdict, and which measurement held the estimate.
   nlohmann::json per_frame = nlohmann::json::array();
@@ -160,6 +201,20 @@ RunOutput RunSequence(const std::string& folder,
     if (UsesOdometry(options.pipeline.mode))
       row["odometry"] = f.odometry_ok ? "ok" : f.odometry_failure;
     ++held_by[f.HeldBy()];
+    row["localization"] = ToString(f.localization);
+    ++localization_states[ToString(f.localization)];
+    if (f.searched) {
+      row["hypotheses"] = f.hypotheses;
+      row["search_ms"] = f.localization_ms;
+      search_ms.push_back(f.localization_ms);
+      max_hypotheses = std::max(max_hypotheses, f.hypotheses);
+    }
+    if (f.localization == LocalizationStatus::kRelocalised && first_pose) {
+      recoveries.push_back({{"t", f.t_ns * 1e-9}, {"kidnap", f.kidnapped}});
+      kidnaps += f.kidnapped;
+    }
+    if (f.estimate && !first_pose)
+      first_pose = f.estimate;
     if (f.tracked) {
       row["tracker"] = ToString(f.track.status);
       if (f.track.depth.compared > 0)
@@ -242,6 +297,7 @@ RunOutput RunSequence(const std::string& folder,
       {"skip_reasons", skip_reasons},
       {"init",
        options.init == InitMode::kPoints ? "points (model/door.init + door.2d.txt)"
+       : options.init == InitMode::kAuto ? "auto (searched from the frames)"
                                          : "first ground-truth pose"},
       {"tracker_every_n_frames", options.pipeline.tracker_every_n_frames},
       {"metrics", metrics},
@@ -263,6 +319,8 @@ RunOutput RunSequence(const std::string& folder,
         {"gated", alignment_gated},
         {"ranks", alignment_ranks}}},
       {"held_by", held_by},
+      {"localization", Localization(first_pose, first_t, truth, localization_states, max_hypotheses,
+                                    recoveries, kidnaps, search_ms)},
       {"per_frame", per_frame},
       {"timing_ms",
        {{"odometry", Timing(odometry_ms)},

@@ -82,6 +82,8 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
       {"frames", frames},
       {"rate_hz", o.rate_hz},
       {"duration_s", frames / o.rate_hz},
+      {"cut", o.cut_at_s > 0.0 ? nlohmann::json{{"at_s", o.cut_at_s}, {"resume_at_s", o.resume_at_s}}
+                               : nlohmann::json(nullptr)},
       {"frame_convention", "groundtruth.txt holds T_M_C (camera optical frame in the model frame)"},
       {"camera",
        {{"width", c.width},
@@ -129,6 +131,10 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
 
 }  // namespace
 
+double ScenarioTime(const GeneratorOptions& o, double t_s) {
+  return o.cut_at_s > 0.0 && t_s >= o.cut_at_s ? t_s - o.cut_at_s + o.resume_at_s : t_s;
+}
+
 GenerationReport GenerateSequence(const GeneratorOptions& o,
                                   const std::string& folder,
                                   const std::function<void(int, int)>& progress) {
@@ -138,7 +144,16 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
     throw std::invalid_argument("frames must not be negative");
   const Building building = MakeBuilding(o.building);
   const Scenario scenario = MakeScenario(o.scenario, building);
-  const int whole = static_cast<int>(std::floor(scenario.duration_s() * o.rate_hz)) + 1;
+  if (o.cut_at_s < 0.0 || (o.cut_at_s > 0.0 && (o.cut_at_s >= scenario.duration_s() ||
+                                                 o.resume_at_s < 0.0 ||
+                                                 o.resume_at_s >= scenario.duration_s())))
+    throw std::invalid_argument("the cut (" + std::to_string(o.cut_at_s) + " s -> " +
+                                std::to_string(o.resume_at_s) + " s) must lie within the " +
+                                std::to_string(scenario.duration_s()) + " s of " + o.scenario);
+  const double duration = o.cut_at_s > 0.0
+                              ? o.cut_at_s + scenario.duration_s() - o.resume_at_s
+                              : scenario.duration_s();
+  const int whole = static_cast<int>(std::floor(duration * o.rate_hz)) + 1;
   const int frames = o.frames > 0 ? std::min(o.frames, whole) : whole;
 
   const Renderer renderer(building, o.camera, o.render);
@@ -156,7 +171,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
   for (int i = 0; i < frames; ++i) {
     const Stopwatch frame_time;
     const int64_t t_ns = FrameStampNs(i, o.rate_hz);
-    const double t = t_ns * 1e-9;
+    const double t = ScenarioTime(o, t_ns * 1e-9);
     const Pose3 T_M_C = ScenarioPose(scenario, t, o.seed);
     std::vector<Pose3> exposure;
     for (int k = 0; o.render.motion_blur_samples > 1 && k < o.render.motion_blur_samples; ++k) {

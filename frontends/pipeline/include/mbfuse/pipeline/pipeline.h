@@ -8,6 +8,7 @@
 
 #include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/estimator/fuser.h"
+#include "mbfuse/localization/localizer.h"
 #include "mbfuse/model_tracker/model_tracker.h"
 #include "mbfuse/odometry/rgbd_odometry.h"
 #include "mbfuse/pipeline/motion_prior.h"
@@ -19,7 +20,35 @@ enum class InitMode {
   kPoints,       ///< From the sequence's model/door.init + door.2d.txt (what a user clicks).
   kGroundTruth,  ///< From the first ground-truth pose (benchmarks; reports say so).
   kPose,         ///< From PipelineOptions::init_pose.
+  kAuto,         ///< Found from what the first frames show (localization/localizer.h).
 };
+
+/// When a run that has lost the model looks for itself again (on with InitMode::kAuto).
+struct RelocalizationOptions {
+  bool enabled = false;  ///< Also without kAuto.
+  /// Search when the tracker has held no frame for this long...
+  double after_lost_s = 1.0;
+  /// ...or the fused position is this uncertain (largest sigma).
+  double max_position_sigma_m = 0.5;
+  /// The search looks within this many sigmas of the fused estimate, at least this far and this
+  /// much off its heading, and doubles the region each time nothing fits.
+  double region_sigmas = 3.0;
+  double min_radius_m = 0.5;
+  double min_yaw_tolerance_deg = 10.0;
+  /// A recovered pose farther from the fused one than this chi-squared quantile (6 dof, both
+  /// covariances) allows is a kidnap: the window restarts from it rather than bend.
+  double kidnap_quantile = 0.999;
+};
+
+/// Where the run stands in the building, frame by frame.
+enum class LocalizationStatus {
+  kTracking,     ///< A pose, and no search running.
+  kSearching,    ///< Looking for the pose; no candidate fits yet.
+  kAmbiguous,    ///< Several poses fit (or one not long enough); still looking.
+  kRelocalised,  ///< A search ended this frame with a pose (the first one, or a recovery).
+  kNoPose,       ///< No pose and no search (e.g. clicked points that failed).
+};
+const char* ToString(LocalizationStatus status);
 
 struct PipelineOptions {
   /// kModel is the tracker alone (docs/estimator.md lists the modes).
@@ -46,6 +75,9 @@ struct PipelineOptions {
   /// with lag-1 correlation rho (AR(1)) the independent-equivalent variance is (1 + rho) / (1 -
   /// rho) times larger (benchmarks/README.md measures rho and the ATE against this scale). >= 1.
   double absolute_covariance_scale = 2.5;
+  /// The search --init auto and relocalisation run.
+  LocalizerOptions localization;
+  RelocalizationOptions relocalization;
 };
 
 /// What one frame gave.
@@ -62,6 +94,11 @@ struct PipelineFrame {
   std::optional<DepthAlignment> alignment;   ///< When the depth was aligned to the model.
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
+  LocalizationStatus localization = LocalizationStatus::kNoPose;
+  int hypotheses = 0;           ///< Followed by the search (when searching or ambiguous).
+  bool searched = false;        ///< The localizer ran this frame.
+  bool kidnapped = false;       ///< The recovery contradicted the estimate: the window restarted.
+  double localization_ms = 0.0;
 
   /// Whether the tracker's pose was fused (or taken, in model mode) this frame.
   bool TrackerHeld() const;
@@ -95,12 +132,22 @@ class Pipeline {
   FusionMode mode() const { return options_.mode; }
   /// How many times the motion prior carried the estimate over a gap in odometry.
   int motion_priors() const { return motion_priors_; }
+  int relocalisations() const { return relocalisations_; }
+  int kidnaps() const { return kidnaps_; }
 
  private:
   void Initialize(const RgbdFrame& frame);
   /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
   bool CarryOn(int64_t t_ns);
   void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
+  // pipeline_localization.cc: the search before the first pose and after a loss.
+  Localizer& EnsureLocalizer();
+  bool Relocalizes() const;
+  /// Before the first pose (kAuto): one search step; initialises on a winner.
+  void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
+  void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  void Recover(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out);
 
   PipelineOptions options_;
   PinholeCamera camera_;
@@ -115,6 +162,15 @@ class Pipeline {
   int motion_priors_ = 0;
   MotionPrior motion_prior_;
   const ModelSurface* surface_ = nullptr;  // The tracker's, for the depth alignment (.cao models).
+  std::string model_path_;
+  std::unique_ptr<PolygonModel> model_;  // For the localizer, read when first needed.
+  std::unique_ptr<Localizer> localizer_;
+  bool relocalizing_ = false;
+  int64_t last_held_ns_ = -1;   // The last frame the tracker held.
+  int64_t previous_ns_ = -1;    // The last frame processed.
+  std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
+  int relocalisations_ = 0;
+  int kidnaps_ = 0;
 };
 
 }  // namespace mbfuse

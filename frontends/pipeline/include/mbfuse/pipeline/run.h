@@ -50,7 +50,7 @@ RunOutput RunSequence(const std::string& folder,
 /// (DefaultModelPath: <folder>/model/building.cao for a TUM folder).
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options);
 
-/// Parses a mode-independent init name: "points", "groundtruth".
+/// Parses a mode-independent init name: "points", "groundtruth", "auto".
 InitMode ParseInitMode(const std::string& name);
 
 }  // namespace mbfuse

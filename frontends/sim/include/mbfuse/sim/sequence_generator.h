@@ -22,7 +22,14 @@ struct GeneratorOptions {
   BuildingOptions building;
   RenderOptions render;
   double exposure_s = 0.015;  ///< Used when render.motion_blur_samples > 1.
+  /// A kidnapped camera: with cut_at_s > 0, the frames from cut_at_s on show the scenario from
+  /// resume_at_s on (the camera jumps to that place between two frames; ground truth stays exact).
+  double cut_at_s = 0.0;
+  double resume_at_s = 0.0;
 };
+
+/// The scenario time a frame at sequence time t shows (t itself unless the sequence cuts).
+double ScenarioTime(const GeneratorOptions& options, double t_s);
 
 struct GenerationReport {
   int frames = 0;

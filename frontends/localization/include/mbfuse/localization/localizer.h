@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mbfuse/depth_model/depth_alignment.h"
+#include "mbfuse/depth_model/depth_check.h"
+#include "mbfuse/io/frame_source.h"
+#include "mbfuse/localization/edge_fit.h"
+#include "mbfuse/localization/pose_candidates.h"
+#include "mbfuse/localization/scene_planes.h"
+
+namespace mbfuse {
+
+/// CheckDepth's agreement measured along each hit face's normal rather than along the ray: a
+/// recess the model flattens, seen at a grazing angle, is as far off its wall as it is deep.
+DepthAgreement AgreeWithPlanes(const ModelSurface& surface,
+                               const cv::Mat& depth_m,
+                               const PinholeCamera& camera,
+                               const Pose3& T_M_C,
+                               const DepthCheckOptions& options);
+
+/// The depth check and alignment defaults on a coarser grid (24 and 20 px).
+DepthCheckOptions CoarseDepthCheck();
+DepthAlignmentOptions CoarseDepthAlignment();
+
+struct LocalizerOptions {
+  ScenePlaneOptions planes;
+  CandidateOptions candidates;
+  EdgeFitOptions edges;
+  /// The first, cheap cut: rays on a grid this coarse (192 at 640 x 480) against each candidate...
+  int coarse_grid_px = 40;
+  /// ...keeping those within this of the best agreement (seeing through a wall counts against).
+  double coarse_margin = 0.15;
+  /// Then the candidates with the best edge fit (blurred: truncated far) go on to be refined.
+  int refine_candidates = 32;
+  /// Refined this many a frame (the rest wait, followed with the camera), to bound a frame's cost.
+  int refine_per_frame = 6;
+  double coarse_truncate_px = 30.0;
+  /// Hypotheses are poses this far apart (else one is a duplicate of the other).
+  double distinct_m = 0.4;
+  double distinct_deg = 10.0;
+  int max_hypotheses = 8;
+  /// A hypothesis is dropped when its mean score falls this far below the best one's.
+  double drop_margin = 0.2;
+  /// A frame's score is the mean of the depth agreement, the edge fit's matched fraction and the
+  /// fraction of the image's straight edges the model explains; a
+  /// hypothesis wins when followed for min_frames, with a mean score of min_score or more, and
+  /// every other one's mean is decide_margin below it. Until then the state is "ambiguous".
+  int min_frames = 10;
+  double min_score = 0.6;
+  double decide_margin = 0.05;
+  /// While undecided, search again every this many frames (the view changes; the true pose may
+  /// not have been among the first candidates).
+  int search_every_frames = 15;
+  /// Coarser than the tracker's and the pipeline's: the localizer checks many poses a frame.
+  DepthCheckOptions depth = CoarseDepthCheck();
+  DepthAlignmentOptions alignment = CoarseDepthAlignment();
+  /// The winner's covariance: the search's resolution (metres, radians).
+  double sigma_position_m = 0.03;
+  double sigma_rotation_rad = 0.015;
+};
+
+/// Whether a found pose contradicts an estimate beyond what both covariances allow: the squared
+/// Mahalanobis distance of found [-] estimate (the manifold's minus, docs/conventions.md) over the
+/// sum of the covariances, against the chi-squared quantile with 6 degrees of freedom. A kidnap
+/// when true.
+bool Contradicts(const Pose3& estimate,
+                 const Matrix6d& estimate_covariance,
+                 const Pose3& found,
+                 const Matrix6d& found_covariance,
+                 double quantile);
+
+/// One pose the localizer follows.
+struct Hypothesis {
+  Pose3 T_M_C;
+  Eigen::Vector3d along_M = Eigen::Vector3d::UnitX();
+  int frames = 0;  ///< Scored so far.
+  double score_sum = 0.0;
+  /// The last frame's depth agreement, model edges on image edges, image lines explained.
+  double depth = 0.0, edges = 0.0, explained = 0.0;
+
+  double mean() const { return frames > 0 ? score_sum / frames : 0.0; }
+};
+
+enum class LocalizationState {
+  kSearching,  ///< Nothing that fits yet.
+  kAmbiguous,  ///< Several poses fit, or one not long enough: still looking.
+  kFound,      ///< One pose won by a clear margin.
+};
+const char* ToString(LocalizationState state);
+
+struct LocalizationStep {
+  LocalizationState state = LocalizationState::kSearching;
+  int hypotheses = 0;
+  std::optional<Pose3> winner;  ///< When found.
+  double best_score = 0.0, second_score = 0.0;
+  bool searched = false;  ///< A search for new candidates ran this frame.
+  int candidates = 0;     ///< The candidates it generated.
+  bool widened = false;
+  std::string why;  ///< What is missing while searching (no floor, no wall, nothing fits).
+  double time_ms = 0.0;
+};
+
+/// Finds the camera in the building from what it sees, with no click and no prior (or within a
+/// region, for relocalisation): candidates from the depth's planes, scored by the depth check and
+/// the edge fit, the survivors followed with the camera's motion until one wins by a clear margin.
+/// docs/localization.md describes it.
+class Localizer {
+ public:
+  /// The model must stay alive. Throws std::invalid_argument for a model without floor or walls.
+  Localizer(const PolygonModel& model,
+            const ModelSurface& surface,
+            const PinholeCamera& camera,
+            const LocalizerOptions& options);
+
+  /// Starts a new search, global or within `region` (which moves with the camera, and doubles each
+  /// time nothing fits in it or a pose outside fits clearly better). Poses outside the region are
+  /// followed too: the region only breaks ties.
+  void Start(const std::optional<SearchRegion>& region = std::nullopt);
+  /// One frame: follows the hypotheses by `motion` (T_previous_current, from odometry; none means
+  /// the camera stood still), re-scores them, searches where due, and decides. Never throws for a
+  /// bad frame: it is a frame without a decision.
+  LocalizationStep Step(const RgbdFrame& frame, const std::optional<Pose3>& motion);
+
+  const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
+  const ModelLayout& layout() const { return layout_; }
+  const std::optional<SearchRegion>& region() const { return region_; }
+  /// The covariance to fuse a winner with (sigma_position_m, sigma_rotation_rad).
+  Matrix6d WinnerCovariance() const;
+
+ private:
+  /// Candidates from this frame's planes, cut down and refined into new hypotheses. Returns how
+  /// many candidates the planes allowed.
+  int Search(const RgbdFrame& frame, const EdgeDistanceImage& edges, LocalizationStep* step);
+  void RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& edges);
+  /// Aligns to the depth, slides along the least observed direction to the best edge fit, scores.
+  void Refine(const RgbdFrame& frame, const EdgeDistanceImage& edges, Hypothesis* h) const;
+  double SlideToEdges(const EdgeDistanceImage& edges,
+                      Pose3* T,
+                      const Eigen::Vector3d& along,
+                      double half_range_m,
+                      double step_m,
+                      double truncate_px) const;
+  bool Duplicate(const Pose3& a, const Pose3& b) const;
+  void Decide(LocalizationStep* step);
+
+  const PolygonModel& model_;
+  const ModelSurface& surface_;
+  PinholeCamera camera_;
+  LocalizerOptions options_;
+  ModelLayout layout_;
+  std::optional<SearchRegion> region_;
+  std::vector<Hypothesis> hypotheses_;
+  std::deque<Hypothesis> pending_;  ///< Candidates of the last search not yet refined.
+  int frames_since_search_ = 0;
+};
+
+}  // namespace mbfuse

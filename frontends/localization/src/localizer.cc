@@ -1,0 +1,395 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/localization/localizer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+#include "mbfuse/common/stopwatch.h"
+#include "mbfuse/estimator/chi_squared.h"
+
+namespace mbfuse {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+double AngleBetween(const Pose3& a, const Pose3& b) {
+  return a.rotation().angularDistance(b.rotation());
+}
+
+}  // namespace
+
+DepthAgreement AgreeWithPlanes(const ModelSurface& surface,
+                               const cv::Mat& depth_m,
+                               const PinholeCamera& camera,
+                               const Pose3& T_M_C,
+                               const DepthCheckOptions& options) {
+  DepthAgreement out;
+  const Eigen::Matrix3d R = T_M_C.rotation().toRotationMatrix();
+  const int step = std::max(1, options.grid_step_px);
+  Eigen::Matrix<double, 3, 8> directions;
+  int us[8], vs[8];
+  RayHit hits[8];
+  int lanes = 0;
+  auto flush = [&] {
+    if (lanes == 0)
+      return;
+    surface.index().Intersect8(T_M_C.translation(), directions, lanes, 1e3, hits);
+    for (int k = 0; k < lanes; ++k) {
+      ++out.rays;
+      const float z = depth_m.at<float>(vs[k], us[k]);
+      if (!hits[k].hit || !(z > 0.0f) || !std::isfinite(z))
+        continue;
+      ++out.compared;
+      const int face = surface.FaceOf(hits[k].triangle);
+      const Eigen::Vector3d& n = surface.FaceNormal(face);
+      // Off the face's plane along its normal, where the sensor's error along the ray counts by
+      // how squarely the ray meets the face.
+      const double r = n.dot(T_M_C.translation() + z * directions.col(k)) - surface.FaceOffset(face);
+      const double along = std::abs(n.dot(directions.col(k).normalized()));
+      const double sensor = options.noise.SensorSigma(z) * along;
+      const double sigma = std::hypot(sensor, options.noise.model_tolerance_m);
+      if (std::abs(r) <= options.agree_sigmas * sigma)
+        ++out.agree;
+      else if (r > 0.0)
+        ++out.nearer;
+      else
+        ++out.farther;
+    }
+    lanes = 0;
+  };
+  for (int v = step / 2; v < camera.height; v += step) {
+    for (int u = step / 2; u < camera.width; u += step) {
+      directions.col(lanes) = R * camera.Ray(u, v);
+      us[lanes] = u;
+      vs[lanes] = v;
+      if (++lanes == 8)
+        flush();
+    }
+  }
+  flush();
+  return out;
+}
+
+DepthCheckOptions CoarseDepthCheck() {
+  DepthCheckOptions options;
+  options.grid_step_px = 24;
+  options.min_compared = 40;
+  // Reliefs the model flattens (door recesses, up to 0.15 m as mbfuse_tin2poly leaves them) are
+  // within 3 sigma: a pose in front of a recessed door is not "seeing through" the model.
+  options.noise.model_tolerance_m = 0.05;
+  return options;
+}
+
+DepthAlignmentOptions CoarseDepthAlignment() {
+  DepthAlignmentOptions options;
+  options.grid_step_px = 20;
+  options.min_points = 60;
+  // Tighter than the pipeline's 0.12 m: the points on a door leaf 0.12 m behind its flush model
+  // face would pull a pose near the door towards it.
+  options.max_residual_m = 0.06;
+  return options;
+}
+
+bool Contradicts(const Pose3& estimate,
+                 const Matrix6d& estimate_covariance,
+                 const Pose3& found,
+                 const Matrix6d& found_covariance,
+                 double quantile) {
+  const Vector6d difference = PoseMinus(found, estimate);
+  const Eigen::LDLT<Matrix6d> both(estimate_covariance + found_covariance);
+  return difference.dot(both.solve(difference)) > ChiSquaredQuantile(6, quantile);
+}
+
+const char* ToString(LocalizationState state) {
+  switch (state) {
+    case LocalizationState::kSearching:
+      return "searching";
+    case LocalizationState::kAmbiguous:
+      return "ambiguous";
+    case LocalizationState::kFound:
+      return "found";
+  }
+  return "unknown";
+}
+
+Localizer::Localizer(const PolygonModel& model,
+                     const ModelSurface& surface,
+                     const PinholeCamera& camera,
+                     const LocalizerOptions& options)
+    : model_(model),
+      surface_(surface),
+      camera_(camera),
+      options_(options),
+      layout_(AnalyseModel(model)) {}
+
+void Localizer::Start(const std::optional<SearchRegion>& region) {
+  region_ = region;
+  hypotheses_.clear();
+  pending_.clear();
+  frames_since_search_ = 0;
+}
+
+Matrix6d Localizer::WinnerCovariance() const {
+  Vector6d sigmas;
+  sigmas << Eigen::Vector3d::Constant(options_.sigma_position_m),
+      Eigen::Vector3d::Constant(options_.sigma_rotation_rad);
+  return sigmas.cwiseAbs2().asDiagonal();
+}
+
+bool Localizer::Duplicate(const Pose3& a, const Pose3& b) const {
+  return (a.translation() - b.translation()).norm() < options_.distinct_m &&
+         AngleBetween(a, b) < options_.distinct_deg * kDegToRad;
+}
+
+double Localizer::SlideToEdges(const EdgeDistanceImage& edges,
+                               Pose3* T,
+                               const Eigen::Vector3d& along,
+                               double half_range_m,
+                               double step_m,
+                               double truncate_px) const {
+  const int n = static_cast<int>(std::lround(half_range_m / step_m));
+  double best_cost = INFINITY;
+  int best_k = 0;
+  // From the centre out, so that equal costs keep the smallest move.
+  for (int i = 0; i <= 2 * n; ++i) {
+    const int k = (i % 2 == 0 ? 1 : -1) * ((i + 1) / 2);
+    const Pose3 moved(T->translation() + k * step_m * along, T->rotation());
+    const EdgeFit fit =
+        FitEdges(edges, model_, surface_, camera_, moved, truncate_px, options_.edges);
+    if (fit.samples > 0 && fit.mean_distance_px < best_cost) {
+      best_cost = fit.mean_distance_px;
+      best_k = k;
+    }
+  }
+  *T = Pose3(T->translation() + best_k * step_m * along, T->rotation());
+  return best_cost;
+}
+
+void Localizer::Refine(const RgbdFrame& frame,
+                       const EdgeDistanceImage& edges,
+                       Hypothesis* h) const {
+  const DepthAlignment aligned =
+      AlignDepthToModel(surface_, frame.depth_m, camera_, h->T_M_C, options_.alignment, 0.3);
+  Eigen::Vector3d along = h->along_M;
+  bool slide = true;
+  if (aligned.ok) {
+    h->T_M_C = aligned.T_M_C;
+    // The planes leave the weakest position direction to the edges (along a corridor).
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(
+        aligned.information.topLeftCorner<3, 3>());
+    along = eigen.eigenvectors().col(0);
+    slide = aligned.rank < 6;
+  }
+  if (slide) {
+    // A new candidate may be a few centimetres off along it; a followed one only what the
+    // odometry drifted since the last frame.
+    if (h->frames == 0)
+      SlideToEdges(edges, &h->T_M_C, along, 0.06, 0.02, 10.0);
+    SlideToEdges(edges, &h->T_M_C, along, 0.015, 0.005, 4.0);
+    h->along_M = along;
+  }
+  const DepthAgreement depth =
+      AgreeWithPlanes(surface_, frame.depth_m, camera_, h->T_M_C, options_.depth);
+  const EdgeFit fit =
+      FitEdges(edges, model_, surface_, camera_, h->T_M_C, 4.0, options_.edges, true);
+  h->depth = depth.checked(options_.depth) ? depth.score() : 0.0;
+  h->edges = fit.fraction();
+  h->explained = fit.explained_fraction();
+  h->score_sum += (h->depth + h->edges + h->explained) / 3.0;
+  ++h->frames;
+}
+
+int Localizer::Search(const RgbdFrame& frame,
+                      const EdgeDistanceImage& edges,
+                      LocalizationStep* step) {
+  const ScenePlanes planes = FindScenePlanes(frame.depth_m, camera_, options_.planes);
+  if (!planes.floor) {
+    step->why = "no floor in view";
+    return 0;
+  }
+  if (planes.walls.empty()) {
+    step->why = "no wall in view";
+    return 0;
+  }
+  std::vector<PoseCandidate> candidates =
+      GenerateCandidates(planes, layout_, options_.candidates);
+  const int generated = static_cast<int>(candidates.size());
+  // The cheap cut: the model's depth from each candidate on a coarse grid of rays.
+  DepthCheckOptions coarse = options_.depth;
+  coarse.grid_step_px = options_.coarse_grid_px;
+  coarse.min_compared = std::max(10, options_.depth.min_compared / 8);
+  std::vector<double> coarse_score(candidates.size(), -INFINITY);
+  double best = -INFINITY;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const DepthAgreement a =
+        AgreeWithPlanes(surface_, frame.depth_m, camera_, candidates[i].T_M_C, coarse);
+    if (!a.checked(coarse))
+      continue;
+    coarse_score[i] = static_cast<double>(a.agree - 2 * a.farther) / a.compared;
+    best = std::max(best, coarse_score[i]);
+  }
+  if (best < options_.min_score) {
+    step->why = generated == 0 ? "no candidate pose" : "nothing fits the depth";
+    return generated;
+  }
+  std::vector<std::pair<double, size_t>> by_edges;
+  EdgeFitOptions sparse = options_.edges;
+  sparse.sample_step_px *= 2.0;  // A blurred fit needs fewer samples.
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (coarse_score[i] < best - options_.coarse_margin)
+      continue;
+    const EdgeFit fit = FitEdges(edges, model_, surface_, camera_, candidates[i].T_M_C,
+                                 options_.coarse_truncate_px, sparse);
+    by_edges.emplace_back(fit.mean_distance_px, i);
+  }
+  std::sort(by_edges.begin(), by_edges.end());
+  // The best everywhere, and within a region the best inside it too: they compete.
+  std::vector<std::pair<double, size_t>> chosen;
+  int inside = 0;
+  for (const auto& entry : by_edges) {
+    const bool in = region_ && region_->Contains(candidates[entry.second].T_M_C);
+    if (static_cast<int>(chosen.size()) < options_.refine_candidates ||
+        (in && inside < options_.refine_candidates / 2)) {
+      chosen.push_back(entry);
+      inside += in;
+    }
+  }
+  by_edges = std::move(chosen);
+  // Refined over the next frames (followed with the camera meanwhile), a few a frame.
+  pending_.clear();
+  for (const auto& [cost, i] : by_edges) {
+    Hypothesis h;
+    h.T_M_C = candidates[i].T_M_C;
+    h.along_M = candidates[i].along_M;
+    pending_.push_back(h);
+  }
+  return generated;
+}
+
+void Localizer::RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& edges) {
+  const size_t count = std::min(pending_.size(), static_cast<size_t>(options_.refine_per_frame));
+  for (size_t k = 0; k < count; ++k) {
+    Hypothesis h = pending_.front();
+    pending_.pop_front();
+    SlideToEdges(edges, &h.T_M_C, h.along_M, 0.12, 0.04, 15.0);
+    Refine(frame, edges, &h);
+    const bool known = std::any_of(hypotheses_.begin(), hypotheses_.end(), [&](const Hypothesis& o) {
+      return Duplicate(o.T_M_C, h.T_M_C) && o.mean() >= h.mean();
+    });
+    if (known)
+      continue;
+    // A better refinement of a known pose replaces it.
+    hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
+                                     [&](const Hypothesis& o) { return Duplicate(o.T_M_C, h.T_M_C); }),
+                      hypotheses_.end());
+    hypotheses_.push_back(h);
+  }
+}
+
+void Localizer::Decide(LocalizationStep* step) {
+  // hypotheses_ is sorted by mean score. Within a region the prior only breaks ties: the best
+  // inside must also be the best anywhere. One outside that stays better means the region is wrong
+  // (a kidnap, or an estimate worse than its covariance says), and the region grows.
+  const Hypothesis* best = nullptr;
+  const Hypothesis* second = nullptr;
+  const Hypothesis* outside = nullptr;
+  for (const Hypothesis& h : hypotheses_) {
+    const bool in = !region_ || region_->Contains(h.T_M_C);
+    if (!in) {
+      if (!outside)
+        outside = &h;
+    } else if (!best) {
+      best = &h;
+    } else if (!second) {
+      second = &h;
+    }
+  }
+  if (region_ && pending_.empty() &&
+      (!best ||
+       (best && outside && outside->frames >= options_.min_frames &&
+        best->frames >= options_.min_frames && outside->mean() > best->mean()))) {
+    region_->radius_m *= 2.0;
+    region_->yaw_tolerance_rad = std::min(M_PI, 2.0 * region_->yaw_tolerance_rad);
+    if (region_->radius_m > layout_.diagonal_m())
+      region_.reset();
+    step->widened = true;
+  }
+  if (!best) {
+    step->state = hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
+    return;
+  }
+  step->best_score = best->mean();
+  step->second_score = std::max(second ? second->mean() : 0.0, outside ? outside->mean() : 0.0);
+  const bool clear = (!second || best->mean() - second->mean() >= options_.decide_margin) &&
+                     (!outside || (region_ ? outside->mean() <= best->mean()
+                                           : best->mean() - outside->mean() >= options_.decide_margin));
+  // Not while candidates wait: the true pose may be among them.
+  const bool found = pending_.empty() && best->frames >= options_.min_frames &&
+                     best->mean() >= options_.min_score && clear;
+  step->state = found ? LocalizationState::kFound : LocalizationState::kAmbiguous;
+  if (found)
+    step->winner = best->T_M_C;
+}
+
+LocalizationStep Localizer::Step(const RgbdFrame& frame, const std::optional<Pose3>& motion) {
+  const Stopwatch timer;
+  LocalizationStep step;
+  if (frame.depth_m.type() != CV_32FC1 || frame.depth_m.cols != camera_.width ||
+      frame.depth_m.rows != camera_.height || frame.bgr.empty()) {
+    step.why = "no depth or image of the camera's size";
+    step.hypotheses = static_cast<int>(hypotheses_.size());
+    step.state = hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
+    return step;
+  }
+  try {
+    const EdgeDistanceImage edges(frame.bgr, options_.edges);
+    for (Hypothesis& h : hypotheses_) {
+      if (motion)
+        h.T_M_C = h.T_M_C * *motion;
+      Refine(frame, edges, &h);
+    }
+    for (Hypothesis& h : pending_) {
+      if (motion)
+        h.T_M_C = h.T_M_C * *motion;
+    }
+    if (region_ && motion)
+      region_->predicted_T_M_C = region_->predicted_T_M_C * *motion;
+    // Followed hypotheses may run into each other: keep the better of two.
+    std::sort(hypotheses_.begin(), hypotheses_.end(),
+              [](const Hypothesis& a, const Hypothesis& b) { return a.mean() > b.mean(); });
+    std::vector<Hypothesis> kept;
+    for (const Hypothesis& h : hypotheses_) {
+      if (std::none_of(kept.begin(), kept.end(),
+                       [&](const Hypothesis& k) { return Duplicate(k.T_M_C, h.T_M_C); }))
+        kept.push_back(h);
+    }
+    hypotheses_ = std::move(kept);
+    if (pending_.empty() &&
+        (hypotheses_.empty() || ++frames_since_search_ >= options_.search_every_frames)) {
+      step.candidates = Search(frame, edges, &step);
+      step.searched = true;
+      frames_since_search_ = 0;
+    }
+    RefinePending(frame, edges);
+  } catch (const std::exception& e) {
+    step.why = e.what();
+  }
+  std::sort(hypotheses_.begin(), hypotheses_.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.mean() > b.mean(); });
+  if (!hypotheses_.empty()) {
+    const double floor = hypotheses_.front().mean() - options_.drop_margin;
+    hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
+                                     [&](const Hypothesis& h) { return h.mean() < floor; }),
+                      hypotheses_.end());
+    if (static_cast<int>(hypotheses_.size()) > options_.max_hypotheses)
+      hypotheses_.resize(static_cast<size_t>(options_.max_hypotheses));
+  }
+  step.hypotheses = static_cast<int>(hypotheses_.size());
+  Decide(&step);
+  step.time_ms = timer.ElapsedMs();
+  return step;
+}
+
+}  // namespace mbfuse

@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The pipeline's search for its pose: before the first one (--init auto) and after a loss.
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+
+#include "mbfuse/common/stopwatch.h"
+#include "mbfuse/pipeline/pipeline.h"
+
+namespace mbfuse {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+double LargestSigma(const Eigen::Matrix3d& covariance) {
+  return std::sqrt(std::max(
+      0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvalues().maxCoeff()));
+}
+
+/// Where the search may look: a few sigmas around the estimate, at least the configured minimum.
+SearchRegion RegionAround(const PoseEstimate& estimate, const RelocalizationOptions& o) {
+  SearchRegion region;
+  region.predicted_T_M_C = estimate.T_M_C;
+  region.radius_m = std::max(o.min_radius_m,
+                             o.region_sigmas * LargestSigma(estimate.covariance.topLeftCorner<3, 3>()));
+  // The heading's variance: the rotation covariance (in C) along M's z axis seen in C.
+  const Eigen::Vector3d up_C = estimate.T_M_C.rotation().conjugate() * Eigen::Vector3d::UnitZ();
+  const double yaw_sigma =
+      std::sqrt(std::max(0.0, up_C.dot(estimate.covariance.bottomRightCorner<3, 3>() * up_C)));
+  region.yaw_tolerance_rad =
+      std::min(M_PI, std::max(o.min_yaw_tolerance_deg * kDegToRad, o.region_sigmas * yaw_sigma));
+  return region;
+}
+
+LocalizationStatus StatusOf(const LocalizationStep& step) {
+  switch (step.state) {
+    case LocalizationState::kSearching:
+      return LocalizationStatus::kSearching;
+    case LocalizationState::kAmbiguous:
+      return LocalizationStatus::kAmbiguous;
+    case LocalizationState::kFound:
+      return LocalizationStatus::kRelocalised;
+  }
+  return LocalizationStatus::kSearching;
+}
+
+}  // namespace
+
+const char* ToString(LocalizationStatus status) {
+  switch (status) {
+    case LocalizationStatus::kTracking:
+      return "tracking";
+    case LocalizationStatus::kSearching:
+      return "searching";
+    case LocalizationStatus::kAmbiguous:
+      return "ambiguous";
+    case LocalizationStatus::kRelocalised:
+      return "relocalised";
+    case LocalizationStatus::kNoPose:
+      return "no_pose";
+  }
+  return "unknown";
+}
+
+Localizer& Pipeline::EnsureLocalizer() {
+  if (!localizer_) {
+    if (!IsCaoFile(model_path_) || !tracker_->surface())
+      throw std::invalid_argument(model_path_ + ": the pose search (--init auto, relocalisation) needs a .cao model");
+    model_ = std::make_unique<PolygonModel>(ReadCao(model_path_));
+    localizer_ = std::make_unique<Localizer>(*model_, *tracker_->surface(), camera_, options_.localization);
+  }
+  return *localizer_;
+}
+
+bool Pipeline::Relocalizes() const {
+  return options_.relocalization.enabled || init_mode_ == InitMode::kAuto;
+}
+
+void Pipeline::Localize(const RgbdFrame& frame,
+                        const std::optional<Pose3>& motion,
+                        PipelineFrame* out) {
+  const LocalizationStep step = EnsureLocalizer().Step(frame, motion);
+  out->searched = true;
+  out->localization = StatusOf(step);
+  out->hypotheses = step.hypotheses;
+  out->localization_ms = step.time_ms;
+  if (!step.winner)
+    return;
+  // The winner starts the tracker and, as an absolute pose, the estimator.
+  tracker_->InitFromPose(frame, *step.winner);
+  AbsolutePose pose;
+  pose.t_ns = frame.t_ns;
+  pose.T_M_C = *step.winner;
+  pose.covariance = localizer_->WinnerCovariance();
+  pose.quality = step.best_score;
+  const Stopwatch time;
+  fuser_->AddAbsolute(pose);
+  out->fuser_ms += time.ElapsedMs();
+  last_held_ns_ = frame.t_ns;
+}
+
+void Pipeline::WatchForLoss(const RgbdFrame& frame,
+                            const std::optional<Pose3>& motion,
+                            PipelineFrame* out) {
+  if (out->localization == LocalizationStatus::kRelocalised)
+    return;  // Localize() found the first pose this frame.
+  const RelocalizationOptions& o = options_.relocalization;
+  if (out->TrackerHeld()) {
+    last_held_ns_ = frame.t_ns;
+    relocalizing_ = false;  // The tracker found the model again by itself.
+    return;
+  }
+  if (!out->estimate)
+    return;
+  if (!relocalizing_) {
+    const bool lost_long = last_held_ns_ >= 0 && (frame.t_ns - last_held_ns_) * 1e-9 > o.after_lost_s;
+    const bool uncertain =
+        LargestSigma(out->estimate->covariance.topLeftCorner<3, 3>()) > o.max_position_sigma_m;
+    if (!lost_long && !uncertain)
+      return;
+    EnsureLocalizer().Start(RegionAround(*out->estimate, o));
+    relocalizing_ = true;
+  }
+  const LocalizationStep step = localizer_->Step(frame, motion);
+  out->searched = true;
+  out->localization = StatusOf(step);
+  out->hypotheses = step.hypotheses;
+  out->localization_ms = step.time_ms;
+  if (step.winner)
+    Recover(frame, *step.winner, out);
+}
+
+void Pipeline::Recover(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out) {
+  relocalizing_ = false;
+  ++relocalisations_;
+  const Matrix6d found_covariance = localizer_->WinnerCovariance();
+  const PoseEstimate& estimate = *out->estimate;
+  const Stopwatch time;
+  tracker_->InitFromPose(frame, T_M_C);
+  if (!Contradicts(estimate.T_M_C, estimate.covariance, T_M_C, found_covariance,
+                   options_.relocalization.kidnap_quantile)) {
+    // Consistent with the estimate: one more absolute pose.
+    AbsolutePose pose;
+    pose.t_ns = frame.t_ns;
+    pose.T_M_C = T_M_C;
+    pose.covariance = found_covariance;
+    pose.quality = 1.0;
+    fuser_->AddAbsolute(pose);
+  } else {
+    // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose.
+    out->kidnapped = true;
+    ++kidnaps_;
+    for (const PoseEstimate& e : fuser_->Trajectory()) {
+      if (e.t_ns < frame.t_ns)
+        before_kidnaps_.push_back(e);
+    }
+    fuser_->SetPose(frame.t_ns, T_M_C, found_covariance);
+  }
+  out->fuser_ms += time.ElapsedMs();
+  last_held_ns_ = frame.t_ns;
+  const std::optional<PoseEstimate> latest = fuser_->Latest();
+  if (latest && latest->t_ns == frame.t_ns)
+    out->estimate = latest;
+}
+
+}  // namespace mbfuse

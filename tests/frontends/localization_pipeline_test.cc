@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// --init auto and relocalisation through the whole pipeline, on generated sequences (slow: each
+// suite renders its own).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "mbfuse/evaluation/association.h"
+#include "mbfuse/pipeline/run.h"
+#include "mbfuse/sim/sequence_generator.h"
+
+namespace mbfuse {
+namespace {
+
+std::string Generate(const GeneratorOptions& options, const std::string& name) {
+  const std::string folder =
+      (std::filesystem::temp_directory_path() /
+       ("mbfuse_localization_test_" + name + "_" + std::to_string(::getpid())))
+          .string();
+  GenerateSequence(options, folder);
+  return folder;
+}
+
+double ErrorAt(const RunOutput& run, int64_t t_ns, double* deg) {
+  for (const StampedPose& p : run.online) {
+    if (p.t_ns != t_ns)
+      continue;
+    const AssociatedPoses pair = AssociateWithTruth({p}, run.truth, 10'000'000);
+    if (pair.truth.empty())
+      break;
+    *deg = p.T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
+    return (p.T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
+  }
+  *deg = INFINITY;
+  return INFINITY;
+}
+
+TEST(AutoInitTest, FindsTheFirstPoseWithoutClicksAndTracksAsWellAsFromThem) {
+  GeneratorOptions gen;
+  gen.scenario = "hallway";
+  gen.frames = 90;
+  const std::string folder = Generate(gen, "hallway");
+  RunOptions options;
+  const RunOutput points = RunSequence(folder, options);
+  options.init = InitMode::kAuto;
+  const RunOutput automatic = RunSequence(folder, options);
+  std::filesystem::remove_all(folder);
+
+  const nlohmann::json& loc = automatic.report["localization"];
+  ASSERT_TRUE(loc.contains("time_to_first_pose_s")) << automatic.report.dump();
+  EXPECT_LE(loc["time_to_first_pose_s"].get<double>(), 2.0);
+  EXPECT_LE(loc["first_pose_error_m"].get<double>(), 0.05);
+  EXPECT_LE(loc["first_pose_error_deg"].get<double>(), 2.0);
+  EXPECT_GE(loc["max_hypotheses"].get<int>(), 2);  // The building repeats: it had to choose.
+  // Before the first pose the frames say what the search is doing; then they track.
+  const nlohmann::json& rows = automatic.report["per_frame"];
+  EXPECT_NE(rows.front()["localization"].get<std::string>(), "tracking");
+  EXPECT_TRUE(rows.front().contains("hypotheses"));
+  EXPECT_EQ(rows.back()["localization"].get<std::string>(), "tracking");
+  EXPECT_EQ(loc["states"]["relocalised"].get<int>(), 1);
+  EXPECT_EQ(loc["kidnaps"].get<int>(), 0);
+  // The ATE within 10 % of the clicked start (plus 2 mm: both are a few millimetres here).
+  const double ate_auto = automatic.report["metrics"]["ate_rmse_m"].get<double>();
+  const double ate_points = points.report["metrics"]["ate_rmse_m"].get<double>();
+  EXPECT_LE(ate_auto, 1.1 * ate_points + 0.002);
+  // Without --init auto nothing searches: every frame tracks, as before.
+  EXPECT_EQ(points.report["localization"]["states"].size(), 1u);
+  EXPECT_EQ(points.report["localization"]["states"]["tracking"].get<int>(), 90);
+  EXPECT_FALSE(points.report["per_frame"].front().contains("hypotheses"));
+}
+
+TEST(AutoInitTest, AKidnappedCameraIsFoundAgainAndTheEstimateBeforeTheCutIsNotBent) {
+  // loop, cut at 1.5 s from the south corridor to the north one (22 s into the scenario).
+  GeneratorOptions gen;
+  gen.scenario = "loop";
+  gen.cut_at_s = 1.5;
+  gen.resume_at_s = 22.0;
+  gen.frames = 165;
+  const std::string folder = Generate(gen, "kidnap");
+  RunOptions options;
+  options.init = InitMode::kAuto;
+  const RunOutput with = RunSequence(folder, options);
+  options.max_frames = 45;  // The frames before the cut (1.5 s at 30 Hz).
+  const RunOutput before = RunSequence(folder, options);
+  std::filesystem::remove_all(folder);
+
+  const int64_t cut_ns = 1'500'000'000;
+  const nlohmann::json& loc = with.report["localization"];
+  ASSERT_GE(loc["recoveries"].size(), 1u) << loc.dump();
+  const nlohmann::json& recovery = loc["recoveries"][0];
+  const auto t_ns = static_cast<int64_t>(std::llround(recovery["t"].get<double>() * 1e9));
+  EXPECT_GT(t_ns, cut_ns);
+  EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
+  EXPECT_TRUE(recovery["kidnap"].get<bool>());
+  double deg = 0.0;
+  EXPECT_LE(ErrorAt(with, t_ns, &deg), 0.05);
+  EXPECT_LE(deg, 2.0);
+  // The window restarted rather than bent: every estimate before the cut is (nearly) what the run
+  // stopped at the cut has. What moves it at all is the second before the recovery, when odometry
+  // and the depth still held the old place.
+  int compared = 0;
+  double bend = 0.0;
+  for (const StampedPose& a : with.trajectory) {
+    for (const StampedPose& b : before.trajectory) {
+      if (a.t_ns != b.t_ns || a.t_ns >= cut_ns)
+        continue;
+      ++compared;
+      bend = std::max(bend, (a.T_M_C.translation() - b.T_M_C.translation()).norm());
+    }
+  }
+  EXPECT_EQ(compared, static_cast<int>(before.trajectory.size()));
+  EXPECT_GT(compared, 20);
+  EXPECT_LT(bend, 0.002);
+  std::printf("largest change of an estimate before the cut: %.2e m\n", bend);
+}
+
+}  // namespace
+}  // namespace mbfuse
