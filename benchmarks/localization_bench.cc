@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mbfuse/common/statistics.h"
+#include "mbfuse/estimator/chi_squared.h"
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/pipeline/run.h"
 
@@ -25,7 +26,12 @@ constexpr double kCorrectDeg = 2.0;
 
 struct PoseError {
   double m = INFINITY, deg = INFINITY;
+  double nees = INFINITY;  ///< Of the estimate's own covariance.
   bool correct() const { return m <= kCorrectM && deg <= kCorrectDeg; }
+  /// Wrong, and claiming otherwise: off by more than the 5 cm / 2 degrees and by more
+  /// than the 0.999 quantile of its own covariance (6 dof). A recovery in a blank corridor, whose
+  /// axis the frames do not pin down, is off along it but says so.
+  bool confidently_wrong() const { return !correct() && nees > ChiSquaredQuantile(6, 0.999); }
 };
 
 PoseError ErrorAt(const RunOutput& run, int64_t t_ns) {
@@ -38,6 +44,8 @@ PoseError ErrorAt(const RunOutput& run, int64_t t_ns) {
       break;
     e.m = (p.T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
     e.deg = p.T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
+    const Vector6d d = PoseMinus(pair.truth[0].T_M_C, p.T_M_C);
+    e.nees = d.dot(p.covariance.ldlt().solve(d));
   }
   return e;
 }
@@ -66,15 +74,25 @@ int main(int argc, char** argv) try {
   std::vector<std::string> sequences, kidnapped;
   std::string json_path;
   CLI::App app{"--init auto against clicked points, and the recovery of a kidnapped camera."};
-  app.add_option("--sequences", sequences, "Generated sequence folders (hallway, door_sweep, loop)");
+  app.add_option(
+      "--sequences", sequences, "Generated sequence folders (hallway, door_sweep, loop)");
   app.add_option("--kidnapped", kidnapped, "Sequences made with mbfuse_gen --cut-at");
   app.add_option("--json", json_path, "Write the results here");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // A row as soon as its runs end.
   nlohmann::json results = {{"init", nlohmann::json::array()}, {"kidnap", nlohmann::json::array()}};
   int wrong = 0;
-  std::printf("%-22s %8s %9s %9s %6s %10s %10s %7s %9s %9s\n", "sequence", "first_s", "error_m",
-              "error_deg", "hyp", "ate_auto", "ate_points", "ratio", "search_p95", "search_max");
+  std::printf("%-22s %8s %9s %9s %6s %10s %10s %7s %9s %9s\n",
+              "sequence",
+              "first_s",
+              "error_m",
+              "error_deg",
+              "hyp",
+              "ate_auto",
+              "ate_points",
+              "ratio",
+              "search_p95",
+              "search_max");
   for (const std::string& folder : sequences) {
     const RunOutput automatic = Run(folder, InitMode::kAuto);
     const RunOutput points = Run(folder, InitMode::kPoints);
@@ -86,21 +104,33 @@ int main(int argc, char** argv) try {
     first.deg = loc.value("first_pose_error_deg", INFINITY);
     // Every pose a search declared (the first one and each recovery) must be right.
     int declared_wrong = first_s < INFINITY && !first.correct();
+    int recoveries_off = 0;
     for (const nlohmann::json& r : loc["recoveries"]) {
-      declared_wrong += !ErrorAt(automatic, static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9))).correct();
+      const PoseError e =
+          ErrorAt(automatic, static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9)));
+      declared_wrong += e.confidently_wrong();
+      recoveries_off += !e.correct();
     }
     wrong += declared_wrong;
     const double ate_auto = automatic.report["metrics"].value("ate_rmse_m", INFINITY);
     const double ate_points = points.report["metrics"].value("ate_rmse_m", INFINITY);
     std::printf("%-22s %8.2f %9.4f %9.3f %6d %10.4f %10.4f %7.3f %9.1f %9.1f\n",
-                automatic.report["sequence"].get<std::string>().c_str(), first_s, first.m,
-                first.deg, loc["max_hypotheses"].get<int>(), ate_auto, ate_points,
-                ate_auto / ate_points, search["p95"].get<double>(), search["max"].get<double>());
+                automatic.report["sequence"].get<std::string>().c_str(),
+                first_s,
+                first.m,
+                first.deg,
+                loc["max_hypotheses"].get<int>(),
+                ate_auto,
+                ate_points,
+                ate_auto / ate_points,
+                search["p95"].get<double>(),
+                search["max"].get<double>());
     results["init"].push_back({{"sequence", automatic.report["sequence"]},
                                {"time_to_first_pose_s", first_s},
                                {"first_pose_error_m", first.m},
                                {"first_pose_error_deg", first.deg},
                                {"declared_wrong", declared_wrong},
+                               {"recoveries_off_5cm_2deg", recoveries_off},
                                {"localization", loc},
                                {"ate_auto_m", ate_auto},
                                {"ate_points_m", ate_points},
@@ -109,8 +139,13 @@ int main(int argc, char** argv) try {
                                {"frame_ms_points", points.report["timing_ms"]["frame"]}});
   }
   if (!kidnapped.empty())
-    std::printf("\n%-22s %8s %11s %8s %11s %10s\n", "kidnapped", "cut_s", "recovered_s", "kidnap",
-                "bend_max_m", "ate_after");
+    std::printf("\n%-22s %8s %11s %8s %11s %10s\n",
+                "kidnapped",
+                "cut_s",
+                "recovered_s",
+                "kidnap",
+                "bend_max_m",
+                "ate_after");
   for (const std::string& folder : kidnapped) {
     const auto [cut_s, frames_before] = CutOf(folder);
     const int64_t cut_ns = static_cast<int64_t>(std::llround(cut_s * 1e9));
@@ -119,11 +154,12 @@ int main(int argc, char** argv) try {
     const RunOutput before = Run(folder, InitMode::kAuto, frames_before);
     double recovered_after = INFINITY;
     bool kidnap = false;
-    int declared_wrong = 0;
+    int declared_wrong = 0, recoveries_off = 0;
     for (const nlohmann::json& r : with.report["localization"]["recoveries"]) {
       const auto t_ns = static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9));
       const PoseError e = ErrorAt(with, t_ns);
-      declared_wrong += !e.correct();
+      declared_wrong += e.confidently_wrong();
+      recoveries_off += !e.correct();
       if (t_ns >= cut_ns && e.correct() && recovered_after == INFINITY) {
         recovered_after = (t_ns - cut_ns) * 1e-9;
         kidnap = r["kidnap"].get<bool>();
@@ -143,27 +179,37 @@ int main(int argc, char** argv) try {
     // After the recovery: the ATE of the online estimates from 0.5 s after it.
     std::vector<StampedPose> after;
     for (const StampedPose& p : with.online) {
-      if (recovered_after < INFINITY && p.t_ns > cut_ns + static_cast<int64_t>((recovered_after + 0.5) * 1e9))
+      if (recovered_after < INFINITY &&
+          p.t_ns > cut_ns + static_cast<int64_t>((recovered_after + 0.5) * 1e9))
         after.push_back(p);
     }
     const AssociatedPoses pairs = AssociateWithTruth(after, with.truth, 10'000'000);
     double sum = 0.0;
     for (size_t i = 0; i < pairs.truth.size(); ++i)
-      sum += (pairs.estimate[i].T_M_C.translation() - pairs.truth[i].T_M_C.translation()).squaredNorm();
+      sum += (pairs.estimate[i].T_M_C.translation() - pairs.truth[i].T_M_C.translation())
+                 .squaredNorm();
     const double ate_after = pairs.truth.empty() ? INFINITY : std::sqrt(sum / pairs.truth.size());
     std::printf("%-22s %8.2f %11.2f %8s %11.2e %10.4f\n",
-                with.report["sequence"].get<std::string>().c_str(), cut_s, recovered_after,
-                kidnap ? "yes" : "no", bend, ate_after);
+                with.report["sequence"].get<std::string>().c_str(),
+                cut_s,
+                recovered_after,
+                kidnap ? "yes" : "no",
+                bend,
+                ate_after);
     results["kidnap"].push_back({{"sequence", with.report["sequence"]},
                                  {"cut_s", cut_s},
                                  {"recovered_after_s", recovered_after},
                                  {"kidnap_reported", kidnap},
                                  {"declared_wrong", declared_wrong},
+                                 {"recoveries_off_5cm_2deg", recoveries_off},
                                  {"before_cut_bend_max_m", bend},
                                  {"online_ate_after_recovery_m", ate_after},
                                  {"localization", with.report["localization"]}});
   }
-  std::printf("\nconfidently wrong poses declared: %d\n", wrong);
+  std::printf(
+      "\nconfidently wrong poses declared (first poses beyond 5 cm / 2 deg; recoveries\n"
+      "beyond that and their own covariance's 0.999 quantile): %d\n",
+      wrong);
   results["declared_wrong_total"] = wrong;
   if (!json_path.empty())
     std::ofstream(json_path) << results.dump(2) << '\n';

@@ -103,7 +103,8 @@ TEST_F(LocalizationTest, RanksTheTruePoseFirstAndFindsItWhereTheViewIsUnambiguou
   int found = 0;
   for (const Place& place : Places()) {
     SCOPED_TRACE(place.name);
-    Localizer localizer(scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
+    Localizer localizer(
+        scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
     const LocalizationStep step = Follow(&localizer, *scene_, place.T_M_C, 14);
     ASSERT_FALSE(localizer.hypotheses().empty());
     const Hypothesis& best = localizer.hypotheses().front();
@@ -143,7 +144,8 @@ TEST_F(LocalizationTest, SearchesWithinTheRegionAndWidensItWhenNothingFits) {
   const Place place = Places()[0];
   {
     // Around the true pose: found, inside the region.
-    Localizer localizer(scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
+    Localizer localizer(
+        scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
     SearchRegion region;
     region.predicted_T_M_C =
         Pose3(place.T_M_C.translation() + Eigen::Vector3d(0.3, 0.2, 0.0),
@@ -160,7 +162,8 @@ TEST_F(LocalizationTest, SearchesWithinTheRegionAndWidensItWhenNothingFits) {
   {
     // Far from it (the north corridor, facing the other way): nothing fits, so the region grows
     // until it holds the true pose.
-    Localizer localizer(scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
+    Localizer localizer(
+        scene_->building().wireframe, *surface_, KinectCamera(), LocalizerOptions{});
     SearchRegion region;
     region.predicted_T_M_C = Pose3(Eigen::Vector3d(12.0, 10.8, 1.4), LookRotation(150, -8));
     region.radius_m = 0.5;
@@ -228,29 +231,43 @@ TEST(KidnapTest, AJumpBeyondTheCovarianceIsAKidnapAndASmallCorrectionIsNot) {
   Vector6d sigmas;
   sigmas << 0.1, 0.1, 0.05, 0.02, 0.02, 0.02;  // Metres, radians.
   const Matrix6d covariance = sigmas.cwiseAbs2().asDiagonal();
-  const Matrix6d found_covariance = (Vector6d() << Eigen::Vector3d::Constant(0.03),
-                                     Eigen::Vector3d::Constant(0.015))
-                                        .finished()
-                                        .cwiseAbs2()
-                                        .asDiagonal();
+  const Matrix6d found_covariance =
+      (Vector6d() << Eigen::Vector3d::Constant(0.03), Eigen::Vector3d::Constant(0.015))
+          .finished()
+          .cwiseAbs2()
+          .asDiagonal();
   auto moved = [&](const Vector6d& delta) { return PosePlus(estimate, delta); };
   // 15 cm along x: 1.4 sigma. Not a kidnap.
-  EXPECT_FALSE(Contradicts(estimate, covariance, moved((Vector6d() << 0.15, 0, 0, 0, 0, 0).finished()),
-                           found_covariance, 0.999));
+  EXPECT_FALSE(Contradicts(estimate,
+                           covariance,
+                           moved((Vector6d() << 0.15, 0, 0, 0, 0, 0).finished()),
+                           found_covariance,
+                           0.999));
   // Two rooms away (the next door, 4.5 m): a kidnap.
-  EXPECT_TRUE(Contradicts(estimate, covariance, moved((Vector6d() << 4.5, 0, 0, 0, 0, 0).finished()),
-                          found_covariance, 0.999));
+  EXPECT_TRUE(Contradicts(estimate,
+                          covariance,
+                          moved((Vector6d() << 4.5, 0, 0, 0, 0, 0).finished()),
+                          found_covariance,
+                          0.999));
   // The same place, turned 20 degrees: 14 sigma of the heading. A kidnap too.
-  EXPECT_TRUE(Contradicts(estimate, covariance,
+  EXPECT_TRUE(Contradicts(estimate,
+                          covariance,
                           moved((Vector6d() << 0, 0, 0, 0, 20 * kDeg, 0).finished()),
-                          found_covariance, 0.999));
+                          found_covariance,
+                          0.999));
   // The boundary is the chi-squared quantile: just inside and just outside along one axis.
   const double sigma_x = std::sqrt(covariance(0, 0) + found_covariance(0, 0));
   const double limit = std::sqrt(ChiSquaredQuantile(6, 0.999)) * sigma_x;
-  EXPECT_FALSE(Contradicts(estimate, covariance, moved((Vector6d() << 0.99 * limit, 0, 0, 0, 0, 0).finished()),
-                           found_covariance, 0.999));
-  EXPECT_TRUE(Contradicts(estimate, covariance, moved((Vector6d() << 1.01 * limit, 0, 0, 0, 0, 0).finished()),
-                          found_covariance, 0.999));
+  EXPECT_FALSE(Contradicts(estimate,
+                           covariance,
+                           moved((Vector6d() << 0.99 * limit, 0, 0, 0, 0, 0).finished()),
+                           found_covariance,
+                           0.999));
+  EXPECT_TRUE(Contradicts(estimate,
+                          covariance,
+                          moved((Vector6d() << 1.01 * limit, 0, 0, 0, 0, 0).finished()),
+                          found_covariance,
+                          0.999));
 }
 
 }  // namespace

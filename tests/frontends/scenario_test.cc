@@ -67,3 +67,38 @@ TEST(ScenarioTest, FastTurnIsFastAndDoorSweepLosesTheDoor) {
 
 }  // namespace
 }  // namespace mbfuse
+
+namespace mbfuse {
+namespace {
+
+TEST(KidnapCutTest, FramesFromTheCutShowTheScenarioFromTheResumeTime) {
+  GeneratorOptions options;
+  options.cut_at_s = 8.0;
+  options.resume_at_s = 22.0;
+  EXPECT_EQ(ScenarioTime(options, 0.0), 0.0);
+  EXPECT_EQ(ScenarioTime(options, 7.999), 7.999);
+  EXPECT_DOUBLE_EQ(ScenarioTime(options, 8.0), 22.0);
+  EXPECT_DOUBLE_EQ(ScenarioTime(options, 10.5), 24.5);
+  options.cut_at_s = 0.0;  // No cut.
+  EXPECT_EQ(ScenarioTime(options, 10.5), 10.5);
+}
+
+TEST(KidnapCutTest, ACutOutsideTheScenarioIsRefusedWithTheReason) {
+  GeneratorOptions options;
+  options.scenario = "hallway";
+  options.frames = 2;
+  options.cut_at_s = 100.0;  // hallway lasts about 20 s.
+  try {
+    GenerateSequence(options, ::testing::TempDir() + "/never_written");
+    FAIL() << "a cut after the end was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hallway"), std::string::npos) << e.what();
+  }
+  options.cut_at_s = 5.0;
+  options.resume_at_s = -1.0;
+  EXPECT_THROW(GenerateSequence(options, ::testing::TempDir() + "/never_written"),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mbfuse

@@ -30,9 +30,10 @@ int main(int argc, char** argv) try {
                  options.render.motion_blur_samples,
                  "Renders averaged over the exposure (1 = no blur)")
       ->check(CLI::Range(1, 32));
-  app.add_option("--cut-at",
-                 options.cut_at_s,
-                 "A kidnapped camera: at this time (s) the sequence cuts to the scenario at --resume-at")
+  app.add_option(
+         "--cut-at",
+         options.cut_at_s,
+         "A kidnapped camera: at this time (s) the sequence cuts to the scenario at --resume-at")
       ->check(CLI::PositiveNumber);
   app.add_option("--resume-at", options.resume_at_s, "Where the cut resumes the scenario (s)")
       ->check(CLI::NonNegativeNumber);

@@ -46,8 +46,10 @@ int main(int argc, char** argv) try {
                  out,
                  "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
       ->required();
-  app.add_option(
-         "--init", init, "points (model/door.init + door.2d.txt, as clicked), groundtruth, or auto (found from the frames; relocalises after a loss)")
+  app.add_option("--init",
+                 init,
+                 "points (model/door.init + door.2d.txt, as clicked), groundtruth, or auto (found "
+                 "from the frames; relocalises after a loss)")
       ->check(CLI::IsMember({"points", "groundtruth", "auto"}));
   app.add_option(
       "--model",
@@ -150,6 +152,20 @@ int main(int argc, char** argv) try {
                   cv::FONT_HERSHEY_SIMPLEX,
                   0.45,
                   cv::Scalar(255, 255, 255),
+                  2);
+      // Where the run stands: tracking, searching, ambiguous (n hypotheses), relocalised.
+      std::string where = mbfuse::ToString(f.localization);
+      if (f.localization == mbfuse::LocalizationStatus::kAmbiguous)
+        where += " (" + std::to_string(f.hypotheses) + " hypotheses)";
+      if (f.kidnapped)
+        where += " after a kidnap: the window restarted";
+      cv::putText(image,
+                  where,
+                  cv::Point(10, 48),
+                  cv::FONT_HERSHEY_SIMPLEX,
+                  0.5,
+                  f.localization == mbfuse::LocalizationStatus::kTracking ? cv::Scalar(0, 220, 0)
+                                                                          : cv::Scalar(0, 200, 255),
                   2);
       if (write_png) {
         char name[64];

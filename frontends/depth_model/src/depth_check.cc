@@ -44,10 +44,20 @@ DepthAgreement CheckDepth(const ModelSurface& surface,
       if (!hits[k].hit || !(z > 0.0f) || !std::isfinite(z))
         continue;
       ++out.compared;
-      const double difference = z - hits[k].distance;
-      if (std::abs(difference) <= options.agree_sigmas * options.noise.Sigma(hits[k].distance))
+      // Positive: the measured point is nearer than the model (in front of its face).
+      double nearer_by = hits[k].distance - z;
+      double sigma = options.noise.Sigma(hits[k].distance);
+      if (options.along_face_normal) {
+        const int face = surface.FaceOf(hits[k].triangle);
+        const Eigen::Vector3d& n = surface.FaceNormal(face);
+        nearer_by = n.dot(T_M_C.translation() + z * directions.col(k)) - surface.FaceOffset(face);
+        const double squarely = std::abs(n.dot(directions.col(k).normalized()));
+        sigma =
+            std::hypot(options.noise.SensorSigma(z) * squarely, options.noise.model_tolerance_m);
+      }
+      if (std::abs(nearer_by) <= options.agree_sigmas * sigma)
         ++out.agree;
-      else if (difference < 0.0)
+      else if (nearer_by > 0.0)
         ++out.nearer;
       else
         ++out.farther;

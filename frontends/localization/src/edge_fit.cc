@@ -14,7 +14,9 @@ namespace {
 
 /// The parameter along a_C + lambda (b_C - a_C) of the point that projects to `px` (the pixel ends
 /// of a VisibleEdge are clipped to the image, its 3D ends only at the near plane).
-double LineParameterAt(const VisibleEdge& edge, const PinholeCamera& camera, const Eigen::Vector2d& px) {
+double LineParameterAt(const VisibleEdge& edge,
+                       const PinholeCamera& camera,
+                       const Eigen::Vector2d& px) {
   const Eigen::Vector3d a = edge.a_C;
   const Eigen::Vector3d d = edge.b_C - edge.a_C;
   const double u = px.x() - camera.cx, v = px.y() - camera.cy;
@@ -43,7 +45,8 @@ EdgeDistanceImage::EdgeDistanceImage(const cv::Mat& bgr, const EdgeFitOptions& o
   width_ = grey.cols;
   height_ = grey.rows;
   cv::Mat not_edges[kBins];
-  for (cv::Mat& m : not_edges) m = cv::Mat((grey.rows + 1) / 2, (grey.cols + 1) / 2, CV_8UC1, cv::Scalar(255));
+  for (cv::Mat& m : not_edges)
+    m = cv::Mat((grey.rows + 1) / 2, (grey.cols + 1) / 2, CV_8UC1, cv::Scalar(255));
   for (int v = 0; v < edges.rows; ++v) {
     for (int u = 0; u < edges.cols; ++u) {
       if (edges.at<uint8_t>(v, u) == 0)
@@ -140,7 +143,8 @@ EdgeFit FitEdges(const EdgeDistanceImage& edges,
   flush();
   fit.mean_distance_px = fit.samples > 0 ? sum / fit.samples : truncate_px;
   if (explain) {
-    const double near2 = (o.explain_px + 0.5 * o.sample_step_px) * (o.explain_px + 0.5 * o.sample_step_px);
+    const double near2 =
+        (o.explain_px + 0.5 * o.sample_step_px) * (o.explain_px + 0.5 * o.sample_step_px);
     const double cos_limit = std::cos(o.explain_deg * M_PI / 180.0);
     for (const LineSample& line : edges.lines()) {
       ++fit.line_samples;

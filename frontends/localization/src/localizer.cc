@@ -20,62 +20,11 @@ double AngleBetween(const Pose3& a, const Pose3& b) {
 
 }  // namespace
 
-DepthAgreement AgreeWithPlanes(const ModelSurface& surface,
-                               const cv::Mat& depth_m,
-                               const PinholeCamera& camera,
-                               const Pose3& T_M_C,
-                               const DepthCheckOptions& options) {
-  DepthAgreement out;
-  const Eigen::Matrix3d R = T_M_C.rotation().toRotationMatrix();
-  const int step = std::max(1, options.grid_step_px);
-  Eigen::Matrix<double, 3, 8> directions;
-  int us[8], vs[8];
-  RayHit hits[8];
-  int lanes = 0;
-  auto flush = [&] {
-    if (lanes == 0)
-      return;
-    surface.index().Intersect8(T_M_C.translation(), directions, lanes, 1e3, hits);
-    for (int k = 0; k < lanes; ++k) {
-      ++out.rays;
-      const float z = depth_m.at<float>(vs[k], us[k]);
-      if (!hits[k].hit || !(z > 0.0f) || !std::isfinite(z))
-        continue;
-      ++out.compared;
-      const int face = surface.FaceOf(hits[k].triangle);
-      const Eigen::Vector3d& n = surface.FaceNormal(face);
-      // Off the face's plane along its normal, where the sensor's error along the ray counts by
-      // how squarely the ray meets the face.
-      const double r = n.dot(T_M_C.translation() + z * directions.col(k)) - surface.FaceOffset(face);
-      const double along = std::abs(n.dot(directions.col(k).normalized()));
-      const double sensor = options.noise.SensorSigma(z) * along;
-      const double sigma = std::hypot(sensor, options.noise.model_tolerance_m);
-      if (std::abs(r) <= options.agree_sigmas * sigma)
-        ++out.agree;
-      else if (r > 0.0)
-        ++out.nearer;
-      else
-        ++out.farther;
-    }
-    lanes = 0;
-  };
-  for (int v = step / 2; v < camera.height; v += step) {
-    for (int u = step / 2; u < camera.width; u += step) {
-      directions.col(lanes) = R * camera.Ray(u, v);
-      us[lanes] = u;
-      vs[lanes] = v;
-      if (++lanes == 8)
-        flush();
-    }
-  }
-  flush();
-  return out;
-}
-
 DepthCheckOptions CoarseDepthCheck() {
   DepthCheckOptions options;
   options.grid_step_px = 24;
   options.min_compared = 40;
+  options.along_face_normal = true;
   // Reliefs the model flattens (door recesses, up to 0.15 m as mbfuse_tin2poly leaves them) are
   // within 3 sigma: a pose in front of a recessed door is not "seeing through" the model.
   options.noise.model_tolerance_m = 0.05;
@@ -128,10 +77,11 @@ void Localizer::Start(const std::optional<SearchRegion>& region) {
   region_ = region;
   hypotheses_.clear();
   pending_.clear();
+  reference_ = Hypothesis();
   frames_since_search_ = 0;
 }
 
-Matrix6d Localizer::WinnerCovariance() const {
+Matrix6d Localizer::ResolutionCovariance() const {
   Vector6d sigmas;
   sigmas << Eigen::Vector3d::Constant(options_.sigma_position_m),
       Eigen::Vector3d::Constant(options_.sigma_rotation_rad);
@@ -191,7 +141,7 @@ void Localizer::Refine(const RgbdFrame& frame,
     h->along_M = along;
   }
   const DepthAgreement depth =
-      AgreeWithPlanes(surface_, frame.depth_m, camera_, h->T_M_C, options_.depth);
+      CheckDepth(surface_, frame.depth_m, camera_, h->T_M_C, options_.depth);
   const EdgeFit fit =
       FitEdges(edges, model_, surface_, camera_, h->T_M_C, 4.0, options_.edges, true);
   h->depth = depth.checked(options_.depth) ? depth.score() : 0.0;
@@ -213,8 +163,7 @@ int Localizer::Search(const RgbdFrame& frame,
     step->why = "no wall in view";
     return 0;
   }
-  std::vector<PoseCandidate> candidates =
-      GenerateCandidates(planes, layout_, options_.candidates);
+  std::vector<PoseCandidate> candidates = GenerateCandidates(planes, layout_, options_.candidates);
   const int generated = static_cast<int>(candidates.size());
   // The cheap cut: the model's depth from each candidate on a coarse grid of rays.
   DepthCheckOptions coarse = options_.depth;
@@ -224,7 +173,7 @@ int Localizer::Search(const RgbdFrame& frame,
   double best = -INFINITY;
   for (size_t i = 0; i < candidates.size(); ++i) {
     const DepthAgreement a =
-        AgreeWithPlanes(surface_, frame.depth_m, camera_, candidates[i].T_M_C, coarse);
+        CheckDepth(surface_, frame.depth_m, camera_, candidates[i].T_M_C, coarse);
     if (!a.checked(coarse))
       continue;
     coarse_score[i] = static_cast<double>(a.agree - 2 * a.farther) / a.compared;
@@ -240,8 +189,8 @@ int Localizer::Search(const RgbdFrame& frame,
   for (size_t i = 0; i < candidates.size(); ++i) {
     if (coarse_score[i] < best - options_.coarse_margin)
       continue;
-    const EdgeFit fit = FitEdges(edges, model_, surface_, camera_, candidates[i].T_M_C,
-                                 options_.coarse_truncate_px, sparse);
+    const EdgeFit fit = FitEdges(
+        edges, model_, surface_, camera_, candidates[i].T_M_C, options_.coarse_truncate_px, sparse);
     by_edges.emplace_back(fit.mean_distance_px, i);
   }
   std::sort(by_edges.begin(), by_edges.end());
@@ -275,17 +224,39 @@ void Localizer::RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& e
     pending_.pop_front();
     SlideToEdges(edges, &h.T_M_C, h.along_M, 0.12, 0.04, 15.0);
     Refine(frame, edges, &h);
-    const bool known = std::any_of(hypotheses_.begin(), hypotheses_.end(), [&](const Hypothesis& o) {
-      return Duplicate(o.T_M_C, h.T_M_C) && o.mean() >= h.mean();
-    });
+    const bool known =
+        std::any_of(hypotheses_.begin(), hypotheses_.end(), [&](const Hypothesis& o) {
+          return Duplicate(o.T_M_C, h.T_M_C) && o.mean() >= h.mean();
+        });
     if (known)
       continue;
     // A better refinement of a known pose replaces it.
-    hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
-                                     [&](const Hypothesis& o) { return Duplicate(o.T_M_C, h.T_M_C); }),
-                      hypotheses_.end());
+    hypotheses_.erase(
+        std::remove_if(hypotheses_.begin(),
+                       hypotheses_.end(),
+                       [&](const Hypothesis& o) { return Duplicate(o.T_M_C, h.T_M_C); }),
+        hypotheses_.end());
     hypotheses_.push_back(h);
   }
+}
+
+Matrix6d Localizer::WinnerCovariance(const RgbdFrame& frame, const Pose3& T_M_C) const {
+  Vector6d weak;
+  weak << Eigen::Vector3d::Constant(options_.unobserved_sigma_position_m),
+      Eigen::Vector3d::Constant(options_.unobserved_sigma_rotation_rad);
+  Matrix6d information = weak.cwiseAbs2().cwiseInverse().asDiagonal();
+  // What the depth observes at the winner. The pose stays as it was followed: aligned again on a
+  // finer grid it came out worse on door_sweep (first-pose errors 0.6 -> 1.5 cm, measured).
+  try {
+    const DepthAlignment aligned =
+        AlignDepthToModel(surface_, frame.depth_m, camera_, T_M_C, options_.alignment, 0.05);
+    if (aligned.ok)
+      information += aligned.information;
+  } catch (const std::exception&) {
+    // Then only the weak covariance.
+  }
+  const Matrix6d covariance = information.inverse() + ResolutionCovariance();
+  return 0.5 * (covariance + covariance.transpose());
 }
 
 void Localizer::Decide(LocalizationStep* step) {
@@ -307,9 +278,8 @@ void Localizer::Decide(LocalizationStep* step) {
     }
   }
   if (region_ && pending_.empty() &&
-      (!best ||
-       (best && outside && outside->frames >= options_.min_frames &&
-        best->frames >= options_.min_frames && outside->mean() > best->mean()))) {
+      (!best || (best && outside && outside->frames >= options_.min_frames &&
+                 best->frames >= options_.min_frames && outside->mean() > best->mean()))) {
     region_->radius_m *= 2.0;
     region_->yaw_tolerance_rad = std::min(M_PI, 2.0 * region_->yaw_tolerance_rad);
     if (region_->radius_m > layout_.diagonal_m())
@@ -317,14 +287,16 @@ void Localizer::Decide(LocalizationStep* step) {
     step->widened = true;
   }
   if (!best) {
-    step->state = hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
+    step->state =
+        hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
     return;
   }
   step->best_score = best->mean();
   step->second_score = std::max(second ? second->mean() : 0.0, outside ? outside->mean() : 0.0);
-  const bool clear = (!second || best->mean() - second->mean() >= options_.decide_margin) &&
-                     (!outside || (region_ ? outside->mean() <= best->mean()
-                                           : best->mean() - outside->mean() >= options_.decide_margin));
+  const bool clear =
+      (!second || best->mean() - second->mean() >= options_.decide_margin) &&
+      (!outside || (region_ ? outside->mean() <= best->mean()
+                            : best->mean() - outside->mean() >= options_.decide_margin));
   // Not while candidates wait: the true pose may be among them.
   const bool found = pending_.empty() && best->frames >= options_.min_frames &&
                      best->mean() >= options_.min_score && clear;
@@ -333,14 +305,17 @@ void Localizer::Decide(LocalizationStep* step) {
     step->winner = best->T_M_C;
 }
 
-LocalizationStep Localizer::Step(const RgbdFrame& frame, const std::optional<Pose3>& motion) {
+LocalizationStep Localizer::Step(const RgbdFrame& frame,
+                                 const std::optional<Pose3>& motion,
+                                 const std::optional<Pose3>& reference) {
   const Stopwatch timer;
   LocalizationStep step;
   if (frame.depth_m.type() != CV_32FC1 || frame.depth_m.cols != camera_.width ||
       frame.depth_m.rows != camera_.height || frame.bgr.empty()) {
     step.why = "no depth or image of the camera's size";
     step.hypotheses = static_cast<int>(hypotheses_.size());
-    step.state = hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
+    step.state =
+        hypotheses_.empty() ? LocalizationState::kSearching : LocalizationState::kAmbiguous;
     return step;
   }
   try {
@@ -357,12 +332,14 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame, const std::optional<Pos
     if (region_ && motion)
       region_->predicted_T_M_C = region_->predicted_T_M_C * *motion;
     // Followed hypotheses may run into each other: keep the better of two.
-    std::sort(hypotheses_.begin(), hypotheses_.end(),
-              [](const Hypothesis& a, const Hypothesis& b) { return a.mean() > b.mean(); });
+    std::sort(hypotheses_.begin(), hypotheses_.end(), [](const Hypothesis& a, const Hypothesis& b) {
+      return a.mean() > b.mean();
+    });
     std::vector<Hypothesis> kept;
     for (const Hypothesis& h : hypotheses_) {
-      if (std::none_of(kept.begin(), kept.end(),
-                       [&](const Hypothesis& k) { return Duplicate(k.T_M_C, h.T_M_C); }))
+      if (std::none_of(kept.begin(), kept.end(), [&](const Hypothesis& k) {
+            return Duplicate(k.T_M_C, h.T_M_C);
+          }))
         kept.push_back(h);
     }
     hypotheses_ = std::move(kept);
@@ -373,21 +350,34 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame, const std::optional<Pos
       frames_since_search_ = 0;
     }
     RefinePending(frame, edges);
+    if (reference) {
+      // Refined from the caller's pose each frame (not followed: the caller's estimate moves on).
+      Hypothesis h = reference_;
+      h.T_M_C = *reference;
+      Refine(frame, edges, &h);
+      reference_ = h;
+    }
   } catch (const std::exception& e) {
     step.why = e.what();
   }
-  std::sort(hypotheses_.begin(), hypotheses_.end(),
-            [](const Hypothesis& a, const Hypothesis& b) { return a.mean() > b.mean(); });
+  std::sort(hypotheses_.begin(), hypotheses_.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    return a.mean() > b.mean();
+  });
   if (!hypotheses_.empty()) {
     const double floor = hypotheses_.front().mean() - options_.drop_margin;
-    hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
+    hypotheses_.erase(std::remove_if(hypotheses_.begin(),
+                                     hypotheses_.end(),
                                      [&](const Hypothesis& h) { return h.mean() < floor; }),
                       hypotheses_.end());
     if (static_cast<int>(hypotheses_.size()) > options_.max_hypotheses)
       hypotheses_.resize(static_cast<size_t>(options_.max_hypotheses));
   }
   step.hypotheses = static_cast<int>(hypotheses_.size());
+  if (reference_.frames > 0)
+    step.reference_score = reference_.mean();
   Decide(&step);
+  if (step.winner)
+    step.winner_covariance = WinnerCovariance(frame, *step.winner);
   step.time_ms = timer.ElapsedMs();
   return step;
 }

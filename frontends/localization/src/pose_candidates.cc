@@ -18,7 +18,9 @@ double Heading(const Eigen::Vector3d& v) { return std::atan2(v.y(), v.x()); }
 
 }  // namespace
 
-double CameraYaw(const Pose3& T_M_C) { return Heading(T_M_C.rotation() * Eigen::Vector3d::UnitZ()); }
+double CameraYaw(const Pose3& T_M_C) {
+  return Heading(T_M_C.rotation() * Eigen::Vector3d::UnitZ());
+}
 
 bool SearchRegion::Contains(const Pose3& T_M_C) const {
   const Eigen::Vector3d d = T_M_C.translation() - predicted_T_M_C.translation();
@@ -41,8 +43,9 @@ ModelLayout AnalyseModel(const PolygonModel& model) {
     const Eigen::Vector3d& p0 = model.points[static_cast<size_t>(model.faces[i].vertices[0])];
     if (n.dot(up) > 0.99) {
       const double h = p0.z();
-      if (std::none_of(layout.floor_heights.begin(), layout.floor_heights.end(),
-                       [&](double f) { return std::abs(f - h) < 0.05; }))
+      if (std::none_of(layout.floor_heights.begin(), layout.floor_heights.end(), [&](double f) {
+            return std::abs(f - h) < 0.05;
+          }))
         layout.floor_heights.push_back(h);
     } else if (std::abs(n.dot(up)) < 0.02) {
       WallFace wall;
@@ -62,7 +65,8 @@ ModelLayout AnalyseModel(const PolygonModel& model) {
     }
   }
   if (layout.floor_heights.empty())
-    throw std::invalid_argument("the model has no floor (no face facing +z): --init auto needs one");
+    throw std::invalid_argument(
+        "the model has no floor (no face facing +z): --init auto needs one");
   if (layout.walls.empty())
     throw std::invalid_argument("the model has no vertical face: --init auto needs walls");
   return layout;
@@ -74,52 +78,57 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
   std::vector<PoseCandidate> out;
   if (!planes.floor || planes.walls.empty())
     return out;
-  const Eigen::Quaterniond level = Eigen::Quaterniond::FromTwoVectors(planes.up_C, Eigen::Vector3d::UnitZ());
+  const Eigen::Quaterniond level =
+      Eigen::Quaterniond::FromTwoVectors(planes.up_C, Eigen::Vector3d::UnitZ());
   const double cos_parallel = std::cos(o.parallel_tolerance_deg * kDegToRad);
   const double cos_second = std::cos(o.second_wall_min_angle_deg * kDegToRad);
   // Each seen wall in turn: the strongest may be a blend of a wall and a door recess just behind
   // its plane, tilted by a few degrees; another seen wall is then the clean one.
   for (size_t primary = 0; primary < planes.walls.size(); ++primary) {
-  const WallPlane& seen = planes.walls[primary];
-  const Eigen::Vector3d seen_L = level * seen.normal_C;
-  for (const WallFace& wall : layout.walls) {
-    const double yaw = Heading(wall.normal) - Heading(seen_L);
-    const Eigen::Quaterniond R = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * level;
-    // The seen stretch, relative to the camera, along the face.
-    const double a = wall.axis.dot(R * seen.first_C), b = wall.axis.dot(R * seen.last_C);
-    const double lo = wall.along_min - o.extent_tolerance_m - std::min(a, b);
-    const double hi = wall.along_max + o.extent_tolerance_m - std::max(a, b);
-    if (hi < lo)
-      continue;
-    const Eigen::Vector3d across = (wall.offset + seen.distance_m) * wall.normal;
-    for (double floor : layout.floor_heights) {
-      const Eigen::Vector3d base = across + (floor + planes.height_m) * Eigen::Vector3d::UnitZ();
-      auto add = [&](double s, bool fixed) {
-        out.push_back({Pose3(base + s * wall.axis, R.normalized()), wall.axis, fixed});
-      };
-      // A second wall at an angle fixes the position along the first.
-      for (size_t k = 0; k < planes.walls.size(); ++k) {
-        const WallPlane& other = planes.walls[k];
-        if (std::abs(other.normal_C.dot(seen.normal_C)) > cos_second)
-          continue;
-        const Eigen::Vector3d other_M = R * other.normal_C;
-        for (const WallFace& face : layout.walls) {
-          if (face.normal.dot(other_M) < cos_parallel)
+    const WallPlane& seen = planes.walls[primary];
+    const Eigen::Vector3d seen_L = level * seen.normal_C;
+    for (const WallFace& wall : layout.walls) {
+      const double yaw = Heading(wall.normal) - Heading(seen_L);
+      const Eigen::Quaterniond R =
+          Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * level;
+      // The seen stretch, relative to the camera, along the face.
+      const double a = wall.axis.dot(R * seen.first_C), b = wall.axis.dot(R * seen.last_C);
+      const double lo = wall.along_min - o.extent_tolerance_m - std::min(a, b);
+      const double hi = wall.along_max + o.extent_tolerance_m - std::max(a, b);
+      if (hi < lo)
+        continue;
+      const Eigen::Vector3d across = (wall.offset + seen.distance_m) * wall.normal;
+      for (double floor : layout.floor_heights) {
+        const Eigen::Vector3d base = across + (floor + planes.height_m) * Eigen::Vector3d::UnitZ();
+        auto add = [&](double s, bool fixed) {
+          out.push_back({Pose3(base + s * wall.axis, R.normalized()), wall.axis, fixed});
+        };
+        // A second wall at an angle fixes the position along the first.
+        for (size_t k = 0; k < planes.walls.size(); ++k) {
+          const WallPlane& other = planes.walls[k];
+          if (std::abs(other.normal_C.dot(seen.normal_C)) > cos_second)
             continue;
-          const double s = (face.offset + other.distance_m - face.normal.dot(base)) / face.normal.dot(wall.axis);
-          const double oa = face.axis.dot(R * other.first_C), ob = face.axis.dot(R * other.last_C);
-          const double along = face.axis.dot(base + s * wall.axis);
-          if (s < lo || s > hi || along + std::min(oa, ob) < face.along_min - o.extent_tolerance_m ||
-              along + std::max(oa, ob) > face.along_max + o.extent_tolerance_m)
-            continue;
-          add(s, true);
+          const Eigen::Vector3d other_M = R * other.normal_C;
+          for (const WallFace& face : layout.walls) {
+            if (face.normal.dot(other_M) < cos_parallel)
+              continue;
+            const double s = (face.offset + other.distance_m - face.normal.dot(base)) /
+                             face.normal.dot(wall.axis);
+            const double oa = face.axis.dot(R * other.first_C),
+                         ob = face.axis.dot(R * other.last_C);
+            const double along = face.axis.dot(base + s * wall.axis);
+            if (s < lo || s > hi ||
+                along + std::min(oa, ob) < face.along_min - o.extent_tolerance_m ||
+                along + std::max(oa, ob) > face.along_max + o.extent_tolerance_m)
+              continue;
+            add(s, true);
+          }
         }
+        const int steps = static_cast<int>(std::floor((hi - lo) / o.along_step_m));
+        const double start = lo + 0.5 * ((hi - lo) - steps * o.along_step_m);
+        for (int i = 0; i <= steps; ++i) add(start + i * o.along_step_m, false);
       }
-      const int steps = static_cast<int>(std::floor((hi - lo) / o.along_step_m));
-      const double start = lo + 0.5 * ((hi - lo) - steps * o.along_step_m);
-      for (int i = 0; i <= steps; ++i) add(start + i * o.along_step_m, false);
     }
-  }
   }
   return out;
 }

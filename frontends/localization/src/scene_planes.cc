@@ -44,9 +44,11 @@ void RefinePlane(const std::vector<GridPoint>& points, Eigen::Vector3d* n, doubl
     for (const GridPoint& g : points) {
       if (std::abs(n->dot(g.p_C) + *d) >= g.tolerance_m)
         continue;
-      scatter += (g.p_C - centroid) * (g.p_C - centroid).transpose() / (g.tolerance_m * g.tolerance_m);
+      scatter +=
+          (g.p_C - centroid) * (g.p_C - centroid).transpose() / (g.tolerance_m * g.tolerance_m);
     }
-    Eigen::Vector3d fitted = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
+    Eigen::Vector3d fitted =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
     if (fitted.dot(*n) < 0.0)
       fitted = -fitted;
     *n = fitted;
@@ -248,7 +250,8 @@ ScenePlanes FindScenePlanes(const cv::Mat& depth_m,
                             const PinholeCamera& camera,
                             const ScenePlaneOptions& o) {
   if (depth_m.type() != CV_32FC1 || depth_m.cols != camera.width || depth_m.rows != camera.height)
-    throw std::invalid_argument("FindScenePlanes: the depth image is not CV_32FC1 of the camera's size");
+    throw std::invalid_argument(
+        "FindScenePlanes: the depth image is not CV_32FC1 of the camera's size");
   ScenePlanes out;
   std::vector<GridPoint> points;
   const int step = std::max(1, o.grid_step_px);

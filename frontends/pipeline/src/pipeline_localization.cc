@@ -22,8 +22,8 @@ double LargestSigma(const Eigen::Matrix3d& covariance) {
 SearchRegion RegionAround(const PoseEstimate& estimate, const RelocalizationOptions& o) {
   SearchRegion region;
   region.predicted_T_M_C = estimate.T_M_C;
-  region.radius_m = std::max(o.min_radius_m,
-                             o.region_sigmas * LargestSigma(estimate.covariance.topLeftCorner<3, 3>()));
+  region.radius_m = std::max(
+      o.min_radius_m, o.region_sigmas * LargestSigma(estimate.covariance.topLeftCorner<3, 3>()));
   // The heading's variance: the rotation covariance (in C) along M's z axis seen in C.
   const Eigen::Vector3d up_C = estimate.T_M_C.rotation().conjugate() * Eigen::Vector3d::UnitZ();
   const double yaw_sigma =
@@ -32,6 +32,9 @@ SearchRegion RegionAround(const PoseEstimate& estimate, const RelocalizationOpti
       std::min(M_PI, std::max(o.min_yaw_tolerance_deg * kDegToRad, o.region_sigmas * yaw_sigma));
   return region;
 }
+
+/// What a search step says about the frame.
+void Describe(const LocalizationStep& step, PipelineFrame* out);
 
 LocalizationStatus StatusOf(const LocalizationStep& step) {
   switch (step.state) {
@@ -43,6 +46,25 @@ LocalizationStatus StatusOf(const LocalizationStep& step) {
       return LocalizationStatus::kRelocalised;
   }
   return LocalizationStatus::kSearching;
+}
+
+void Describe(const LocalizationStep& step, PipelineFrame* out) {
+  out->searched = true;
+  out->localization = StatusOf(step);
+  out->hypotheses = step.hypotheses;
+  out->localization_ms = step.time_ms;
+}
+
+AbsolutePose FoundPose(int64_t t_ns,
+                       const Pose3& T_M_C,
+                       const Matrix6d& covariance,
+                       double quality) {
+  AbsolutePose pose;
+  pose.t_ns = t_ns;
+  pose.T_M_C = T_M_C;
+  pose.covariance = covariance;
+  pose.quality = quality;
+  return pose;
 }
 
 }  // namespace
@@ -66,9 +88,11 @@ const char* ToString(LocalizationStatus status) {
 Localizer& Pipeline::EnsureLocalizer() {
   if (!localizer_) {
     if (!IsCaoFile(model_path_) || !tracker_->surface())
-      throw std::invalid_argument(model_path_ + ": the pose search (--init auto, relocalisation) needs a .cao model");
+      throw std::invalid_argument(
+          model_path_ + ": the pose search (--init auto, relocalisation) needs a .cao model");
     model_ = std::make_unique<PolygonModel>(ReadCao(model_path_));
-    localizer_ = std::make_unique<Localizer>(*model_, *tracker_->surface(), camera_, options_.localization);
+    localizer_ =
+        std::make_unique<Localizer>(*model_, *tracker_->surface(), camera_, options_.localization);
   }
   return *localizer_;
 }
@@ -81,21 +105,13 @@ void Pipeline::Localize(const RgbdFrame& frame,
                         const std::optional<Pose3>& motion,
                         PipelineFrame* out) {
   const LocalizationStep step = EnsureLocalizer().Step(frame, motion);
-  out->searched = true;
-  out->localization = StatusOf(step);
-  out->hypotheses = step.hypotheses;
-  out->localization_ms = step.time_ms;
+  Describe(step, out);
   if (!step.winner)
     return;
   // The winner starts the tracker and, as an absolute pose, the estimator.
   tracker_->InitFromPose(frame, *step.winner);
-  AbsolutePose pose;
-  pose.t_ns = frame.t_ns;
-  pose.T_M_C = *step.winner;
-  pose.covariance = localizer_->WinnerCovariance();
-  pose.quality = step.best_score;
   const Stopwatch time;
-  fuser_->AddAbsolute(pose);
+  fuser_->AddAbsolute(FoundPose(frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
   out->fuser_ms += time.ElapsedMs();
   last_held_ns_ = frame.t_ns;
 }
@@ -114,7 +130,8 @@ void Pipeline::WatchForLoss(const RgbdFrame& frame,
   if (!out->estimate)
     return;
   if (!relocalizing_) {
-    const bool lost_long = last_held_ns_ >= 0 && (frame.t_ns - last_held_ns_) * 1e-9 > o.after_lost_s;
+    const bool lost_long =
+        last_held_ns_ >= 0 && (frame.t_ns - last_held_ns_) * 1e-9 > o.after_lost_s;
     const bool uncertain =
         LargestSigma(out->estimate->covariance.topLeftCorner<3, 3>()) > o.max_position_sigma_m;
     if (!lost_long && !uncertain)
@@ -122,31 +139,41 @@ void Pipeline::WatchForLoss(const RgbdFrame& frame,
     EnsureLocalizer().Start(RegionAround(*out->estimate, o));
     relocalizing_ = true;
   }
-  const LocalizationStep step = localizer_->Step(frame, motion);
-  out->searched = true;
-  out->localization = StatusOf(step);
-  out->hypotheses = step.hypotheses;
-  out->localization_ms = step.time_ms;
-  if (step.winner)
-    Recover(frame, *step.winner, out);
+  const LocalizationStep step = localizer_->Step(frame, motion, out->estimate->T_M_C);
+  Describe(step, out);
+  if (!step.winner)
+    return;
+  const bool contradicts = Contradicts(out->estimate->T_M_C,
+                                       out->estimate->covariance,
+                                       *step.winner,
+                                       step.winner_covariance,
+                                       o.kidnap_quantile);
+  // A kidnap needs the frames to say that the estimate is wrong, not only that another pose fits
+  // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
+  // (Measured on door_sweep: a correct estimate replaced by a pose 13.9 m away, whose score had
+  // overtaken the true one's while the camera turned fast.)
+  if (contradicts &&
+      !(step.reference_score < step.best_score - options_.localization.decide_margin)) {
+    relocalizing_ = false;
+    last_held_ns_ = frame.t_ns;  // The estimate stands; look again after another after_lost_s.
+    out->localization = LocalizationStatus::kTracking;
+    return;
+  }
+  Recover(frame, *step.winner, step.winner_covariance, contradicts, out);
 }
 
-void Pipeline::Recover(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out) {
+void Pipeline::Recover(const RgbdFrame& frame,
+                       const Pose3& T_M_C,
+                       const Matrix6d& found_covariance,
+                       bool kidnap,
+                       PipelineFrame* out) {
   relocalizing_ = false;
   ++relocalisations_;
-  const Matrix6d found_covariance = localizer_->WinnerCovariance();
-  const PoseEstimate& estimate = *out->estimate;
   const Stopwatch time;
   tracker_->InitFromPose(frame, T_M_C);
-  if (!Contradicts(estimate.T_M_C, estimate.covariance, T_M_C, found_covariance,
-                   options_.relocalization.kidnap_quantile)) {
+  if (!kidnap) {
     // Consistent with the estimate: one more absolute pose.
-    AbsolutePose pose;
-    pose.t_ns = frame.t_ns;
-    pose.T_M_C = T_M_C;
-    pose.covariance = found_covariance;
-    pose.quality = 1.0;
-    fuser_->AddAbsolute(pose);
+    fuser_->AddAbsolute(FoundPose(frame.t_ns, T_M_C, found_covariance, 1.0));
   } else {
     // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose.
     out->kidnapped = true;

@@ -67,13 +67,13 @@ nlohmann::json Localization(const std::optional<PoseEstimate>& first_pose,
   if (!first_pose)
     return out;
   out["time_to_first_pose_s"] = (first_pose->t_ns - first_t) * 1e-9;
-  const AssociatedPoses pair =
-      AssociateWithTruth({ToStamped(*first_pose)}, truth, kTruthMatchNs);
+  const AssociatedPoses pair = AssociateWithTruth({ToStamped(*first_pose)}, truth, kTruthMatchNs);
   if (!pair.truth.empty()) {
     out["first_pose_error_m"] =
         (pair.estimate[0].T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
     out["first_pose_error_deg"] =
-        pair.estimate[0].T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
+        pair.estimate[0].T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 /
+        M_PI;
   }
   return out;
 }
@@ -319,8 +319,15 @@ RunOutput RunSequence(const std::string& folder,
         {"gated", alignment_gated},
         {"ranks", alignment_ranks}}},
       {"held_by", held_by},
-      {"localization", Localization(first_pose, first_t, truth, localization_states, max_hypotheses,
-                                    recoveries, kidnaps, search_ms)},
+      {"localization",
+       Localization(first_pose,
+                    first_t,
+                    truth,
+                    localization_states,
+                    max_hypotheses,
+                    recoveries,
+                    kidnaps,
+                    search_ms)},
       {"per_frame", per_frame},
       {"timing_ms",
        {{"odometry", Timing(odometry_ms)},

@@ -82,8 +82,9 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
       {"frames", frames},
       {"rate_hz", o.rate_hz},
       {"duration_s", frames / o.rate_hz},
-      {"cut", o.cut_at_s > 0.0 ? nlohmann::json{{"at_s", o.cut_at_s}, {"resume_at_s", o.resume_at_s}}
-                               : nlohmann::json(nullptr)},
+      {"cut",
+       o.cut_at_s > 0.0 ? nlohmann::json{{"at_s", o.cut_at_s}, {"resume_at_s", o.resume_at_s}}
+                        : nlohmann::json(nullptr)},
       {"frame_convention", "groundtruth.txt holds T_M_C (camera optical frame in the model frame)"},
       {"camera",
        {{"width", c.width},
@@ -144,15 +145,14 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
     throw std::invalid_argument("frames must not be negative");
   const Building building = MakeBuilding(o.building);
   const Scenario scenario = MakeScenario(o.scenario, building);
-  if (o.cut_at_s < 0.0 || (o.cut_at_s > 0.0 && (o.cut_at_s >= scenario.duration_s() ||
-                                                 o.resume_at_s < 0.0 ||
-                                                 o.resume_at_s >= scenario.duration_s())))
+  if (o.cut_at_s < 0.0 ||
+      (o.cut_at_s > 0.0 && (o.cut_at_s >= scenario.duration_s() || o.resume_at_s < 0.0 ||
+                            o.resume_at_s >= scenario.duration_s())))
     throw std::invalid_argument("the cut (" + std::to_string(o.cut_at_s) + " s -> " +
                                 std::to_string(o.resume_at_s) + " s) must lie within the " +
                                 std::to_string(scenario.duration_s()) + " s of " + o.scenario);
-  const double duration = o.cut_at_s > 0.0
-                              ? o.cut_at_s + scenario.duration_s() - o.resume_at_s
-                              : scenario.duration_s();
+  const double duration =
+      o.cut_at_s > 0.0 ? o.cut_at_s + scenario.duration_s() - o.resume_at_s : scenario.duration_s();
   const int whole = static_cast<int>(std::floor(duration * o.rate_hz)) + 1;
   const int frames = o.frames > 0 ? std::min(o.frames, whole) : whole;
 

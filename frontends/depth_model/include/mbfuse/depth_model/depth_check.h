@@ -35,6 +35,10 @@ struct DepthCheckOptions {
   /// tracker's jump limits bound the error already. 0: not checked.
   double unhinted_max_correction_m = 0.08;
   double unhinted_max_correction_deg = 3.0;
+  /// Compare off the hit face's plane, along its normal, instead of along the ray, with the
+  /// sensor's error scaled by how squarely the ray meets the face. A recess the model flattens,
+  /// seen at a grazing angle, is then as far off its wall as it is deep (the localizer's choice).
+  bool along_face_normal = false;
   DepthNoiseModel noise;
 };
 

@@ -28,7 +28,8 @@ struct EdgeFitOptions {
   /// frames, corners. Each should lie along a model edge at the right pose.
   double min_line_px = 40.0;
   double line_sample_step_px = 8.0;
-  double explain_px = 4.0;  ///< A line sample this near a model sample of its orientation is explained.
+  double explain_px =
+      4.0;  ///< A line sample this near a model sample of its orientation is explained.
   double explain_deg = 30.0;
 };
 
@@ -68,11 +69,11 @@ class EdgeDistanceImage {
 
 /// How well the model's edges, seen from a pose, lie on the image's edges.
 struct EdgeFit {
-  int samples = 0;  ///< Visible samples along the projected model edges.
-  int matched = 0;  ///< Within match_px of an image edge.
+  int samples = 0;                ///< Visible samples along the projected model edges.
+  int matched = 0;                ///< Within match_px of an image edge.
   double mean_distance_px = 0.0;  ///< Mean of each sample's distance, truncated at `truncate_px`.
-  int line_samples = 0;  ///< Samples on the image's straight edges...
-  int explained = 0;     ///< ...that lie along a visible model edge.
+  int line_samples = 0;           ///< Samples on the image's straight edges...
+  int explained = 0;              ///< ...that lie along a visible model edge.
 
   double fraction() const { return samples > 0 ? static_cast<double>(matched) / samples : 0.0; }
   /// The other way round: how much of the image's structure the model explains (1 with no lines).
@@ -83,7 +84,8 @@ struct EdgeFit {
 
 /// Samples the model edges that face the camera at T_M_C (clipped to the image, hidden samples
 /// dropped by casting at the model's surface) and looks up each sample's distance to an image edge;
-/// with `explain` also how many of the image's straight-edge samples a visible model sample explains.
+/// with `explain` also how many of the image's straight-edge samples a visible model sample
+/// explains.
 EdgeFit FitEdges(const EdgeDistanceImage& edges,
                  const PolygonModel& model,
                  const ModelSurface& surface,

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <cmath>
 #include <deque>
 #include <optional>
 #include <string>
@@ -15,15 +16,8 @@
 
 namespace mbfuse {
 
-/// CheckDepth's agreement measured along each hit face's normal rather than along the ray: a
-/// recess the model flattens, seen at a grazing angle, is as far off its wall as it is deep.
-DepthAgreement AgreeWithPlanes(const ModelSurface& surface,
-                               const cv::Mat& depth_m,
-                               const PinholeCamera& camera,
-                               const Pose3& T_M_C,
-                               const DepthCheckOptions& options);
-
-/// The depth check and alignment defaults on a coarser grid (24 and 20 px).
+/// The depth check and alignment defaults on a coarser grid (24 and 20 px), the check along the
+/// faces' normals.
 DepthCheckOptions CoarseDepthCheck();
 DepthAlignmentOptions CoarseDepthAlignment();
 
@@ -59,9 +53,13 @@ struct LocalizerOptions {
   /// Coarser than the tracker's and the pipeline's: the localizer checks many poses a frame.
   DepthCheckOptions depth = CoarseDepthCheck();
   DepthAlignmentOptions alignment = CoarseDepthAlignment();
-  /// The winner's covariance: the search's resolution (metres, radians).
+  /// The search's resolution, the least a winner's covariance is (metres, radians)...
   double sigma_position_m = 0.03;
   double sigma_rotation_rad = 0.015;
+  /// ...and its sigma along directions the depth does not observe (the edges may, but that is not
+  /// counted: the tracker, started from the winner, measures them).
+  double unobserved_sigma_position_m = 1.0;
+  double unobserved_sigma_rotation_rad = 0.2;
 };
 
 /// Whether a found pose contradicts an estimate beyond what both covariances allow: the squared
@@ -97,7 +95,14 @@ struct LocalizationStep {
   LocalizationState state = LocalizationState::kSearching;
   int hypotheses = 0;
   std::optional<Pose3> winner;  ///< When found.
+  /// The winner's covariance (Pose3Manifold tangent): what the depth observes at the winner, no
+  /// better than the search's resolution, and `unobserved_sigma_*` along what it does not (a blank
+  /// corridor's axis).
+  Matrix6d winner_covariance = Matrix6d::Identity();
   double best_score = 0.0, second_score = 0.0;
+  /// The mean score of the reference pose (the estimate a relocalisation started from) over the
+  /// frames since Start(); NaN without one.
+  double reference_score = NAN;
   bool searched = false;  ///< A search for new candidates ran this frame.
   int candidates = 0;     ///< The candidates it generated.
   bool widened = false;
@@ -122,15 +127,19 @@ class Localizer {
   /// followed too: the region only breaks ties.
   void Start(const std::optional<SearchRegion>& region = std::nullopt);
   /// One frame: follows the hypotheses by `motion` (T_previous_current, from odometry; none means
-  /// the camera stood still), re-scores them, searches where due, and decides. Never throws for a
-  /// bad frame: it is a frame without a decision.
-  LocalizationStep Step(const RgbdFrame& frame, const std::optional<Pose3>& motion);
+  /// the camera stood still), re-scores them, searches where due, and decides. `reference` (the
+  /// fused estimate at this frame) is refined and scored the same way, so that a caller can tell
+  /// whether a winner explains the frames better than what it already had. Never throws for a bad
+  /// frame: it is a frame without a decision.
+  LocalizationStep Step(const RgbdFrame& frame,
+                        const std::optional<Pose3>& motion,
+                        const std::optional<Pose3>& reference = std::nullopt);
 
   const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
   const ModelLayout& layout() const { return layout_; }
   const std::optional<SearchRegion>& region() const { return region_; }
-  /// The covariance to fuse a winner with (sigma_position_m, sigma_rotation_rad).
-  Matrix6d WinnerCovariance() const;
+  /// The resolution part of a winner's covariance (sigma_position_m, sigma_rotation_rad).
+  Matrix6d ResolutionCovariance() const;
 
  private:
   /// Candidates from this frame's planes, cut down and refined into new hypotheses. Returns how
@@ -147,6 +156,8 @@ class Localizer {
                       double truncate_px) const;
   bool Duplicate(const Pose3& a, const Pose3& b) const;
   void Decide(LocalizationStep* step);
+  /// The winner's covariance: what the depth observes at it, the resolution, the weak rest.
+  Matrix6d WinnerCovariance(const RgbdFrame& frame, const Pose3& T_M_C) const;
 
   const PolygonModel& model_;
   const ModelSurface& surface_;
@@ -157,6 +168,7 @@ class Localizer {
   std::vector<Hypothesis> hypotheses_;
   std::deque<Hypothesis> pending_;  ///< Candidates of the last search not yet refined.
   int frames_since_search_ = 0;
+  Hypothesis reference_;  ///< Scores of the reference poses since Start().
 };
 
 }  // namespace mbfuse

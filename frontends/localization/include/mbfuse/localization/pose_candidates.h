@@ -49,8 +49,8 @@ struct SearchRegion {
 double CameraYaw(const Pose3& T_M_C);
 
 struct CandidateOptions {
-  double along_step_m = 0.25;        ///< Sampling along a wall where only one wall is seen.
-  double extent_tolerance_m = 0.3;   ///< The seen stretch of a wall may overhang its face this much.
+  double along_step_m = 0.25;       ///< Sampling along a wall where only one wall is seen.
+  double extent_tolerance_m = 0.3;  ///< The seen stretch of a wall may overhang its face this much.
   double parallel_tolerance_deg = 4.0;
   double second_wall_min_angle_deg = 30.0;
 };

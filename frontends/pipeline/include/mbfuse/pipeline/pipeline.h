@@ -95,9 +95,9 @@ struct PipelineFrame {
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
   LocalizationStatus localization = LocalizationStatus::kNoPose;
-  int hypotheses = 0;           ///< Followed by the search (when searching or ambiguous).
-  bool searched = false;        ///< The localizer ran this frame.
-  bool kidnapped = false;       ///< The recovery contradicted the estimate: the window restarted.
+  int hypotheses = 0;      ///< Followed by the search (when searching or ambiguous).
+  bool searched = false;   ///< The localizer ran this frame.
+  bool kidnapped = false;  ///< The recovery contradicted the estimate: the window restarted.
   double localization_ms = 0.0;
 
   /// Whether the tracker's pose was fused (or taken, in model mode) this frame.
@@ -147,7 +147,11 @@ class Pipeline {
   void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
   /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
   void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
-  void Recover(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out);
+  void Recover(const RgbdFrame& frame,
+               const Pose3& T_M_C,
+               const Matrix6d& found_covariance,
+               bool kidnap,
+               PipelineFrame* out);
 
   PipelineOptions options_;
   PinholeCamera camera_;
@@ -166,8 +170,8 @@ class Pipeline {
   std::unique_ptr<PolygonModel> model_;  // For the localizer, read when first needed.
   std::unique_ptr<Localizer> localizer_;
   bool relocalizing_ = false;
-  int64_t last_held_ns_ = -1;   // The last frame the tracker held.
-  int64_t previous_ns_ = -1;    // The last frame processed.
+  int64_t last_held_ns_ = -1;                 // The last frame the tracker held.
+  int64_t previous_ns_ = -1;                  // The last frame processed.
   std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
   int relocalisations_ = 0;
   int kidnaps_ = 0;
