@@ -67,7 +67,15 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
-  mbfuse_add_test_suite(openni2_test LABEL unit SOURCES frontends/openni2_test.cc)
+  # Not via mbfuse_add_test_suite: these run alone and with a timeout. OpenNI2 2.2's Dummy
+  # driver thread crashed (twice, in ctest -j2 next to the heavier suites) or hung (with both
+  # cores busy: reproduced with two busy loops beside it) inside libOpenNI2 while a recording is
+  # made and closed; alone it passed 40 of 40.
+  add_executable(openni2_test frontends/openni2_test.cc)
+  target_link_libraries(openni2_test PRIVATE mbfuse_testing)
+  mbfuse_set_warnings(openni2_test)
+  gtest_discover_tests(openni2_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
   target_include_directories(openni2_test SYSTEM PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
   target_link_libraries(openni2_test PRIVATE mbfuse::openni2 ${MBFUSE_OPENNI2_LIBRARIES})
 endif()
