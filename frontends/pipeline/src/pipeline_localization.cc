@@ -109,7 +109,12 @@ void Pipeline::Localize(const RgbdFrame& frame,
   if (!step.winner)
     return;
   // The winner starts the tracker and, as an absolute pose, the estimator.
-  tracker_->InitFromPose(frame, *step.winner);
+  try {
+    tracker_->InitFromPose(frame, *step.winner);
+  } catch (const std::exception& e) {
+    out->track.reason = std::string("initialisation failed: ") + e.what();
+    return;  // Still searching: the winner comes again on the next frames.
+  }
   const Stopwatch time;
   fuser_->AddAbsolute(FoundPose(frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
   out->fuser_ms += time.ElapsedMs();
@@ -168,9 +173,16 @@ void Pipeline::Recover(const RgbdFrame& frame,
                        bool kidnap,
                        PipelineFrame* out) {
   relocalizing_ = false;
+  last_held_ns_ = frame.t_ns;
+  try {
+    tracker_->InitFromPose(frame, T_M_C);
+  } catch (const std::exception& e) {
+    out->track.reason = std::string("re-initialisation failed: ") + e.what();
+    out->localization = LocalizationStatus::kTracking;
+    return;  // The estimate stands; a search starts again after after_lost_s.
+  }
   ++relocalisations_;
   const Stopwatch time;
-  tracker_->InitFromPose(frame, T_M_C);
   if (!kidnap) {
     // Consistent with the estimate: one more absolute pose.
     fuser_->AddAbsolute(FoundPose(frame.t_ns, T_M_C, found_covariance, 1.0));
@@ -185,7 +197,6 @@ void Pipeline::Recover(const RgbdFrame& frame,
     fuser_->SetPose(frame.t_ns, T_M_C, found_covariance);
   }
   out->fuser_ms += time.ElapsedMs();
-  last_held_ns_ = frame.t_ns;
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (latest && latest->t_ns == frame.t_ns)
     out->estimate = latest;
