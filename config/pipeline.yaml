@@ -8,6 +8,9 @@ motion_prior_sigma_m_per_s: 0.3    # where odometry fails: constant velocity, si
 motion_prior_sigma_rad_per_s: 1.0
 motion_prior_baseline_s: 0.5       # the velocity is the estimate's over this long before the gap
 absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
+threads:                      # the results are the same bit for bit with any of these
+  concurrent: 1               # the next frame's odometry on a second thread while this one's tracker and fuser run
+  read_ahead_frames: 2        # frames read and decoded ahead on a reader thread (0: none)
 depth_alignment:              # depth aligned to the model's planes, fused along the directions they observe
   enabled: 1
   with_tracker: 0             # also on frames the tracker's pose was accepted

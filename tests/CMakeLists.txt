@@ -53,6 +53,7 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(frontends_test LABEL unit SOURCES
     frontends/geometry_test.cc
     frontends/io_test.cc
+    frontends/read_ahead_test.cc
     frontends/renderer_test.cc
     frontends/scenario_test.cc
     frontends/sequence_test.cc
@@ -116,7 +117,8 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
-  mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc)
+  mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc
+    frontends/pipeline_threads_test.cc)
   target_link_libraries(pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim)
   mbfuse_add_test_suite(localization_pipeline_test LABEL slow SOURCES
     frontends/localization_pipeline_test.cc)

@@ -1,8 +1,10 @@
 # Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found).
 mbfuse_add_library(io src/frame_source.cc src/tum_sequence.cc src/visp_castle_sequence.cc
+  src/read_ahead_source.cc
   src/depth_registration.cc)
+find_package(Threads REQUIRED)  # ReadAheadSource's reader thread.
 target_link_libraries(mbfuse_io PUBLIC mbfuse::geometry mbfuse::common opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc)
+  PRIVATE opencv_imgcodecs opencv_imgproc Threads::Threads)
 
 # OpenNI2 (live sensors and .oni playback) when the library is installed.
 find_package(PkgConfig QUIET)

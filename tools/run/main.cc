@@ -92,6 +92,11 @@ int main(int argc, char** argv) try {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--map-voxel", map_options.voxel_m, "Map voxel size, m")
       ->check(CLI::PositiveNumber);
+  bool single_thread = false;
+  app.add_flag("--single-thread",
+               single_thread,
+               "One thread: no reader thread, the tracker after the odometry on the same thread "
+               "(the same results, slower)");
   app.add_flag("--quiet", quiet, "No progress bar");
   CLI11_PARSE(app, argc, argv);
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
@@ -104,6 +109,10 @@ int main(int argc, char** argv) try {
         &options);
     if (config.empty() || app.count("--init"))
       options.init = mbfuse::ParseInitMode(init);
+    if (single_thread) {
+      options.read_ahead_frames = 0;
+      options.pipeline.concurrent = false;
+    }
     std::filesystem::create_directories(out);
     cv::VideoWriter writer;
     // The wireframe, for the overlays (which need a .cao) and the viewer (which draws one).

@@ -104,7 +104,88 @@ void Pipeline::Initialize(const RgbdFrame& frame) {
   }
 }
 
-PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
+OdometryResult Pipeline::RunOdometry(const RgbdFrame& frame,
+                                     const RgbdFrame* next,
+                                     PipelineFrame* out) {
+  OdometryResult result;
+  if (ahead_running_) {
+    odometry_thread_->Wait();  // Rethrows what the odometry threw, where it would have thrown.
+    ahead_running_ = false;
+    if (ahead_frame_.t_ns != frame.t_ns || ahead_frame_.index != frame.index)
+      throw std::logic_error("Pipeline::Process: got the frame at " + std::to_string(frame.t_ns) +
+                             " ns, but the last call announced the one at " +
+                             std::to_string(ahead_frame_.t_ns) + " ns as next");
+    result = std::move(ahead_result_);
+    out->odometry_ms = ahead_ms_;
+    out->odometry_ahead = true;
+  } else {
+    const Stopwatch odometry_time;
+    result = odometry_->Process(frame);
+    out->odometry_ms = odometry_time.ElapsedMs();
+  }
+  // The next frame's odometry runs while this one's tracker and fuser do. Only where the next
+  // Process() is sure to reach its odometry: before the tracker is initialised, a failed
+  // initialisation returns before it (and the one-thread pipeline would never see that frame).
+  if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto)) {
+    if (!odometry_thread_)
+      odometry_thread_ = std::make_unique<WorkerThread>();
+    ahead_frame_ = *next;
+    ahead_running_ = true;
+    odometry_thread_->Start([this] {
+      const Stopwatch odometry_time;
+      ahead_result_ = odometry_->Process(ahead_frame_);
+      ahead_ms_ = odometry_time.ElapsedMs();
+    });
+  }
+  return result;
+}
+
+std::optional<Pose3> Pipeline::FuseOdometry(const RgbdFrame& frame,
+                                            const OdometryResult& odometry,
+                                            PipelineFrame* out) {
+  std::optional<Pose3> motion;
+  out->odometry_failure = odometry.failure;
+  const Stopwatch fuse_time;
+  try {
+    if (odometry.odometry) {
+      out->motion_prior = CarryOn(odometry.odometry->t_from_ns);
+      fuser_->AddOdometry(*odometry.odometry);
+      out->odometry_ok = true;
+      if (odometry.odometry->t_from_ns == previous_ns_)
+        motion = odometry.odometry->T_from_to;
+      for (const RelativePose& closure : odometry.loop_closures) {
+        out->loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    out->odometry_ok = false;
+    out->odometry_failure = std::string("fuser refused odometry: ") + e.what();
+  }
+  if (!out->odometry_ok)
+    out->motion_prior = CarryOn(frame.t_ns);  // No texture: carry the estimate on.
+  out->fuser_ms += fuse_time.ElapsedMs();
+  return motion;
+}
+
+void Pipeline::FuseTrack(PipelineFrame* out) {
+  if (!out->track.valid())
+    return;
+  const Stopwatch absolute_time;
+  try {
+    AbsolutePose pose = *out->track.pose;
+    // The inflation makes up for the tracker's frame-to-frame correlation when fusing; the
+    // tracker alone reports its own covariance.
+    if (UsesOdometry(options_.mode))
+      pose.covariance *= options_.absolute_covariance_scale;
+    out->verdict = fuser_->AddAbsolute(pose);
+  } catch (const std::invalid_argument& e) {
+    out->track.status = TrackStatus::kBadInput;
+    out->track.reason = std::string("fuser refused the pose: ") + e.what();
+  }
+  out->fuser_ms += absolute_time.ElapsedMs();
+}
+
+PipelineFrame Pipeline::Process(const RgbdFrame& frame, const RgbdFrame* next) {
   PipelineFrame out;
   out.t_ns = frame.t_ns;
   const int index = frames_++;
@@ -117,31 +198,8 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
   }
   // 1. Odometry (the fuser buffers it until the first absolute pose initialises it).
   std::optional<Pose3> motion;  // From the previous frame, for the localizer's hypotheses.
-  if (odometry_) {
-    const Stopwatch odometry_time;
-    const OdometryResult odometry = odometry_->Process(frame);
-    out.odometry_ms = odometry_time.ElapsedMs();
-    out.odometry_failure = odometry.failure;
-    const Stopwatch fuse_time;
-    try {
-      if (odometry.odometry) {
-        out.motion_prior = CarryOn(odometry.odometry->t_from_ns);
-        fuser_->AddOdometry(*odometry.odometry);
-        out.odometry_ok = true;
-        if (odometry.odometry->t_from_ns == previous_ns_)
-          motion = odometry.odometry->T_from_to;
-        for (const RelativePose& closure : odometry.loop_closures) {
-          out.loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
-        }
-      }
-    } catch (const std::invalid_argument& e) {
-      out.odometry_ok = false;
-      out.odometry_failure = std::string("fuser refused odometry: ") + e.what();
-    }
-    if (!out.odometry_ok)
-      out.motion_prior = CarryOn(frame.t_ns);  // No texture: carry the estimate on.
-    out.fuser_ms += fuse_time.ElapsedMs();
-  }
+  if (odometry_)
+    motion = FuseOdometry(frame, RunOdometry(frame, next, &out), &out);
   previous_ns_ = frame.t_ns;
   if (!tracker_->initialized() && init_mode_ == InitMode::kAuto) {
     Localize(frame, motion, &out);
@@ -158,21 +216,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame) {
     out.track = tracker_->Track(frame, hint);
     out.tracked = true;
     out.tracker_ms = out.track.time_ms;
-    if (out.track.valid()) {
-      const Stopwatch absolute_time;
-      try {
-        AbsolutePose pose = *out.track.pose;
-        // The inflation makes up for the tracker's frame-to-frame correlation when fusing; the
-        // tracker alone reports its own covariance.
-        if (UsesOdometry(options_.mode))
-          pose.covariance *= options_.absolute_covariance_scale;
-        out.verdict = fuser_->AddAbsolute(pose);
-      } catch (const std::invalid_argument& e) {
-        out.track.status = TrackStatus::kBadInput;
-        out.track.reason = std::string("fuser refused the pose: ") + e.what();
-      }
-      out.fuser_ms += absolute_time.ElapsedMs();
-    }
+    FuseTrack(&out);
   }
   // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
   if (!out.TrackerHeld() || options_.depth_alignment_with_tracker)

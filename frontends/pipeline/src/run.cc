@@ -13,6 +13,7 @@
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/io/read_ahead_source.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "mbfuse/pipeline/sequence_source.h"
@@ -98,6 +99,13 @@ RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress) {
   OpenedSequence opened = OpenSequence(folder);
+  ReadAheadSource* reader = nullptr;
+  if (options.read_ahead_frames > 0) {
+    auto read_ahead =
+        std::make_unique<ReadAheadSource>(std::move(opened.source), options.read_ahead_frames);
+    reader = read_ahead.get();
+    opened.source = std::move(read_ahead);
+  }
   FrameSource& sequence = *opened.source;
   const std::vector<StampedPose> truth = sequence.groundtruth();
   const std::string model = SequenceModelPath(folder, options);
@@ -153,7 +161,8 @@ RunOutput RunSequence(const std::string& folder,
   const int total = options.max_frames > 0
                         ? (length < 0 ? options.max_frames : std::min(options.max_frames, length))
                         : length;
-  std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms;
+  std::vector<double> odometry_ms, tracker_ms, fuser_ms, frame_ms, read_ms, process_ms;
+  int odometry_ahead = 0;
   int frames = 0, skipped = 0, with_pose = 0, lost_events = 0, reacquired_events = 0, closures = 0;
   int tracked = 0, valid = 0;
   std::map<std::string, int> track_statuses, skip_reasons;
@@ -170,9 +179,23 @@ RunOutput RunSequence(const std::string& folder,
   // One row per processed frame: what the tracker said, the depth check's agreement, the depth
   // alignment's rank and the fuser's verdict, and which measurement held the estimate.
   nlohmann::json per_frame = nlohmann::json::array();
+  // The next result, read before this frame is processed so that its odometry can start early.
+  // A recording is always read ahead; a live device only when its next frame has already come
+  // (waiting for it would delay this frame's pose by a sensor period).
+  std::optional<FrameResult> ahead;
+  double ahead_read_ms = 0.0;
+  const bool live = length < 0;
   for (int i = 0; total < 0 || i < total; ++i) {
     const Stopwatch timer;
-    FrameResult read = sequence.Next();
+    FrameResult read;
+    double read_time_ms = ahead_read_ms;
+    if (ahead) {
+      read = std::move(*ahead);
+      ahead.reset();
+    } else {
+      read = sequence.Next();
+      read_time_ms = timer.ElapsedMs();
+    }
     if (read.status == FrameStatus::kEnd)
       break;
     ++frames;
@@ -185,7 +208,20 @@ RunOutput RunSequence(const std::string& folder,
     }
     if (!initialised)
       initialise_at(read.frame.t_ns);
-    const PipelineFrame f = pipeline.Process(read.frame);
+    const RgbdFrame* next = nullptr;
+    if (options.pipeline.concurrent && (total < 0 || i + 1 < total) &&
+        (!live || (reader && reader->Ready()))) {
+      const Stopwatch ahead_time;
+      ahead = sequence.Next();
+      ahead_read_ms = ahead_time.ElapsedMs();
+      if (ahead->status == FrameStatus::kFrame)
+        next = &ahead->frame;
+    }
+    const Stopwatch process_time;
+    const PipelineFrame f = pipeline.Process(read.frame, next);
+    process_ms.push_back(process_time.ElapsedMs());
+    read_ms.push_back(read_time_ms);
+    odometry_ahead += f.odometry_ahead;
     if (options.on_frame)
       options.on_frame(read.frame, f);
     frame_ms.push_back(timer.ElapsedMs());
@@ -333,7 +369,13 @@ RunOutput RunSequence(const std::string& folder,
        {{"odometry", Timing(odometry_ms)},
         {"tracker", Timing(tracker_ms)},
         {"fuser", Timing(fuser_ms)},
+        {"read", Timing(read_ms)},
+        {"process", Timing(process_ms)},
         {"frame", Timing(frame_ms)}}},
+      {"threads",
+       {{"read_ahead_frames", options.read_ahead_frames},
+        {"concurrent", options.pipeline.concurrent},
+        {"odometry_ahead_frames", odometry_ahead}}},
       {"peak_rss_mb", PeakRssMb()},
       {"frame_ms_median_by_quarter", QuarterMedians(frame_ms)},
   };

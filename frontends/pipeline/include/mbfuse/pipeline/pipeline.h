@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mbfuse/common/worker_thread.h"
 #include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/localization/localizer.h"
@@ -75,6 +76,11 @@ struct PipelineOptions {
   /// with lag-1 correlation rho (AR(1)) the independent-equivalent variance is (1 + rho) / (1 -
   /// rho) times larger (benchmarks/README.md measures rho and the ATE against this scale). >= 1.
   double absolute_covariance_scale = 2.5;
+  /// When Process() is given the next frame too, run that frame's odometry on a second thread
+  /// while this frame's tracker and fuser run. Odometry needs nothing but the frames, so every
+  /// component gets the same calls in the same order as without it: the results are the same bit
+  /// for bit. Off: one thread.
+  bool concurrent = true;
   /// The search --init auto and relocalisation run.
   LocalizerOptions localization;
   RelocalizationOptions relocalization;
@@ -94,6 +100,8 @@ struct PipelineFrame {
   std::optional<DepthAlignment> alignment;   ///< When the depth was aligned to the model.
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
+  /// The odometry had run ahead on the second thread (odometry_ms is its time there).
+  bool odometry_ahead = false;
   LocalizationStatus localization = LocalizationStatus::kNoPose;
   int hypotheses = 0;      ///< Followed by the search (when searching or ambiguous).
   bool searched = false;   ///< The localizer ran this frame.
@@ -124,7 +132,11 @@ class Pipeline {
                          const std::optional<Pose3>& pose = std::nullopt);
 
   /// Processes one frame. Bad input in a frame gives a frame without a pose, never an exception.
-  PipelineFrame Process(const RgbdFrame& frame);
+  /// `next`, when the caller already holds the frame after this one (a recording read ahead, a
+  /// queue behind a live sensor), starts its odometry on a second thread now (with `concurrent`);
+  /// the next call must then be Process(*next), or it throws std::logic_error. The frame's images
+  /// are shared, not copied, and must not be written to meanwhile.
+  PipelineFrame Process(const RgbdFrame& frame, const RgbdFrame* next = nullptr);
 
   /// The best estimate of every frame that has one (smoothed where the mode smooths).
   std::vector<PoseEstimate> Trajectory() const;
@@ -140,6 +152,15 @@ class Pipeline {
   /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
   bool CarryOn(int64_t t_ns);
   void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
+  /// This frame's odometry: run ahead (waited for here) or now; then starts next's, if given.
+  OdometryResult RunOdometry(const RgbdFrame& frame, const RgbdFrame* next, PipelineFrame* out);
+  /// Adds the odometry (or the motion prior) to the fuser; returns the motion from the previous
+  /// frame when odometry measured it.
+  std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
+                                    const OdometryResult& odometry,
+                                    PipelineFrame* out);
+  /// Fuses the tracker's pose in out->track, if valid.
+  void FuseTrack(PipelineFrame* out);
   // pipeline_localization.cc: the search before the first pose and after a loss.
   Localizer& EnsureLocalizer();
   bool Relocalizes() const;
@@ -175,6 +196,13 @@ class Pipeline {
   std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
   int relocalisations_ = 0;
   int kidnaps_ = 0;
+  // The next frame's odometry, run ahead on the worker. Last, so that the worker stops (and its
+  // task ends) before what the task uses goes.
+  RgbdFrame ahead_frame_;
+  OdometryResult ahead_result_;
+  double ahead_ms_ = 0.0;
+  bool ahead_running_ = false;
+  std::unique_ptr<WorkerThread> odometry_thread_;
 };
 
 }  // namespace mbfuse

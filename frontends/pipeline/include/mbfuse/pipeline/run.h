@@ -17,6 +17,9 @@ struct RunOptions {
   InitMode init = InitMode::kPoints;
   std::string model_path;  ///< Default: <sequence>/model/building.cao.
   int max_frames = 0;      ///< 0: all.
+  /// Frames read and decoded ahead on a reader thread (io/read_ahead_source.h); 0 reads each one
+  /// when it is processed. The results are the same either way.
+  int read_ahead_frames = 2;
   /// Called after every processed frame (overlays, live displays).
   std::function<void(const RgbdFrame&, const PipelineFrame&)> on_frame;
   /// Called at once with a problem the user should hear of during the run (the first failed
