@@ -2,6 +2,6 @@ set(MBFUSE_COMPONENT evaluation)  # The package component (cmake/mbfuseConfig.cm
 # What every component shares and the estimator does not need: stamped poses and TUM trajectory
 # files, stamp association, timing and sample statistics, a worker thread.
 mbfuse_add_library(common src/statistics.cc src/tum_trajectory.cc src/stamp_association.cc
-  src/worker_thread.cc)
+  src/worker_thread.cc src/process_memory.cc)
 find_package(Threads REQUIRED)
 target_link_libraries(mbfuse_common PUBLIC mbfuse::factors PRIVATE Threads::Threads)

@@ -182,11 +182,17 @@ void FuserNode::StartPipeline(const PinholeCamera& camera) {
 void FuserNode::ProcessFrames() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
-    queue_changed_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    queue_changed_.wait(lock, [this] { return stopping_ || announced_ || !queue_.empty(); });
     if (stopping_)
       return;
-    RgbdFrame frame = std::move(queue_.front());
-    queue_.pop_front();
+    RgbdFrame frame;
+    if (announced_) {
+      frame = std::move(*announced_);
+      announced_.reset();
+    } else {
+      frame = std::move(queue_.front());
+      queue_.pop_front();
+    }
     try {
       if (!pipeline_ || restart_requested_)
         StartPipeline(frame.camera);
@@ -199,8 +205,15 @@ void FuserNode::ProcessFrames() {
     // The pipeline runs unlocked, so that callbacks queue (and drop) frames meanwhile; only this
     // thread touches pipeline_ (services ask for a restart through restart_requested_).
     Pipeline* pipeline = pipeline_.get();
+    // A frame already waiting is taken off the queue (where it could be dropped) and announced:
+    // its odometry runs on the pipeline's second thread while this frame's tracker and fuser run.
+    if (!queue_.empty() && !restart_requested_) {
+      announced_ = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    const RgbdFrame* next = announced_ ? &*announced_ : nullptr;
     lock.unlock();
-    const PipelineFrame result = pipeline->Process(frame);
+    const PipelineFrame result = pipeline->Process(frame, next);
     lock.lock();
     ++counts_["frames_processed"];
     pipeline_diagnostics_ = pipeline->diagnostics();

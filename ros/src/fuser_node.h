@@ -92,6 +92,9 @@ class FuserNode {
   std::optional<EstimateStatus> last_status_;
 
   std::deque<RgbdFrame> queue_;  // Frames waiting for the pipeline.
+  // The frame after the one being processed, announced to Process() (its odometry runs ahead).
+  // Only the worker touches it.
+  std::optional<RgbdFrame> announced_;
   std::condition_variable queue_changed_;
   bool stopping_ = false;
   std::thread worker_;

@@ -6,10 +6,12 @@
 #include <ros/ros.h>
 
 #include "fuser_node.h"
+#include "mbfuse/common/process_memory.h"
 #include "node_parameters.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "mbfuse_node");
+  mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than converting it.
   try {
     ros::NodeHandle nh;
     ros::NodeHandle private_nh("~");

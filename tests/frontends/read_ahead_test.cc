@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/common/process_memory.h"
 #include "mbfuse/common/worker_thread.h"
 #include "mbfuse/io/read_ahead_source.h"
 
@@ -137,6 +138,16 @@ TEST(WorkerThreadTest, RunsEachTaskAwayFromTheCallerAndRethrowsItsError) {
   EXPECT_THROW(worker.Start([] {}), std::logic_error);  // One task at a time.
   release = true;
   worker.Wait();
+}
+
+// The executables' malloc settings take effect on this (glibc) machine. The first version tested
+// __GLIBC__ before any C library header had defined it, and silently changed nothing.
+TEST(ProcessMemoryTest, KeepFreedImageMemoryTakesEffectOnGlibc) {
+#if defined(__GLIBC__)
+  EXPECT_TRUE(KeepFreedImageMemory());
+#else
+  EXPECT_FALSE(KeepFreedImageMemory());
+#endif
 }
 
 }  // namespace

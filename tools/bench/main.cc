@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "mbfuse/common/process_memory.h"
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/config.h"
@@ -73,6 +74,7 @@ int main(int argc, char** argv) try {
   }
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
+  mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
     // The file first, then whatever the command line set explicitly.
     mbfuse::MergePipelineConfig(config, {false, app.count("--tracker-every") > 0, false}, &options);

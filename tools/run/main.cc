@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "mbfuse/common/process_memory.h"
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/mapping/point_map.h"
@@ -101,6 +102,7 @@ int main(int argc, char** argv) try {
   CLI11_PARSE(app, argc, argv);
   // One thread for OpenCV: measured faster here (ORB with 2 threads contends with the rest).
   cv::setNumThreads(1);
+  mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
     // The file first, then whatever the command line set explicitly.
     mbfuse::MergePipelineConfig(
