@@ -188,9 +188,15 @@ int main(int argc, char** argv) {
   app.add_option("--rate", rate_hz, "Sensor rate of the live run, Hz")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  bool default_malloc = false;
+  app.add_flag("--default-malloc",
+               default_malloc,
+               "Leave glibc's malloc thresholds as they are (to measure what KeepFreedImageMemory "
+               "gains)");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);  // As mbfuse_run: OpenCV's own pool contends with the pipeline's threads.
-  mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
+  if (!default_malloc)
+    mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   nlohmann::json results = nlohmann::json::array();
   try {
     for (const std::string& folder : sequences) {
