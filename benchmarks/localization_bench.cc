@@ -24,7 +24,8 @@ namespace {
 constexpr double kCorrectM = 0.05;  // The "correct pose": within 5 cm and 2 degrees.
 constexpr double kCorrectDeg = 2.0;
 
-struct PoseError {
+/// An online estimate against the truth at its stamp, and against its own covariance.
+struct StampError {
   double m = INFINITY, deg = INFINITY;
   double nees = INFINITY;  ///< Of the estimate's own covariance.
   bool correct() const { return m <= kCorrectM && deg <= kCorrectDeg; }
@@ -34,18 +35,17 @@ struct PoseError {
   bool confidently_wrong() const { return !correct() && nees > ChiSquaredQuantile(6, 0.999); }
 };
 
-PoseError ErrorAt(const RunOutput& run, int64_t t_ns) {
-  PoseError e;
+StampError ErrorAt(const RunOutput& run, int64_t t_ns) {
+  StampError e;
   for (const StampedPose& p : run.online) {
     if (p.t_ns != t_ns)
       continue;
-    const AssociatedPoses pair = AssociateWithTruth({p}, run.truth, 10'000'000);
-    if (pair.truth.empty())
+    const std::optional<PoseError> error = ErrorAgainstTruth(p, run.truth, 10'000'000);
+    if (!error)
       break;
-    e.m = (p.T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
-    e.deg = p.T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
-    const Vector6d d = PoseMinus(pair.truth[0].T_M_C, p.T_M_C);
-    e.nees = d.dot(p.covariance.ldlt().solve(d));
+    e.m = error->position_m;
+    e.deg = error->rotation_deg;
+    e.nees = error->tangent.dot(p.covariance.ldlt().solve(error->tangent));
   }
   return e;
 }
@@ -99,14 +99,14 @@ int main(int argc, char** argv) try {
     const nlohmann::json& loc = automatic.report["localization"];
     const nlohmann::json& search = loc["search_ms"];
     const double first_s = loc.value("time_to_first_pose_s", INFINITY);
-    PoseError first;
+    StampError first;
     first.m = loc.value("first_pose_error_m", INFINITY);
     first.deg = loc.value("first_pose_error_deg", INFINITY);
     // Every pose a search declared (the first one and each recovery) must be right.
     int declared_wrong = first_s < INFINITY && !first.correct();
     int recoveries_off = 0;
     for (const nlohmann::json& r : loc["recoveries"]) {
-      const PoseError e =
+      const StampError e =
           ErrorAt(automatic, static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9)));
       declared_wrong += e.confidently_wrong();
       recoveries_off += !e.correct();
@@ -157,7 +157,7 @@ int main(int argc, char** argv) try {
     int declared_wrong = 0, recoveries_off = 0;
     for (const nlohmann::json& r : with.report["localization"]["recoveries"]) {
       const auto t_ns = static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9));
-      const PoseError e = ErrorAt(with, t_ns);
+      const StampError e = ErrorAt(with, t_ns);
       declared_wrong += e.confidently_wrong();
       recoveries_off += !e.correct();
       if (t_ns >= cut_ns && e.correct() && recovered_after == INFINITY) {
@@ -167,15 +167,7 @@ int main(int argc, char** argv) try {
     }
     wrong += declared_wrong;
     // The estimate of every frame before the cut, at the end of the run and at the cut.
-    double bend = 0.0;
-    for (const StampedPose& a : with.trajectory) {
-      if (a.t_ns >= cut_ns)
-        continue;
-      for (const StampedPose& b : before.trajectory) {
-        if (b.t_ns == a.t_ns)
-          bend = std::max(bend, (a.T_M_C.translation() - b.T_M_C.translation()).norm());
-      }
-    }
+    const double bend = ChangeBetween(with.trajectory, before.trajectory, cut_ns).max_position_m;
     // After the recovery: the ATE of the online estimates from 0.5 s after it.
     std::vector<StampedPose> after;
     for (const StampedPose& p : with.online) {

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/evaluation/association.h"
 
+#include <algorithm>
+#include <cmath>
+#include <map>
+
 #include "mbfuse/common/stamp_association.h"
 
 namespace mbfuse {
@@ -26,6 +30,39 @@ AssociatedPoses AssociateWithTruth(const std::vector<StampedPose>& estimate,
     pairs.truth.push_back(restamped);
   }
   return pairs;
+}
+
+std::optional<PoseError> ErrorAgainstTruth(const StampedPose& estimate,
+                                           const std::vector<StampedPose>& truth,
+                                           int64_t max_difference_ns) {
+  const AssociatedPoses pair = AssociateWithTruth({estimate}, truth, max_difference_ns);
+  if (pair.truth.empty())
+    return std::nullopt;
+  const Pose3& true_pose = pair.truth[0].T_M_C;
+  PoseError error;
+  error.position_m = (estimate.T_M_C.translation() - true_pose.translation()).norm();
+  error.rotation_deg =
+      estimate.T_M_C.rotation().angularDistance(true_pose.rotation()) * 180.0 / M_PI;
+  error.tangent = PoseMinus(true_pose, estimate.T_M_C);
+  return error;
+}
+
+TrajectoryChange ChangeBetween(const std::vector<StampedPose>& a,
+                               const std::vector<StampedPose>& b,
+                               int64_t before_ns) {
+  std::map<int64_t, const StampedPose*> by_stamp;
+  for (const StampedPose& pose : b) by_stamp[pose.t_ns] = &pose;
+  TrajectoryChange change;
+  for (const StampedPose& pose : a) {
+    const auto other = by_stamp.find(pose.t_ns);
+    if (pose.t_ns >= before_ns || other == by_stamp.end())
+      continue;
+    ++change.compared;
+    change.max_position_m =
+        std::max(change.max_position_m,
+                 (pose.T_M_C.translation() - other->second->T_M_C.translation()).norm());
+  }
+  return change;
 }
 
 }  // namespace mbfuse

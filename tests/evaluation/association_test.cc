@@ -42,5 +42,34 @@ TEST(AssociateWithTruth, ATruthPoseServesOneEstimateOnly) {
   EXPECT_TRUE(AssociateWithTruth({At(99, 0)}, {}, 10).estimate.empty());
 }
 
+// One estimate against the truth at its stamp: a known offset of 3 cm and 2 degrees.
+TEST(ErrorAgainstTruth, GivesTheOffsetWorkedOutByHandAndNothingWithoutATruth) {
+  constexpr int64_t kMs = 1'000'000;
+  const std::vector<StampedPose> truth = {At(0, 0.0), At(100 * kMs, 1.0)};
+  StampedPose estimate = At(101 * kMs, 1.03);
+  const double angle = 2.0 * M_PI / 180.0;
+  estimate.T_M_C = Pose3(estimate.T_M_C.translation(),
+                         Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ())));
+  const std::optional<PoseError> error = ErrorAgainstTruth(estimate, truth, 5 * kMs);
+  ASSERT_TRUE(error);
+  EXPECT_NEAR(error->position_m, 0.03, 1e-12);
+  EXPECT_NEAR(error->rotation_deg, 2.0, 1e-9);
+  // The tangent takes the estimate to the truth: PosePlus(estimate, tangent) == truth.
+  const Pose3 back = PosePlus(estimate.T_M_C, error->tangent);
+  EXPECT_NEAR((back.translation() - truth[1].T_M_C.translation()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(back.rotation().angularDistance(truth[1].T_M_C.rotation()), 0.0, 1e-12);
+  EXPECT_FALSE(ErrorAgainstTruth(At(50 * kMs, 0.5), truth, 5 * kMs));
+}
+
+// Two runs' estimates of the same frames: only shared stamps before the limit count.
+TEST(ChangeBetween, ComparesSharedStampsBeforeTheLimitOnly) {
+  const std::vector<StampedPose> a = {At(1, 0.0), At(2, 1.0), At(3, 2.0), At(4, 9.0)};
+  const std::vector<StampedPose> b = {At(2, 1.25), At(3, 2.5), At(4, 0.0), At(5, 7.0)};
+  const TrajectoryChange change = ChangeBetween(a, b, 4);
+  EXPECT_EQ(change.compared, 2);  // Stamps 2 and 3; 1 is not in b, 4 is not before the limit.
+  EXPECT_DOUBLE_EQ(change.max_position_m, 0.5);
+  EXPECT_EQ(ChangeBetween(a, {}, 100).compared, 0);
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -24,18 +24,15 @@ std::string Generate(const GeneratorOptions& options, const std::string& name) {
   return folder;
 }
 
-double ErrorAt(const RunOutput& run, int64_t t_ns, double* deg) {
+// The online estimate's error at t_ns (infinite when there is none).
+PoseError ErrorAt(const RunOutput& run, int64_t t_ns) {
   for (const StampedPose& p : run.online) {
-    if (p.t_ns != t_ns)
-      continue;
-    const AssociatedPoses pair = AssociateWithTruth({p}, run.truth, 10'000'000);
-    if (pair.truth.empty())
-      break;
-    *deg = p.T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 / M_PI;
-    return (p.T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
+    if (p.t_ns == t_ns) {
+      if (const std::optional<PoseError> e = ErrorAgainstTruth(p, run.truth, 10'000'000))
+        return *e;
+    }
   }
-  *deg = INFINITY;
-  return INFINITY;
+  return {INFINITY, INFINITY, Vector6d::Zero()};
 }
 
 TEST(AutoInitTest, FindsTheFirstPoseWithoutClicksAndTracksAsWellAsFromThem) {
@@ -95,26 +92,17 @@ TEST(AutoInitTest, AKidnappedCameraIsFoundAgainAndTheEstimateBeforeTheCutIsNotBe
   EXPECT_GT(t_ns, cut_ns);
   EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
   EXPECT_TRUE(recovery["kidnap"].get<bool>());
-  double deg = 0.0;
-  EXPECT_LE(ErrorAt(with, t_ns, &deg), 0.05);
-  EXPECT_LE(deg, 2.0);
+  const PoseError error = ErrorAt(with, t_ns);
+  EXPECT_LE(error.position_m, 0.05);
+  EXPECT_LE(error.rotation_deg, 2.0);
   // The window restarted rather than bent: every estimate before the cut is (nearly) what the run
   // stopped at the cut has. What moves it at all is the second before the recovery, when odometry
   // and the depth still held the old place.
-  int compared = 0;
-  double bend = 0.0;
-  for (const StampedPose& a : with.trajectory) {
-    for (const StampedPose& b : before.trajectory) {
-      if (a.t_ns != b.t_ns || a.t_ns >= cut_ns)
-        continue;
-      ++compared;
-      bend = std::max(bend, (a.T_M_C.translation() - b.T_M_C.translation()).norm());
-    }
-  }
-  EXPECT_EQ(compared, static_cast<int>(before.trajectory.size()));
-  EXPECT_GT(compared, 20);
-  EXPECT_LT(bend, 0.002);
-  std::printf("largest change of an estimate before the cut: %.2e m\n", bend);
+  const TrajectoryChange bend = ChangeBetween(with.trajectory, before.trajectory, cut_ns);
+  EXPECT_EQ(bend.compared, static_cast<int>(before.trajectory.size()));
+  EXPECT_GT(bend.compared, 20);
+  EXPECT_LT(bend.max_position_m, 0.002);
+  std::printf("largest change of an estimate before the cut: %.2e m\n", bend.max_position_m);
 }
 
 }  // namespace

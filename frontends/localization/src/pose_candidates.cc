@@ -100,8 +100,8 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
       const Eigen::Vector3d across = (wall.offset + seen.distance_m) * wall.normal;
       for (double floor : layout.floor_heights) {
         const Eigen::Vector3d base = across + (floor + planes.height_m) * Eigen::Vector3d::UnitZ();
-        auto add = [&](double s, bool fixed) {
-          out.push_back({Pose3(base + s * wall.axis, R.normalized()), wall.axis, fixed});
+        auto add = [&](double s) {
+          out.push_back({Pose3(base + s * wall.axis, R.normalized()), wall.axis});
         };
         // A second wall at an angle fixes the position along the first.
         for (size_t k = 0; k < planes.walls.size(); ++k) {
@@ -121,12 +121,12 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
                 along + std::min(oa, ob) < face.along_min - o.extent_tolerance_m ||
                 along + std::max(oa, ob) > face.along_max + o.extent_tolerance_m)
               continue;
-            add(s, true);
+            add(s);
           }
         }
         const int steps = static_cast<int>(std::floor((hi - lo) / o.along_step_m));
         const double start = lo + 0.5 * ((hi - lo) - steps * o.along_step_m);
-        for (int i = 0; i <= steps; ++i) add(start + i * o.along_step_m, false);
+        for (int i = 0; i <= steps; ++i) add(start + i * o.along_step_m);
       }
     }
   }

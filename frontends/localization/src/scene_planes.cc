@@ -116,7 +116,6 @@ bool FindFloor(const std::vector<GridPoint>& points,
   out->floor = true;
   out->up_C = n;
   out->height_m = d;
-  out->floor_points = on_floor;
   return true;
 }
 

@@ -68,13 +68,10 @@ nlohmann::json Localization(const std::optional<PoseEstimate>& first_pose,
   if (!first_pose)
     return out;
   out["time_to_first_pose_s"] = (first_pose->t_ns - first_t) * 1e-9;
-  const AssociatedPoses pair = AssociateWithTruth({ToStamped(*first_pose)}, truth, kTruthMatchNs);
-  if (!pair.truth.empty()) {
-    out["first_pose_error_m"] =
-        (pair.estimate[0].T_M_C.translation() - pair.truth[0].T_M_C.translation()).norm();
-    out["first_pose_error_deg"] =
-        pair.estimate[0].T_M_C.rotation().angularDistance(pair.truth[0].T_M_C.rotation()) * 180.0 /
-        M_PI;
+  if (const std::optional<PoseError> error =
+          ErrorAgainstTruth(ToStamped(*first_pose), truth, kTruthMatchNs)) {
+    out["first_pose_error_m"] = error->position_m;
+    out["first_pose_error_deg"] = error->rotation_deg;
   }
   return out;
 }

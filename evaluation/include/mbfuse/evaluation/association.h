@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "mbfuse/common/stamped_pose.h"
@@ -22,5 +23,28 @@ struct AssociatedPoses {
 AssociatedPoses AssociateWithTruth(const std::vector<StampedPose>& estimate,
                                    const std::vector<StampedPose>& truth,
                                    int64_t max_difference_ns);
+
+/// How far one estimate is from the ground truth at its stamp.
+struct PoseError {
+  double position_m = 0.0;
+  double rotation_deg = 0.0;
+  Vector6d tangent = Vector6d::Zero();  ///< PoseMinus(truth, estimate): for a NEES.
+};
+
+/// The estimate's error against the truth AssociateWithTruth pairs with it; nullopt when no
+/// truth is within max_difference_ns.
+std::optional<PoseError> ErrorAgainstTruth(const StampedPose& estimate,
+                                           const std::vector<StampedPose>& truth,
+                                           int64_t max_difference_ns);
+
+/// How much two runs' estimates of the same frames differ: over the stamps before `before_ns`
+/// that both trajectories hold, the largest distance between their positions.
+struct TrajectoryChange {
+  double max_position_m = 0.0;
+  int compared = 0;  ///< Stamps held by both.
+};
+TrajectoryChange ChangeBetween(const std::vector<StampedPose>& a,
+                               const std::vector<StampedPose>& b,
+                               int64_t before_ns);
 
 }  // namespace mbfuse

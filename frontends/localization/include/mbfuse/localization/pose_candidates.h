@@ -61,7 +61,6 @@ struct CandidateOptions {
 struct PoseCandidate {
   Pose3 T_M_C;
   Eigen::Vector3d along_M = Eigen::Vector3d::UnitX();  ///< The direction the planes leave open.
-  bool fixed_by_two_walls = false;
 };
 
 /// Every candidate the planes allow in the model. Empty without a floor or a wall.

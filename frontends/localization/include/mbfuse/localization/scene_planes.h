@@ -42,7 +42,6 @@ struct ScenePlanes {
   bool floor = false;
   Eigen::Vector3d up_C = Eigen::Vector3d(0, -1, 0);  ///< The floor's normal, towards the camera.
   double height_m = 0.0;                             ///< The camera above the floor.
-  int floor_points = 0;
   std::vector<WallPlane> walls;  ///< Most points first.
   int points = 0;                ///< Grid points with a depth.
 };
