@@ -9,6 +9,7 @@
 #include "mbfuse/pipeline/run.h"
 #include "mbfuse/pipeline/sequence_source.h"
 #include "mbfuse/sim/sequence_generator.h"
+#include "testing/generated_sequence.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -20,13 +21,7 @@ using testing::TempDir;
 class PipelineTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    folder_ = new std::string((std::filesystem::temp_directory_path() /
-                               ("mbfuse_pipeline_test_" + std::to_string(::getpid())))
-                                  .string());
-    GeneratorOptions options;
-    options.scenario = "hallway";
-    options.frames = 45;
-    GenerateSequence(options, *folder_);
+    folder_ = new std::string(testing::GenerateSuiteSequence("hallway", 45, "pipeline_test"));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove_all(*folder_);

@@ -8,13 +8,10 @@
 
 #include "mbfuse/pipeline/run.h"
 #include "mbfuse/pipeline/sequence_source.h"
-#include "mbfuse/sim/sequence_generator.h"
-#include "testing/temp_dir.h"
+#include "testing/generated_sequence.h"
 
 namespace mbfuse {
 namespace {
-
-using testing::TempDir;
 
 void ExpectSamePoses(const std::vector<StampedPose>& a, const std::vector<StampedPose>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -46,13 +43,8 @@ nlohmann::json WithoutTimes(nlohmann::json report) {
 class PipelineThreadsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    folder_ = new std::string((std::filesystem::temp_directory_path() /
-                               ("mbfuse_pipeline_threads_test_" + std::to_string(::getpid())))
-                                  .string());
-    GeneratorOptions options;
-    options.scenario = "hallway";
-    options.frames = 40;
-    GenerateSequence(options, *folder_);
+    folder_ =
+        new std::string(testing::GenerateSuiteSequence("hallway", 40, "pipeline_threads_test"));
     // One unreadable colour image in the middle: the reader and the look-ahead skip it in order.
     std::vector<std::filesystem::path> rgb;
     for (const auto& e : std::filesystem::directory_iterator(*folder_ + "/rgb"))
