@@ -79,6 +79,14 @@ if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
     PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
   target_include_directories(openni2_test SYSTEM PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
   target_link_libraries(openni2_test PRIVATE mbfuse::openni2 ${MBFUSE_OPENNI2_LIBRARIES})
+  # The recording the unplayable-file test needs, made in a process of its own.
+  add_executable(openni2_record_dummy frontends/openni2_record_dummy.cc)
+  mbfuse_set_warnings(openni2_record_dummy)
+  target_include_directories(openni2_record_dummy SYSTEM PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(openni2_record_dummy PRIVATE ${MBFUSE_OPENNI2_LIBRARIES})
+  add_dependencies(openni2_test openni2_record_dummy)
+  target_compile_definitions(openni2_test PRIVATE
+    MBFUSE_OPENNI2_RECORD_DUMMY="$<TARGET_FILE:openni2_record_dummy>")
 endif()
 
 # ViSP checks of our files (the model tracker frontend builds on them).

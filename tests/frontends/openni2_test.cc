@@ -1,5 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // OpenNI2 without hardware: its "Dummy" driver exercises the streaming path.
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
 #include <OpenNI.h>
 #include <gtest/gtest.h>
 
@@ -38,38 +42,29 @@ TEST(OpenNI2SourceTest, NoDeviceOrNoFileIsOneClearError) {
       OpenNI2Source({"/nonexistent/recording.oni", 500}), std::runtime_error, "recording.oni");
 }
 
+// Records three frames of OpenNI2's Dummy device to `path` with openni2_record_dummy, in its own
+// process. OpenNI2 2.2's Dummy driver thread now and then crashes or hangs while a recording is
+// made and closed (in ctest -j2 beside heavy suites, and once in CI with this suite alone): in
+// another process neither takes the test with it. (A fork would not do: the child would inherit
+// this process's initialised OpenNI without its driver threads, and block.) A recording that has
+// not finished in 20 s is killed and made again, at most three times.
+bool RecordDummyDevice(const std::string& path) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    std::filesystem::remove(path);
+    const std::string command =
+        "timeout -s KILL 20 '" MBFUSE_OPENNI2_RECORD_DUMMY "' '" + path + "'";
+    if (std::system(command.c_str()) == 0 && std::filesystem::exists(path))
+      return true;
+  }
+  return false;
+}
+
 TEST(OpenNI2SourceTest, UnplayableRecordingIsRefusedInsteadOfBlocking) {
   // OpenNI2 records its Dummy device without the cropping property, and its player then delivers
   // no frame and blocks in readFrame (measured). Opening such a file must fail at once.
   testing::TempDir dir;
   const std::string path = dir / "dummy.oni";
-  ASSERT_EQ(openni::OpenNI::initialize(), openni::STATUS_OK);
-  {
-    openni::Device device;
-    ASSERT_EQ(device.open("Dummy"), openni::STATUS_OK);
-    openni::VideoStream depth, color;
-    ASSERT_EQ(depth.create(device, openni::SENSOR_DEPTH), openni::STATUS_OK);
-    ASSERT_EQ(color.create(device, openni::SENSOR_COLOR), openni::STATUS_OK);
-    depth.start();
-    color.start();
-    openni::Recorder recorder;
-    ASSERT_EQ(recorder.create(path.c_str()), openni::STATUS_OK);
-    recorder.attach(depth, false);
-    recorder.attach(color, false);
-    recorder.start();
-    openni::VideoFrameRef frame;
-    for (int i = 0; i < 3; ++i) {
-      depth.readFrame(&frame);
-      color.readFrame(&frame);
-    }
-    recorder.stop();
-    recorder.destroy();
-    depth.stop();
-    color.stop();
-    depth.destroy();
-    color.destroy();
-    device.close();
-  }
+  ASSERT_TRUE(RecordDummyDevice(path)) << "OpenNI2 could not record its Dummy device";
   MBFUSE_EXPECT_THROW_WITH(OpenNI2Source({path, 500}), std::runtime_error, "dummy.oni", "cropping");
 }
 

@@ -11,8 +11,12 @@ TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
   RunOptions options;
   options.pipeline.mode = FusionMode::kReset;  // Changed, so the file must set it back.
   options.pipeline.smoother.window_size = 3;
+  options.pipeline.concurrent = false;
+  options.read_ahead_frames = 7;
   ReadPipelineConfig(MBFUSE_SOURCE_DIR "/config/pipeline.yaml", &options);
   const PipelineOptions defaults;
+  EXPECT_EQ(options.pipeline.concurrent, defaults.concurrent);
+  EXPECT_EQ(options.read_ahead_frames, RunOptions().read_ahead_frames);
   EXPECT_EQ(options.pipeline.mode, defaults.mode);
   EXPECT_EQ(options.pipeline.smoother.window_size, defaults.smoother.window_size);
   EXPECT_EQ(options.pipeline.tracker_every_n_frames, defaults.tracker_every_n_frames);
@@ -54,10 +58,14 @@ TEST(PipelineConfigTest, TheDocumentedFileHoldsTheDefaults) {
 TEST(PipelineConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
   testing::TempDir dir;
   RunOptions options;
-  testing::WriteText(dir / "a.yaml", "mode: \"ekf\"\nsmoother:\n  window_size: 30\n");
+  testing::WriteText(dir / "a.yaml",
+                     "mode: \"ekf\"\nsmoother:\n  window_size: 30\n"
+                     "threads:\n  concurrent: 0\n  read_ahead_frames: 0\n");
   ReadPipelineConfig(dir / "a.yaml", &options);
   EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
   EXPECT_EQ(options.pipeline.smoother.window_size, 30);
+  EXPECT_FALSE(options.pipeline.concurrent);
+  EXPECT_EQ(options.read_ahead_frames, 0);
   testing::WriteText(dir / "b.yaml", "tracker:\n  max_jump: 0.1\n");
   MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "b.yaml", &options),
                            std::runtime_error,

@@ -93,6 +93,12 @@ TEST_F(PipelineThreadsTest, ThreadsChangeNoResultWhileSearchingForThePose) {
   EXPECT_EQ(two.report["frames"].get<int>(), 30);
 }
 
+TEST_F(PipelineThreadsTest, ANegativeReadAheadIsRefusedBeforeTheRun) {
+  RunOptions options;
+  options.read_ahead_frames = -1;
+  EXPECT_THROW(RunSequence(*folder_, options), std::invalid_argument);
+}
+
 TEST_F(PipelineThreadsTest, AFrameOtherThanTheAnnouncedOneIsRefused) {
   OpenedSequence opened = OpenSequence(*folder_);
   const std::vector<StampedPose> truth = opened.source->groundtruth();

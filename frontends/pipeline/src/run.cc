@@ -95,6 +95,9 @@ std::string SequenceModelPath(const std::string& folder, const RunOptions& optio
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress) {
+  if (options.read_ahead_frames < 0)
+    throw std::invalid_argument("read_ahead_frames must be >= 0 (0: no reader thread), not " +
+                                std::to_string(options.read_ahead_frames));
   OpenedSequence opened = OpenSequence(folder);
   ReadAheadSource* reader = nullptr;
   if (options.read_ahead_frames > 0) {
