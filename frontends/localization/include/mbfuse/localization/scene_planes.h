@@ -42,8 +42,8 @@ struct ScenePlanes {
   bool floor = false;
   Eigen::Vector3d up_C = Eigen::Vector3d(0, -1, 0);  ///< The floor's normal, towards the camera.
   double height_m = 0.0;                             ///< The camera above the floor.
-  std::vector<WallPlane> walls;  ///< Most points first.
-  int points = 0;                ///< Grid points with a depth.
+  std::vector<WallPlane> walls;                      ///< Most points first.
+  int points = 0;                                    ///< Grid points with a depth.
 };
 
 /// Finds the floor (the largest plane below the camera whose normal is near the camera's up) and up
