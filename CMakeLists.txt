@@ -37,6 +37,8 @@ endif()
 option(MBFUSE_BUILD_FRONTENDS "Build the frontends (sequences, renderer, trackers)" ON)
 if(MBFUSE_BUILD_FRONTENDS)
   find_package(nlohmann_json 3 REQUIRED)
+  # camera.yaml and the pipeline config: a parser that cannot loop (README, "Dependencies").
+  find_package(yaml-cpp 0.7 REQUIRED)
   add_subdirectory(frontends)
 endif()
 

@@ -3,7 +3,8 @@
 set -euo pipefail
 # Estimator: Ceres, Eigen, SuiteSparse. Frontends: OpenCV (images, features, contrib's rgbd
 # odometry), ViSP and its dataset, OpenNI2, Embree (ray casts and closest points). Tools and tests:
-# CLI11, nlohmann-json, GoogleTest, Google Benchmark; Chromium for the results viewer's browser
+# CLI11, nlohmann-json, yaml-cpp (camera.yaml and the config: OpenCV 4.6's YAML parser loops
+# on some inputs), GoogleTest, Google Benchmark; Chromium for the results viewer's browser
 # test (driven by puppeteer-core from npm, below); Coin (the tracker checks .wrl models with it);
 # clang 14 with its runtime (libFuzzer, sanitizers) and clang-tidy for the fuzz and tidy presets.
 # ROS 1 (Debian's packages) for mbfuse_node and mbfuse_to_bag: roscpp, rosbag, tf2, the message
@@ -11,7 +12,7 @@ set -euo pipefail
 packages=(cmake ninja-build g++ ccache pkg-config libceres-dev libeigen3-dev libsuitesparse-dev
           libopencv-dev libopencv-contrib-dev libvisp-dev visp-images-data libopenni2-dev
           libembree-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev chromium libcoin-dev clang libclang-rt-14-dev clang-tidy
+          nlohmann-json3-dev libyaml-cpp-dev chromium libcoin-dev clang libclang-rt-14-dev clang-tidy
           ros-core-dev librosbag-dev libtf2-ros-dev libmessage-filters-dev libnav-msgs-dev
           libgeometry-msgs-dev libsensor-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev
           libtf2-msgs-dev python3-gencpp python3-rosmaster python3-rosbag)

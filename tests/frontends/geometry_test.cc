@@ -53,10 +53,9 @@ TEST(PinholeCameraTest, ReadsHandWrittenYamlAndNamesMissingKeys) {
   MBFUSE_EXPECT_THROW_WITH(ReadCameraYaml(dir / "absent.yaml"), std::runtime_error, "absent.yaml");
 }
 
-// The reader hands OpenCV only simple YAML (OpenCV 4.6 hangs on some malformed documents): what
-// calibration tools write is read, with tags, comments and lists; other lines (flow maps,
-// misaligned list items, non-ASCII text) are refused by number.
-TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesOtherSyntaxByLine) {
+// What calibration tools write is read (OpenCV's directive, tags, comments, lists, flow maps,
+// UTF-8 text); what is not YAML is refused with the file and its line.
+TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesBrokenYamlByLine) {
   TempDir dir;
   const std::string keys =
       "image_width: 640 # px\nimage_height: 480\nfx: 525.\nfy: 525.\ncx: 319.5\ncy: 239.5\n"
@@ -67,15 +66,27 @@ TEST(PinholeCameraTest, ReadsCalibrationStyleYamlAndRefusesOtherSyntaxByLine) {
           "camera_matrix: !!opencv-matrix\n  rows: 3\n  dt: d\n  data: [ 525., 0, 3.195e+2 ]\n"
           "names:\n  - 'colour'\n  - \"depth\" # comment\n");
   EXPECT_EQ(ReadCameraYaml(dir / "calibration.yaml").width, 640);
-  WriteText(dir / "flow_map.yaml", keys + "extra: {a: 1}\n");
-  MBFUSE_EXPECT_THROW_WITH(
-      ReadCameraYaml(dir / "flow_map.yaml"), std::runtime_error, "flow_map.yaml:8", "key: value");
+  WriteText(dir / "flow_map.yaml", keys + "extra: {a: 1}\nname: caf\xc3\xa9\n");
+  EXPECT_EQ(ReadCameraYaml(dir / "flow_map.yaml").depth_scale, 5000.0);
   WriteText(dir / "block_list.yaml", keys + "names:\n  - colour\n - depth\n");  // Misaligned.
   MBFUSE_EXPECT_THROW_WITH(
-      ReadCameraYaml(dir / "block_list.yaml"), std::runtime_error, "block_list.yaml:10");
-  WriteText(dir / "binary.yaml", keys + "name: caf\xc3\xa9\n");
+      ReadCameraYaml(dir / "block_list.yaml"), std::runtime_error, "block_list.yaml:10", "YAML");
+  WriteText(dir / "unclosed.yaml", keys + "distortion: [0, 0\n");
   MBFUSE_EXPECT_THROW_WITH(
-      ReadCameraYaml(dir / "binary.yaml"), std::runtime_error, "binary.yaml:8");
+      ReadCameraYaml(dir / "unclosed.yaml"), std::runtime_error, "unclosed.yaml:", "YAML");
+  WriteText(dir / "word.yaml", "image_width: 640\nimage_height: 480\nfx: wide\n");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "word.yaml"), std::runtime_error, "word.yaml", "'fx'");
+}
+
+// OpenCV 4.6's parser looped forever on these 75 bytes (found by fuzzing; the filter that stood in
+// front of it let them through): yaml-cpp reads them at once, and the reader names what is missing.
+TEST(PinholeCameraTest, YamlThatLoopedOpenCvIsRefusedAtOnce) {
+  TempDir dir;
+  WriteText(dir / "camera.yaml",
+            "      A:\n             -      9   \n   A:\n                  -      9 #\n#Z\n#\n ");
+  MBFUSE_EXPECT_THROW_WITH(
+      ReadCameraYaml(dir / "camera.yaml"), std::runtime_error, "camera.yaml", "image_width");
 }
 
 TEST(PinholeCameraTest, ProjectInvertsRay) {

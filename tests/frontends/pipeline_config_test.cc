@@ -115,14 +115,22 @@ TEST(PipelineConfigTest, AnEmptyFileChangesNothing) {
 // Found by fuzzing: OpenCV's parser never returned on "---t:0\nx: -\n." (no final newline). A
 // reader takes the simple YAML these files are written in; the rest is refused by line, and a
 // missing final newline is added.
+// Inputs on which OpenCV 4.6's YAML parser looped forever (found by fuzzing): refused at once, with
+// the file and the line where the YAML breaks or the key that is wrong.
 TEST(PipelineConfigTest, InputThatHangsOpenCvIsRefusedOrRepaired) {
   testing::TempDir dir;
   RunOptions options;
   testing::WriteText(dir / "hang.yaml", "---t:0\nx: -\n.");
   MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "hang.yaml", &options),
                            std::runtime_error,
-                           "hang.yaml:1",
-                           "key: value");
+                           "hang.yaml:2",
+                           "not valid YAML");
+  testing::WriteText(dir / "loop.yaml",
+                     "      A:\n             -      9   \n   A:\n                  -      9 #\n#Z\n#\n ");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "loop.yaml", &options),
+                           std::runtime_error,
+                           "loop.yaml",
+                           "unknown key 'A'");
   testing::WriteText(dir / "marker.yaml", "---\nmode: \"ekf\"");  // No final newline.
   ReadPipelineConfig(dir / "marker.yaml", &options);
   EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);

@@ -2,6 +2,7 @@
 #include "mbfuse/geometry/pinhole_camera.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -44,19 +45,18 @@ void ValidateCamera(const PinholeCamera& camera, const std::string& where) {
 
 namespace {
 
-double ReadNumber(const cv::FileStorage& fs, const std::string& path, const char* key) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || (!node.isReal() && !node.isInt())) {
+double ReadNumber(const YAML::Node& root, const std::string& path, const char* key) {
+  const std::optional<double> value = root[key] ? YamlNumber(root[key]) : std::nullopt;
+  if (!value)
     throw std::runtime_error(path + ": missing or non-numeric key '" + key + "'");
-  }
-  return static_cast<double>(node);
+  return *value;
 }
 
 /// A whole number of pixels; refused before the conversion to int, which is undefined out of
 /// range (found by fuzzing: 4e+80).
-int ReadImageSize(const cv::FileStorage& fs, const std::string& path, const char* key) {
+int ReadImageSize(const YAML::Node& root, const std::string& path, const char* key) {
   constexpr double kMaxPixels = 100000.0;
-  const double value = ReadNumber(fs, path, key);
+  const double value = ReadNumber(root, path, key);
   if (!(value >= 1.0 && value <= kMaxPixels) || value != std::floor(value)) {
     throw std::runtime_error(path + ": '" + key + "' must be a whole number of pixels in [1, " +
                              std::to_string(static_cast<int>(kMaxPixels)) + "]");
@@ -67,22 +67,23 @@ int ReadImageSize(const cv::FileStorage& fs, const std::string& path, const char
 }  // namespace
 
 PinholeCamera ReadCameraYaml(const std::string& path) {
-  const cv::FileStorage fs = OpenYamlFile(path, "camera file");
+  const YAML::Node root = ReadYamlFile(path, "camera file");
   PinholeCamera camera;
-  camera.width = ReadImageSize(fs, path, "image_width");
-  camera.height = ReadImageSize(fs, path, "image_height");
-  camera.fx = ReadNumber(fs, path, "fx");
-  camera.fy = ReadNumber(fs, path, "fy");
-  camera.cx = ReadNumber(fs, path, "cx");
-  camera.cy = ReadNumber(fs, path, "cy");
-  camera.depth_scale = ReadNumber(fs, path, "depth_scale");
-  const cv::FileNode distortion = fs["distortion"];
-  if (!distortion.empty()) {
-    if (!distortion.isSeq() || distortion.size() > 5) {
+  camera.width = ReadImageSize(root, path, "image_width");
+  camera.height = ReadImageSize(root, path, "image_height");
+  camera.fx = ReadNumber(root, path, "fx");
+  camera.fy = ReadNumber(root, path, "fy");
+  camera.cx = ReadNumber(root, path, "cx");
+  camera.cy = ReadNumber(root, path, "cy");
+  camera.depth_scale = ReadNumber(root, path, "depth_scale");
+  if (const YAML::Node distortion = root["distortion"]) {
+    if (!distortion.IsSequence() || distortion.size() > camera.distortion.size())
       throw std::runtime_error(path + ": 'distortion' must be a list of at most 5 numbers");
-    }
     for (size_t i = 0; i < distortion.size(); ++i) {
-      camera.distortion[i] = static_cast<double>(distortion[static_cast<int>(i)]);
+      const std::optional<double> k = YamlNumber(distortion[i]);
+      if (!k)
+        throw std::runtime_error(path + ": 'distortion' must be a list of at most 5 numbers");
+      camera.distortion[i] = *k;
     }
   }
   ValidateCamera(camera, path);

@@ -6,48 +6,49 @@
 #include <optional>
 #include <stdexcept>
 
-#include <opencv2/core.hpp>
-
 #include "mbfuse/geometry/yaml_file.h"
 
 namespace mbfuse {
 namespace {
 
-using Setter = std::function<void(const cv::FileNode&)>;
+using Setter = std::function<void(const YAML::Node&)>;
 
 Setter Number(double* target) {
-  return [target](const cv::FileNode& n) {
-    if (!n.isReal() && !n.isInt())
-      throw std::invalid_argument("expected a number");
-    *target = static_cast<double>(n);
+  return [target](const YAML::Node& n) {
+    const std::optional<double> value = YamlNumber(n);
+    if (!value)
+      throw std::invalid_argument("expected a finite number");
+    *target = *value;
   };
 }
 Setter Integer(int* target) {
-  return [target](const cv::FileNode& n) {
-    if (!n.isInt())
+  return [target](const YAML::Node& n) {
+    const std::optional<int> value = YamlInteger(n);
+    if (!value)
       throw std::invalid_argument("expected an integer");
-    *target = static_cast<int>(n);
+    *target = *value;
   };
 }
 Setter Flag(bool* target) {
-  return [target](const cv::FileNode& n) {
-    if (!n.isInt())
+  return [target](const YAML::Node& n) {
+    const std::optional<int> value = YamlInteger(n);
+    if (!value || (*value != 0 && *value != 1))
       throw std::invalid_argument("expected 0 or 1");
-    *target = static_cast<int>(n) != 0;
+    *target = *value != 0;
   };
 }
 Setter Text(std::string* target) {
-  return [target](const cv::FileNode& n) {
-    if (!n.isString())
+  return [target](const YAML::Node& n) {
+    if (!n.IsScalar())
       throw std::invalid_argument("expected a string");
-    *target = static_cast<std::string>(n);
+    *target = n.Scalar();
   };
 }
 
 Setter Mode(FusionMode* target) {
-  return [target](const cv::FileNode& n) {
+  return [target](const YAML::Node& n) {
     const std::optional<FusionMode> mode =
-        n.isString() ? ParseFusionMode(static_cast<std::string>(n)) : std::nullopt;
+        n.IsScalar() ? ParseFusionMode(n.Scalar()) : std::nullopt;
     if (!mode)
       throw std::invalid_argument("expected one of " + FusionModeNames());
     *target = *mode;
@@ -57,7 +58,7 @@ Setter Mode(FusionMode* target) {
 }  // namespace
 
 void ReadPipelineConfig(const std::string& path, RunOptions* options) {
-  const cv::FileStorage fs = OpenYamlFile(path, "pipeline config");
+  const YAML::Node root = ReadYamlFile(path, "pipeline config");
   PipelineOptions& p = options->pipeline;
   std::string init;
   const std::map<std::string, std::map<std::string, Setter>> sections = {
@@ -122,14 +123,14 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
         {"depth_check", Flag(&p.tracker.depth_check.enabled)},
         {"depth_min_agreement", Number(&p.tracker.depth_check.min_agreement)}}},
   };
-  auto apply = [&](const std::string& section, const cv::FileNode& node) {
-    if (node.isNone())
+  auto apply = [&](const std::string& section, const YAML::Node& node) {
+    if (node.IsNull())
       return;  // An empty file or section sets nothing.
-    if (!node.isMap())
+    if (!node.IsMap())
       throw std::runtime_error(path + ": '" + section + "' must hold 'key: value' lines");
-    for (const std::string& key : node.keys()) {
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
       const std::string where = section.empty() ? key : section + "." + key;
-      const cv::FileNode value = node[key];
       if (section.empty() && !key.empty() && sections.count(key))
         continue;  // A section: handled below.
       const auto& setters = sections.at(section);
@@ -137,16 +138,16 @@ void ReadPipelineConfig(const std::string& path, RunOptions* options) {
       if (it == setters.end())
         throw std::runtime_error(path + ": unknown key '" + where + "'");
       try {
-        it->second(value);
+        it->second(entry.second);
       } catch (const std::invalid_argument& e) {
         throw std::runtime_error(path + ": '" + where + "': " + e.what());
       }
     }
   };
-  apply("", fs.root());
+  apply("", root);
   for (const auto& [section, setters] : sections) {
-    if (!section.empty() && !fs[section].empty())
-      apply(section, fs[section]);
+    if (!section.empty() && root.IsMap() && root[section])
+      apply(section, root[section]);
   }
   if (!init.empty()) {
     try {
