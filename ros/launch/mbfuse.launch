@@ -43,6 +43,7 @@
     <param name="init_file" value=""/> <param name="clicks_file" value=""/>
     <rosparam param="initial_pose">[0, 0, 0, 0, 0, 0, 1]</rosparam> -->
     <param name="queue_size" value="2"/>           <!-- frames waiting; beyond, the oldest is dropped and counted -->
+    <param name="diagnostics_period" value="1.0"/> <!-- seconds between two /diagnostics messages -->
     <remap from="rgb/image_rect_color" to="$(arg camera)/rgb/image_rect_color"/>
     <remap from="depth_registered/image_raw" to="$(arg camera)/depth_registered/image_raw"/>
     <remap from="rgb/camera_info" to="$(arg camera)/rgb/camera_info"/>

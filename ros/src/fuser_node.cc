@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "fuser_node.h"
 
+#include <algorithm>
+
 #include <diagnostic_msgs/DiagnosticStatus.h>
 
 #include "image_input.h"
@@ -40,10 +42,10 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
         std::make_unique<message_filters::Subscriber<Image>>(nh_, "rgb/image_rect_color", 5);
     depth_sub_ =
         std::make_unique<message_filters::Subscriber<Image>>(nh_, "depth_registered/image_raw", 5);
-    info_sub_ =
-        std::make_unique<message_filters::Subscriber<CameraInfo>>(nh_, "rgb/camera_info", 5);
+    // The latest camera serves every frame: a latched CameraInfo published once is enough.
+    info_sub_ = nh_.subscribe("rgb/camera_info", 5, &FuserNode::OnCameraInfo, this);
     sync_ = std::make_unique<message_filters::Synchronizer<SyncPolicy>>(
-        SyncPolicy(10), *color_sub_, *depth_sub_, *info_sub_);
+        SyncPolicy(10), *color_sub_, *depth_sub_);
     sync_->registerCallback(&FuserNode::OnImages, this);
     sync_->registerDropCallback(&FuserNode::OnIncompleteFrame, this);
     worker_ = std::thread(&FuserNode::ProcessFrames, this);
@@ -52,10 +54,13 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
   set_pose_srv_ = nh_.advertiseService("set_pose", &FuserNode::OnSetPoseService, this);
   reset_srv_ = nh_.advertiseService("reset", &FuserNode::OnReset, this);
   diagnostics_timer_ =
-      nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { PublishDiagnostics(); });
-  ROS_INFO("mbfuse_node: %s input, mode %s",
+      nh_.createTimer(ros::Duration(parameters_.diagnostics_period_s),
+                      [this](const ros::TimerEvent&) { PublishDiagnostics(); });
+  // Subscribed: what is published from now on is received, or counted where it is refused.
+  ROS_INFO("mbfuse_node: %s input, mode %s: subscribed",
            InputName(parameters_.input),
            ToString(parameters_.run.pipeline.mode));
+  PublishDiagnostics();
 }
 
 FuserNode::~FuserNode() {
@@ -75,6 +80,7 @@ void FuserNode::Reject(const std::string& what, const std::string& reason) {
 
 void FuserNode::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["odometry_received"];
   const DifferentialOdometry::Result result = differential_->Add(*msg);
   if (!result.rejected.empty()) {
     Reject("odometry", result.rejected);
@@ -96,6 +102,7 @@ void FuserNode::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
 
 void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["pose_received"];
   const AbsoluteResult result = ToAbsolutePose(*msg, parameters_.frames, parameters_.T_B_C);
   if (!result.rejected.empty()) {
     Reject("pose", result.rejected);
@@ -122,9 +129,20 @@ void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
   }
 }
 
-void FuserNode::OnImages(const Image::ConstPtr& color,
-                         const Image::ConstPtr& depth,
-                         const CameraInfo::ConstPtr& info) {
+void FuserNode::OnImages(const Image::ConstPtr& color, const Image::ConstPtr& depth) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["frames_received"];
+  waiting_for_camera_.emplace_back(color, depth);
+  if (static_cast<int>(waiting_for_camera_.size()) > parameters_.queue_size) {
+    waiting_for_camera_.pop_front();
+    ++counts_["frames_without_camera_info"];
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: no usable camera_info yet; dropping frames");
+  }
+  if (camera_)
+    QueueWaitingPairs();
+}
+
+void FuserNode::OnCameraInfo(const CameraInfo::ConstPtr& info) {
   std::string why;
   const std::optional<PinholeCamera> camera = FromCameraInfo(*info, &why);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -133,34 +151,48 @@ void FuserNode::OnImages(const Image::ConstPtr& color,
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: camera_info: %s", why.c_str());
     return;
   }
-  FrameResultOrReason converted = ToRgbdFrame(*color, *depth, *camera);
-  if (!converted.frame) {
-    Reject("image", converted.rejected);
-    return;
+  camera_ = camera;
+  QueueWaitingPairs();
+}
+
+void FuserNode::QueueWaitingPairs() {
+  for (; !waiting_for_camera_.empty(); waiting_for_camera_.pop_front()) {
+    const auto& [color, depth] = waiting_for_camera_.front();
+    FrameResultOrReason converted = ToRgbdFrame(*color, *depth, *camera_);
+    if (!converted.frame) {
+      Reject("image", converted.rejected);
+      continue;
+    }
+    if (converted.frame->t_ns <= last_frame_ns_) {
+      Reject("image", reject::kStampNotIncreasing);
+      continue;
+    }
+    last_frame_ns_ = converted.frame->t_ns;
+    converted.frame->index = frames_++;
+    QueueFrame(std::move(*converted.frame));
   }
-  if (converted.frame->t_ns <= last_frame_ns_) {
-    Reject("image", reject::kStampNotIncreasing);
-    return;
-  }
-  last_frame_ns_ = converted.frame->t_ns;
-  converted.frame->index = frames_++;
-  queue_.push_back(std::move(*converted.frame));
+}
+
+void FuserNode::QueueFrame(RgbdFrame frame) {
+  ++counts_["frames_queued"];
+  queue_.push_back(std::move(frame));
   if (static_cast<int>(queue_.size()) > parameters_.queue_size) {
     queue_.pop_front();
     ++counts_["frames_dropped"];
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: the pipeline is behind; dropping frames");
   }
+  const int64_t pending = static_cast<int64_t>(queue_.size()) + (announced_ ? 1 : 0) + processing_;
+  pending_max_ = std::max(pending_max_, pending);
   queue_changed_.notify_one();
 }
 
 void FuserNode::OnIncompleteFrame(const Image::ConstPtr& /*color*/,
-                                  const Image::ConstPtr& /*depth*/,
-                                  const CameraInfo::ConstPtr& /*info*/) {
+                                  const Image::ConstPtr& /*depth*/) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++counts_["frames_incomplete"];
   ROS_WARN_THROTTLE(kLogEveryS,
-                    "mbfuse_node: a frame came without its colour, depth or "
-                    "camera_info (lost on the way, or stamped apart)");
+                    "mbfuse_node: a frame came without its colour or depth image (lost on the "
+                    "way, or stamped apart)");
 }
 
 void FuserNode::StartPipeline(const PinholeCamera& camera) {
@@ -193,12 +225,14 @@ void FuserNode::ProcessFrames() {
       frame = std::move(queue_.front());
       queue_.pop_front();
     }
+    processing_ = true;
     try {
       if (!pipeline_ || restart_requested_)
         StartPipeline(frame.camera);
     } catch (const std::exception& e) {
       // The model or init files broke after start-up checks: nothing can run; say so and wait.
       ++counts_["pipeline_start_failed"];
+      processing_ = false;
       ROS_ERROR_THROTTLE(kLogEveryS, "mbfuse_node: cannot start the pipeline: %s", e.what());
       continue;
     }
@@ -215,6 +249,7 @@ void FuserNode::ProcessFrames() {
     lock.unlock();
     const PipelineFrame result = pipeline->Process(frame, next);
     lock.lock();
+    processing_ = false;
     ++counts_["frames_processed"];
     pipeline_diagnostics_ = pipeline->diagnostics();
     if (result.track.valid())
@@ -238,6 +273,7 @@ void FuserNode::PublishEstimate(const PoseEstimate& estimate) {
     ++counts_["reacquired"];
   last_status_ = estimate.status;
   output_.Publish(estimate);
+  ++counts_["poses_published"];
 }
 
 bool FuserNode::SetPose(const PoseMsg& msg) {
@@ -294,6 +330,13 @@ void FuserNode::PublishDiagnostics() {
       skipped += count;
   }
   values["skipped"] = std::to_string(skipped);
+  if (parameters_.input == NodeParameters::Input::kImages) {
+    // Every frame received is waiting, in hand, processed, dropped or refused (each counted).
+    const int64_t pending = static_cast<int64_t>(waiting_for_camera_.size() + queue_.size()) +
+                            (announced_ ? 1 : 0) + processing_;
+    values["frames_pending"] = std::to_string(pending);
+    values["frames_pending_max"] = std::to_string(pending_max_);
+  }
   values["input"] = InputName(parameters_.input);
   values["mode"] = ToString(parameters_.run.pipeline.mode);
   values["tf_parent"] =

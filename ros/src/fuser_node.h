@@ -30,10 +30,11 @@
 namespace mbfuse::ros_bridge {
 
 /// mbfuse_node (docs/ros.md): the fuser behind ROS topics, in one of two inputs.
-///  - Images: colour + registered depth + CameraInfo, synchronised by stamp, run through the
-///    whole pipeline on a worker thread. Frames wait in a queue of `queue_size`; when the
-///    pipeline falls behind, the oldest waiting frame is dropped and counted, never queued
-///    without bound.
+///  - Images: colour + registered depth synchronised by stamp, with the latest CameraInfo (so a
+///    driver that publishes it once, latched, works too), run through the whole pipeline on a
+///    worker thread. Frames wait in a queue of `queue_size`; when the pipeline falls behind, the
+///    oldest waiting frame is dropped and counted, never queued without bound. Frames that come
+///    before any CameraInfo wait for it in the same queue.
 ///  - Measurements: nav_msgs/Odometry as relative motion and PoseWithCovarianceStamped as
 ///    absolute poses, into the fuser alone, in the callback.
 /// Bad messages are counted by reason (diagnostics) and logged at a throttled rate; none stops
@@ -50,18 +51,19 @@ class FuserNode {
   using Image = sensor_msgs::Image;
   using CameraInfo = sensor_msgs::CameraInfo;
   using PoseMsg = geometry_msgs::PoseWithCovarianceStamped;
-  using SyncPolicy = message_filters::sync_policies::ExactTime<Image, Image, CameraInfo>;
+  using SyncPolicy = message_filters::sync_policies::ExactTime<Image, Image>;
 
   void OnOdometry(const nav_msgs::Odometry::ConstPtr& msg);
   void OnPose(const PoseMsg::ConstPtr& msg);
-  void OnImages(const Image::ConstPtr& color,
-                const Image::ConstPtr& depth,
-                const CameraInfo::ConstPtr& info);
-  /// A stamp for which one or two of the three messages came (the others were lost or are
+  void OnImages(const Image::ConstPtr& color, const Image::ConstPtr& depth);
+  void OnCameraInfo(const CameraInfo::ConstPtr& info);
+  /// A stamp for which only the colour or only the depth image came (the other was lost or is
   /// stamped apart): counted, since it never becomes a frame.
-  void OnIncompleteFrame(const Image::ConstPtr& color,
-                         const Image::ConstPtr& depth,
-                         const CameraInfo::ConstPtr& info);
+  void OnIncompleteFrame(const Image::ConstPtr& color, const Image::ConstPtr& depth);
+  /// Converts the pairs waiting for a camera into frames and queues them (under the mutex).
+  void QueueWaitingPairs();
+  /// Queues a frame for the worker, dropping (and counting) the oldest one when the queue is full.
+  void QueueFrame(RgbdFrame frame);
   void ProcessFrames();
   /// Builds the pipeline for `camera`, initialised as the parameters (or a set_pose) say.
   void StartPipeline(const PinholeCamera& camera);
@@ -91,7 +93,12 @@ class FuserNode {
   std::map<std::string, int64_t> counts_;
   std::optional<EstimateStatus> last_status_;
 
+  std::optional<PinholeCamera> camera_;  // From the latest usable CameraInfo.
+  // Colour and depth pairs that came before any usable CameraInfo (at most queue_size).
+  std::deque<std::pair<Image::ConstPtr, Image::ConstPtr>> waiting_for_camera_;
   std::deque<RgbdFrame> queue_;  // Frames waiting for the pipeline.
+  bool processing_ = false;      // The worker has a frame in hand.
+  int64_t pending_max_ = 0;      // The most frames ever waiting or in hand at once.
   // The frame after the one being processed, announced to Process() (its odometry runs ahead).
   // Only the worker touches it.
   std::optional<RgbdFrame> announced_;
@@ -101,7 +108,7 @@ class FuserNode {
 
   ros::Subscriber odometry_sub_, pose_sub_, set_pose_sub_;
   std::unique_ptr<message_filters::Subscriber<Image>> color_sub_, depth_sub_;
-  std::unique_ptr<message_filters::Subscriber<CameraInfo>> info_sub_;
+  ros::Subscriber info_sub_;
   std::unique_ptr<message_filters::Synchronizer<SyncPolicy>> sync_;
   ros::ServiceServer set_pose_srv_, reset_srv_;
   ros::Timer diagnostics_timer_;

@@ -20,13 +20,13 @@
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/pipeline/sequence_source.h"
 #include "ros_conversions.h"
-#include "ros_processes.h"
+#include "mbfuse/common/child_process.h"
 
 namespace {
 
 using namespace std::chrono_literals;
-using mbfuse::ros_bridge::ChildProcess;
-using mbfuse::ros_bridge::WaitFor;
+using mbfuse::ChildProcess;
+using mbfuse::WaitFor;
 
 struct BenchOptions {
   std::string sequence, node, json, work = "/tmp/mbfuse_ros_latency_bench";
@@ -54,7 +54,7 @@ int Run(const BenchOptions& options) {
   sensor_msgs::CameraInfo info = mbfuse::ros_bridge::ToCameraInfo(opened.source->camera());
 
   std::filesystem::create_directories(options.work);
-  const std::string uri = "http://127.0.0.1:" + std::to_string(mbfuse::ros_bridge::FreePort());
+  const std::string uri = "http://127.0.0.1:" + std::to_string(mbfuse::FreePort());
   ::setenv("ROS_MASTER_URI", uri.c_str(), 1);
   ::setenv("ROS_LOG_DIR", (options.work + "/ros_log").c_str(), 1);
   ChildProcess master({"rosmaster", "--core", "-p", uri.substr(uri.rfind(':') + 1)},

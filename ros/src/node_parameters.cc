@@ -64,6 +64,9 @@ NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
   nh.param<int>("queue_size", p.queue_size, 2);
   if (p.queue_size < 1)
     throw std::runtime_error("~queue_size: must be at least 1");
+  nh.param<double>("diagnostics_period", p.diagnostics_period_s, 1.0);
+  if (!(p.diagnostics_period_s > 0.0))
+    throw std::runtime_error("~diagnostics_period: must be positive seconds");
   // robot_localization's history_length is how far back lagged data is fused.
   if (nh.hasParam("history_length")) {
     const double history = nh.param<double>("history_length", 0.0);

@@ -26,6 +26,7 @@ struct NodeParameters {
   Pose3 T_B_C;
   /// Frames waiting for the pipeline; a frame beyond this drops the oldest waiting one.
   int queue_size = 2;
+  double diagnostics_period_s = 1.0;  ///< Seconds between two /diagnostics messages.
   /// The pipeline (mode, fuser, smoother, odometry, tracker): config/pipeline.yaml's keys, then
   /// the parameters that override them.
   RunOptions run;

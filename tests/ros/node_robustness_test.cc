@@ -62,21 +62,25 @@ class MeasurementsNode : public RosNodeTest {
     for (int i = 0; i < 6; ++i) msg.pose.covariance[7 * i] = 1e-4;
     return msg;
   }
-  // Publishes and waits for one more estimate (or, with expect_estimate false, lets it settle).
+  // Publishes, waits until the node has taken the message and every pose it published has
+  // arrived here, and says whether that was one more estimate (or, with expect_estimate false,
+  // none).
   template <typename Msg>
   bool PublishAndWait(const ros::Publisher& pub, const Msg& msg, bool expect_estimate = true) {
+    const std::string key = &pub == &odometry_pub_ ? "odometry_received" : "pose_received";
+    const int64_t handled = ++published_[key];
     const size_t before = ReceivedCount();
     pub.publish(msg);
-    if (!expect_estimate) {
-      std::this_thread::sleep_for(100ms);
-      return ReceivedCount() == before;
-    }
-    return WaitFor([&] { return ReceivedCount() > before; }, 5s);
+    WaitForCounts(key + " = " + std::to_string(handled), [&](const Counts& c, size_t poses) {
+      return Count(c, key) >= handled && static_cast<int64_t>(poses) == Count(c, "poses_published");
+    });
+    return expect_estimate ? ReceivedCount() == before + 1 : ReceivedCount() == before;
   }
   Pose3 LastPose() { return FromPoseMsg(Received().back().pose.pose); }
 
   std::unique_ptr<ChildProcess> node_;
   ros::Publisher odometry_pub_, pose_pub_;
+  std::map<std::string, int64_t> published_;  // Messages sent, by the node's count of them.
 };
 
 TEST_F(MeasurementsNode, BadMessagesAreCountedByReasonAndTheNodeGoesOn) {
@@ -213,6 +217,7 @@ TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
   RgbdFrame frame;
   frame.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
   frame.depth_m = cv::Mat(480, 640, CV_32FC1, cv::Scalar(2.0F));
+  int64_t pairs = 0;
   const auto publish =
       [&](int k, const std::function<void(sensor_msgs::Image&, sensor_msgs::Image&)>& spoil) {
         frame.t_ns = kEpochNs + k * kStepNs;
@@ -220,10 +225,14 @@ TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
         sensor_msgs::CameraInfo i = ros_bridge::ToCameraInfo(camera);
         i.header.stamp = c.header.stamp;
         spoil(c, d);
+        info.publish(i);
         color.publish(c);
         depth.publish(d);
-        info.publish(i);
-        std::this_thread::sleep_for(200ms);
+        // One pair at a time: the node has it before the next comes.
+        ++pairs;
+        WaitForCounts("pair " + std::to_string(pairs), [&](const Counts& counts, size_t) {
+          return Count(counts, "frames_received") >= pairs;
+        });
       };
   publish(1, [](auto&, auto&) {});  // Good (a blank frame: no pose, but processed).
   publish(2, [](auto& c, auto&) { c.encoding = "bayer_rggb8"; });
@@ -232,12 +241,44 @@ TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
   publish(5, [](auto& c, auto&) { c.data.resize(100); });
   publish(0, [](auto&, auto&) {});  // Before the last frame.
   publish(6, [](auto&, auto&) {});  // Good again.
+  const Counts counts = WaitUntilDrained(pairs);
   EXPECT_TRUE(node->Running());
-  EXPECT_EQ(FreshCount("rejected_unsupported_encoding"), 2);
-  EXPECT_EQ(FreshCount("rejected_size_mismatch"), 1);
-  EXPECT_EQ(FreshCount("rejected_truncated_image"), 1);
-  EXPECT_EQ(FreshCount("rejected_stamp_not_increasing"), 1);
-  EXPECT_EQ(FreshCount("frames_processed"), 2);
+  EXPECT_EQ(Count(counts, "rejected_unsupported_encoding"), 2);
+  EXPECT_EQ(Count(counts, "rejected_size_mismatch"), 1);
+  EXPECT_EQ(Count(counts, "rejected_truncated_image"), 1);
+  EXPECT_EQ(Count(counts, "rejected_stamp_not_increasing"), 1);
+  EXPECT_EQ(Count(counts, "frames_processed"), 2);
+}
+
+// A driver that publishes its CameraInfo once, latched, before the node is up: the node takes it,
+// and the frames that follow (with no CameraInfo of their own) are processed.
+TEST_F(RosNodeTest, ALatchedCameraInfoPublishedOnceIsTaken) {
+  MakeSequence();
+  ASSERT_FALSE(sequence_.empty());
+  ros::NodeHandle nh;
+  ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("rgb/camera_info", 1, true);
+  info.publish(ros_bridge::ToCameraInfo(PinholeCamera()));
+  const auto node =
+      StartNode({"_model:=" + sequence_ + "/model/building.cao"}, "node_latched_info.log");
+  ros::Publisher color = nh.advertise<sensor_msgs::Image>("rgb/image_rect_color", 10);
+  ros::Publisher depth = nh.advertise<sensor_msgs::Image>("depth_registered/image_raw", 10);
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return color.getNumSubscribers() > 0 && depth.getNumSubscribers() > 0 &&
+               info.getNumSubscribers() > 0;
+      },
+      20s));
+  RgbdFrame frame;
+  frame.bgr = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  frame.depth_m = cv::Mat(480, 640, CV_32FC1, cv::Scalar(2.0F));
+  for (int k = 1; k <= 3; ++k) {
+    frame.t_ns = kEpochNs + k * kStepNs;
+    color.publish(ros_bridge::ToColorImage(frame));
+    depth.publish(ros_bridge::ToDepthImage(frame));
+  }
+  const Counts counts = WaitUntilDrained(3);
+  EXPECT_EQ(Count(counts, "frames_processed"), 3);
+  EXPECT_EQ(Count(counts, "frames_without_camera_info"), 0);
 }
 
 // The launch file, through roslaunch, finds the node in the build tree's package folder, and

@@ -41,13 +41,19 @@ TEST_F(RosNodeTest, ImagesAtHalfSpeedGiveMbfuseRunsTrajectoryAndTfAtEveryFrame) 
   ASSERT_FALSE(bag_.empty());
   tf2_ros::Buffer tf_buffer(ros::Duration(3600.0));
   tf2_ros::TransformListener tf_listener(tf_buffer);
-  const auto node = StartNode(ImageRemaps(), "node_images.log");
-  ChildProcess play({"rosbag", "play", "-q", "-r", "0.5", bag_},
+  // A queue that holds the whole bag: on a busy machine the pipeline may fall behind even at half
+  // speed, and then a drop would change the estimates; here every frame must be processed.
+  std::vector<std::string> arguments = ImageRemaps();
+  arguments.push_back("_queue_size:=400");
+  const auto node = StartNode(arguments, "node_images.log");
+  // Nothing is published before the node's subscriptions are connected.
+  ChildProcess play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", "0.5", bag_},
                     (RosEnvironment::work / "play.log").string());
-  ASSERT_EQ(play.Wait(300s), 0) << (RosEnvironment::work / "play.log");
-  WaitUntilQuiet(3s);
-  EXPECT_EQ(FreshCount("frames_dropped"), 0);
-  EXPECT_EQ(FreshCount("frames_processed"), 300);
+  ASSERT_EQ(play.Wait(600s), 0) << (RosEnvironment::work / "play.log");
+  const Counts counts = WaitUntilDrained(300);
+  EXPECT_EQ(Count(counts, "frames_received"), 300);
+  EXPECT_EQ(Count(counts, "frames_dropped"), 0);
+  EXPECT_EQ(Count(counts, "frames_processed"), 300);
 
   const RunOutput reference = RunSequence(sequence_, RunOptions());
   const std::vector<nav_msgs::Odometry> received = Received();
@@ -72,35 +78,36 @@ TEST_F(RosNodeTest, ImagesAtHalfSpeedGiveMbfuseRunsTrajectoryAndTfAtEveryFrame) 
               worst_rad);
 }
 
-// Three times the recorded rate is more than this machine runs the pipeline at: frames must be
-// dropped and counted, every frame that arrived accounted for, and the node must not have queued
-// them: once the bag has ended, at most the frame in hand and the queue's (2) come out.
+// Ten times the recorded rate is more than any machine runs the pipeline at: frames must be
+// dropped and counted, every frame that arrived accounted for (processed, dropped, refused or
+// still waiting: the sums hold at any speed), and the node must never have held more than its
+// queue, the announced next frame and the one in hand.
 TEST_F(RosNodeTest, ImagesTooFastAreDroppedAndCountedNotQueued) {
   MakeSequence();
   ASSERT_FALSE(bag_.empty());
   const auto node = StartNode(ImageRemaps(), "node_fast.log");
-  ChildProcess play({"rosbag", "play", "-q", "-r", "3", bag_},
+  ChildProcess play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", "10", bag_},
                     (RosEnvironment::work / "play_fast.log").string());
-  ASSERT_EQ(play.Wait(300s), 0) << (RosEnvironment::work / "play_fast.log");
-  const size_t at_end = ReceivedCount();
-  WaitUntilQuiet(3s);
-  const size_t after_end = ReceivedCount() - at_end;
-  const int64_t dropped = FreshCount("frames_dropped");
-  const int64_t processed = FreshCount("frames_processed");
-  const int64_t incomplete = FreshCount("frames_incomplete");
+  ASSERT_EQ(play.Wait(600s), 0) << (RosEnvironment::work / "play_fast.log");
+  const Counts counts = WaitUntilDrained(1);
+  const int64_t received = Count(counts, "frames_received");
+  const int64_t queued = Count(counts, "frames_queued");
+  const int64_t dropped = Count(counts, "frames_dropped");
+  const int64_t processed = Count(counts, "frames_processed");
   EXPECT_GT(dropped, 0);
   EXPECT_GT(processed, 0);
-  EXPECT_EQ(static_cast<int64_t>(ReceivedCount()), processed);
-  // Every whole frame is processed or dropped, once (rosbag may lose some on the way; the
-  // parts of a frame that came apart are counted as incomplete, possibly more than once).
-  EXPECT_LE(dropped + processed, 300);
-  // The frame being processed, the two waiting, and one arriving meanwhile.
-  EXPECT_LE(after_end, 4u);
-  std::printf("3x: %lld processed, %lld dropped, %lld incomplete, %zu poses after the bag ended\n",
+  // rosbag and the transport may lose some on the way; none is made up.
+  EXPECT_LE(received, 300);
+  EXPECT_EQ(queued + Count(counts, "skipped") + Count(counts, "frames_without_camera_info"),
+            received);
+  EXPECT_EQ(processed + dropped, queued);
+  EXPECT_LE(Count(counts, "frames_pending_max"), 2 + 2);  // The queue (2), next, in hand.
+  EXPECT_EQ(static_cast<int64_t>(ReceivedCount()), Count(counts, "poses_published"));
+  std::printf("10x: %lld received, %lld processed, %lld dropped, %lld incomplete\n",
+              static_cast<long long>(received),
               static_cast<long long>(processed),
               static_cast<long long>(dropped),
-              static_cast<long long>(incomplete),
-              after_end);
+              static_cast<long long>(Count(counts, "frames_incomplete")));
 }
 
 TEST_F(RosNodeTest, MeasurementsGiveTheSimBenchsSmoothingEstimates) {
@@ -128,8 +135,9 @@ TEST_F(RosNodeTest, MeasurementsGiveTheSimBenchsSmoothingEstimates) {
       [&] { return odometry_pub.getNumSubscribers() > 0 && pose_pub.getNumSubscribers() > 0; },
       20s));
   const auto wait_for = [&](size_t count) {
-    return WaitFor([&] { return ReceivedCount() >= count; }, 5s);
+    return WaitFor([&] { return ReceivedCount() >= count; }, 120s);
   };
+  int64_t poses_sent = 0;
   size_t expected = 0, absolute_index = 0;
   Pose3 T_O_B;
   bool first_odometry = true;
@@ -162,11 +170,17 @@ TEST_F(RosNodeTest, MeasurementsGiveTheSimBenchsSmoothingEstimates) {
       const auto ros = ros_bridge::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
       std::copy(ros.begin(), ros.end(), msg.pose.covariance.begin());
       pose_pub.publish(msg);
+      ++poses_sent;
       const Verdict verdict = verdicts.at(absolute_index++);
-      if (verdict == Verdict::kAccepted || verdict == Verdict::kInitialized)
+      if (verdict == Verdict::kAccepted || verdict == Verdict::kInitialized) {
         ASSERT_TRUE(wait_for(++expected)) << "no estimate after an accepted pose";
-      else
-        std::this_thread::sleep_for(20ms);  // Nothing is published for a gated pose.
+      } else {
+        // Nothing is published for a gated pose: the node must have taken it before the next
+        // odometry comes, as the reference did.
+        WaitForCounts("the gated pose taken", [&](const Counts& c, size_t) {
+          return Count(c, "pose_received") >= poses_sent;
+        });
+      }
     }
   }
   // The first estimate at each stamp is the one the sim bench records as online.

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -16,14 +17,11 @@
 #include <ros/ros.h>
 
 #include "ros_conversions.h"
-#include "ros_processes.h"
+#include "mbfuse/common/child_process.h"
 
 namespace mbfuse::testing {
 
 using namespace std::chrono_literals;
-using ros_bridge::ChildProcess;
-using ros_bridge::FreePort;
-using ros_bridge::WaitFor;
 
 namespace fs = std::filesystem;
 
@@ -93,7 +91,8 @@ class RosNodeTest : public ::testing::Test {
     ros::param::del("/mbfuse_node");
     // The earlier node's publisher, while it deregisters, must not pass for this one's.
     EXPECT_TRUE(WaitFor([&] { return odometry_sub_.getNumPublishers() == 0; }, 10s));
-    std::vector<std::string> argv = {MBFUSE_NODE};
+    // Diagnostics at 20 Hz: the tests wait on the node's own counts, not for time.
+    std::vector<std::string> argv = {MBFUSE_NODE, "_diagnostics_period:=0.05"};
     argv.insert(argv.end(), arguments.begin(), arguments.end());
     auto node = std::make_unique<ChildProcess>(argv, (RosEnvironment::work / log).string());
     // Up once its output topic is advertised.
@@ -149,17 +148,39 @@ class RosNodeTest : public ::testing::Test {
     std::lock_guard<std::mutex> lock(mutex_);
     return counts_.count(key) ? counts_[key] : "";
   }
-  // Waits until nothing new arrived for `quiet` (the node has drained its queue).
-  void WaitUntilQuiet(std::chrono::duration<double> quiet) {
-    size_t last = ReceivedCount();
-    auto since = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - since < quiet) {
-      std::this_thread::sleep_for(50ms);
-      if (ReceivedCount() != last) {
-        last = ReceivedCount();
-        since = std::chrono::steady_clock::now();
-      }
-    }
+  using Counts = std::map<std::string, std::string>;
+  // The node's counter `key` in `counts` (0 when it has not counted any).
+  static int64_t Count(const Counts& counts, const std::string& key) {
+    const auto it = counts.find(key);
+    return it == counts.end() || it->second.empty() ? 0 : std::stoll(it->second);
+  }
+  // The node's latest diagnostics once `done(counts, poses received here)` holds: a bounded wait
+  // for a condition, which fails naming what was awaited and the counts as they stood.
+  Counts WaitForCounts(const std::string& awaited,
+                       const std::function<bool(const Counts&, size_t)>& done,
+                       std::chrono::duration<double> timeout = 300s) {
+    Counts counts;
+    const bool reached = WaitFor(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          counts = counts_;
+          return done(counts, received_.size());
+        },
+        timeout);
+    std::string seen;
+    for (const auto& [key, value] : counts) seen += " " + key + "=" + value;
+    EXPECT_TRUE(reached) << "waited for " << awaited << "; the node's counts:" << seen;
+    return counts;
+  }
+  // Once the node has dealt with every frame it received (none waiting or in hand) and every pose
+  // it published has arrived here.
+  Counts WaitUntilDrained(int64_t frames_received) {
+    return WaitForCounts(std::to_string(frames_received) + " frames received and dealt with",
+                         [&](const Counts& c, size_t poses) {
+                           return Count(c, "frames_received") >= frames_received &&
+                                  Count(c, "frames_pending") == 0 &&
+                                  static_cast<int64_t>(poses) == Count(c, "poses_published");
+                         });
   }
 
   std::vector<std::string> ImageRemaps() const {

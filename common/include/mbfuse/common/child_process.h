@@ -16,9 +16,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace mbfuse::ros_bridge {
+namespace mbfuse {
 
-/// A TCP port nothing listens on now (the kernel's pick), for a test's own ROS master.
+/// A TCP port nothing listens on now (the kernel's pick), e.g. for a test's own ROS master.
 inline int FreePort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in address{};
@@ -35,8 +35,9 @@ inline int FreePort() {
   return port;
 }
 
-/// A child process (the master, the node, rosbag play) with its output in `log`; interrupted
-/// (SIGINT, as Ctrl-C), then killed if it does not end, when the object goes.
+/// A child process (a tool under test, a ROS master, rosbag play) with its output in `log`, in a
+/// process group of its own; interrupted (SIGINT, as Ctrl-C), then killed if it does not end, when
+/// the object goes. For tests and benchmarks that drive executables.
 class ChildProcess {
  public:
   ChildProcess(const std::vector<std::string>& argv, const std::string& log) {
@@ -50,6 +51,10 @@ class ChildProcess {
         ::dup2(fd, 2);
       }
       ::setpgid(0, 0);  // Its own group, so that stopping it stops what it started.
+      // A parent that blocks signals (InterruptRequest) must not pass that on to what it starts.
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
       std::vector<char*> args;
       args.reserve(argv.size() + 1);
       for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -84,6 +89,11 @@ class ChildProcess {
     }
     return exit_code_;
   }
+  /// Sends `signal` to it and what it started (nothing if it has ended).
+  void Signal(int signal) {
+    if (Running())
+      ::kill(-pid_, signal);
+  }
   void Stop() {
     if (!Running())
       return;
@@ -110,4 +120,4 @@ inline bool WaitFor(const std::function<bool()>& done, std::chrono::duration<dou
   return true;
 }
 
-}  // namespace mbfuse::ros_bridge
+}  // namespace mbfuse
