@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mbfuse/common/atomic_file.h"
+
 namespace mbfuse {
 
 std::string FormatSeconds(int64_t t_ns, int decimals) {
@@ -25,22 +27,40 @@ std::string FormatSeconds(int64_t t_ns, int decimals) {
   return out.str();
 }
 
+namespace {
+
+constexpr const char* kTumHeader = "# timestamp tx ty tz qx qy qz qw\n";
+
+std::string TumLine(const StampedPose& pose) {
+  std::ostringstream out;
+  const auto& t = pose.T_M_C.translation();
+  const auto& q = pose.T_M_C.rotation();
+  // Nanosecond stamps printed as seconds with all nine decimals, so they round-trip exactly.
+  out << std::fixed << FormatSeconds(pose.t_ns, 9) << std::setprecision(9) << ' ' << t.x() << ' '
+      << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w()
+      << '\n';
+  return out.str();
+}
+
+}  // namespace
+
 void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
-  std::ofstream out(path);
-  if (!out) {
+  std::string text = kTumHeader;
+  for (const StampedPose& pose : poses) text += TumLine(pose);
+  WriteFileAtomically(path, text);
+}
+
+TumTrajectoryWriter::TumTrajectoryWriter(const std::string& path)
+    : path_(path), out_(path, std::ios::binary | std::ios::trunc) {
+  if (!out_)
     throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-  }
-  out << "# timestamp tx ty tz qx qy qz qw\n" << std::fixed;
-  for (const StampedPose& pose : poses) {
-    const auto& t = pose.T_M_C.translation();
-    const auto& q = pose.T_M_C.rotation();
-    // Nanosecond stamps printed as seconds with all nine decimals, so they round-trip exactly.
-    out << FormatSeconds(pose.t_ns, 9) << std::setprecision(9) << ' ' << t.x() << ' ' << t.y()
-        << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
-  }
-  if (!out) {
-    throw std::runtime_error("error while writing " + path);
-  }
+  out_ << kTumHeader << std::flush;
+}
+
+void TumTrajectoryWriter::Append(const StampedPose& pose) {
+  out_ << TumLine(pose) << std::flush;
+  if (!out_)
+    throw std::runtime_error("error while writing " + path_);
 }
 
 bool ParseSecondsToNs(const std::string& text, int64_t* t_ns) {

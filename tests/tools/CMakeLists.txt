@@ -102,3 +102,18 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     set_tests_properties(browser.viewer.missing PROPERTIES LABELS browser WILL_FAIL TRUE)
   endif()
 endif()
+
+# mbfuse_run killed (SIGKILL) and interrupted (SIGINT) in the middle of a 60-frame sequence.
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  set(stop_seq ${CMAKE_CURRENT_BINARY_DIR}/stop_sequence)
+  add_test(NAME tools.stop.generate COMMAND mbfuse_gen --scenario door_sweep --frames 60 --out ${stop_seq} --quiet)
+  set_tests_properties(tools.stop.generate PROPERTIES FIXTURES_SETUP stop_sequence LABELS slow)
+  add_executable(run_stop_test run_stop_test.cc)
+  target_link_libraries(run_stop_test PRIVATE mbfuse_testing mbfuse::common nlohmann_json::nlohmann_json)
+  target_compile_definitions(run_stop_test PRIVATE MBFUSE_RUN="$<TARGET_FILE:mbfuse_run>"
+    MBFUSE_STOP_SEQUENCE="${stop_seq}")
+  add_dependencies(run_stop_test mbfuse_run)
+  mbfuse_set_warnings(run_stop_test)
+  gtest_discover_tests(run_stop_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS slow FIXTURES_REQUIRED stop_sequence)
+endif()

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -13,14 +12,16 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "mbfuse/common/atomic_file.h"
+#include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
-#include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
 #include "mbfuse/pipeline/sequence_source.h"
 #include "plots.h"
 #include "results_table.h"
+#include "run_files.h"
 #include "viewer.h"
 
 namespace {
@@ -39,6 +40,9 @@ std::vector<std::string> Split(const std::string& list) {
 
 // Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
 int main(int argc, char** argv) try {
+  // First, before any thread starts: Ctrl-C then stops at the next frame and tabulates the runs
+  // done, the one it stopped included.
+  mbfuse::InterruptRequest interrupt;
   std::vector<std::string> sequences;
   std::string modes = mbfuse::FusionModeNames(","), out, init = "points";
   mbfuse::RunOptions options;
@@ -85,15 +89,25 @@ int main(int argc, char** argv) try {
     options.on_problem = [](const std::string& problem) {
       std::fprintf(stderr, "\nmbfuse_bench: %s\n", problem.c_str());
     };
+    options.stop_requested = [&] { return interrupt.Requested(); };
     for (const std::string& sequence : sequences) {
+      if (interrupt.Requested())
+        break;
       std::vector<mbfuse::PlotSeries> best, online;
       std::vector<mbfuse::ViewerTrajectory> viewed;
       nlohmann::json sequence_results = nlohmann::json::array();
-      std::string name;
+      const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
+      const std::string name = frames.name;
       for (const mbfuse::FusionMode parsed_mode : parsed_modes) {
+        if (interrupt.Requested())
+          break;
         options.pipeline.mode = parsed_mode;
         const std::string mode = mbfuse::ToString(parsed_mode);
         std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
+        mbfuse::RunFiles files(out + "/" + name + "/" + mode);
+        options.on_frame = [&](const mbfuse::RgbdFrame&, const mbfuse::PipelineFrame& f) {
+          files.Append(f);
+        };
         const mbfuse::RunOutput run =
             mbfuse::RunSequence(sequence, options, [&](int done, int total) {
               if (done % 60 == 0 || done == total)
@@ -101,10 +115,7 @@ int main(int argc, char** argv) try {
               if (done == total)
                 std::fprintf(stderr, "\n");
             });
-        const std::string dir = out + "/" + run.report["sequence"].get<std::string>() + "/" + mode;
-        std::filesystem::create_directories(dir);
-        mbfuse::WriteTumTrajectory(dir + "/trajectory.txt", run.trajectory);
-        std::ofstream(dir + "/report.json") << run.report.dump(2) << '\n';
+        files.Finish(run);
         // The per-frame rows stay in the run's own report.json; the summary keeps the totals.
         nlohmann::json summary = run.report;
         summary.erase("per_frame");
@@ -115,12 +126,10 @@ int main(int argc, char** argv) try {
         }
         sequence_results.push_back(summary);
         viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
-        name = run.report["sequence"].get<std::string>();
         best.push_back({mode, run.trajectory});
         online.push_back({mode, run.online});
       }
       // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
-      const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
       const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
       // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
       // is not drawn).
@@ -155,9 +164,9 @@ int main(int argc, char** argv) try {
       plots.push_back(dir + "/viewer/index.html");
     }
     std::filesystem::create_directories(out);
-    std::ofstream(out + "/results.json") << results.dump(2) << '\n';
+    mbfuse::WriteFileAtomically(out + "/results.json", results.dump(2) + "\n");
     const std::string table = mbfuse::ResultsTable(results);
-    std::ofstream(out + "/results.md") << table;
+    mbfuse::WriteFileAtomically(out + "/results.md", table);
     std::printf("%s", table.c_str());
     std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
     for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
@@ -165,6 +174,10 @@ int main(int argc, char** argv) try {
     // The other runs are still tabulated, but the job as asked was not done.
     for (const std::string& failure : failures)
       std::fprintf(stderr, "mbfuse_bench: %s\n", failure.c_str());
+    if (interrupt.Requested()) {
+      std::fprintf(stderr, "mbfuse_bench: interrupted: %s holds the runs done\n", out.c_str());
+      return interrupt.ExitStatus();
+    }
     if (!failures.empty())
       return 1;
   } catch (const std::exception& e) {

@@ -3,29 +3,29 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/mapping/point_map.h"
-#include "mbfuse/model/model_projection.h"
 #include "mbfuse/pipeline/config.h"
 #include "mbfuse/pipeline/run.h"
 #include "mbfuse/pipeline/sequence_source.h"
+#include "overlays.h"
 #include "results_table.h"
+#include "run_files.h"
 #include "viewer.h"
 
 // Whatever the body did not catch (option set-up, allocation) ends the run with its reason.
 int main(int argc, char** argv) try {
+  // First, before any thread starts: Ctrl-C then stops the run at the next frame, with its outputs.
+  mbfuse::InterruptRequest interrupt;
   std::string sequence, out, init = "points";
   mbfuse::RunOptions options;
   std::string config;
@@ -115,8 +115,6 @@ int main(int argc, char** argv) try {
       options.read_ahead_frames = 0;
       options.pipeline.concurrent = false;
     }
-    std::filesystem::create_directories(out);
-    cv::VideoWriter writer;
     // The wireframe, for the overlays (which need a .cao) and the viewer (which draws one).
     const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
     mbfuse::PolygonModel model;
@@ -124,74 +122,15 @@ int main(int argc, char** argv) try {
     if ((overlay_every > 0 || !video.empty() || mbfuse::IsCaoFile(model_path)) &&
         std::filesystem::is_regular_file(model_path))
       model = mbfuse::ReadCao(model_path);
-    if (overlay_every > 0)
-      std::filesystem::create_directories(out + "/overlays");
-    int index = 0;
-    std::vector<std::pair<int64_t, std::string>> overlays;  // For the viewer, relative to it.
+    mbfuse::RunFiles files(out);
+    mbfuse::OverlayWriter overlays(out, overlay_every, video, model, options.pipeline.mode);
     mbfuse::PinholeCamera camera;
     options.on_frame = [&](const mbfuse::RgbdFrame& frame, const mbfuse::PipelineFrame& f) {
-      const bool write_png = overlay_every > 0 && index % overlay_every == 0;
-      ++index;
       camera = frame.camera;
-      if (!write_png && video.empty())
-        return;
-      cv::Mat image = frame.bgr.clone();
-      if (f.estimate) {
-        // The colour says which measurement held the pose (BGR).
-        const std::string held = f.HeldBy();
-        const cv::Scalar color = held == "tracker"    ? cv::Scalar(0, 220, 0)
-                                 : held == "depth"    ? cv::Scalar(255, 200, 0)
-                                 : held == "odometry" ? cv::Scalar(0, 140, 255)
-                                                      : cv::Scalar(200, 0, 255);
-        for (const auto& e : mbfuse::VisibleEdges(model, frame.camera, 0.1, f.estimate->T_M_C)) {
-          cv::line(image,
-                   cv::Point2d(e.a_px.x(), e.a_px.y()),
-                   cv::Point2d(e.b_px.x(), e.b_px.y()),
-                   color,
-                   2,
-                   cv::LINE_AA);
-        }
-      }
-      const std::string label =
-          std::string(mbfuse::ToString(options.pipeline.mode)) +
-          (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
-          (f.tracked ? std::string("  tracker: ") + mbfuse::ToString(f.track.status) : "") +
-          (f.alignment ? "  depth rank " + std::to_string(f.alignment->rank) : "");
-      cv::putText(image,
-                  label,
-                  cv::Point(10, 25),
-                  cv::FONT_HERSHEY_SIMPLEX,
-                  0.45,
-                  cv::Scalar(255, 255, 255),
-                  2);
-      // Where the run stands: tracking, searching, ambiguous (n hypotheses), relocalised.
-      std::string where = mbfuse::ToString(f.localization);
-      if (f.localization == mbfuse::LocalizationStatus::kAmbiguous)
-        where += " (" + std::to_string(f.hypotheses) + " hypotheses)";
-      if (f.kidnapped)
-        where += " after a kidnap: the window restarted";
-      cv::putText(image,
-                  where,
-                  cv::Point(10, 48),
-                  cv::FONT_HERSHEY_SIMPLEX,
-                  0.5,
-                  f.localization == mbfuse::LocalizationStatus::kTracking ? cv::Scalar(0, 220, 0)
-                                                                          : cv::Scalar(0, 200, 255),
-                  2);
-      if (write_png) {
-        char name[64];
-        std::snprintf(name, sizeof(name), "/overlays/%06d.png", index - 1);
-        cv::imwrite(out + name, image);
-        overlays.emplace_back(frame.t_ns, std::string("..") + name);
-      }
-      if (!video.empty()) {
-        if (!writer.isOpened() &&
-            !writer.open(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, image.size())) {
-          throw std::runtime_error(video + ": cannot write the video");
-        }
-        writer.write(image);
-      }
+      files.Append(f);
+      overlays.Add(frame, f);
     };
+    options.stop_requested = [&] { return interrupt.Requested(); };
     options.on_problem = [&](const std::string& problem) {
       std::fprintf(stderr, "%smbfuse_run: %s\n", quiet ? "" : "\n", problem.c_str());
     };
@@ -210,7 +149,6 @@ int main(int argc, char** argv) try {
           if (done == total)
             std::fprintf(stderr, "\n");
         });
-    mbfuse::WriteTumTrajectory(out + "/trajectory.txt", result.trajectory);
     if (map) {
       // A second pass over the frames, at the best (smoothed) estimates rather than the online
       // ones.
@@ -219,10 +157,13 @@ int main(int argc, char** argv) try {
       mbfuse::PointMap point_map(map_options);
       mbfuse::MapFrameSelector selector(map_frames);
       mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
+      const int64_t last_ns = result.trajectory.empty() ? -1 : result.trajectory.back().t_ns;
       for (mbfuse::FrameResult r = frames.source->Next(); r.status != mbfuse::FrameStatus::kEnd;
            r = frames.source->Next()) {
         if (r.status != mbfuse::FrameStatus::kFrame)
           continue;
+        if (r.frame.t_ns > last_ns || interrupt.Requested())
+          break;  // Past the frames the run did (--frames, Ctrl-C), or Ctrl-C now.
         const auto it = poses.find(r.frame.t_ns);
         if (it != poses.end() && selector.Select(r.frame.index, it->second))
           point_map.Integrate(r.frame, it->second);
@@ -234,8 +175,6 @@ int main(int argc, char** argv) try {
                   point_map.dropped(),
                   out.c_str());
     }
-    mbfuse::WriteTumTrajectory(out + "/online.txt", result.online);
-    std::ofstream(out + "/report.json") << result.report.dump(2) << '\n';
     // The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
     mbfuse::ViewerData page;
     page.title = result.report["sequence"].get<std::string>() + ": " +
@@ -249,10 +188,11 @@ int main(int argc, char** argv) try {
       page.trajectories.push_back({"ground truth", truth, {}});
     page.trajectories.push_back(
         {mbfuse::ToString(options.pipeline.mode), result.trajectory, result.tracker_valid_ns});
-    page.overlays = overlays;
+    page.overlays = overlays.written();
     page.results_markdown = mbfuse::ResultsTable(nlohmann::json::array({result.report}));
     page.camera = camera;
     mbfuse::WriteViewer(page, out + "/viewer");
+    files.Finish(result);  // Last: a report.json says that every other output is complete.
     const auto& m = result.report["metrics"];
     std::printf("%s %s: %d frames, availability %.3f",
                 result.report["sequence"].get<std::string>().c_str(),
@@ -266,6 +206,14 @@ int main(int argc, char** argv) try {
     std::printf(", frame %.1f ms median; %s/report.json\n",
                 result.report["timing_ms"]["frame"]["median"].get<double>(),
                 out.c_str());
+    if (interrupt.Requested()) {
+      std::fprintf(stderr,
+                   "%smbfuse_run: interrupted: the outputs in %s hold the %d frames done\n",
+                   quiet ? "" : "\n",
+                   out.c_str(),
+                   result.report["frames"].get<int>());
+      return interrupt.ExitStatus();
+    }
     if (result.report.contains("failure")) {
       std::fprintf(stderr,
                    "mbfuse_run: %s: %s\n",

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/common/atomic_file.h"
 #include "mbfuse/geometry/triangle_mesh.h"
 
 namespace mbfuse {
@@ -159,13 +160,11 @@ void WriteViewer(const ViewerData& data, const std::string& dir, const ViewerLim
   }
   html.replace(at, marker.size(), json);
   std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/index.html", std::ios::binary) << html;
-  std::filesystem::copy_file(std::string(kAssetsDir) + "/third_party/three/three.min.js",
-                             dir + "/three.min.js",
-                             std::filesystem::copy_options::overwrite_existing);
-  if (!std::ifstream(dir + "/index.html")) {
-    throw std::runtime_error(dir + "/index.html: cannot write");
-  }
+  // The library first, then the page that loads it, each whole: a run stopped meanwhile leaves no
+  // page that shows half a run.
+  WriteFileAtomically(dir + "/three.min.js",
+                      ReadFile(std::string(kAssetsDir) + "/third_party/three/three.min.js"));
+  WriteFileAtomically(dir + "/index.html", html);
 }
 
 }  // namespace mbfuse

@@ -185,7 +185,12 @@ RunOutput RunSequence(const std::string& folder,
   std::optional<FrameResult> ahead;
   double ahead_read_ms = 0.0;
   const bool live = length < 0;
+  bool interrupted = false;
   for (int i = 0; total < 0 || i < total; ++i) {
+    if (options.stop_requested && options.stop_requested()) {
+      interrupted = true;
+      break;
+    }
     const Stopwatch timer;
     FrameResult read;
     double read_time_ms = ahead_read_ms;
@@ -297,7 +302,7 @@ RunOutput RunSequence(const std::string& folder,
     if (progress)
       progress(i + 1, total);
   }
-  if (frames == 0)
+  if (frames == 0 && !interrupted)
     throw std::runtime_error(folder + ": the sequence has no frames");
   for (const PoseEstimate& e : pipeline.Trajectory()) out.trajectory.push_back(ToStamped(e));
   // A run that ends without a pose has its last gap too.
@@ -305,7 +310,7 @@ RunOutput RunSequence(const std::string& folder,
     longest_gap_s =
         std::max(longest_gap_s, (last_t - (last_pose_t < 0 ? first_t : last_pose_t)) * 1e-9);
 
-  nlohmann::json metrics = {{"availability", static_cast<double>(with_pose) / frames},
+  nlohmann::json metrics = {{"availability", frames > 0 ? static_cast<double>(with_pose) / frames : 0.0},
                             {"longest_gap_s", longest_gap_s}};
   // A run without a pose has no error to report: an ATE of an empty trajectory would read as 0.
   if (!truth.empty() && !out.trajectory.empty()) {
@@ -379,6 +384,8 @@ RunOutput RunSequence(const std::string& folder,
       {"peak_rss_mb", PeakRssMb()},
       {"frame_ms_median_by_quarter", QuarterMedians(frame_ms)},
   };
+  if (interrupted)
+    out.report["interrupted"] = true;
   if (out.trajectory.empty()) {
     std::string why = first_init_failure;
     if (why.empty()) {

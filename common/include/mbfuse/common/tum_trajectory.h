@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -10,9 +11,24 @@
 namespace mbfuse {
 
 /// Writes a TUM RGB-D trajectory ("timestamp tx ty tz qx qy qz qw", seconds, one pose a line),
-/// which evo and the TUM tools read.
+/// which evo and the TUM tools read. The file is replaced whole (WriteFileAtomically): a process
+/// killed meanwhile leaves the earlier file, never a part of the new one.
 /// @throws std::runtime_error naming the path if the file cannot be written.
 void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses);
+
+/// A TUM trajectory written as it grows: the header when opened, then one line per Append(),
+/// flushed to the operating system at once, so that a process killed at any moment leaves a file
+/// that parses and holds every pose appended before (the lines are those WriteTumTrajectory writes).
+class TumTrajectoryWriter {
+ public:
+  /// @throws std::runtime_error naming the path if it cannot be written.
+  explicit TumTrajectoryWriter(const std::string& path);
+  void Append(const StampedPose& pose);
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
 
 /// Reads a TUM trajectory (what WriteTumTrajectory, evo and TUM's groundtruth.txt hold). '#' lines
 /// and blank lines are skipped; the quaternion is normalised. Stamps are rounded to nanoseconds.

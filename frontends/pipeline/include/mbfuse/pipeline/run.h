@@ -25,6 +25,9 @@ struct RunOptions {
   /// Called at once with a problem the user should hear of during the run (the first failed
   /// initialisation), not only in the report afterwards.
   std::function<void(const std::string&)> on_problem;
+  /// Asked before every frame: true ends the run there, as the end of the sequence would, with
+  /// everything up to that frame in the output and "interrupted": true in the report (Ctrl-C).
+  std::function<bool()> stop_requested;
 };
 
 // The implicit noexcept move goes through nlohmann::json's noexcept move constructor, whose
@@ -32,7 +35,8 @@ struct RunOptions {
 // NOLINTNEXTLINE(bugprone-exception-escape)
 struct RunOutput {
   /// docs/executables.md's report.json keys (and more). A run in which no frame got a pose has a
-  /// "failure" key saying why, and no error metrics.
+  /// "failure" key saying why, and no error metrics; one that stop_requested ended has
+  /// "interrupted": true.
   nlohmann::json report;
   std::vector<StampedPose> trajectory;    ///< Best estimates (what trajectory.txt holds).
   std::vector<StampedPose> online;        ///< The estimate each frame had when it was processed.
