@@ -84,8 +84,9 @@ TEST(ReadAheadSourceTest, ReadsAheadOnlyAsFarAsAsked) {
   ScriptedSource* scripted = inner.get();
   ReadAheadSource source(std::move(inner), 3);
   ASSERT_EQ(source.Next().frame.index, 0);
-  // The reader fills its 3 places and stops there.
-  for (int wait = 0; wait < 500 && !(scripted->calls_.load() >= 4); ++wait)
+  // The reader fills its 3 places (waited for, up to 60 s on a busy machine) and stops there: a
+  // reader that went on would have asked again within 30 ms.
+  for (int wait = 0; wait < 30000 && !(scripted->calls_.load() >= 4); ++wait)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
   EXPECT_EQ(scripted->calls_.load(), 4);
@@ -142,8 +143,17 @@ TEST(WorkerThreadTest, RunsEachTaskAwayFromTheCallerAndRethrowsItsError) {
 
 // The executables' malloc settings take effect on this (glibc) machine. The first version tested
 // __GLIBC__ before any C library header had defined it, and silently changed nothing.
-TEST(ProcessMemoryTest, KeepFreedImageMemoryTakesEffectOnGlibc) {
-#if defined(__GLIBC__)
+// glibc's malloc takes the setting; a sanitizer's allocator replaces glibc's, ignores mallopt, and
+// the function must say so rather than claim an effect it did not have.
+#if defined(__SANITIZE_ADDRESS__)
+#define MBFUSE_ASAN_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MBFUSE_ASAN_ALLOCATOR 1
+#endif
+#endif
+TEST(ProcessMemoryTest, KeepFreedImageMemoryTakesEffectOnGlibcMallocOnly) {
+#if defined(__GLIBC__) && !defined(MBFUSE_ASAN_ALLOCATOR)
   EXPECT_TRUE(KeepFreedImageMemory());
 #else
   EXPECT_FALSE(KeepFreedImageMemory());

@@ -11,7 +11,8 @@ namespace mbfuse {
 /// mmap threshold to 32 MiB and its trim threshold to 128 MiB (mallopt), which changes no result,
 /// only where the memory comes from. A program that embeds the pipeline can do the same, or set
 /// GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=134217728.
-/// Returns false where the C library is not glibc (nothing is changed).
+/// Returns false where malloc is not glibc's (another C library, or AddressSanitizer's allocator,
+/// which ignores mallopt): nothing is changed then.
 bool KeepFreedImageMemory();
 
 }  // namespace mbfuse
