@@ -5,13 +5,21 @@ add_library(mbfuse_testing INTERFACE)
 target_include_directories(mbfuse_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mbfuse_testing INTERFACE mbfuse::estimator GTest::gtest GTest::gmock GTest::gtest_main)
 
+# A sanitizer's report fails the test even where the process still exits 0 (a report from another
+# thread while the process exits, after gtest printed PASSED).
+set(MBFUSE_SANITIZER_FAILURE "")
+if(MBFUSE_SANITIZE)
+  set(MBFUSE_SANITIZER_FAILURE FAIL_REGULAR_EXPRESSION "AddressSanitizer|LeakSanitizer|runtime.error:")
+endif()
+
 # mbfuse_add_test_suite(name LABEL unit|slow SOURCES ...): one executable per module.
 function(mbfuse_add_test_suite name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE mbfuse_testing)
   mbfuse_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL}
+    ${MBFUSE_SANITIZER_FAILURE})
 endfunction()
 
 mbfuse_add_test_suite(factors_test LABEL unit SOURCES
@@ -76,7 +84,7 @@ if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
   target_link_libraries(openni2_test PRIVATE mbfuse_testing)
   mbfuse_set_warnings(openni2_test)
   gtest_discover_tests(openni2_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120)
+    PROPERTIES LABELS unit RUN_SERIAL TRUE TIMEOUT 120 ${MBFUSE_SANITIZER_FAILURE})
   target_include_directories(openni2_test SYSTEM PRIVATE ${MBFUSE_OPENNI2_INCLUDE_DIRS})
   target_link_libraries(openni2_test PRIVATE mbfuse::openni2 ${MBFUSE_OPENNI2_LIBRARIES})
   # The recording the unplayable-file test needs, made in a process of its own.

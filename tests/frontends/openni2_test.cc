@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // OpenNI2 without hardware: its "Dummy" driver exercises the streaming path.
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -70,3 +71,14 @@ TEST(OpenNI2SourceTest, UnplayableRecordingIsRefusedInsteadOfBlocking) {
 
 }  // namespace
 }  // namespace mbfuse
+
+// OpenNI2 2.2's Dummy driver never joins its stream threads, so libOpenNI2's static destructors at
+// exit() run while they read the device: under AddressSanitizer that is a SEGV after every test
+// has passed (and the process may still exit 0). The process ends here instead, with gtest's result
+// and without those destructors (nor LeakSanitizer's check at exit, for this binary alone).
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  const int result = RUN_ALL_TESTS();
+  std::fflush(nullptr);
+  std::_Exit(result);
+}

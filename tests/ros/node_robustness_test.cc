@@ -258,8 +258,9 @@ TEST_F(RosNodeTest, ALatchedCameraInfoPublishedOnceIsTaken) {
   ros::NodeHandle nh;
   ros::Publisher info = nh.advertise<sensor_msgs::CameraInfo>("rgb/camera_info", 1, true);
   info.publish(ros_bridge::ToCameraInfo(PinholeCamera()));
-  const auto node =
-      StartNode({"_model:=" + sequence_ + "/model/building.cao"}, "node_latched_info.log");
+  // A queue for the three frames: they come faster than the first one builds the pipeline.
+  const auto node = StartNode({"_model:=" + sequence_ + "/model/building.cao", "_queue_size:=10"},
+                              "node_latched_info.log");
   ros::Publisher color = nh.advertise<sensor_msgs::Image>("rgb/image_rect_color", 10);
   ros::Publisher depth = nh.advertise<sensor_msgs::Image>("depth_registered/image_raw", 10);
   ASSERT_TRUE(WaitFor(
