@@ -6,6 +6,7 @@
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/geometry/triangle_mesh.h"
+#include "mbfuse/geometry/yaml_file.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -87,6 +88,24 @@ TEST(PinholeCameraTest, YamlThatLoopedOpenCvIsRefusedAtOnce) {
             "      A:\n             -      9   \n   A:\n                  -      9 #\n#Z\n#\n ");
   MBFUSE_EXPECT_THROW_WITH(
       ReadCameraYaml(dir / "camera.yaml"), std::runtime_error, "camera.yaml", "image_width");
+}
+
+// A number or an integer is the whole scalar, finite and in range; anything else is refused.
+TEST(YamlFileTest, NumbersAndIntegersAreWholeScalarsInRange) {
+  const auto number = [](const char* text) { return YamlNumber(YAML::Load(text)); };
+  const auto integer = [](const char* text) { return YamlInteger(YAML::Load(text)); };
+  EXPECT_EQ(number("0.5"), 0.5);
+  EXPECT_EQ(number(".5"), 0.5);
+  EXPECT_EQ(number("525."), 525.0);
+  EXPECT_EQ(number("3.195e+2"), 319.5);
+  EXPECT_EQ(number("-2"), -2.0);
+  EXPECT_EQ(number("'7'"), 7.0);  // Quoted, still the number written.
+  for (const char* bad : {"3abc", "nan", ".nan", ".inf", "1e999", "wide", "[1, 2]", "{a: 1}", "~"})
+    EXPECT_FALSE(number(bad)) << bad;
+  EXPECT_EQ(integer("12"), 12);
+  EXPECT_EQ(integer("-3"), -3);
+  for (const char* bad : {"3.5", "1e3", "2147483648", "-2147483649", "12px", "[1]"})
+    EXPECT_FALSE(integer(bad)) << bad;
 }
 
 TEST(PinholeCameraTest, ProjectInvertsRay) {

@@ -33,28 +33,33 @@ YAML::Node ReadYamlFile(const std::string& path, const std::string& what) {
   return root;
 }
 
-std::optional<double> YamlNumber(const YAML::Node& node) {
+namespace {
+
+/// The scalar read as a T, if the whole of it is one (std::stod would take "3abc" and "0x1p3").
+template <typename T>
+std::optional<T> ReadWholeScalar(const YAML::Node& node) {
   if (!node.IsScalar())
     return std::nullopt;
-  // std::stod would take "3abc" and "0x1p3"; a whole-token stream read takes numbers only.
   std::istringstream in(node.Scalar());
   in.imbue(std::locale::classic());
-  double value = 0.0;
-  if (!(in >> value) || !(in >> std::ws).eof() || !std::isfinite(value))
+  T value{};
+  if (!(in >> value) || !(in >> std::ws).eof())
     return std::nullopt;
   return value;
 }
 
+}  // namespace
+
+std::optional<double> YamlNumber(const YAML::Node& node) {
+  const std::optional<double> value = ReadWholeScalar<double>(node);
+  return value && std::isfinite(*value) ? value : std::nullopt;
+}
+
 std::optional<int> YamlInteger(const YAML::Node& node) {
-  if (!node.IsScalar())
+  const std::optional<long long> value = ReadWholeScalar<long long>(node);
+  if (!value || *value < std::numeric_limits<int>::min() || *value > std::numeric_limits<int>::max())
     return std::nullopt;
-  std::istringstream in(node.Scalar());
-  in.imbue(std::locale::classic());
-  long long value = 0;
-  if (!(in >> value) || !(in >> std::ws).eof() || value < std::numeric_limits<int>::min() ||
-      value > std::numeric_limits<int>::max())
-    return std::nullopt;
-  return static_cast<int>(value);
+  return static_cast<int>(*value);
 }
 
 }  // namespace mbfuse
