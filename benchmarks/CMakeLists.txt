@@ -3,6 +3,12 @@ target_link_libraries(mbfuse_sim_bench PRIVATE
   mbfuse::estimator mbfuse::measurement_streams mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
 mbfuse_set_warnings(mbfuse_sim_bench)
 
+# An hour of measurements through one fuser: memory, per-update time and window over time.
+add_executable(mbfuse_soak_bench soak_bench.cc)
+target_link_libraries(mbfuse_soak_bench PRIVATE
+  mbfuse::estimator mbfuse::measurement_streams mbfuse::common CLI11::CLI11 nlohmann_json::nlohmann_json)
+mbfuse_set_warnings(mbfuse_soak_bench)
+
 if(MBFUSE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(smoother_benchmark estimator_benchmark.cc)

@@ -81,3 +81,9 @@ add_executable(mbfuse_ros_latency_bench src/latency_bench.cc)
 target_link_libraries(mbfuse_ros_latency_bench PRIVATE mbfuse_ros_bridge mbfuse::common
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 mbfuse_set_warnings(mbfuse_ros_latency_bench)
+
+# benchmarks/README.md: an hour of measurements through the node, its memory over time.
+add_executable(mbfuse_ros_soak_bench src/soak_bench.cc)
+target_link_libraries(mbfuse_ros_soak_bench PRIVATE mbfuse_ros_bridge mbfuse::common
+  mbfuse::measurement_streams CLI11::CLI11 nlohmann_json::nlohmann_json)
+mbfuse_set_warnings(mbfuse_ros_soak_bench)

@@ -89,6 +89,8 @@ class ChildProcess {
     }
     return exit_code_;
   }
+  /// Its process id while it runs (-1 once it has ended), e.g. for /proc/<pid>/status.
+  pid_t pid() const { return pid_; }
   /// Sends `signal` to it and what it started (nothing if it has ended).
   void Signal(int signal) {
     if (Running())
