@@ -33,8 +33,13 @@ if (!pagePath || !fs.existsSync(pagePath)) {
   process.exit(1);
 }
 const profile = fs.mkdtempSync(path.join(path.dirname(path.resolve(screenshotPath)), "profile-"));
+// Waits are for conditions (the browser up, the page loaded, the viewer ready), bounded at two
+// minutes so that a busy machine delays the test instead of failing it.
+const kWaitMs = 120000;
 const browser = await puppeteer.launch({
   executablePath: chromium,
+  timeout: kWaitMs,
+  protocolTimeout: kWaitMs,
   headless: true,
   userDataDir: profile,
   // No network here: Chromium's own background connections are switched off.
@@ -44,14 +49,15 @@ const browser = await puppeteer.launch({
 });
 try {
   const page = await browser.newPage();
+  page.setDefaultTimeout(kWaitMs);
   await page.setViewport({width: 1400, height: 800});
   const errors = [];
   page.on("console", message => {
     if (message.type() === "error") errors.push(message.text());
   });
   page.on("pageerror", error => errors.push(error.message));
-  await page.goto("file://" + path.resolve(pagePath), {waitUntil: "load"});
-  await page.waitForFunction("window.mbfuseViewer !== undefined", {timeout: 20000});
+  await page.goto("file://" + path.resolve(pagePath), {waitUntil: "load", timeout: kWaitMs});
+  await page.waitForFunction("window.mbfuseViewer !== undefined", {timeout: kWaitMs});
 
   const scene = await page.evaluate(() => ({
     modelSegments: window.mbfuseViewer.modelSegments,
