@@ -95,5 +95,21 @@ TEST(RunStopTest, InterruptedRunWritesEveryOutputForTheFramesDoneAndExits130) {
   EXPECT_TRUE(std::filesystem::exists(out + "/viewer/index.html"));
 }
 
+// A run refused before its first frame (here: no such model) leaves an earlier run's files as they
+// were: it is the first frame that replaces them.
+TEST(RunStopTest, RunRefusedAtTheStartLeavesTheEarlierRunsFiles) {
+  TempDir dir;
+  const std::string out = dir / "earlier";
+  WriteText(out + "/report.json", "{\"frames\": 60}\n");
+  WriteText(out + "/online.txt", "# timestamp tx ty tz qx qy qz qw\n1.0 0 0 0 0 0 0 1\n");
+  ChildProcess run({MBFUSE_RUN, "--sequence", kSequence, "--model", dir / "no_such.cao", "--out",
+                    out, "--quiet"},
+                   out + ".log");
+  ASSERT_EQ(run.Wait(120s), 1) << out << ".log";
+  std::ifstream report(out + "/report.json");
+  EXPECT_EQ(nlohmann::json::parse(report).at("frames").get<int>(), 60);
+  EXPECT_EQ(ReadTumTrajectory(out + "/online.txt").size(), 1u);
+}
+
 }  // namespace
 }  // namespace mbfuse::testing

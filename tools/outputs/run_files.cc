@@ -7,7 +7,9 @@
 
 namespace mbfuse {
 
-RunFiles::RunFiles(const std::string& folder) : folder_(folder) {
+RunFiles::RunFiles(const std::string& folder) : folder_(folder) {}
+
+void RunFiles::Start() {
   std::filesystem::create_directories(folder_);
   std::filesystem::remove(folder_ + "/report.json");
   online_.emplace(folder_ + "/online.txt");
@@ -15,6 +17,8 @@ RunFiles::RunFiles(const std::string& folder) : folder_(folder) {
 }
 
 void RunFiles::Append(const PipelineFrame& frame) {
+  if (!online_)
+    Start();
   if (!frame.estimate)
     return;
   const StampedPose pose{frame.estimate->t_ns, frame.estimate->T_M_C, frame.estimate->covariance};
@@ -23,6 +27,7 @@ void RunFiles::Append(const PipelineFrame& frame) {
 }
 
 void RunFiles::Finish(const RunOutput& run) {
+  std::filesystem::create_directories(folder_);
   online_.reset();
   provisional_.reset();
   WriteTumTrajectory(folder_ + "/trajectory.txt", run.trajectory);

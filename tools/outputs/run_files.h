@@ -16,14 +16,15 @@ namespace mbfuse {
 ///  - at the end (also after Ctrl-C) trajectory.txt is replaced by the best estimates, and
 ///    report.json is written, each whole or not at all.
 /// A run killed before its end therefore has no report.json: an earlier run's report in the same
-/// folder is removed when the folder is opened, so that it cannot pass for this run's.
+/// folder is removed at the run's first frame, so that it cannot pass for this run's. A run that
+/// is refused before its first frame (a missing sequence or model) changes nothing in the folder.
 class RunFiles {
  public:
-  /// Creates `folder` and starts online.txt and trajectory.txt.
-  /// @throws std::runtime_error naming the file that cannot be written.
   explicit RunFiles(const std::string& folder);
 
-  /// The frame's estimate, if it has one, on a line of each file.
+  /// The frame's estimate, if it has one, on a line of each file. The first call creates the
+  /// folder and starts online.txt and trajectory.txt.
+  /// @throws std::runtime_error naming the file that cannot be written.
   void Append(const PipelineFrame& frame);
   /// Replaces trajectory.txt and online.txt with the run's own, and writes report.json.
   void Finish(const RunOutput& run);
@@ -31,6 +32,8 @@ class RunFiles {
   const std::string& folder() const { return folder_; }
 
  private:
+  void Start();
+
   std::string folder_;
   std::optional<TumTrajectoryWriter> online_, provisional_;
 };
