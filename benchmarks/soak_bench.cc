@@ -44,8 +44,9 @@ int main(int argc, char** argv) try {
   double minutes = 60.0;
   uint32_t seed = 1;
   std::string mode_name = "smoothing", json_path;
-  CLI::App app{"Feed one fuser an hour of simulated measurements (long_loop) faster than real time "
-               "and record memory, per-update time and window size each simulated minute."};
+  CLI::App app{
+      "Feed one fuser an hour of simulated measurements (long_loop) faster than real time "
+      "and record memory, per-update time and window size each simulated minute."};
   app.add_option("--minutes", minutes, "Simulated minutes")->capture_default_str();
   app.add_option("--seed", seed, "Stream seed")->capture_default_str();
   app.add_option("--mode", mode_name, mbfuse::FusionModeNames())->capture_default_str();
@@ -53,7 +54,8 @@ int main(int argc, char** argv) try {
   CLI11_PARSE(app, argc, argv);
   const std::optional<mbfuse::FusionMode> mode = mbfuse::ParseFusionMode(mode_name);
   if (!mode || !(minutes >= 1.0)) {
-    std::fprintf(stderr, "mbfuse_soak_bench: --mode one of %s, --minutes >= 1\n",
+    std::fprintf(stderr,
+                 "mbfuse_soak_bench: --mode one of %s, --minutes >= 1\n",
                  mbfuse::FusionModeNames().c_str());
     return 2;
   }
@@ -73,13 +75,19 @@ int main(int argc, char** argv) try {
   const int total_minutes = static_cast<int>(minutes);
   int minute = 0;
   const auto close_minute = [&] {
-    rows.push_back({minute + 1, ResidentMiB(), mbfuse::Summarize(odometry_ms),
-                    mbfuse::Summarize(absolute_ms), fuser->diagnostics().window_size});
+    rows.push_back({minute + 1,
+                    ResidentMiB(),
+                    mbfuse::Summarize(odometry_ms),
+                    mbfuse::Summarize(absolute_ms),
+                    fuser->diagnostics().window_size});
     odometry_ms.clear();
     absolute_ms.clear();
     ++minute;
-    std::fprintf(stderr, "\r  minute %d: %.1f MiB, window %d   ", rows.back().minute,
-                 rows.back().resident_mib, rows.back().window_size);
+    std::fprintf(stderr,
+                 "\r  minute %d: %.1f MiB, window %d   ",
+                 rows.back().minute,
+                 rows.back().resident_mib,
+                 rows.back().window_size);
   };
   for (const mbfuse::StreamEvent& event : streams.events) {
     const bool odometry = event.kind == mbfuse::StreamEvent::Kind::kOdometry;
@@ -98,8 +106,9 @@ int main(int argc, char** argv) try {
   std::fprintf(stderr, "\n");
 
   nlohmann::json out = {{"mode", mode_name}, {"seed", seed}, {"minutes", nlohmann::json::array()}};
-  std::printf("| minute | resident [MiB] | odometry update median / p95 [ms] | absolute update "
-              "median / p95 / max [ms] | window |\n|---|---|---|---|---|\n");
+  std::printf(
+      "| minute | resident [MiB] | odometry update median / p95 [ms] | absolute update "
+      "median / p95 / max [ms] | window |\n|---|---|---|---|---|\n");
   int most_states = 0;
   for (const Minute& row : rows) {
     most_states = std::max(most_states, row.window_size);
@@ -112,9 +121,14 @@ int main(int argc, char** argv) try {
                               {"absolute_ms_max", row.absolute_ms.max},
                               {"window_size", row.window_size}});
     if (row.minute <= 5 || row.minute % 10 == 0 || &row == &rows.back()) {
-      std::printf("| %d | %.1f | %.4f / %.4f | %.3f / %.3f / %.2f | %d |\n", row.minute,
-                  row.resident_mib, row.odometry_ms.median, row.odometry_ms.p95,
-                  row.absolute_ms.median, row.absolute_ms.p95, row.absolute_ms.max,
+      std::printf("| %d | %.1f | %.4f / %.4f | %.3f / %.3f / %.2f | %d |\n",
+                  row.minute,
+                  row.resident_mib,
+                  row.odometry_ms.median,
+                  row.odometry_ms.p95,
+                  row.absolute_ms.median,
+                  row.absolute_ms.p95,
+                  row.absolute_ms.max,
                   row.window_size);
     }
   }
@@ -122,11 +136,14 @@ int main(int argc, char** argv) try {
     // Minute 5 against the last: the targets' "after 5 minutes" and "at the end".
     const Minute& fifth = rows[4];
     const Minute& last = rows.back();
-    std::printf("end / minute 5: resident %.3f (%+.2f MiB); absolute update median %.3f, odometry "
-                "update median %.3f; window at most %d states\n",
-                last.resident_mib / fifth.resident_mib, last.resident_mib - fifth.resident_mib,
-                last.absolute_ms.median / fifth.absolute_ms.median,
-                last.odometry_ms.median / fifth.odometry_ms.median, most_states);
+    std::printf(
+        "end / minute 5: resident %.3f (%+.2f MiB); absolute update median %.3f, odometry "
+        "update median %.3f; window at most %d states\n",
+        last.resident_mib / fifth.resident_mib,
+        last.resident_mib - fifth.resident_mib,
+        last.absolute_ms.median / fifth.absolute_ms.median,
+        last.odometry_ms.median / fifth.odometry_ms.median,
+        most_states);
   }
   if (!json_path.empty())
     mbfuse::WriteFileAtomically(json_path, out.dump(2) + "\n");

@@ -53,9 +53,8 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
   set_pose_sub_ = nh_.subscribe("set_pose", 5, &FuserNode::OnSetPoseTopic, this);
   set_pose_srv_ = nh_.advertiseService("set_pose", &FuserNode::OnSetPoseService, this);
   reset_srv_ = nh_.advertiseService("reset", &FuserNode::OnReset, this);
-  diagnostics_timer_ =
-      nh_.createTimer(ros::Duration(parameters_.diagnostics_period_s),
-                      [this](const ros::TimerEvent&) { PublishDiagnostics(); });
+  diagnostics_timer_ = nh_.createTimer(ros::Duration(parameters_.diagnostics_period_s),
+                                       [this](const ros::TimerEvent&) { PublishDiagnostics(); });
   // Subscribed: what is published from now on is received, or counted where it is refused.
   ROS_INFO("mbfuse_node: %s input, mode %s: subscribed",
            InputName(parameters_.input),

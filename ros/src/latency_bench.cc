@@ -17,10 +17,10 @@
 #include <ros/ros.h>
 
 #include "image_input.h"
+#include "mbfuse/common/child_process.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/pipeline/sequence_source.h"
 #include "ros_conversions.h"
-#include "mbfuse/common/child_process.h"
 
 namespace {
 

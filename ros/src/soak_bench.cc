@@ -79,9 +79,14 @@ int Run(const Options& options) {
         taken = sum;
       });
   ros::Publisher odometry_pub = nh.advertise<nav_msgs::Odometry>("/soak/odom", 100);
-  ros::Publisher pose_pub = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/soak/pose", 100);
-  mbfuse::ChildProcess node({options.node, "_input:=measurements", "_odom0:=/soak/odom",
-                             "_pose0:=/soak/pose", "_diagnostics_period:=0.02", "_publish_tf:=false"},
+  ros::Publisher pose_pub =
+      nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/soak/pose", 100);
+  mbfuse::ChildProcess node({options.node,
+                             "_input:=measurements",
+                             "_odom0:=/soak/odom",
+                             "_pose0:=/soak/pose",
+                             "_diagnostics_period:=0.02",
+                             "_publish_tf:=false"},
                             options.work + "/node.log");
   if (!mbfuse::WaitFor(
           [&] { return odometry_pub.getNumSubscribers() > 0 && pose_pub.getNumSubscribers() > 0; },
@@ -97,8 +102,14 @@ int Run(const Options& options) {
   int64_t sent = 0, sent_at_minute = 0;
   mbfuse::Stopwatch minute_clock;
   const auto wait_taken = [&] {
-    if (!mbfuse::WaitFor([&] { std::lock_guard<std::mutex> lock(mutex); return taken >= sent; }, 120s))
-      throw std::runtime_error("the node took no message for 120 s (see " + options.work + "/node.log)");
+    if (!mbfuse::WaitFor(
+            [&] {
+              std::lock_guard<std::mutex> lock(mutex);
+              return taken >= sent;
+            },
+            120s))
+      throw std::runtime_error("the node took no message for 120 s (see " + options.work +
+                               "/node.log)");
   };
   const auto close_minute = [&] {
     wait_taken();
@@ -143,7 +154,8 @@ int Run(const Options& options) {
       msg.header.stamp = rb::ToRosTime(kEpochNs + event.absolute.t_ns);
       msg.header.frame_id = "map";
       msg.pose.pose = rb::ToPoseMsg(event.absolute.T_M_C);
-      const auto ros_covariance = rb::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
+      const auto ros_covariance =
+          rb::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
       std::copy(ros_covariance.begin(), ros_covariance.end(), msg.pose.covariance.begin());
       // In order with the odometry: the pose waits until the node has what came before it.
       wait_taken();
@@ -158,7 +170,9 @@ int Run(const Options& options) {
   const double fifth = rows.size() >= 5 ? rows[4]["resident_mib"].get<double>() : 0.0;
   const double last = rows.back()["resident_mib"].get<double>();
   std::printf("node resident at the end / at minute 5: %.3f (%+.2f MiB), %lld messages\n",
-              fifth > 0 ? last / fifth : 0.0, last - fifth, static_cast<long long>(sent));
+              fifth > 0 ? last / fifth : 0.0,
+              last - fifth,
+              static_cast<long long>(sent));
   if (!options.json.empty())
     mbfuse::WriteFileAtomically(options.json, nlohmann::json({{"minutes", rows}}).dump(2) + "\n");
   spinner.stop();
@@ -170,8 +184,9 @@ int Run(const Options& options) {
 
 int main(int argc, char** argv) try {
   Options options;
-  CLI::App app{"An hour of simulated measurements through mbfuse_node (measurements input), faster "
-               "than real time, on its own master: the node's memory minute by minute."};
+  CLI::App app{
+      "An hour of simulated measurements through mbfuse_node (measurements input), faster "
+      "than real time, on its own master: the node's memory minute by minute."};
   app.add_option("--node", options.node, "The mbfuse_node executable")->required();
   app.add_option("--minutes", options.minutes, "Simulated minutes")
       ->check(CLI::Range(1.0, 1e4))

@@ -125,8 +125,9 @@ TEST(PipelineConfigTest, InputThatHangsOpenCvIsRefusedOrRepaired) {
                            std::runtime_error,
                            "hang.yaml:2",
                            "not valid YAML");
-  testing::WriteText(dir / "loop.yaml",
-                     "      A:\n             -      9   \n   A:\n                  -      9 #\n#Z\n#\n ");
+  testing::WriteText(
+      dir / "loop.yaml",
+      "      A:\n             -      9   \n   A:\n                  -      9 #\n#Z\n#\n ");
   MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "loop.yaml", &options),
                            std::runtime_error,
                            "loop.yaml",

@@ -2,9 +2,9 @@
 #pragma once
 
 #include <chrono>
-#include <functional>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -16,8 +16,8 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
-#include "ros_conversions.h"
 #include "mbfuse/common/child_process.h"
+#include "ros_conversions.h"
 
 namespace mbfuse::testing {
 

@@ -102,8 +102,14 @@ TEST(RunStopTest, RunRefusedAtTheStartLeavesTheEarlierRunsFiles) {
   const std::string out = dir / "earlier";
   WriteText(out + "/report.json", "{\"frames\": 60}\n");
   WriteText(out + "/online.txt", "# timestamp tx ty tz qx qy qz qw\n1.0 0 0 0 0 0 0 1\n");
-  ChildProcess run({MBFUSE_RUN, "--sequence", kSequence, "--model", dir / "no_such.cao", "--out",
-                    out, "--quiet"},
+  ChildProcess run({MBFUSE_RUN,
+                    "--sequence",
+                    kSequence,
+                    "--model",
+                    dir / "no_such.cao",
+                    "--out",
+                    out,
+                    "--quiet"},
                    out + ".log");
   ASSERT_EQ(run.Wait(120s), 1) << out << ".log";
   std::ifstream report(out + "/report.json");

@@ -12,8 +12,8 @@
 
 namespace mbfuse {
 
-OverlayWriter::OverlayWriter(std::string out, int every, std::string video,
-                             const PolygonModel& model, FusionMode mode)
+OverlayWriter::OverlayWriter(
+    std::string out, int every, std::string video, const PolygonModel& model, FusionMode mode)
     : out_(std::move(out)), every_(every), video_(std::move(video)), model_(model), mode_(mode) {
   if (every_ > 0)
     std::filesystem::create_directories(out_ + "/overlays");
@@ -42,8 +42,13 @@ cv::Mat OverlayWriter::Draw(const RgbdFrame& frame, const PipelineFrame& f) cons
       (f.estimate ? std::string("  held by ") + f.HeldBy() : "  (no pose)") +
       (f.tracked ? std::string("  tracker: ") + ToString(f.track.status) : "") +
       (f.alignment ? "  depth rank " + std::to_string(f.alignment->rank) : "");
-  cv::putText(
-      image, label, cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 2);
+  cv::putText(image,
+              label,
+              cv::Point(10, 25),
+              cv::FONT_HERSHEY_SIMPLEX,
+              0.45,
+              cv::Scalar(255, 255, 255),
+              2);
   // Where the run stands: tracking, searching, ambiguous (n hypotheses), relocalised.
   std::string where = ToString(f.localization);
   if (f.localization == LocalizationStatus::kAmbiguous)

@@ -21,8 +21,8 @@ namespace mbfuse {
 /// is named.
 class OverlayWriter {
  public:
-  OverlayWriter(std::string out, int every, std::string video, const PolygonModel& model,
-                FusionMode mode);
+  OverlayWriter(
+      std::string out, int every, std::string video, const PolygonModel& model, FusionMode mode);
 
   void Add(const RgbdFrame& frame, const PipelineFrame& f);
 

@@ -57,7 +57,8 @@ std::optional<double> YamlNumber(const YAML::Node& node) {
 
 std::optional<int> YamlInteger(const YAML::Node& node) {
   const std::optional<long long> value = ReadWholeScalar<long long>(node);
-  if (!value || *value < std::numeric_limits<int>::min() || *value > std::numeric_limits<int>::max())
+  if (!value || *value < std::numeric_limits<int>::min() ||
+      *value > std::numeric_limits<int>::max())
     return std::nullopt;
   return static_cast<int>(*value);
 }

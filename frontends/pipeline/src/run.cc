@@ -310,8 +310,9 @@ RunOutput RunSequence(const std::string& folder,
     longest_gap_s =
         std::max(longest_gap_s, (last_t - (last_pose_t < 0 ? first_t : last_pose_t)) * 1e-9);
 
-  nlohmann::json metrics = {{"availability", frames > 0 ? static_cast<double>(with_pose) / frames : 0.0},
-                            {"longest_gap_s", longest_gap_s}};
+  nlohmann::json metrics = {
+      {"availability", frames > 0 ? static_cast<double>(with_pose) / frames : 0.0},
+      {"longest_gap_s", longest_gap_s}};
   // A run without a pose has no error to report: an ATE of an empty trajectory would read as 0.
   if (!truth.empty() && !out.trajectory.empty()) {
     const AssociatedPoses best_pairs = AssociateWithTruth(out.trajectory, truth, kTruthMatchNs);

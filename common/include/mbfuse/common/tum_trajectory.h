@@ -18,7 +18,8 @@ void WriteTumTrajectory(const std::string& path, const std::vector<StampedPose>&
 
 /// A TUM trajectory written as it grows: the header when opened, then one line per Append(),
 /// flushed to the operating system at once, so that a process killed at any moment leaves a file
-/// that parses and holds every pose appended before (the lines are those WriteTumTrajectory writes).
+/// that parses and holds every pose appended before (the lines are those WriteTumTrajectory
+/// writes).
 class TumTrajectoryWriter {
  public:
   /// @throws std::runtime_error naming the path if it cannot be written.
