@@ -180,9 +180,12 @@ void FuserNode::QueueFrame(RgbdFrame frame) {
     ++counts_["frames_dropped"];
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: the pipeline is behind; dropping frames");
   }
-  const int64_t pending = static_cast<int64_t>(queue_.size()) + (announced_ ? 1 : 0) + processing_;
-  pending_max_ = std::max(pending_max_, pending);
+  pending_max_ = std::max(pending_max_, FramesHeld());
   queue_changed_.notify_one();
+}
+
+int64_t FuserNode::FramesHeld() const {
+  return static_cast<int64_t>(queue_.size()) + (announced_ ? 1 : 0) + (processing_ ? 1 : 0);
 }
 
 void FuserNode::OnIncompleteFrame(const Image::ConstPtr& /*color*/,
@@ -331,9 +334,8 @@ void FuserNode::PublishDiagnostics() {
   values["skipped"] = std::to_string(skipped);
   if (parameters_.input == NodeParameters::Input::kImages) {
     // Every frame received is waiting, in hand, processed, dropped or refused (each counted).
-    const int64_t pending = static_cast<int64_t>(waiting_for_camera_.size() + queue_.size()) +
-                            (announced_ ? 1 : 0) + processing_;
-    values["frames_pending"] = std::to_string(pending);
+    values["frames_pending"] =
+        std::to_string(static_cast<int64_t>(waiting_for_camera_.size()) + FramesHeld());
     values["frames_pending_max"] = std::to_string(pending_max_);
   }
   values["input"] = InputName(parameters_.input);

@@ -64,6 +64,8 @@ class FuserNode {
   void QueueWaitingPairs();
   /// Queues a frame for the worker, dropping (and counting) the oldest one when the queue is full.
   void QueueFrame(RgbdFrame frame);
+  /// Frames queued, announced or in hand (under the mutex).
+  int64_t FramesHeld() const;
   void ProcessFrames();
   /// Builds the pipeline for `camera`, initialised as the parameters (or a set_pose) say.
   void StartPipeline(const PinholeCamera& camera);

@@ -28,10 +28,12 @@ void RunFiles::Append(const PipelineFrame& frame) {
 
 void RunFiles::Finish(const RunOutput& run) {
   std::filesystem::create_directories(folder_);
+  // online.txt already holds run.online, line for line, when any frame was appended.
+  if (!online_)
+    WriteTumTrajectory(folder_ + "/online.txt", run.online);
   online_.reset();
   provisional_.reset();
   WriteTumTrajectory(folder_ + "/trajectory.txt", run.trajectory);
-  WriteTumTrajectory(folder_ + "/online.txt", run.online);
   WriteFileAtomically(folder_ + "/report.json", run.report.dump(2) + "\n");
 }
 

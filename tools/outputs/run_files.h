@@ -26,10 +26,9 @@ class RunFiles {
   /// folder and starts online.txt and trajectory.txt.
   /// @throws std::runtime_error naming the file that cannot be written.
   void Append(const PipelineFrame& frame);
-  /// Replaces trajectory.txt and online.txt with the run's own, and writes report.json.
+  /// Replaces trajectory.txt with the best estimates, writes online.txt if no frame came, and
+  /// writes report.json.
   void Finish(const RunOutput& run);
-
-  const std::string& folder() const { return folder_; }
 
  private:
   void Start();
