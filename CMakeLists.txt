@@ -40,6 +40,7 @@ if(MBFUSE_BUILD_FRONTENDS)
   # camera.yaml and the pipeline config: a parser that cannot loop (README, "Dependencies").
   find_package(yaml-cpp 0.7 REQUIRED)
   add_subdirectory(frontends)
+  add_subdirectory(runner)
 endif()
 
 if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)

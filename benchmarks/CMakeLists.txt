@@ -45,14 +45,14 @@ endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
   add_executable(mbfuse_localization_bench localization_bench.cc)
-  target_link_libraries(mbfuse_localization_bench PRIVATE mbfuse::pipeline mbfuse::evaluation
+  target_link_libraries(mbfuse_localization_bench PRIVATE mbfuse::runner mbfuse::evaluation
     CLI11::CLI11 nlohmann_json::nlohmann_json)
   mbfuse_set_warnings(mbfuse_localization_bench)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
   add_executable(mbfuse_speed_bench speed_bench.cc)
-  target_link_libraries(mbfuse_speed_bench PRIVATE mbfuse::pipeline mbfuse::evaluation mbfuse::model
+  target_link_libraries(mbfuse_speed_bench PRIVATE mbfuse::runner mbfuse::evaluation mbfuse::model
     CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core)
   mbfuse_set_warnings(mbfuse_speed_bench)
 endif()

@@ -15,7 +15,7 @@
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/estimator/chi_squared.h"
 #include "mbfuse/evaluation/association.h"
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 
 using namespace mbfuse;  // A benchmark's main: brevity over qualification.
 

@@ -21,8 +21,8 @@
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/model/polygon_model.h"
-#include "mbfuse/pipeline/run.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/run.h"
+#include "mbfuse/runner/sequence_source.h"
 
 using namespace mbfuse;  // A benchmark's main: brevity over qualification.
 using Clock = std::chrono::steady_clock;

@@ -39,7 +39,7 @@ mbfuse_add_fuzz_harness(visp_depth_bin mbfuse::io)
 mbfuse_add_fuzz_harness(visp_pose mbfuse::io)
 mbfuse_add_fuzz_harness(visp_camera_xml mbfuse::io)
 mbfuse_add_fuzz_harness(visp_model mbfuse::model_tracker)
-mbfuse_add_fuzz_harness(pipeline_config mbfuse::pipeline)
+mbfuse_add_fuzz_harness(pipeline_config mbfuse::runner)
 
 add_custom_target(fuzzers)
 foreach(name ${MBFUSE_FUZZ_HARNESSES})

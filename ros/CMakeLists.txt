@@ -43,7 +43,7 @@ add_dependencies(mbfuse_ros_bridge mbfuse_ros_services)
 target_include_directories(mbfuse_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${generated}
   /usr/include/pluginlib /usr/include/class_loader /usr/include/rcpputils /usr/include/rcutils
   /usr/include/ament_index_cpp /usr/include/tinyxml2)
-target_link_libraries(mbfuse_ros_bridge PUBLIC mbfuse::pipeline mbfuse::model PkgConfig::MBFUSE_ROS1
+target_link_libraries(mbfuse_ros_bridge PUBLIC mbfuse::runner mbfuse::model PkgConfig::MBFUSE_ROS1
   ${MBFUSE_ROSBAG_LIBRARY} ${MBFUSE_ROSBAG_STORAGE_LIBRARY} opencv_imgproc)
 mbfuse_set_warnings(mbfuse_ros_bridge)
 

@@ -70,7 +70,7 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/model_projection_test.cc
     frontends/motion_prior_test.cc
     frontends/model_files_test.cc)
-  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::pipeline
+  target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::runner
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
@@ -135,10 +135,10 @@ endif()
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc
     frontends/pipeline_threads_test.cc)
-  target_link_libraries(pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim)
+  target_link_libraries(pipeline_test PRIVATE mbfuse::runner mbfuse::sim)
   mbfuse_add_test_suite(localization_pipeline_test LABEL slow SOURCES
     frontends/localization_pipeline_test.cc)
-  target_link_libraries(localization_pipeline_test PRIVATE mbfuse::pipeline mbfuse::sim
+  target_link_libraries(localization_pipeline_test PRIVATE mbfuse::runner mbfuse::sim
     mbfuse::evaluation)
 endif()
 

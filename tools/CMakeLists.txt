@@ -11,20 +11,14 @@ target_link_libraries(mbfuse_viewer PUBLIC mbfuse::model mbfuse::geometry mbfuse
 target_compile_definitions(mbfuse_viewer PRIVATE MBFUSE_VIEWER_ASSETS_DIR="${PROJECT_SOURCE_DIR}")
 mbfuse_set_warnings(mbfuse_viewer)
 
-# The files of a run, written as it goes (run_files.h), shared by mbfuse_run and mbfuse_bench.
-add_library(mbfuse_run_files STATIC outputs/run_files.cc)
-target_include_directories(mbfuse_run_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/outputs)
-target_link_libraries(mbfuse_run_files PUBLIC mbfuse::pipeline mbfuse::common)
-mbfuse_set_warnings(mbfuse_run_files)
-
 add_executable(mbfuse_run run/main.cc run/overlays.cc)
-target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse_run_files mbfuse::pipeline mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
+target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse::runner mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
   CLI11::CLI11 opencv_core
   opencv_imgproc opencv_imgcodecs opencv_videoio)
 mbfuse_set_warnings(mbfuse_run)
 
 add_executable(mbfuse_bench bench/main.cc bench/plots.cc)
-target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse_run_files mbfuse::pipeline mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
+target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse::runner mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
 mbfuse_set_warnings(mbfuse_bench)
 
 add_executable(mbfuse_eval eval/main.cc)

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_input.h"
-#include "mbfuse/pipeline/config.h"
+#include "mbfuse/runner/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const mbfuse::fuzz::ScratchFile file("pipeline.yaml", data, size);

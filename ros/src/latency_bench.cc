@@ -19,7 +19,7 @@
 #include "image_input.h"
 #include "mbfuse/common/child_process.h"
 #include "mbfuse/common/statistics.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/sequence_source.h"
 #include "ros_conversions.h"
 
 namespace {

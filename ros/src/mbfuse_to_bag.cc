@@ -13,7 +13,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "image_input.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/sequence_source.h"
 #include "ros_conversions.h"
 
 namespace {

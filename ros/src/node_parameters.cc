@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mbfuse/estimator/chi_squared.h"
-#include "mbfuse/pipeline/config.h"
+#include "mbfuse/runner/config.h"
 
 namespace mbfuse::ros_bridge {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <ros/node_handle.h>
 
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 #include "measurement_input.h"
 
 namespace mbfuse::ros_bridge {

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/evaluation/association.h"
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 #include "mbfuse/sim/sequence_generator.h"
 
 namespace mbfuse {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <gtest/gtest.h>
 
-#include "mbfuse/pipeline/config.h"
+#include "mbfuse/runner/config.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {

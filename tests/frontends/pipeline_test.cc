@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "mbfuse/pipeline/run.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/run.h"
+#include "mbfuse/runner/sequence_source.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/generated_sequence.h"
 #include "testing/temp_dir.h"

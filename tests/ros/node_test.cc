@@ -20,7 +20,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "mbfuse/measurement_streams/measurement_streams.h"
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 #include "ros_conversions.h"
 #include "ros_node_fixture.h"
 #include "sim_bench_runner.h"

@@ -16,12 +16,12 @@
 #include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
 #include "mbfuse/model/polygon_model.h"
-#include "mbfuse/pipeline/config.h"
-#include "mbfuse/pipeline/run.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/config.h"
+#include "mbfuse/runner/run.h"
+#include "mbfuse/runner/sequence_source.h"
 #include "plots.h"
 #include "results_table.h"
-#include "run_files.h"
+#include "mbfuse/runner/run_files.h"
 #include "viewer.h"
 
 namespace {

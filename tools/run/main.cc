@@ -14,12 +14,12 @@
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/mapping/point_map.h"
-#include "mbfuse/pipeline/config.h"
-#include "mbfuse/pipeline/run.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/config.h"
+#include "mbfuse/runner/run.h"
+#include "mbfuse/runner/sequence_source.h"
 #include "overlays.h"
 #include "results_table.h"
-#include "run_files.h"
+#include "mbfuse/runner/run_files.h"
 #include "viewer.h"
 
 // Whatever the body did not catch (option set-up, allocation) ends the run with its reason.

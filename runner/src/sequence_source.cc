@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/sequence_source.h"
 
 #include <filesystem>
 #include <stdexcept>

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 
 namespace mbfuse {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "mbfuse/common/tum_trajectory.h"
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 
 namespace mbfuse {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/pipeline/config.h"
+#include "mbfuse/runner/config.h"
 
 #include <functional>
 #include <map>

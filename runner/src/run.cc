@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/pipeline/run.h"
+#include "mbfuse/runner/run.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 #include "mbfuse/io/read_ahead_source.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
-#include "mbfuse/pipeline/sequence_source.h"
+#include "mbfuse/runner/sequence_source.h"
 
 namespace mbfuse {
 namespace fs = std::filesystem;

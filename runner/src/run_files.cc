@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "run_files.h"
+#include "mbfuse/runner/run_files.h"
 
 #include <filesystem>
 
