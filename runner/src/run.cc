@@ -177,8 +177,8 @@ RunOutput RunSequence(const std::string& folder,
     }
     if (!initialised) {
       // --init groundtruth: the pose at the first frame that was read.
-      const AssociatedPoses first = AssociateWithTruth(
-          {{read.frame.t_ns, Pose3(), Matrix6d::Zero()}}, truth, kTruthMatchNs);
+      const AssociatedPoses first =
+          AssociateWithTruth({{read.frame.t_ns, Pose3(), Matrix6d::Zero()}}, truth, kTruthMatchNs);
       if (first.truth.empty())
         throw std::runtime_error(folder + ": no ground truth at the first frame");
       pipeline.SetInitialization(InitMode::kPose, {}, {}, first.truth[0].T_M_C);
