@@ -18,10 +18,10 @@
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/runner/config.h"
 #include "mbfuse/runner/run.h"
+#include "mbfuse/runner/run_files.h"
 #include "mbfuse/runner/sequence_source.h"
 #include "plots.h"
 #include "results_table.h"
-#include "mbfuse/runner/run_files.h"
 #include "viewer.h"
 
 namespace {
@@ -34,6 +34,116 @@ std::vector<std::string> Split(const std::string& list) {
       items.push_back(item);
   }
   return items;
+}
+
+/// Every mode's run of one sequence.
+struct SequenceRuns {
+  std::vector<mbfuse::PlotSeries> best, online;
+  std::vector<mbfuse::ViewerTrajectory> viewed;
+  nlohmann::json summaries = nlohmann::json::array();  ///< Each report without its rows.
+  std::vector<std::string> failures;
+};
+
+SequenceRuns RunModes(const std::string& sequence,
+                      const std::string& folder,
+                      const std::vector<mbfuse::FusionMode>& modes,
+                      mbfuse::RunOptions options,
+                      mbfuse::InterruptRequest& interrupt) {
+  SequenceRuns runs;
+  for (const mbfuse::FusionMode parsed_mode : modes) {
+    if (interrupt.Requested())
+      break;
+    options.pipeline.mode = parsed_mode;
+    const std::string mode = mbfuse::ToString(parsed_mode);
+    std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
+    mbfuse::RunFiles files(folder + "/" + mode);
+    options.on_frame = [&](const mbfuse::RgbdFrame&, const mbfuse::PipelineFrame& f) {
+      files.Append(f);
+    };
+    const mbfuse::RunOutput run = mbfuse::RunSequence(sequence, options, [&](int done, int total) {
+      if (done % 60 == 0 || done == total)
+        std::fprintf(stderr, "\r  %d/%d frames", done, total);
+      if (done == total)
+        std::fprintf(stderr, "\n");
+    });
+    files.Finish(run);
+    // The per-frame rows stay in the run's own report.json; the summary keeps the totals.
+    nlohmann::json summary = run.report;
+    summary.erase("per_frame");
+    if (run.report.contains("failure"))
+      runs.failures.push_back(sequence + " / " + mode + ": " +
+                              run.report["failure"].get<std::string>());
+    runs.summaries.push_back(summary);
+    runs.viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
+    runs.best.push_back({mode, run.trajectory});
+    runs.online.push_back({mode, run.online});
+  }
+  return runs;
+}
+
+/// Who wins, at a glance: trajectories from above, error over time, when each mode had a pose,
+/// and the same in 3D (every mode over the ground truth in the building). Returns the files.
+std::vector<std::string> WritePlots(const std::string& sequence,
+                                    const std::string& model_path,
+                                    const std::string& dir,
+                                    SequenceRuns runs) {
+  const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
+  const std::string name = frames.name;
+  const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
+  // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
+  // is not drawn).
+  const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
+      mbfuse::IsCaoFile(model_path) ? mbfuse::ReadCao(model_path).EdgeSegments()
+                                    : std::vector<std::array<Eigen::Vector3d, 2>>{};
+  mbfuse::WriteTopDownSvg(
+      dir + "/trajectories.svg", name + ": trajectories from above", truth, runs.best, model_edges);
+  mbfuse::WriteErrorSvg(
+      dir + "/error.svg", name + ": position error of the best estimate", truth, runs.best);
+  if (!truth.empty()) {
+    mbfuse::WriteAvailabilitySvg(dir + "/availability.svg",
+                                 name + ": frames with a pose (online)",
+                                 truth.front().t_ns,
+                                 truth.back().t_ns,
+                                 runs.online);
+  }
+  std::vector<std::string> plots;
+  for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"})
+    plots.push_back(dir + "/" + plot);
+  mbfuse::ViewerData page;
+  page.title = name + " (mbfuse_bench)";
+  page.model_edges = model_edges;
+  page.mesh_path = sequence + "/model/building.ply";
+  runs.viewed.insert(runs.viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
+  page.trajectories = std::move(runs.viewed);
+  page.results_markdown = mbfuse::ResultsTable(runs.summaries);
+  page.camera = frames.source->camera();
+  mbfuse::WriteViewer(page, dir + "/viewer");
+  plots.push_back(dir + "/viewer/index.html");
+  return plots;
+}
+
+/// results.json and results.md, the table on stdout; the exit status.
+int WriteResults(const std::string& out,
+                 const nlohmann::json& results,
+                 const std::vector<std::string>& plots,
+                 const std::vector<std::string>& failures,
+                 mbfuse::InterruptRequest& interrupt) {
+  std::filesystem::create_directories(out);
+  mbfuse::WriteFileAtomically(out + "/results.json", results.dump(2) + "\n");
+  const std::string table = mbfuse::ResultsTable(results);
+  mbfuse::WriteFileAtomically(out + "/results.md", table);
+  std::printf("%s", table.c_str());
+  std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
+  for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
+  std::printf("\n");
+  // The other runs are still tabulated, but the job as asked was not done.
+  for (const std::string& failure : failures)
+    std::fprintf(stderr, "mbfuse_bench: %s\n", failure.c_str());
+  if (interrupt.Requested()) {
+    std::fprintf(stderr, "mbfuse_bench: interrupted: %s holds the runs done\n", out.c_str());
+    return interrupt.ExitStatus();
+  }
+  return failures.empty() ? 0 : 1;
 }
 
 }  // namespace
@@ -93,98 +203,19 @@ int main(int argc, char** argv) try {
     for (const std::string& sequence : sequences) {
       if (interrupt.Requested())
         break;
-      std::vector<mbfuse::PlotSeries> best, online;
-      std::vector<mbfuse::ViewerTrajectory> viewed;
-      nlohmann::json sequence_results = nlohmann::json::array();
-      const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
-      const std::string name = frames.name;
-      for (const mbfuse::FusionMode parsed_mode : parsed_modes) {
-        if (interrupt.Requested())
-          break;
-        options.pipeline.mode = parsed_mode;
-        const std::string mode = mbfuse::ToString(parsed_mode);
-        std::fprintf(stderr, "mbfuse_bench: %s / %s\n", sequence.c_str(), mode.c_str());
-        mbfuse::RunFiles files(out + "/" + name + "/" + mode);
-        options.on_frame = [&](const mbfuse::RgbdFrame&, const mbfuse::PipelineFrame& f) {
-          files.Append(f);
-        };
-        const mbfuse::RunOutput run =
-            mbfuse::RunSequence(sequence, options, [&](int done, int total) {
-              if (done % 60 == 0 || done == total)
-                std::fprintf(stderr, "\r  %d/%d frames", done, total);
-              if (done == total)
-                std::fprintf(stderr, "\n");
-            });
-        files.Finish(run);
-        // The per-frame rows stay in the run's own report.json; the summary keeps the totals.
-        nlohmann::json summary = run.report;
-        summary.erase("per_frame");
-        results.push_back(summary);
-        if (run.report.contains("failure")) {
-          failures.push_back(sequence + " / " + mode + ": " +
-                             run.report["failure"].get<std::string>());
-        }
-        sequence_results.push_back(summary);
-        viewed.push_back({mode, run.trajectory, run.tracker_valid_ns});
-        best.push_back({mode, run.trajectory});
-        online.push_back({mode, run.online});
-      }
-      // Who wins, at a glance: trajectories from above, error over time, when each mode had a pose.
-      const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
-      // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
-      // is not drawn).
-      const std::string model_path = mbfuse::SequenceModelPath(sequence, options);
-      const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
-          mbfuse::IsCaoFile(model_path) ? mbfuse::ReadCao(model_path).EdgeSegments()
-                                        : std::vector<std::array<Eigen::Vector3d, 2>>{};
-      const std::string dir = out + "/" + name;
-      mbfuse::WriteTopDownSvg(
-          dir + "/trajectories.svg", name + ": trajectories from above", truth, best, model_edges);
-      mbfuse::WriteErrorSvg(
-          dir + "/error.svg", name + ": position error of the best estimate", truth, best);
-      if (!truth.empty()) {
-        mbfuse::WriteAvailabilitySvg(dir + "/availability.svg",
-                                     name + ": frames with a pose (online)",
-                                     truth.front().t_ns,
-                                     truth.back().t_ns,
-                                     online);
-      }
-      for (const char* plot : {"trajectories.svg", "error.svg", "availability.svg"})
-        plots.push_back(dir + "/" + plot);
-      // The same in 3D: every mode over the ground truth in the building.
-      mbfuse::ViewerData page;
-      page.title = name + " (mbfuse_bench)";
-      page.model_edges = model_edges;
-      page.mesh_path = sequence + "/model/building.ply";
-      viewed.insert(viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
-      page.trajectories = std::move(viewed);
-      page.results_markdown = mbfuse::ResultsTable(sequence_results);
-      page.camera = frames.source->camera();
-      mbfuse::WriteViewer(page, dir + "/viewer");
-      plots.push_back(dir + "/viewer/index.html");
+      const std::string dir = out + "/" + mbfuse::OpenSequence(sequence).name;
+      SequenceRuns runs = RunModes(sequence, dir, parsed_modes, options, interrupt);
+      for (const auto& summary : runs.summaries) results.push_back(summary);
+      failures.insert(failures.end(), runs.failures.begin(), runs.failures.end());
+      const std::vector<std::string> written =
+          WritePlots(sequence, mbfuse::SequenceModelPath(sequence, options), dir, std::move(runs));
+      plots.insert(plots.end(), written.begin(), written.end());
     }
-    std::filesystem::create_directories(out);
-    mbfuse::WriteFileAtomically(out + "/results.json", results.dump(2) + "\n");
-    const std::string table = mbfuse::ResultsTable(results);
-    mbfuse::WriteFileAtomically(out + "/results.md", table);
-    std::printf("%s", table.c_str());
-    std::printf("results: %s/results.md, %s/results.json\nplots:", out.c_str(), out.c_str());
-    for (const std::string& plot : plots) std::printf(" %s", plot.c_str());
-    std::printf("\n");
-    // The other runs are still tabulated, but the job as asked was not done.
-    for (const std::string& failure : failures)
-      std::fprintf(stderr, "mbfuse_bench: %s\n", failure.c_str());
-    if (interrupt.Requested()) {
-      std::fprintf(stderr, "mbfuse_bench: interrupted: %s holds the runs done\n", out.c_str());
-      return interrupt.ExitStatus();
-    }
-    if (!failures.empty())
-      return 1;
+    return WriteResults(out, results, plots, failures, interrupt);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_bench: %s\n", e.what());
     return 1;
   }
-  return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
   return 1;
