@@ -68,6 +68,113 @@ std::pair<double, int> CutOf(const std::string& folder) {
   return {cut_s, static_cast<int>(std::ceil(cut_s * rate - 1e-6))};
 }
 
+/// --init auto against the clicked points on one sequence: its row, its results; adds the
+/// confidently wrong poses declared to *wrong.
+nlohmann::json BenchInit(const std::string& folder, int* wrong) {
+  const RunOutput automatic = Run(folder, InitMode::kAuto);
+  const RunOutput points = Run(folder, InitMode::kPoints);
+  const nlohmann::json& loc = automatic.report["localization"];
+  const nlohmann::json& search = loc["search_ms"];
+  const double first_s = loc.value("time_to_first_pose_s", INFINITY);
+  StampError first;
+  first.m = loc.value("first_pose_error_m", INFINITY);
+  first.deg = loc.value("first_pose_error_deg", INFINITY);
+  // Every pose a search declared (the first one and each recovery) must be right.
+  int declared_wrong = first_s < INFINITY && !first.correct();
+  int recoveries_off = 0;
+  for (const nlohmann::json& r : loc["recoveries"]) {
+    const StampError e =
+        ErrorAt(automatic, static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9)));
+    declared_wrong += e.confidently_wrong();
+    recoveries_off += !e.correct();
+  }
+  *wrong += declared_wrong;
+  const double ate_auto = automatic.report["metrics"].value("ate_rmse_m", INFINITY);
+  const double ate_points = points.report["metrics"].value("ate_rmse_m", INFINITY);
+  std::printf("%-22s %8.2f %9.4f %9.3f %6d %10.4f %10.4f %7.3f %9.1f %9.1f\n",
+              automatic.report["sequence"].get<std::string>().c_str(),
+              first_s,
+              first.m,
+              first.deg,
+              loc["max_hypotheses"].get<int>(),
+              ate_auto,
+              ate_points,
+              ate_auto / ate_points,
+              search["p95"].get<double>(),
+              search["max"].get<double>());
+  return {{"sequence", automatic.report["sequence"]},
+          {"time_to_first_pose_s", first_s},
+          {"first_pose_error_m", first.m},
+          {"first_pose_error_deg", first.deg},
+          {"declared_wrong", declared_wrong},
+          {"recoveries_off_5cm_2deg", recoveries_off},
+          {"localization", loc},
+          {"ate_auto_m", ate_auto},
+          {"ate_points_m", ate_points},
+          {"ate_ratio", ate_auto / ate_points},
+          {"frame_ms_auto", automatic.report["timing_ms"]["frame"]},
+          {"frame_ms_points", points.report["timing_ms"]["frame"]}};
+}
+
+/// The ATE of the online estimates from 0.5 s after the recovery on.
+double AteAfterRecovery(const RunOutput& run, int64_t cut_ns, double recovered_after) {
+  std::vector<StampedPose> after;
+  for (const StampedPose& p : run.online) {
+    if (recovered_after < INFINITY &&
+        p.t_ns > cut_ns + static_cast<int64_t>((recovered_after + 0.5) * 1e9))
+      after.push_back(p);
+  }
+  const AssociatedPoses pairs = AssociateWithTruth(after, run.truth, 10'000'000);
+  double sum = 0.0;
+  for (size_t i = 0; i < pairs.truth.size(); ++i)
+    sum +=
+        (pairs.estimate[i].T_M_C.translation() - pairs.truth[i].T_M_C.translation()).squaredNorm();
+  return pairs.truth.empty() ? INFINITY : std::sqrt(sum / pairs.truth.size());
+}
+
+/// The recovery of one kidnapped camera: its row, its results; adds the confidently wrong poses
+/// declared to *wrong.
+nlohmann::json BenchKidnap(const std::string& folder, int* wrong) {
+  const auto [cut_s, frames_before] = CutOf(folder);
+  const int64_t cut_ns = static_cast<int64_t>(std::llround(cut_s * 1e9));
+  const RunOutput with = Run(folder, InitMode::kAuto);
+  // The same run stopped at the cut: what the estimate before it was before anything after it.
+  const RunOutput before = Run(folder, InitMode::kAuto, frames_before);
+  double recovered_after = INFINITY;
+  bool kidnap = false;
+  int declared_wrong = 0, recoveries_off = 0;
+  for (const nlohmann::json& r : with.report["localization"]["recoveries"]) {
+    const auto t_ns = static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9));
+    const StampError e = ErrorAt(with, t_ns);
+    declared_wrong += e.confidently_wrong();
+    recoveries_off += !e.correct();
+    if (t_ns >= cut_ns && e.correct() && recovered_after == INFINITY) {
+      recovered_after = (t_ns - cut_ns) * 1e-9;
+      kidnap = r["kidnap"].get<bool>();
+    }
+  }
+  *wrong += declared_wrong;
+  // The estimate of every frame before the cut, at the end of the run and at the cut.
+  const double bend = ChangeBetween(with.trajectory, before.trajectory, cut_ns).max_position_m;
+  const double ate_after = AteAfterRecovery(with, cut_ns, recovered_after);
+  std::printf("%-22s %8.2f %11.2f %8s %11.2e %10.4f\n",
+              with.report["sequence"].get<std::string>().c_str(),
+              cut_s,
+              recovered_after,
+              kidnap ? "yes" : "no",
+              bend,
+              ate_after);
+  return {{"sequence", with.report["sequence"]},
+          {"cut_s", cut_s},
+          {"recovered_after_s", recovered_after},
+          {"kidnap_reported", kidnap},
+          {"declared_wrong", declared_wrong},
+          {"recoveries_off_5cm_2deg", recoveries_off},
+          {"before_cut_bend_max_m", bend},
+          {"online_ate_after_recovery_m", ate_after},
+          {"localization", with.report["localization"]}};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -93,51 +200,7 @@ int main(int argc, char** argv) try {
               "ratio",
               "search_p95",
               "search_max");
-  for (const std::string& folder : sequences) {
-    const RunOutput automatic = Run(folder, InitMode::kAuto);
-    const RunOutput points = Run(folder, InitMode::kPoints);
-    const nlohmann::json& loc = automatic.report["localization"];
-    const nlohmann::json& search = loc["search_ms"];
-    const double first_s = loc.value("time_to_first_pose_s", INFINITY);
-    StampError first;
-    first.m = loc.value("first_pose_error_m", INFINITY);
-    first.deg = loc.value("first_pose_error_deg", INFINITY);
-    // Every pose a search declared (the first one and each recovery) must be right.
-    int declared_wrong = first_s < INFINITY && !first.correct();
-    int recoveries_off = 0;
-    for (const nlohmann::json& r : loc["recoveries"]) {
-      const StampError e =
-          ErrorAt(automatic, static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9)));
-      declared_wrong += e.confidently_wrong();
-      recoveries_off += !e.correct();
-    }
-    wrong += declared_wrong;
-    const double ate_auto = automatic.report["metrics"].value("ate_rmse_m", INFINITY);
-    const double ate_points = points.report["metrics"].value("ate_rmse_m", INFINITY);
-    std::printf("%-22s %8.2f %9.4f %9.3f %6d %10.4f %10.4f %7.3f %9.1f %9.1f\n",
-                automatic.report["sequence"].get<std::string>().c_str(),
-                first_s,
-                first.m,
-                first.deg,
-                loc["max_hypotheses"].get<int>(),
-                ate_auto,
-                ate_points,
-                ate_auto / ate_points,
-                search["p95"].get<double>(),
-                search["max"].get<double>());
-    results["init"].push_back({{"sequence", automatic.report["sequence"]},
-                               {"time_to_first_pose_s", first_s},
-                               {"first_pose_error_m", first.m},
-                               {"first_pose_error_deg", first.deg},
-                               {"declared_wrong", declared_wrong},
-                               {"recoveries_off_5cm_2deg", recoveries_off},
-                               {"localization", loc},
-                               {"ate_auto_m", ate_auto},
-                               {"ate_points_m", ate_points},
-                               {"ate_ratio", ate_auto / ate_points},
-                               {"frame_ms_auto", automatic.report["timing_ms"]["frame"]},
-                               {"frame_ms_points", points.report["timing_ms"]["frame"]}});
-  }
+  for (const std::string& folder : sequences) results["init"].push_back(BenchInit(folder, &wrong));
   if (!kidnapped.empty())
     std::printf("\n%-22s %8s %11s %8s %11s %10s\n",
                 "kidnapped",
@@ -146,58 +209,8 @@ int main(int argc, char** argv) try {
                 "kidnap",
                 "bend_max_m",
                 "ate_after");
-  for (const std::string& folder : kidnapped) {
-    const auto [cut_s, frames_before] = CutOf(folder);
-    const int64_t cut_ns = static_cast<int64_t>(std::llround(cut_s * 1e9));
-    const RunOutput with = Run(folder, InitMode::kAuto);
-    // The same run stopped at the cut: what the estimate before it was before anything after it.
-    const RunOutput before = Run(folder, InitMode::kAuto, frames_before);
-    double recovered_after = INFINITY;
-    bool kidnap = false;
-    int declared_wrong = 0, recoveries_off = 0;
-    for (const nlohmann::json& r : with.report["localization"]["recoveries"]) {
-      const auto t_ns = static_cast<int64_t>(std::llround(r["t"].get<double>() * 1e9));
-      const StampError e = ErrorAt(with, t_ns);
-      declared_wrong += e.confidently_wrong();
-      recoveries_off += !e.correct();
-      if (t_ns >= cut_ns && e.correct() && recovered_after == INFINITY) {
-        recovered_after = (t_ns - cut_ns) * 1e-9;
-        kidnap = r["kidnap"].get<bool>();
-      }
-    }
-    wrong += declared_wrong;
-    // The estimate of every frame before the cut, at the end of the run and at the cut.
-    const double bend = ChangeBetween(with.trajectory, before.trajectory, cut_ns).max_position_m;
-    // After the recovery: the ATE of the online estimates from 0.5 s after it.
-    std::vector<StampedPose> after;
-    for (const StampedPose& p : with.online) {
-      if (recovered_after < INFINITY &&
-          p.t_ns > cut_ns + static_cast<int64_t>((recovered_after + 0.5) * 1e9))
-        after.push_back(p);
-    }
-    const AssociatedPoses pairs = AssociateWithTruth(after, with.truth, 10'000'000);
-    double sum = 0.0;
-    for (size_t i = 0; i < pairs.truth.size(); ++i)
-      sum += (pairs.estimate[i].T_M_C.translation() - pairs.truth[i].T_M_C.translation())
-                 .squaredNorm();
-    const double ate_after = pairs.truth.empty() ? INFINITY : std::sqrt(sum / pairs.truth.size());
-    std::printf("%-22s %8.2f %11.2f %8s %11.2e %10.4f\n",
-                with.report["sequence"].get<std::string>().c_str(),
-                cut_s,
-                recovered_after,
-                kidnap ? "yes" : "no",
-                bend,
-                ate_after);
-    results["kidnap"].push_back({{"sequence", with.report["sequence"]},
-                                 {"cut_s", cut_s},
-                                 {"recovered_after_s", recovered_after},
-                                 {"kidnap_reported", kidnap},
-                                 {"declared_wrong", declared_wrong},
-                                 {"recoveries_off_5cm_2deg", recoveries_off},
-                                 {"before_cut_bend_max_m", bend},
-                                 {"online_ate_after_recovery_m", ate_after},
-                                 {"localization", with.report["localization"]}});
-  }
+  for (const std::string& folder : kidnapped)
+    results["kidnap"].push_back(BenchKidnap(folder, &wrong));
   std::printf(
       "\nconfidently wrong poses declared (first poses beyond 5 cm / 2 deg; recoveries\n"
       "beyond that and their own covariance's 0.999 quantile): %d\n",

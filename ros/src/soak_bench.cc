@@ -47,6 +47,34 @@ struct Options {
   uint32_t seed = 1;
 };
 
+/// The streams' stamps start at 0; ROS time starts at this epoch (1e9 s), as a bag's would.
+constexpr int64_t kEpochNs = 1'000'000'000LL * 1'000'000'000LL;
+
+/// The odometry chain at t_ns: the pose of the body in the odometry frame, and the step's
+/// covariance as a twist covariance (what the node reads).
+nav_msgs::Odometry OdometryMessage(int64_t t_ns,
+                                   const mbfuse::Pose3& T_O_B,
+                                   const mbfuse::Matrix6d& twist_covariance) {
+  nav_msgs::Odometry msg;
+  msg.header.frame_id = "odom";
+  msg.child_frame_id = "base_link";
+  msg.header.stamp = rb::ToRosTime(kEpochNs + t_ns);
+  msg.pose.pose = rb::ToPoseMsg(T_O_B);
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.twist.covariance.data()) =
+      twist_covariance;
+  return msg;
+}
+
+geometry_msgs::PoseWithCovarianceStamped PoseMessage(const mbfuse::AbsolutePose& pose) {
+  geometry_msgs::PoseWithCovarianceStamped msg;
+  msg.header.stamp = rb::ToRosTime(kEpochNs + pose.t_ns);
+  msg.header.frame_id = "map";
+  msg.pose.pose = rb::ToPoseMsg(pose.T_M_C);
+  const auto ros_covariance = rb::ToRosCovariance(pose.covariance, pose.T_M_C);
+  std::copy(ros_covariance.begin(), ros_covariance.end(), msg.pose.covariance.begin());
+  return msg;
+}
+
 int Run(const Options& options) {
   mbfuse::StreamOptions stream_options;
   stream_options.duration_s = 60.0 * options.minutes;
@@ -93,7 +121,6 @@ int Run(const Options& options) {
           30s))
     throw std::runtime_error("mbfuse_node did not subscribe (see " + options.work + "/node.log)");
 
-  constexpr int64_t kEpochNs = 1'000'000'000LL * 1'000'000'000LL;
   const int64_t t0 = streams.stamps_ns.front();
   const int total_minutes = static_cast<int>(options.minutes);
   nlohmann::json rows = nlohmann::json::array();
@@ -131,35 +158,21 @@ int Run(const Options& options) {
     while (minute + 1 < total_minutes && t - t0 >= (minute + 1) * 60'000'000'000LL) close_minute();
     if (odometry) {
       const mbfuse::RelativePose& step = event.odometry;
-      nav_msgs::Odometry msg;
-      msg.header.frame_id = "odom";
-      msg.child_frame_id = "base_link";
       if (first_odometry) {  // The chain's start: the odometry frame's origin.
-        msg.header.stamp = rb::ToRosTime(kEpochNs + step.t_from_ns);
-        msg.pose.pose = rb::ToPoseMsg(T_O_B);
-        msg.twist.covariance[0] = 1.0;
-        odometry_pub.publish(msg);
+        // No step yet: a covariance the node takes, as in the first message of a bag.
+        mbfuse::Matrix6d none = mbfuse::Matrix6d::Zero();
+        none(0, 0) = 1.0;
+        odometry_pub.publish(OdometryMessage(step.t_from_ns, T_O_B, none));
         ++sent;
         first_odometry = false;
       }
       T_O_B = T_O_B * step.T_from_to;
       const double dt = (step.t_to_ns - step.t_from_ns) * 1e-9;
-      msg.header.stamp = rb::ToRosTime(kEpochNs + step.t_to_ns);
-      msg.pose.pose = rb::ToPoseMsg(T_O_B);
-      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.twist.covariance.data()) =
-          step.covariance / (dt * dt);
-      odometry_pub.publish(msg);
+      odometry_pub.publish(OdometryMessage(step.t_to_ns, T_O_B, step.covariance / (dt * dt)));
     } else {
-      geometry_msgs::PoseWithCovarianceStamped msg;
-      msg.header.stamp = rb::ToRosTime(kEpochNs + event.absolute.t_ns);
-      msg.header.frame_id = "map";
-      msg.pose.pose = rb::ToPoseMsg(event.absolute.T_M_C);
-      const auto ros_covariance =
-          rb::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
-      std::copy(ros_covariance.begin(), ros_covariance.end(), msg.pose.covariance.begin());
       // In order with the odometry: the pose waits until the node has what came before it.
       wait_taken();
-      pose_pub.publish(msg);
+      pose_pub.publish(PoseMessage(event.absolute));
     }
     if (++sent % kBatch == 0 || !odometry)
       wait_taken();

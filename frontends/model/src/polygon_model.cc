@@ -182,6 +182,87 @@ void WriteCao(const std::string& path, const PolygonModel& model) {
 
 namespace {
 
+/// ViSP's faces from lines: each is a loop of line indices, chained into a loop of vertices.
+void ReadFacesFromLines(CommentedLineReader* reader, int line_count, PolygonModel* own) {
+  const int faces_from_lines = reader->ReadCount("faces from lines");
+  for (int i = 0; i < faces_from_lines; ++i) {
+    std::istringstream face = reader->NextOrThrow("face " + std::to_string(i));
+    int n = 0;
+    if (!(face >> n) || n < 3)
+      throw reader->Error("malformed face from lines");
+    // Chain the face's lines into a vertex loop: each line shares a point with the next.
+    std::vector<std::array<int, 2>> edges;
+    for (int k = 0; k < n; ++k) {
+      int index = -1;
+      if (!(face >> index) || index < 0 || index >= line_count) {
+        throw reader->Error("face uses a line that does not exist");
+      }
+      edges.push_back(own->lines[index]);
+    }
+    if (!OnlyOptionsLeft(face))
+      throw reader->Error("face from lines has more indices than its count");
+    PolygonFace polygon;
+    int current = edges[0][1];
+    polygon.vertices.push_back(edges[0][0]);
+    for (int k = 1; k < n; ++k) {
+      polygon.vertices.push_back(current);
+      const auto& e = edges[k];
+      if (e[0] == current) {
+        current = e[1];
+      } else if (e[1] == current) {
+        current = e[0];
+      } else {
+        throw reader->Error("face lines do not form a loop");
+      }
+    }
+    own->faces.push_back(polygon);
+  }
+}
+
+void ReadFacesFromPoints(CommentedLineReader* reader, PolygonModel* own) {
+  const int faces_from_points = reader->ReadCount("faces from points");
+  for (int i = 0; i < faces_from_points; ++i) {
+    std::istringstream face = reader->NextOrThrow("face " + std::to_string(i));
+    int n = 0;
+    if (!(face >> n) || n < 3)
+      throw reader->Error("malformed face from points");
+    PolygonFace polygon;
+    for (int k = 0; k < n; ++k) {
+      int index = -1;
+      if (!(face >> index))
+        throw reader->Error("face has fewer indices than its count");
+      polygon.vertices.push_back(index);
+    }
+    std::string option;
+    while (face >> option) {
+      if (option.find('=') == std::string::npos)
+        throw reader->Error("face from points has more indices than its count");
+      if (option.rfind("name=", 0) == 0)
+        polygon.name = option.substr(5);
+    }
+    own->faces.push_back(polygon);
+  }
+}
+
+/// The optional cylinder and circle counts at the end, which must be 0.
+void ReadNoCylindersOrCircles(CommentedLineReader* reader) {
+  std::istringstream rest;
+  if (reader->Next(&rest)) {
+    int cylinders = 0;
+    if (!(rest >> cylinders) || !AtEnd(rest))
+      throw reader->Error("expected the number of cylinders");
+    if (cylinders != 0)
+      throw reader->Error("cylinders are not supported");
+    if (reader->Next(&rest)) {
+      int circles = 0;
+      if (!(rest >> circles) || !AtEnd(rest))
+        throw reader->Error("expected the number of circles");
+      if (circles != 0)
+        throw reader->Error("circles are not supported");
+    }
+  }
+}
+
 // `including`: the files whose load(...) lines led here, outermost first. A file that loads
 // itself, directly or through others, would recurse until the stack overflows.
 PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::string>* including) {
@@ -244,76 +325,9 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
       throw reader.Error("malformed line (expected two point indices)");
     own.lines.push_back(l);
   }
-  const int faces_from_lines = reader.ReadCount("faces from lines");
-  for (int i = 0; i < faces_from_lines; ++i) {
-    std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
-    int n = 0;
-    if (!(face >> n) || n < 3)
-      throw reader.Error("malformed face from lines");
-    // Chain the face's lines into a vertex loop: each line shares a point with the next.
-    std::vector<std::array<int, 2>> edges;
-    for (int k = 0; k < n; ++k) {
-      int index = -1;
-      if (!(face >> index) || index < 0 || index >= line_count) {
-        throw reader.Error("face uses a line that does not exist");
-      }
-      edges.push_back(own.lines[index]);
-    }
-    if (!OnlyOptionsLeft(face))
-      throw reader.Error("face from lines has more indices than its count");
-    PolygonFace polygon;
-    int current = edges[0][1];
-    polygon.vertices.push_back(edges[0][0]);
-    for (int k = 1; k < n; ++k) {
-      polygon.vertices.push_back(current);
-      const auto& e = edges[k];
-      if (e[0] == current) {
-        current = e[1];
-      } else if (e[1] == current) {
-        current = e[0];
-      } else {
-        throw reader.Error("face lines do not form a loop");
-      }
-    }
-    own.faces.push_back(polygon);
-  }
-  const int faces_from_points = reader.ReadCount("faces from points");
-  for (int i = 0; i < faces_from_points; ++i) {
-    std::istringstream face = reader.NextOrThrow("face " + std::to_string(i));
-    int n = 0;
-    if (!(face >> n) || n < 3)
-      throw reader.Error("malformed face from points");
-    PolygonFace polygon;
-    for (int k = 0; k < n; ++k) {
-      int index = -1;
-      if (!(face >> index))
-        throw reader.Error("face has fewer indices than its count");
-      polygon.vertices.push_back(index);
-    }
-    std::string option;
-    while (face >> option) {
-      if (option.find('=') == std::string::npos)
-        throw reader.Error("face from points has more indices than its count");
-      if (option.rfind("name=", 0) == 0)
-        polygon.name = option.substr(5);
-    }
-    own.faces.push_back(polygon);
-  }
-  std::istringstream rest;
-  if (reader.Next(&rest)) {
-    int cylinders = 0;
-    if (!(rest >> cylinders) || !AtEnd(rest))
-      throw reader.Error("expected the number of cylinders");
-    if (cylinders != 0)
-      throw reader.Error("cylinders are not supported");
-    if (reader.Next(&rest)) {
-      int circles = 0;
-      if (!(rest >> circles) || !AtEnd(rest))
-        throw reader.Error("expected the number of circles");
-      if (circles != 0)
-        throw reader.Error("circles are not supported");
-    }
-  }
+  ReadFacesFromLines(&reader, line_count, &own);
+  ReadFacesFromPoints(&reader, &own);
+  ReadNoCylindersOrCircles(&reader);
   AppendModel(own, &model);
   try {
     ValidatePolygonModel(model, path);
