@@ -7,18 +7,19 @@
 #include <Eigen/Eigenvalues>
 
 #include "mbfuse/common/stopwatch.h"
+#include "pipeline_impl.h"
 
 namespace mbfuse {
-Pipeline::Pipeline(const std::string& model_path,
-                   const PinholeCamera& camera,
-                   const PipelineOptions& options)
+Pipeline::Impl::Impl(const std::string& model_path,
+                     const PinholeCamera& camera,
+                     const PipelineOptions& options)
     : options_(options),
       camera_(camera),
-      motion_prior_(options.motion_prior),
-      model_path_(model_path) {
+      model_path_(model_path),
+      motion_prior_(options.motion_prior) {
   fuser_ = MakeFuser(options.mode, options.fuser, options.smoother);
   if (UsesOdometry(options.mode))
-    odometry_ = MakeFeatureOdometry(camera, options.odometry);
+    odometry_ = std::make_unique<OdometryAhead>(MakeFeatureOdometry(camera, options.odometry));
   if (options.tracker_every_n_frames < 1)
     throw std::invalid_argument("tracker_every_n_frames must be >= 1");
   if (!(options.absolute_covariance_scale >= 1.0) ||
@@ -44,12 +45,10 @@ const char* PipelineFrame::HeldBy() const {
   return motion_prior && !odometry_ok ? "motion_prior" : "odometry";
 }
 
-Pipeline::~Pipeline() = default;
-
-void Pipeline::SetInitialization(InitMode mode,
-                                 const std::vector<Eigen::Vector3d>& points_M,
-                                 const std::vector<Eigen::Vector2d>& pixels,
-                                 const std::optional<Pose3>& pose) {
+void Pipeline::Impl::SetInitialization(InitMode mode,
+                                       const std::vector<Eigen::Vector3d>& points_M,
+                                       const std::vector<Eigen::Vector2d>& pixels,
+                                       const std::optional<Pose3>& pose) {
   init_mode_ = mode;
   init_points_ = points_M;
   init_pixels_ = pixels;
@@ -58,7 +57,7 @@ void Pipeline::SetInitialization(InitMode mode,
     EnsureLocalizer();  // A model the search cannot use fails now, not at the first frame.
 }
 
-bool Pipeline::CarryOn(int64_t t_ns) {
+bool Pipeline::Impl::CarryOn(int64_t t_ns) {
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (!latest || latest->t_ns >= t_ns)
     return false;
@@ -67,7 +66,7 @@ bool Pipeline::CarryOn(int64_t t_ns) {
   return true;
 }
 
-void Pipeline::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
+void Pipeline::Impl::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (!surface_ || !latest || latest->t_ns != frame.t_ns || frame.depth_m.type() != CV_32FC1 ||
       frame.depth_m.size() != frame.bgr.size())
@@ -92,7 +91,7 @@ void Pipeline::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
   out->fuser_ms += out->alignment_ms;
 }
 
-void Pipeline::Initialize(const RgbdFrame& frame) {
+void Pipeline::Impl::Initialize(const RgbdFrame& frame) {
   if (init_mode_ == InitMode::kAuto)
     return;  // Localize() initialises once the search has a winner.
   if (init_mode_ == InitMode::kPoints) {
@@ -104,45 +103,21 @@ void Pipeline::Initialize(const RgbdFrame& frame) {
   }
 }
 
-OdometryResult Pipeline::RunOdometry(const RgbdFrame& frame,
-                                     const RgbdFrame* next,
-                                     PipelineFrame* out) {
-  OdometryResult result;
-  if (ahead_running_) {
-    odometry_thread_->Wait();  // Rethrows what the odometry threw, where it would have thrown.
-    ahead_running_ = false;
-    if (ahead_frame_.t_ns != frame.t_ns || ahead_frame_.index != frame.index)
-      throw std::logic_error("Pipeline::Process: got the frame at " + std::to_string(frame.t_ns) +
-                             " ns, but the last call announced the one at " +
-                             std::to_string(ahead_frame_.t_ns) + " ns as next");
-    result = std::move(ahead_result_);
-    out->odometry_ms = ahead_ms_;
-    out->odometry_ahead = true;
-  } else {
-    const Stopwatch odometry_time;
-    result = odometry_->Process(frame);
-    out->odometry_ms = odometry_time.ElapsedMs();
-  }
+OdometryResult Pipeline::Impl::RunOdometry(const RgbdFrame& frame,
+                                           const RgbdFrame* next,
+                                           PipelineFrame* out) {
+  OdometryResult result = odometry_->Take(frame, &out->odometry_ms, &out->odometry_ahead);
   // The next frame's odometry runs while this one's tracker and fuser do. Only where the next
   // Process() is sure to reach its odometry: before the tracker is initialised, a failed
   // initialisation returns before it (and the one-thread pipeline would never see that frame).
-  if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto)) {
-    if (!odometry_thread_)
-      odometry_thread_ = std::make_unique<WorkerThread>();
-    ahead_frame_ = *next;
-    ahead_running_ = true;
-    odometry_thread_->Start([this] {
-      const Stopwatch odometry_time;
-      ahead_result_ = odometry_->Process(ahead_frame_);
-      ahead_ms_ = odometry_time.ElapsedMs();
-    });
-  }
+  if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto))
+    odometry_->Start(*next);
   return result;
 }
 
-std::optional<Pose3> Pipeline::FuseOdometry(const RgbdFrame& frame,
-                                            const OdometryResult& odometry,
-                                            PipelineFrame* out) {
+std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
+                                                  const OdometryResult& odometry,
+                                                  PipelineFrame* out) {
   std::optional<Pose3> motion;
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
@@ -167,7 +142,7 @@ std::optional<Pose3> Pipeline::FuseOdometry(const RgbdFrame& frame,
   return motion;
 }
 
-void Pipeline::FuseTrack(PipelineFrame* out) {
+void Pipeline::Impl::FuseTrack(PipelineFrame* out) {
   if (!out->track.valid())
     return;
   const Stopwatch absolute_time;
@@ -185,7 +160,21 @@ void Pipeline::FuseTrack(PipelineFrame* out) {
   out->fuser_ms += absolute_time.ElapsedMs();
 }
 
-PipelineFrame Pipeline::Process(const RgbdFrame& frame, const RgbdFrame* next) {
+void Pipeline::Impl::Track(const RgbdFrame& frame, int index, PipelineFrame* out) {
+  const bool odometry_only = options_.mode == FusionMode::kOdometry && fuser_->Latest();
+  if (odometry_only || index % options_.tracker_every_n_frames != 0)
+    return;
+  std::optional<Pose3> hint;
+  const std::optional<PoseEstimate> latest = fuser_->Latest();
+  if (latest && latest->t_ns == frame.t_ns)
+    hint = latest->T_M_C;
+  out->track = tracker_->Track(frame, hint);
+  out->tracked = true;
+  out->tracker_ms = out->track.time_ms;
+  FuseTrack(out);
+}
+
+PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* next) {
   PipelineFrame out;
   out.t_ns = frame.t_ns;
   const int index = frames_++;
@@ -207,17 +196,7 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame, const RgbdFrame* next) {
       return out;
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
-  const bool odometry_only = options_.mode == FusionMode::kOdometry && fuser_->Latest();
-  if (!odometry_only && index % options_.tracker_every_n_frames == 0) {
-    std::optional<Pose3> hint;
-    const std::optional<PoseEstimate> latest = fuser_->Latest();
-    if (latest && latest->t_ns == frame.t_ns)
-      hint = latest->T_M_C;
-    out.track = tracker_->Track(frame, hint);
-    out.tracked = true;
-    out.tracker_ms = out.track.time_ms;
-    FuseTrack(&out);
-  }
+  Track(frame, index, &out);
   // 3. Depth against the model's planes, where the tracker gave nothing (or always, if asked).
   if (!out.TrackerHeld() || options_.depth_alignment_with_tracker)
     AlignDepth(frame, &out);
@@ -238,12 +217,35 @@ PipelineFrame Pipeline::Process(const RgbdFrame& frame, const RgbdFrame* next) {
   return out;
 }
 
-std::vector<PoseEstimate> Pipeline::Trajectory() const {
+std::vector<PoseEstimate> Pipeline::Impl::Trajectory() const {
   std::vector<PoseEstimate> trajectory = before_kidnaps_;
   for (const PoseEstimate& e : fuser_->Trajectory()) trajectory.push_back(e);
   return trajectory;
 }
 
-Diagnostics Pipeline::diagnostics() const { return fuser_->diagnostics(); }
+Pipeline::Pipeline(const std::string& model_path,
+                   const PinholeCamera& camera,
+                   const PipelineOptions& options)
+    : impl_(std::make_unique<Impl>(model_path, camera, options)) {}
+
+Pipeline::~Pipeline() = default;
+
+void Pipeline::SetInitialization(InitMode mode,
+                                 const std::vector<Eigen::Vector3d>& points_M,
+                                 const std::vector<Eigen::Vector2d>& pixels,
+                                 const std::optional<Pose3>& pose) {
+  impl_->SetInitialization(mode, points_M, pixels, pose);
+}
+
+PipelineFrame Pipeline::Process(const RgbdFrame& frame, const RgbdFrame* next) {
+  return impl_->Process(frame, next);
+}
+
+std::vector<PoseEstimate> Pipeline::Trajectory() const { return impl_->Trajectory(); }
+Diagnostics Pipeline::diagnostics() const { return impl_->fuser().diagnostics(); }
+FusionMode Pipeline::mode() const { return impl_->options().mode; }
+int Pipeline::motion_priors() const { return impl_->motion_priors(); }
+int Pipeline::relocalisations() const { return impl_->relocalisations(); }
+int Pipeline::kidnaps() const { return impl_->kidnaps(); }
 
 }  // namespace mbfuse

@@ -7,6 +7,7 @@
 
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/pipeline/pipeline.h"
+#include "pipeline_impl.h"
 
 namespace mbfuse {
 namespace {
@@ -85,25 +86,25 @@ const char* ToString(LocalizationStatus status) {
   return "unknown";
 }
 
-Localizer& Pipeline::EnsureLocalizer() {
+Localizer& Pipeline::Impl::EnsureLocalizer() {
   if (!localizer_) {
-    if (!IsCaoFile(model_path_) || !tracker_->surface())
+    // The tracker's model and surface: the file is read and indexed once.
+    if (!tracker_->model() || !tracker_->surface())
       throw std::invalid_argument(
           model_path_ + ": the pose search (--init auto, relocalisation) needs a .cao model");
-    model_ = std::make_unique<PolygonModel>(ReadCao(model_path_));
-    localizer_ =
-        std::make_unique<Localizer>(*model_, *tracker_->surface(), camera_, options_.localization);
+    localizer_ = std::make_unique<Localizer>(
+        *tracker_->model(), *tracker_->surface(), camera_, options_.localization);
   }
   return *localizer_;
 }
 
-bool Pipeline::Relocalizes() const {
+bool Pipeline::Impl::Relocalizes() const {
   return options_.relocalization.enabled || init_mode_ == InitMode::kAuto;
 }
 
-void Pipeline::Localize(const RgbdFrame& frame,
-                        const std::optional<Pose3>& motion,
-                        PipelineFrame* out) {
+void Pipeline::Impl::Localize(const RgbdFrame& frame,
+                              const std::optional<Pose3>& motion,
+                              PipelineFrame* out) {
   const LocalizationStep step = EnsureLocalizer().Step(frame, motion);
   Describe(step, out);
   if (!step.winner)
@@ -121,9 +122,9 @@ void Pipeline::Localize(const RgbdFrame& frame,
   last_held_ns_ = frame.t_ns;
 }
 
-void Pipeline::WatchForLoss(const RgbdFrame& frame,
-                            const std::optional<Pose3>& motion,
-                            PipelineFrame* out) {
+void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
+                                  const std::optional<Pose3>& motion,
+                                  PipelineFrame* out) {
   if (out->localization == LocalizationStatus::kRelocalised)
     return;  // Localize() found the first pose this frame.
   const RelocalizationOptions& o = options_.relocalization;
@@ -167,11 +168,11 @@ void Pipeline::WatchForLoss(const RgbdFrame& frame,
   Recover(frame, *step.winner, step.winner_covariance, contradicts, out);
 }
 
-void Pipeline::Recover(const RgbdFrame& frame,
-                       const Pose3& T_M_C,
-                       const Matrix6d& found_covariance,
-                       bool kidnap,
-                       PipelineFrame* out) {
+void Pipeline::Impl::Recover(const RgbdFrame& frame,
+                             const Pose3& T_M_C,
+                             const Matrix6d& found_covariance,
+                             bool kidnap,
+                             PipelineFrame* out) {
   relocalizing_ = false;
   last_held_ns_ = frame.t_ns;
   try {

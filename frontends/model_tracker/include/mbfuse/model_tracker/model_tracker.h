@@ -12,6 +12,7 @@
 #include "mbfuse/estimator/types.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/io/frame_source.h"
+#include "mbfuse/model/polygon_model.h"
 
 namespace mbfuse {
 
@@ -180,6 +181,8 @@ class ModelTracker {
   std::vector<Eigen::Vector2d> MovingEdgeSites() const;
   /// The model's faces for ray casts (the depth check's), or nullptr for a .wrl model.
   const ModelSurface* surface() const;
+  /// The model as read from the .cao file (the one the localizer uses), or nullptr for a .wrl.
+  const PolygonModel* model() const;
 
  private:
   struct Impl;

@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include "mbfuse/common/worker_thread.h"
 #include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/localization/localizer.h"
@@ -141,68 +140,15 @@ class Pipeline {
   /// The best estimate of every frame that has one (smoothed where the mode smooths).
   std::vector<PoseEstimate> Trajectory() const;
   Diagnostics diagnostics() const;
-  FusionMode mode() const { return options_.mode; }
+  FusionMode mode() const;
   /// How many times the motion prior carried the estimate over a gap in odometry.
-  int motion_priors() const { return motion_priors_; }
-  int relocalisations() const { return relocalisations_; }
-  int kidnaps() const { return kidnaps_; }
+  int motion_priors() const;
+  int relocalisations() const;
+  int kidnaps() const;
 
  private:
-  void Initialize(const RgbdFrame& frame);
-  /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
-  bool CarryOn(int64_t t_ns);
-  void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
-  /// This frame's odometry: run ahead (waited for here) or now; then starts next's, if given.
-  OdometryResult RunOdometry(const RgbdFrame& frame, const RgbdFrame* next, PipelineFrame* out);
-  /// Adds the odometry (or the motion prior) to the fuser; returns the motion from the previous
-  /// frame when odometry measured it.
-  std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
-                                    const OdometryResult& odometry,
-                                    PipelineFrame* out);
-  /// Fuses the tracker's pose in out->track, if valid.
-  void FuseTrack(PipelineFrame* out);
-  // pipeline_localization.cc: the search before the first pose and after a loss.
-  Localizer& EnsureLocalizer();
-  bool Relocalizes() const;
-  /// Before the first pose (kAuto): one search step; initialises on a winner.
-  void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
-  /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
-  void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
-  void Recover(const RgbdFrame& frame,
-               const Pose3& T_M_C,
-               const Matrix6d& found_covariance,
-               bool kidnap,
-               PipelineFrame* out);
-
-  PipelineOptions options_;
-  PinholeCamera camera_;
-  std::unique_ptr<Fuser> fuser_;
-  std::unique_ptr<RgbdOdometry> odometry_;  // Null where the mode uses no odometry (model).
-  std::unique_ptr<ModelTracker> tracker_;
-  InitMode init_mode_ = InitMode::kPoints;
-  std::vector<Eigen::Vector3d> init_points_;
-  std::vector<Eigen::Vector2d> init_pixels_;
-  std::optional<Pose3> init_pose_;
-  int frames_ = 0;
-  int motion_priors_ = 0;
-  MotionPrior motion_prior_;
-  const ModelSurface* surface_ = nullptr;  // The tracker's, for the depth alignment (.cao models).
-  std::string model_path_;
-  std::unique_ptr<PolygonModel> model_;  // For the localizer, read when first needed.
-  std::unique_ptr<Localizer> localizer_;
-  bool relocalizing_ = false;
-  int64_t last_held_ns_ = -1;                 // The last frame the tracker held.
-  int64_t previous_ns_ = -1;                  // The last frame processed.
-  std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
-  int relocalisations_ = 0;
-  int kidnaps_ = 0;
-  // The next frame's odometry, run ahead on the worker. Last, so that the worker stops (and its
-  // task ends) before what the task uses goes.
-  RgbdFrame ahead_frame_;
-  OdometryResult ahead_result_;
-  double ahead_ms_ = 0.0;
-  bool ahead_running_ = false;
-  std::unique_ptr<WorkerThread> odometry_thread_;
+  class Impl;  // src/pipeline_impl.h: what happens to a frame, by concern.
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace mbfuse

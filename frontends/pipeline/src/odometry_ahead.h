@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+
+#include "mbfuse/common/worker_thread.h"
+#include "mbfuse/odometry/rgbd_odometry.h"
+
+namespace mbfuse {
+
+/// The pipeline's odometry, which can run a frame ahead on a second thread (docs/architecture.md,
+/// "Threads"): odometry needs the frames and nothing else, so the next frame's can run while this
+/// frame's tracker and fuser do, and every call is the same, in the same order, as on one thread.
+class OdometryAhead {
+ public:
+  explicit OdometryAhead(std::unique_ptr<RgbdOdometry> odometry);
+  /// Stops the thread (and waits for its task) before the odometry goes.
+  ~OdometryAhead();
+
+  /// This frame's odometry: the result run ahead (waited for here) or run now. `ms` is its time,
+  /// `ahead` whether it ran ahead. Throws std::logic_error when the frame run ahead was another.
+  OdometryResult Take(const RgbdFrame& frame, double* ms, bool* ahead);
+  /// Starts `next`'s odometry on the thread. The next Take() must be for that frame.
+  void Start(const RgbdFrame& next);
+
+ private:
+  std::unique_ptr<RgbdOdometry> odometry_;
+  RgbdFrame frame_;  // The frame run ahead; its images are shared, not copied.
+  OdometryResult result_;
+  double ms_ = 0.0;
+  bool running_ = false;
+  // Last, so that the worker stops (and its task ends) before what the task uses goes.
+  std::unique_ptr<WorkerThread> thread_;
+};
+
+}  // namespace mbfuse

@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mbfuse/pipeline/motion_prior.h"
+#include "mbfuse/pipeline/pipeline.h"
+#include "odometry_ahead.h"
+
+namespace mbfuse {
+
+/// What Pipeline does, by concern: the odometry (run ahead, odometry_ahead.h) and its fusion with
+/// the motion prior, the tracker and its fusion, the depth against the model (pipeline.cc), and
+/// the search for the pose before the first one and after a loss (pipeline_localization.cc).
+class Pipeline::Impl {
+ public:
+  Impl(const std::string& model_path, const PinholeCamera& camera, const PipelineOptions& options);
+
+  void SetInitialization(InitMode mode,
+                         const std::vector<Eigen::Vector3d>& points_M,
+                         const std::vector<Eigen::Vector2d>& pixels,
+                         const std::optional<Pose3>& pose);
+  PipelineFrame Process(const RgbdFrame& frame, const RgbdFrame* next);
+  std::vector<PoseEstimate> Trajectory() const;
+
+  const PipelineOptions& options() const { return options_; }
+  const Fuser& fuser() const { return *fuser_; }
+  int motion_priors() const { return motion_priors_; }
+  int relocalisations() const { return relocalisations_; }
+  int kidnaps() const { return kidnaps_; }
+
+ private:
+  void Initialize(const RgbdFrame& frame);
+  // The odometry and the motion prior.
+  /// This frame's odometry: run ahead (waited for here) or now; then starts next's, if given.
+  OdometryResult RunOdometry(const RgbdFrame& frame, const RgbdFrame* next, PipelineFrame* out);
+  /// Adds the odometry (or the motion prior) to the fuser; returns the motion from the previous
+  /// frame when odometry measured it.
+  std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
+                                    const OdometryResult& odometry,
+                                    PipelineFrame* out);
+  /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
+  bool CarryOn(int64_t t_ns);
+  // The tracker and the depth.
+  /// Runs the tracker from the fuser's prediction for this frame, if it is due.
+  void Track(const RgbdFrame& frame, int index, PipelineFrame* out);
+  /// Fuses the tracker's pose in out->track, if valid.
+  void FuseTrack(PipelineFrame* out);
+  void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
+  // pipeline_localization.cc: the search before the first pose and after a loss.
+  Localizer& EnsureLocalizer();
+  bool Relocalizes() const;
+  /// Before the first pose (kAuto): one search step; initialises on a winner.
+  void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
+  void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  void Recover(const RgbdFrame& frame,
+               const Pose3& T_M_C,
+               const Matrix6d& found_covariance,
+               bool kidnap,
+               PipelineFrame* out);
+
+  PipelineOptions options_;
+  PinholeCamera camera_;
+  std::string model_path_;
+  std::unique_ptr<Fuser> fuser_;
+  std::unique_ptr<ModelTracker> tracker_;  // Before the localizer, which uses its model.
+  InitMode init_mode_ = InitMode::kPoints;
+  std::vector<Eigen::Vector3d> init_points_;
+  std::vector<Eigen::Vector2d> init_pixels_;
+  std::optional<Pose3> init_pose_;
+  int frames_ = 0;
+  int64_t previous_ns_ = -1;  // The last frame processed.
+  // The odometry and the motion prior.
+  int motion_priors_ = 0;
+  MotionPrior motion_prior_;
+  // The depth alignment: the tracker's surface (.cao models), for the partial fixes.
+  const ModelSurface* surface_ = nullptr;
+  // The search for the pose.
+  std::unique_ptr<Localizer> localizer_;
+  bool relocalizing_ = false;
+  int64_t last_held_ns_ = -1;                 // The last frame the tracker held.
+  std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
+  int relocalisations_ = 0;
+  int kidnaps_ = 0;
+  // Null where the mode uses no odometry (model). Last, so that its thread stops before
+  // anything else goes.
+  std::unique_ptr<OdometryAhead> odometry_;
+};
+
+}  // namespace mbfuse
