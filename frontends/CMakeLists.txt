@@ -1,11 +1,7 @@
-# Frontends: everything that touches images, SDKs and files
-# (docs/architecture.md, "Layout and dependency rules").
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d rgbd videoio)
-find_package(embree 3 REQUIRED)
+# Frontends: what measures, from images and SDKs (docs/architecture.md, "Layout and dependency
+# rules"). The building they measure against is in building/.
 set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cmake.in).
 
-add_subdirectory(geometry)
-add_subdirectory(model)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(depth_model)
