@@ -10,7 +10,7 @@
 
 #include "mbfuse/depth_model/depth_alignment.h"
 #include "mbfuse/depth_model/depth_check.h"
-#include "mbfuse/depth_model/model_surface.h"
+#include "mbfuse/model/model_surface.h"
 #include "testing/rendered_scene.h"
 
 namespace mbfuse {

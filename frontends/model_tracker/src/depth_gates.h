@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "mbfuse/depth_model/model_surface.h"
+#include "mbfuse/model/model_surface.h"
 #include "mbfuse/model_tracker/model_tracker.h"
 
 namespace mbfuse::internal {

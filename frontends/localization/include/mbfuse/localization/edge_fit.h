@@ -7,7 +7,7 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "mbfuse/depth_model/model_surface.h"
+#include "mbfuse/model/model_surface.h"
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/model/polygon_model.h"

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/depth_model/model_surface.h"
+#include "mbfuse/model/model_surface.h"
 
 #include <cmath>
 #include <stdexcept>
