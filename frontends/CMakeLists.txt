@@ -3,7 +3,6 @@
 set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cmake.in).
 
 add_subdirectory(io)
-add_subdirectory(sim)
 add_subdirectory(depth_model)
 add_subdirectory(model_tracker)
 add_subdirectory(localization)
