@@ -32,7 +32,7 @@ message(STATUS "the estimator consumer built against the installed package witho
 if(FRONTENDS)
   run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/all -G ${GENERATOR}
       -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
-      "-DEXPECT_TARGETS=mbfuse::estimator;mbfuse::evaluation;mbfuse::pipeline;mbfuse::model_tracker")
+      "-DEXPECT_TARGETS=mbfuse::estimator;mbfuse::evaluation;mbfuse::geometry;mbfuse::model;mbfuse::pipeline;mbfuse::model_tracker;mbfuse::runner;mbfuse::sim")
   message(STATUS "find_package(mbfuse) with every component defines the frontends' targets")
 endif()
 if(ROS)
