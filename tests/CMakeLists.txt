@@ -66,6 +66,7 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/scenario_test.cc
     frontends/sequence_test.cc
     frontends/pipeline_config_test.cc
+    frontends/option_table_test.cc
     frontends/tin_to_polygon_test.cc
     frontends/model_projection_test.cc
     frontends/motion_prior_test.cc

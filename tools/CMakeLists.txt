@@ -11,14 +11,20 @@ target_link_libraries(mbfuse_viewer PUBLIC mbfuse::model mbfuse::geometry mbfuse
 target_compile_definitions(mbfuse_viewer PRIVATE MBFUSE_VIEWER_ASSETS_DIR="${PROJECT_SOURCE_DIR}")
 mbfuse_set_warnings(mbfuse_viewer)
 
+# The configuration options mbfuse_run and mbfuse_bench share (--config, --set, --print-config).
+add_library(mbfuse_config_options STATIC options/config_options.cc)
+target_include_directories(mbfuse_config_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/options)
+target_link_libraries(mbfuse_config_options PUBLIC mbfuse::runner CLI11::CLI11)
+mbfuse_set_warnings(mbfuse_config_options)
+
 add_executable(mbfuse_run run/main.cc run/overlays.cc)
-target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse::runner mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
+target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
   CLI11::CLI11 opencv_core
   opencv_imgproc opencv_imgcodecs opencv_videoio)
 mbfuse_set_warnings(mbfuse_run)
 
 add_executable(mbfuse_bench bench/main.cc bench/plots.cc)
-target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse::runner mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
+target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
 mbfuse_set_warnings(mbfuse_bench)
 
 add_executable(mbfuse_eval eval/main.cc)

@@ -6,7 +6,8 @@
 <launch>
   <arg name="input" default="images"/>            <!-- images | measurements -->
   <arg name="model" default=""/>                  <!-- images: the building's .cao (or .wrl) -->
-  <arg name="config" default=""/>                 <!-- a pipeline.yaml (config/pipeline.yaml's keys) -->
+  <arg name="config" default=""/>                 <!-- a pipeline.yaml (config/pipeline.yaml's keys); any
+                                                      other option as a param "section/key" (docs/ros.md) -->
   <arg name="camera" default="camera"/>           <!-- openni2_launch's namespace -->
   <arg name="odom0" default="odom0"/>             <!-- measurements: nav_msgs/Odometry topic -->
   <arg name="pose0" default="pose0"/>             <!-- measurements: PoseWithCovarianceStamped topic -->

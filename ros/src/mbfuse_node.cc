@@ -6,7 +6,9 @@
 #include <ros/ros.h>
 
 #include "fuser_node.h"
+#include "mbfuse/common/atomic_file.h"
 #include "mbfuse/common/process_memory.h"
+#include "mbfuse/runner/option_table.h"
 #include "node_parameters.h"
 
 int main(int argc, char** argv) {
@@ -15,7 +17,11 @@ int main(int argc, char** argv) {
   try {
     ros::NodeHandle nh;
     ros::NodeHandle private_nh("~");
-    mbfuse::ros_bridge::FuserNode node(nh, mbfuse::ros_bridge::ReadNodeParameters(private_nh));
+    const mbfuse::ros_bridge::NodeParameters parameters =
+        mbfuse::ros_bridge::ReadNodeParameters(private_nh);
+    if (!parameters.config_out.empty())
+      mbfuse::WriteFileAtomically(parameters.config_out, mbfuse::ConfigAsYaml(parameters.run));
+    mbfuse::ros_bridge::FuserNode node(nh, parameters);
     // One callback thread, so measurements reach the fuser in the order they arrived; the
     // images' pipeline runs on the node's own worker thread.
     ros::spin();

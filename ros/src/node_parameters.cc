@@ -3,12 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
 
 #include "mbfuse/estimator/chi_squared.h"
 #include "mbfuse/runner/config.h"
+#include "mbfuse/runner/option_table.h"
 
 namespace mbfuse::ros_bridge {
 namespace {
@@ -25,6 +27,41 @@ Pose3 ReadPose(const ros::NodeHandle& nh, const std::string& name, const Pose3& 
   }
   return Pose3(Eigen::Vector3d(v[0], v[1], v[2]),
                Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized());
+}
+
+// A declared option from the parameter server: whatever XML-RPC type it came as, its text, read by
+// the option's own parser.
+void SetFromParameter(const ros::NodeHandle& nh,
+                      const std::string& name,
+                      const std::string& key,
+                      RunOptions* options) {
+  XmlRpc::XmlRpcValue value;
+  nh.getParam(name, value);
+  std::string text;
+  switch (value.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      text = static_cast<bool>(value) ? "1" : "0";
+      break;
+    case XmlRpc::XmlRpcValue::TypeInt:
+      text = std::to_string(static_cast<int>(value));
+      break;
+    case XmlRpc::XmlRpcValue::TypeDouble: {
+      char number[32];
+      std::snprintf(number, sizeof(number), "%.17g", static_cast<double>(value));
+      text = number;
+      break;
+    }
+    case XmlRpc::XmlRpcValue::TypeString:
+      text = static_cast<std::string>(value);
+      break;
+    default:
+      throw std::runtime_error("~" + name + ": expected a number, a bool or a string");
+  }
+  try {
+    SetOption(key, text, options);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("~" + name + ": " + e.what());
+  }
 }
 
 }  // namespace
@@ -86,6 +123,17 @@ NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
   p.run.pipeline.fuser.T_B_C = p.T_B_C;
   // A node runs for hours: only Latest() is read, so nothing needs every past estimate.
   p.run.pipeline.fuser.keep_trajectory = false;
+  // Then any declared option as ~section/key (docs/executables.md, "Every option"), over all of
+  // the above; ~mode and ~init are the node's own (its init also takes "pose").
+  for (const OptionDeclaration& d : OptionTable()) {
+    if (d.key == "mode" || d.key == "init")
+      continue;
+    std::string name = d.key;
+    std::replace(name.begin(), name.end(), '.', '/');
+    if (nh.hasParam(name))
+      SetFromParameter(nh, name, d.key, &p.run);
+  }
+  p.config_out = nh.param<std::string>("print_config", "");
 
   p.odom_topic = nh.param<std::string>("odom0", "odom0");
   p.pose_topic = nh.param<std::string>("pose0", "pose0");

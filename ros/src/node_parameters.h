@@ -34,6 +34,8 @@ struct NodeParameters {
   Pose3 initial_pose;                  ///< For init "pose": the camera's pose in the map.
   /// Topic names, relative to the node's namespace (remap them, or set them here).
   std::string odom_topic = "odom0", pose_topic = "pose0";
+  /// ~print_config: where to write the effective configuration (a config file) at start-up.
+  std::string config_out;
 };
 
 /// Reads and checks the parameters; throws std::runtime_error naming the parameter and what is

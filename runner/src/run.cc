@@ -10,6 +10,7 @@
 #include "mbfuse/io/read_ahead_source.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
+#include "mbfuse/runner/option_table.h"
 #include "mbfuse/runner/report_recorder.h"
 #include "mbfuse/runner/sequence_source.h"
 
@@ -131,6 +132,9 @@ RunOutput RunSequence(const std::string& folder,
   if (options.read_ahead_frames < 0)
     throw std::invalid_argument("read_ahead_frames must be >= 0 (0: no reader thread), not " +
                                 std::to_string(options.read_ahead_frames));
+  std::string out_of_range;
+  if (!OptionsInRange(options, &out_of_range))
+    throw std::invalid_argument("RunOptions: " + out_of_range);
   OpenedSequence opened = OpenSequence(folder);
   ReadAheadSource* reader = nullptr;
   if (options.read_ahead_frames > 0) {
@@ -211,6 +215,7 @@ RunOutput RunSequence(const std::string& folder,
                        : options.init == InitMode::kAuto ? "auto (searched from the frames)"
                                                          : "first ground-truth pose";
   out.report["tracker_every_n_frames"] = options.pipeline.tracker_every_n_frames;
+  out.report["config"] = ConfigAsJson(options);  // Every option: the run can be repeated.
   out.report["threads"]["read_ahead_frames"] = options.read_ahead_frames;
   out.report["threads"]["concurrent"] = options.pipeline.concurrent;
   if (interrupted)

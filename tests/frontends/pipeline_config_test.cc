@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/runner/config.h"
+#include "mbfuse/runner/option_table.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -141,14 +142,44 @@ TEST(PipelineConfigTest, TheCommandLineWinsWhereItWasGiven) {
   testing::TempDir dir;
   testing::WriteText(dir / "e.yaml", "mode: \"ekf\"\ntracker_every_n_frames: 5\n");
   RunOptions options;
-  options.pipeline.mode = FusionMode::kReset;  // As if given on the command line.
-  MergePipelineConfig(dir / "e.yaml", {/*mode=*/true, false, false}, &options);
+  ApplyConfig(dir / "e.yaml", {"mode=reset"}, &options);  // As given on the command line.
   EXPECT_EQ(options.pipeline.mode, FusionMode::kReset);
   EXPECT_EQ(options.pipeline.tracker_every_n_frames, 5);
-  MergePipelineConfig(dir / "e.yaml", {}, &options);
+  ApplyConfig(dir / "e.yaml", {}, &options);
   EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
-  MergePipelineConfig("", {}, &options);  // No file: nothing changes.
+  ApplyConfig("", {}, &options);  // No file: nothing changes.
   EXPECT_EQ(options.pipeline.mode, FusionMode::kEkf);
+  MBFUSE_EXPECT_THROW_WITH(
+      ApplyConfig("", {"tracker.me_range_px"}, &options), std::invalid_argument, "key=value");
+}
+
+// Keys of earlier files that moved to the struct's section say where to.
+TEST(PipelineConfigTest, AMovedKeySaysWhereItWent) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "old.yaml", "motion_prior_sigma_m_per_s: 0.2\n");
+  RunOptions options;
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "old.yaml", &options),
+                           std::runtime_error,
+                           "old.yaml",
+                           "motion_prior_sigma_m_per_s",
+                           "motion_prior.sigma_m_per_s");
+  testing::WriteText(dir / "flag.yaml", "tracker:\n  depth_check: 1\n");
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "flag.yaml", &options),
+                           std::runtime_error,
+                           "flag.yaml",
+                           "tracker.depth_check.enabled");
+}
+
+TEST(PipelineConfigTest, AValueOutOfItsRangeNamesTheKeyTheFileAndTheRange) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "r.yaml", "fuser:\n  gate_quantile: 1.5\n");
+  RunOptions options;
+  MBFUSE_EXPECT_THROW_WITH(ReadPipelineConfig(dir / "r.yaml", &options),
+                           std::runtime_error,
+                           "r.yaml",
+                           "fuser.gate_quantile",
+                           "[0, 1]");
+  EXPECT_EQ(options.pipeline.fuser.gate_quantile, RunOptions().pipeline.fuser.gate_quantile);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // mbfuse_node under bad input, with someone else's odom->base_link, and through its services:
 // bad messages are counted by reason and the node goes on; TF goes map->odom; the hint is the
 // map in the camera; reset forgets, set_pose restarts from the pose given.
+#include <algorithm>
 #include <limits>
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
@@ -14,8 +15,11 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "image_input.h"
+#include "mbfuse/runner/config.h"
+#include "mbfuse/runner/option_table.h"
 #include "mbfuse_ros/SetPose.h"
 #include "ros_node_fixture.h"
+#include "testing/option_values.h"
 
 namespace mbfuse::testing {
 namespace {
@@ -284,6 +288,36 @@ TEST_F(RosNodeTest, ALatchedCameraInfoPublishedOnceIsTaken) {
 
 // The launch file, through roslaunch, finds the node in the build tree's package folder, and
 // every parameter it sets has the type the node reads (a wrong one would stop the node).
+// Every declared option reaches the node as a private parameter ~section/key
+// (docs/executables.md, "Every option"), each set to a value other than its default; the node
+// writes what it will run with (~print_config) before it starts.
+TEST_F(RosNodeTest, EveryOptionArrivesAsAParameter) {
+  const RunOptions defaults;
+  const fs::path written = RosEnvironment::work / "node_effective_config.yaml";
+  std::vector<std::string> arguments = {"_input:=measurements",
+                                        "_odom0:=/options/odom",
+                                        "_pose0:=/options/pose",
+                                        "_print_config:=" + written.string()};
+  std::map<std::string, std::string> expected;
+  for (const OptionDeclaration& d : OptionTable()) {
+    if (d.key == "mode" || d.key == "init")
+      continue;  // The node's own ~mode and ~init (its init also takes "pose").
+    std::string name = d.key;
+    std::replace(name.begin(), name.end(), '.', '/');
+    expected[d.key] = NonDefaultValue(d, defaults);
+    arguments.push_back("_" + name + ":=" + expected[d.key]);
+  }
+  const auto node = StartNode(arguments, "node_options.log");
+  ASSERT_TRUE(WaitFor([&] { return fs::exists(written); }, 30s))
+      << "no " << written << " (see " << (RosEnvironment::work / "node_options.log") << ")";
+  RunOptions read;
+  ReadPipelineConfig(written.string(), &read);
+  for (const OptionDeclaration& d : OptionTable()) {
+    if (expected.count(d.key))
+      EXPECT_EQ(d.get(read), expected[d.key]) << "~" << d.key;
+  }
+}
+
 TEST_F(RosNodeTest, TheLaunchFileStartsTheNode) {
   MakeSequence();
   ASSERT_FALSE(sequence_.empty());

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "config_options.h"
 #include "mbfuse/common/atomic_file.h"
 #include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
@@ -154,25 +155,19 @@ int main(int argc, char** argv) try {
   // done, the one it stopped included.
   mbfuse::InterruptRequest interrupt;
   std::vector<std::string> sequences;
-  std::string modes = mbfuse::FusionModeNames(","), out, init = "points";
+  std::string modes = mbfuse::FusionModeNames(","), out;
   mbfuse::RunOptions options;
-  std::string config;
+  mbfuse::ConfigCommandLine config;
   CLI::App app{"Run every mode on every sequence and tabulate who wins."};
-  app.add_option(
-         "--sequences", sequences, std::string("Sequences, each ") + mbfuse::SequenceKinds())
-      ->required();
+  app.add_option("--sequences",
+                 sequences,
+                 std::string("Sequences (required), each ") + mbfuse::SequenceKinds());
   app.add_option("--modes", modes, "Comma-separated modes, of " + mbfuse::FusionModeNames())
       ->capture_default_str();
-  app.add_option("--out", out, "Output folder: results.json, results.md, <sequence>/<mode>/")
-      ->required();
-  app.add_option("--init", init, "points, groundtruth or auto (found from the frames)")
-      ->check(CLI::IsMember({"points", "groundtruth", "auto"}));
-  app.add_option("--tracker-every",
-                 options.pipeline.tracker_every_n_frames,
-                 "Model tracker on every n-th frame");
-  app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
   app.add_option(
-      "--config", config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
+      "--out", out, "Output folder (required): results.json, results.md, <sequence>/<mode>/");
+  app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
+  mbfuse::AddConfigOptions(&app, &config, /*with_mode=*/false);
   CLI11_PARSE(app, argc, argv);
   std::vector<mbfuse::FusionMode> parsed_modes;
   for (const std::string& name : Split(modes)) {
@@ -191,9 +186,13 @@ int main(int argc, char** argv) try {
   mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
     // The file first, then whatever the command line set explicitly.
-    mbfuse::MergePipelineConfig(config, {false, app.count("--tracker-every") > 0, false}, &options);
-    if (config.empty() || app.count("--init"))
-      options.init = mbfuse::ParseInitMode(init);
+    mbfuse::ApplyCommandLine(app, config, &options);
+    if (mbfuse::PrintIfAsked(config, options))
+      return 0;
+    if (sequences.empty() || out.empty()) {
+      std::fprintf(stderr, "mbfuse_bench: --sequences and --out are required (--help)\n");
+      return 2;
+    }
     nlohmann::json results = nlohmann::json::array();
     std::vector<std::string> plots, failures;
     options.on_problem = [](const std::string& problem) {

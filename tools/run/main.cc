@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "config_options.h"
 #include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
 #include "mbfuse/common/tum_trajectory.h"
@@ -26,7 +27,8 @@ namespace {
 
 /// What the command line asks for besides the run's options.
 struct CommandLine {
-  std::string sequence, out, init = "points", config, video;
+  std::string sequence, out, video;
+  mbfuse::ConfigCommandLine config;
   bool quiet = false, map = false, single_thread = false;
   int overlay_every = 0;
   mbfuse::MapFrameOptions map_frames;
@@ -34,27 +36,13 @@ struct CommandLine {
 };
 
 void AddRunOptions(CLI::App* app, CommandLine* cl, mbfuse::RunOptions* options) {
+  app->add_option("--sequence",
+                  cl->sequence,
+                  std::string("The sequence (required): ") + mbfuse::SequenceKinds());
   app->add_option(
-         "--sequence", cl->sequence, std::string("The sequence: ") + mbfuse::SequenceKinds())
-      ->required();
-  std::map<std::string, mbfuse::FusionMode> modes_by_name;
-  for (const mbfuse::FusionMode mode : mbfuse::AllFusionModes())
-    modes_by_name[mbfuse::ToString(mode)] = mode;
-  app->add_option("--mode",
-                  options->pipeline.mode,
-                  mbfuse::FusionModeNames() +
-                      " (model: the tracker alone; reset: the paper, ungated; reset_gated: behind "
-                      "the chi-squared gate)")
-      ->transform(CLI::CheckedTransformer(modes_by_name));
-  app->add_option("--out",
-                  cl->out,
-                  "Output folder: trajectory.txt (TUM), online.txt, report.json, viewer/index.html")
-      ->required();
-  app->add_option("--init",
-                  cl->init,
-                  "points (model/door.init + door.2d.txt, as clicked), groundtruth, or auto (found "
-                  "from the frames; relocalises after a loss)")
-      ->check(CLI::IsMember({"points", "groundtruth", "auto"}));
+      "--out",
+      cl->out,
+      "Output folder (required): trajectory.txt (TUM), online.txt, report.json, viewer/index.html");
   app->add_option(
       "--model",
       options->model_path,
@@ -62,14 +50,7 @@ void AddRunOptions(CLI::App* app, CommandLine* cl, mbfuse::RunOptions* options) 
       "Castle-simu's Models/chateau.cao)");
   app->add_option("--frames", options->max_frames, "Process at most this many frames")
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--tracker-every",
-                  options->pipeline.tracker_every_n_frames,
-                  "Model tracker on every n-th frame")
-      ->check(CLI::PositiveNumber);
-  app->add_option(
-      "--window-size", options->pipeline.smoother.window_size, "Smoother window, states");
-  app->add_option(
-      "--config", cl->config, "Pipeline config (YAML; config/pipeline.yaml documents every key)");
+  mbfuse::AddConfigOptions(app, &cl->config, /*with_mode=*/true);
 }
 
 void AddOutputOptions(CLI::App* app, CommandLine* cl) {
@@ -252,15 +233,16 @@ int main(int argc, char** argv) try {
   mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
     // The file first, then whatever the command line set explicitly.
-    mbfuse::MergePipelineConfig(
-        cl.config,
-        {app.count("--mode") > 0, app.count("--tracker-every") > 0, app.count("--window-size") > 0},
-        &options);
-    if (cl.config.empty() || app.count("--init"))
-      options.init = mbfuse::ParseInitMode(cl.init);
+    mbfuse::ApplyCommandLine(app, cl.config, &options);
     if (cl.single_thread) {
       options.read_ahead_frames = 0;
       options.pipeline.concurrent = false;
+    }
+    if (mbfuse::PrintIfAsked(cl.config, options))
+      return 0;
+    if (cl.sequence.empty() || cl.out.empty()) {
+      std::fprintf(stderr, "mbfuse_run: --sequence and --out are required (--help)\n");
+      return 2;
     }
     return Run(cl, options, interrupt);
   } catch (const std::exception& e) {

@@ -1,13 +1,19 @@
 %YAML:1.0
 # mbfuse_run / mbfuse_bench configuration (--config FILE). Every key is optional; the values here
-# are the defaults. Command-line options given explicitly win over the file.
+# are the defaults. Command-line options given explicitly win over the file. These are the common
+# keys; `mbfuse_run --list-options` lists every one (docs/executables.md, "Every option"), and
+# `mbfuse_run --print-config` writes a run's whole configuration.
 mode: "smoothing"             # model | odometry | reset | reset_gated | ekf | smoothing | batch
-init: "points"                # points (model/door.init + door.2d.txt) | groundtruth
+init: "points"                # points (model/door.init + door.2d.txt) | groundtruth | auto (found from the frames)
 tracker_every_n_frames: 1     # run the model tracker on every n-th frame
-motion_prior_sigma_m_per_s: 0.3    # where odometry fails: constant velocity, sigma growing this much per second
-motion_prior_sigma_rad_per_s: 1.0
-motion_prior_baseline_s: 0.5       # the velocity is the estimate's over this long before the gap
 absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
+motion_prior:                 # where odometry fails: constant velocity
+  sigma_m_per_s: 0.3          # position sigma growing this much per second
+  sigma_rad_per_s: 1.0
+  baseline_s: 0.5             # the velocity is the estimate's over this long before the gap
+threads:                      # the results are the same bit for bit with any of these
+  concurrent: 1               # the next frame's odometry on a second thread while this one's tracker and fuser run
+  read_ahead_frames: 2        # frames read and decoded ahead on a reader thread (0: none)
 depth_alignment:              # depth aligned to the model's planes, fused along the directions they observe
   enabled: 1
   with_tracker: 0             # also on frames the tracker's pose was accepted
@@ -15,6 +21,12 @@ depth_alignment:              # depth aligned to the model's planes, fused along
   max_sigma: 0.5              # a direction known worse than this (m; rad at 1 m) is not observed
   sigma_position_floor_m: 0.003
   sigma_rotation_floor_rad: 0.002
+relocalization:               # the search for the pose after a loss (always on with init auto)
+  enabled: 0
+  after_lost_s: 1.0           # search once the tracker has held no frame for this long...
+  max_position_sigma_m: 0.5   # ...or the fused position is this uncertain
+  region_sigmas: 3.0          # look this many sigmas around the estimate first, doubling if nothing fits
+  kidnap_quantile: 0.999      # a found pose beyond this chi-squared quantile (6 dof) restarts the window
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
@@ -51,5 +63,6 @@ tracker:
   site_correlation: 0.0       # least correlation of sites on one edge (the measured one if larger)
   sigma_position_floor_m: 0.0005   # model accuracy; ViSP's Castle-simu needs ~0.002
   sigma_rotation_floor_rad: 0.00025  # ~0.005 for Castle-simu
-  depth_check: 1              # reject a pose whose model depth disagrees with the measured depth
-  depth_min_agreement: 0.6    # fraction of ~1,200 rays that must agree
+  depth_check:                # reject a pose whose model depth disagrees with the measured depth
+    enabled: 1
+    min_agreement: 0.6        # fraction of ~1,200 rays that must agree

@@ -2,27 +2,22 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mbfuse/runner/run.h"
 
 namespace mbfuse {
 
-/// Reads a pipeline config (YAML, OpenCV FileStorage; `config/pipeline.yaml` documents every key
-/// with its default) into `options`, changing only the keys present. Throws std::runtime_error
-/// naming the file and the key for an unknown key or a value of the wrong type.
+/// Reads a pipeline config (YAML; `config/pipeline.yaml` documents the common keys, and
+/// `mbfuse_run --list-options` every one) into `options`, changing only the keys present. Its
+/// sections mirror the options structs (option_table.h). Throws std::runtime_error naming the file
+/// and the key for an unknown key or a value of the wrong type or out of its range.
 void ReadPipelineConfig(const std::string& path, RunOptions* options);
 
-/// Which options a command line set explicitly; they win over the config file.
-struct CommandLineSettings {
-  bool mode = false;
-  bool tracker_every_n_frames = false;
-  bool window_size = false;
-};
-
-/// `options` holds the command line's values: reads the config file under them, keeping those
-/// the command line set explicitly. Does nothing for an empty path.
-void MergePipelineConfig(const std::string& path,
-                         const CommandLineSettings& set,
-                         RunOptions* options);
+/// The config file first (none for an empty path), then the command line's "key=value"
+/// settings over it, in order: what was given explicitly wins.
+void ApplyConfig(const std::string& path,
+                 const std::vector<std::string>& command_line,
+                 RunOptions* options);
 
 }  // namespace mbfuse
