@@ -37,6 +37,7 @@ nlohmann::json WithoutTimes(nlohmann::json report) {
     report.erase(key);
   for (auto& row : report["per_frame"]) row.erase("search_ms");
   report["localization"].erase("search_ms");
+  report["config"].erase("threads");  // The settings the runs differ in.
   return report;
 }
 
