@@ -4,6 +4,7 @@
 
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
+#include "mbfuse/estimator/thread_safe_fuser.h"
 #include "mbfuse/factors/pose3.h"
 
 namespace mbfuse {
@@ -83,6 +84,25 @@ TEST(PartialAbsolutePoseTest, AFixBeyondItsRankGateIsGatedAndBadInformationRefus
   ekf->SetPose(0, prior, 1e-4 * Matrix6d::Identity());
   fix.information = CorridorInformation();
   EXPECT_EQ(ekf->AddPartialAbsolute(fix), Verdict::kIgnored);
+}
+
+// The README recommends the thread-safe wrapper for several sensor callbacks: it must pass a
+// partial fix on, not answer with the base class's "ignored".
+TEST(PartialAbsolutePoseTest, TheThreadSafeWrapperPassesItOn) {
+  const Pose3 prior(Eigen::Vector3d(3.0, 1.0, 1.5), Eigen::Quaterniond::Identity());
+  ThreadSafeFuser wrapped(
+      std::make_unique<SlidingWindowSmoother>(FuserOptions(), SmootherOptions()));
+  SlidingWindowSmoother plain{FuserOptions(), SmootherOptions()};
+  PartialAbsolutePose fix;
+  fix.t_ns = 0;
+  fix.information = CorridorInformation();
+  fix.T_M_C = Pose3(prior.translation() + Eigen::Vector3d(0, 0.01, 0), prior.rotation());
+  for (Fuser* fuser : {static_cast<Fuser*>(&wrapped), static_cast<Fuser*>(&plain)}) {
+    fuser->SetPose(0, prior, 1e-4 * Matrix6d::Identity());
+    EXPECT_EQ(fuser->AddPartialAbsolute(fix), Verdict::kAccepted);
+  }
+  EXPECT_EQ(wrapped.Latest()->T_M_C.translation(), plain.Latest()->T_M_C.translation());
+  EXPECT_EQ(wrapped.diagnostics().partial_accepted, 1);
 }
 
 }  // namespace

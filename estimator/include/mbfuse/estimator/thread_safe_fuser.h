@@ -23,6 +23,10 @@ class ThreadSafeFuser final : public Fuser {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->AddAbsolute(measurement);
   }
+  Verdict AddPartialAbsolute(const PartialAbsolutePose& measurement) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->AddPartialAbsolute(measurement);
+  }
   Verdict AddLoopClosure(const RelativePose& closure) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->AddLoopClosure(closure);
