@@ -249,9 +249,25 @@ void FuserNode::ProcessFrames() {
     }
     const RgbdFrame* next = announced_ ? &*announced_ : nullptr;
     lock.unlock();
-    const PipelineFrame result = pipeline->Process(frame, next);
+    PipelineFrame result;
+    try {
+      result = pipeline->Process(frame, next);
+    } catch (const std::exception& e) {
+      // A broken contract (the pipeline's own checks): start again from the next frame.
+      lock.lock();
+      processing_ = false;
+      restart_requested_ = true;
+      ++counts_["frames_failed"];
+      ROS_ERROR_THROTTLE(kLogEveryS, "mbfuse_node: the pipeline failed on a frame: %s", e.what());
+      continue;
+    }
     lock.lock();
     processing_ = false;
+    if (!result.skipped.empty()) {  // E.g. the camera's resolution changed.
+      ++counts_["frames_skipped"];
+      ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: frame skipped: %s", result.skipped.c_str());
+      continue;
+    }
     ++counts_["frames_processed"];
     pipeline_diagnostics_ = pipeline->diagnostics();
     if (result.track.valid())

@@ -192,6 +192,12 @@ RunOutput RunSequence(const std::string& folder,
     const Stopwatch process_time;
     const PipelineFrame f = pipeline.Process(read.frame, next);
     const double process_ms = process_time.ElapsedMs();
+    if (!f.skipped.empty()) {  // Images that do not fit the camera: counted as a skipped frame.
+      recorder.Skipped(f.skipped);
+      if (progress)
+        progress(i + 1, total);
+      continue;
+    }
     if (options.on_frame)
       options.on_frame(read.frame, f);
     recorder.Add(f, read_ms, process_ms, timer.ElapsedMs());

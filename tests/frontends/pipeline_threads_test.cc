@@ -5,9 +5,11 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/sequence_source.h"
+#include "odometry_ahead.h"
 #include "testing/generated_sequence.h"
 
 namespace mbfuse {
@@ -109,6 +111,92 @@ TEST_F(PipelineThreadsTest, AFrameOtherThanTheAnnouncedOneIsRefused) {
   while (frames.size() < 3) frames.push_back(opened.source->Next().frame);
   EXPECT_TRUE(pipeline.Process(frames[0], &frames[1]).estimate);
   EXPECT_THROW(pipeline.Process(frames[2]), std::logic_error);
+}
+
+// Frames whose images do not fit the camera (a resolution change; depth not registered to the
+// colour) are skipped frames with their reason, never an exception out of Process(), on one
+// thread and two; they change nothing: the poses are those of the run without them.
+TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothing) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  const std::vector<StampedPose> truth = opened.source->groundtruth();
+  std::vector<RgbdFrame> frames;
+  while (frames.size() < 12) {
+    FrameResult r = opened.source->Next();
+    ASSERT_NE(r.status, FrameStatus::kEnd);
+    if (r.status == FrameStatus::kFrame)
+      frames.push_back(std::move(r.frame));
+  }
+  RgbdFrame smaller = frames[6];  // Depth and colour agree with each other, not with the camera.
+  cv::resize(frames[6].bgr, smaller.bgr, cv::Size(320, 240));
+  cv::resize(frames[6].depth_m, smaller.depth_m, cv::Size(320, 240), 0, 0, cv::INTER_NEAREST);
+  RgbdFrame unregistered = frames[7];  // Depth of another size than the colour.
+  cv::resize(frames[7].depth_m, unregistered.depth_m, cv::Size(320, 240));
+  for (RgbdFrame* bad : {&smaller, &unregistered}) bad->t_ns += 1;  // Between two good frames.
+  std::vector<RgbdFrame> with_bad(frames.begin(), frames.begin() + 7);
+  with_bad.push_back(smaller);
+  with_bad.push_back(frames[7]);
+  with_bad.push_back(unregistered);
+  with_bad.insert(with_bad.end(), frames.begin() + 8, frames.end());
+  for (const bool threads : {false, true}) {
+    SCOPED_TRACE(threads ? "two threads" : "one thread");
+    const auto run = [&](const std::vector<RgbdFrame>& input, int* skipped) {
+      PipelineOptions options;
+      options.concurrent = threads;
+      Pipeline pipeline(opened.default_model, opened.source->camera(), options);
+      pipeline.SetInitialization(InitMode::kPose, {}, {}, truth.front().T_M_C);
+      for (size_t k = 0; k < input.size(); ++k) {
+        const PipelineFrame f =
+            pipeline.Process(input[k], k + 1 < input.size() ? &input[k + 1] : nullptr);
+        if (!f.skipped.empty()) {
+          ++*skipped;
+          EXPECT_FALSE(f.estimate);
+          EXPECT_NE(f.skipped.find("320 x 240"), std::string::npos) << f.skipped;
+        }
+      }
+      std::vector<StampedPose> poses;
+      for (const PoseEstimate& e : pipeline.Trajectory())
+        poses.push_back({e.t_ns, e.T_M_C, e.covariance});
+      return poses;
+    };
+    int skipped = 0, none = 0;
+    const std::vector<StampedPose> with = run(with_bad, &skipped);
+    const std::vector<StampedPose> without = run(frames, &none);
+    EXPECT_EQ(skipped, 2);
+    EXPECT_EQ(none, 0);
+    ASSERT_EQ(without.size(), frames.size());
+    ExpectSamePoses(with, without);
+  }
+}
+
+// An odometry that throws on one frame, as OpenCV may on input nobody foresaw.
+class ThrowingOdometry : public RgbdOdometry {
+ public:
+  OdometryResult Process(const RgbdFrame& frame) override {
+    if (frame.index == 2)
+      throw std::runtime_error("odometry broke");
+    OdometryResult result;
+    result.failure = "no odometry here";
+    return result;
+  }
+};
+
+// What the odometry threw on the second thread comes out where it would have on one thread, and
+// leaves nothing running: the next frame's odometry is not refused as "another frame".
+TEST(OdometryAheadTest, AThrowOnTheSecondThreadLeavesNothingRunning) {
+  OdometryAhead odometry(std::make_unique<ThrowingOdometry>());
+  RgbdFrame frame;
+  frame.index = 2;
+  odometry.Start(frame);
+  double ms = 0.0;
+  bool ahead = false;
+  EXPECT_THROW(odometry.Take(frame, &ms, &ahead), std::runtime_error);
+  EXPECT_EQ(odometry.running(), nullptr);
+  frame.index = 3;
+  odometry.Start(frame);
+  EXPECT_EQ(odometry.Take(frame, &ms, &ahead).failure, "no odometry here");
+  EXPECT_TRUE(ahead);
+  EXPECT_EQ(odometry.Take(frame, &ms, &ahead).failure, "no odometry here");  // On this thread.
+  EXPECT_FALSE(ahead);
 }
 
 }  // namespace

@@ -245,13 +245,38 @@ TEST_F(RosNodeTest, ImagesBadMessagesAreCountedByReasonAndTheNodeGoesOn) {
   publish(5, [](auto& c, auto&) { c.data.resize(100); });
   publish(0, [](auto&, auto&) {});  // Before the last frame.
   publish(6, [](auto&, auto&) {});  // Good again.
+  // The camera's resolution changes (consistent images and camera_info, but not the camera the
+  // pipeline runs with): skipped and counted, and the node goes on. The first frame after each
+  // change may meet the previous camera_info (another connection) and be refused as a size
+  // mismatch instead; the second one meets its own.
+  const auto resize = [&](int width, int height) {
+    camera.width = width;
+    camera.height = height;
+    camera.cx = width / 2.0;
+    camera.cy = height / 2.0;
+    frame.bgr = cv::Mat(height, width, CV_8UC3, cv::Scalar(90, 120, 150));
+    frame.depth_m = cv::Mat(height, width, CV_32FC1, cv::Scalar(2.0F));
+  };
+  resize(320, 240);
+  publish(7, [](auto&, auto&) {});
+  publish(8, [](auto&, auto&) {});
+  resize(640, 480);
+  camera = PinholeCamera();
+  publish(9, [](auto&, auto&) {});
+  publish(10, [](auto&, auto&) {});
   const Counts counts = WaitUntilDrained(pairs);
   EXPECT_TRUE(node->Running());
+  const int64_t skipped = Count(counts, "frames_skipped");
+  const int64_t processed = Count(counts, "frames_processed");
+  const int64_t mismatched = Count(counts, "rejected_size_mismatch");
+  EXPECT_GE(skipped, 1);     // Frame 8 at least.
+  EXPECT_GE(processed, 3);   // Frames 1, 6 and 10 at least.
+  EXPECT_GE(mismatched, 1);  // Frame 4.
+  // Frames 1, 4 and 6 to 10: each processed, skipped or refused for its size, once.
+  EXPECT_EQ(skipped + processed + mismatched, 7);
   EXPECT_EQ(Count(counts, "rejected_unsupported_encoding"), 2);
-  EXPECT_EQ(Count(counts, "rejected_size_mismatch"), 1);
   EXPECT_EQ(Count(counts, "rejected_truncated_image"), 1);
   EXPECT_EQ(Count(counts, "rejected_stamp_not_increasing"), 1);
-  EXPECT_EQ(Count(counts, "frames_processed"), 2);
 }
 
 // A driver that publishes its CameraInfo once, latched, before the node is up: the node takes it,
@@ -286,8 +311,6 @@ TEST_F(RosNodeTest, ALatchedCameraInfoPublishedOnceIsTaken) {
   EXPECT_EQ(Count(counts, "frames_without_camera_info"), 0);
 }
 
-// The launch file, through roslaunch, finds the node in the build tree's package folder, and
-// every parameter it sets has the type the node reads (a wrong one would stop the node).
 // Every declared option reaches the node as a private parameter ~section/key
 // (docs/executables.md, "Every option"), each set to a value other than its default; the node
 // writes what it will run with (~print_config) before it starts.
@@ -318,6 +341,8 @@ TEST_F(RosNodeTest, EveryOptionArrivesAsAParameter) {
   }
 }
 
+// The launch file, through roslaunch, finds the node in the build tree's package folder, and
+// every parameter it sets has the type the node reads (a wrong one would stop the node).
 TEST_F(RosNodeTest, TheLaunchFileStartsTheNode) {
   MakeSequence();
   ASSERT_FALSE(sequence_.empty());

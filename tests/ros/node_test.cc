@@ -100,7 +100,8 @@ TEST_F(RosNodeTest, ImagesTooFastAreDroppedAndCountedNotQueued) {
   EXPECT_LE(received, 300);
   EXPECT_EQ(queued + Count(counts, "skipped") + Count(counts, "frames_without_camera_info"),
             received);
-  EXPECT_EQ(processed + dropped, queued);
+  EXPECT_EQ(processed + Count(counts, "frames_skipped") + Count(counts, "frames_failed") + dropped,
+            queued);
   EXPECT_LE(Count(counts, "frames_pending_max"), 2 + 2);  // The queue (2), next, in hand.
   EXPECT_EQ(static_cast<int64_t>(ReceivedCount()), Count(counts, "poses_published"));
   std::printf("10x: %lld received, %lld processed, %lld dropped, %lld incomplete\n",

@@ -1,9 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "odometry_ahead.h"
 
-#include <stdexcept>
-#include <string>
-
 #include "mbfuse/common/stopwatch.h"
 
 namespace mbfuse {
@@ -21,14 +18,20 @@ OdometryResult OdometryAhead::Take(const RgbdFrame& frame, double* ms, bool* ahe
     *ms = time.ElapsedMs();
     return result;
   }
-  thread_->Wait();  // Rethrows what the odometry threw, where it would have thrown.
-  running_ = false;
-  if (frame_.t_ns != frame.t_ns || frame_.index != frame.index)
-    throw std::logic_error("Pipeline::Process: got the frame at " + std::to_string(frame.t_ns) +
-                           " ns, but the last call announced the one at " +
-                           std::to_string(frame_.t_ns) + " ns as next");
+  running_ = false;  // Before the wait: a throw there leaves nothing running.
+  thread_->Wait();   // Rethrows what the odometry threw, where it would have thrown.
   *ms = ms_;
   return std::move(result_);
+}
+
+void OdometryAhead::Abandon() {
+  if (!running_)
+    return;
+  running_ = false;
+  try {
+    thread_->Wait();
+  } catch (const std::exception&) {  // Nobody takes this result, nor what went wrong in it.
+  }
 }
 
 void OdometryAhead::Start(const RgbdFrame& next) {

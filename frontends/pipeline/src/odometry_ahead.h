@@ -18,8 +18,13 @@ class OdometryAhead {
   ~OdometryAhead();
 
   /// This frame's odometry: the result run ahead (waited for here) or run now. `ms` is its time,
-  /// `ahead` whether it ran ahead. Throws std::logic_error when the frame run ahead was another.
+  /// `ahead` whether it ran ahead. The frame must be the one started (running()). Rethrows what
+  /// the odometry threw, and then nothing is running.
   OdometryResult Take(const RgbdFrame& frame, double* ms, bool* ahead);
+  /// The frame whose odometry runs ahead, or nullptr.
+  const RgbdFrame* running() const { return running_ ? &frame_ : nullptr; }
+  /// Waits for the odometry running ahead and drops its result (a caller broke the contract).
+  void Abandon();
   /// Starts `next`'s odometry on the thread. The next Take() must be for that frame.
   void Start(const RgbdFrame& next);
 

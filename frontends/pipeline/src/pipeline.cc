@@ -106,11 +106,28 @@ void Pipeline::Impl::Initialize(const RgbdFrame& frame) {
 OdometryResult Pipeline::Impl::RunOdometry(const RgbdFrame& frame,
                                            const RgbdFrame* next,
                                            PipelineFrame* out) {
-  OdometryResult result = odometry_->Take(frame, &out->odometry_ms, &out->odometry_ahead);
+  if (const RgbdFrame* announced = odometry_->running();
+      announced && (announced->t_ns != frame.t_ns || announced->index != frame.index)) {
+    const int64_t announced_ns = announced->t_ns;
+    odometry_->Abandon();
+    throw std::logic_error("Pipeline::Process: got the frame at " + std::to_string(frame.t_ns) +
+                           " ns, but the last call announced the one at " +
+                           std::to_string(announced_ns) + " ns as next");
+  }
+  OdometryResult result;
+  try {
+    result = odometry_->Take(frame, &out->odometry_ms, &out->odometry_ahead);
+  } catch (const std::exception& e) {
+    // What the odometry threw, on either thread: this frame has no odometry, and the next goes on.
+    result = OdometryResult();
+    result.failure = std::string("odometry failed: ") + e.what();
+  }
   // The next frame's odometry runs while this one's tracker and fuser do. Only where the next
   // Process() is sure to reach its odometry: before the tracker is initialised, a failed
-  // initialisation returns before it (and the one-thread pipeline would never see that frame).
-  if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto))
+  // initialisation returns before it (and the one-thread pipeline would never see that frame);
+  // a frame that does not fit the camera is skipped before it.
+  if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto) &&
+      Unfit(*next).empty())
     odometry_->Start(*next);
   return result;
 }
@@ -174,9 +191,26 @@ void Pipeline::Impl::Track(const RgbdFrame& frame, int index, PipelineFrame* out
   FuseTrack(out);
 }
 
+std::string Pipeline::Impl::Unfit(const RgbdFrame& frame) const {
+  const auto size = [](const cv::Mat& m) {
+    return std::to_string(m.cols) + " x " + std::to_string(m.rows);
+  };
+  if (frame.bgr.cols != camera_.width || frame.bgr.rows != camera_.height)
+    return "the colour image is " + size(frame.bgr) + ", the camera " +
+           std::to_string(camera_.width) + " x " + std::to_string(camera_.height);
+  if (!frame.depth_m.empty() &&
+      (frame.depth_m.size() != frame.bgr.size() || frame.depth_m.type() != CV_32FC1))
+    return "the depth image is " + size(frame.depth_m) + " (metres, float) for a " +
+           size(frame.bgr) + " colour image";
+  return "";
+}
+
 PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* next) {
   PipelineFrame out;
   out.t_ns = frame.t_ns;
+  out.skipped = Unfit(frame);
+  if (!out.skipped.empty())
+    return out;
   const int index = frames_++;
   try {
     if (!tracker_->initialized())

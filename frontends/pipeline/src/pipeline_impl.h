@@ -34,6 +34,8 @@ class Pipeline::Impl {
 
  private:
   void Initialize(const RgbdFrame& frame);
+  /// Why the frame's images do not fit the camera, or "" when they do.
+  std::string Unfit(const RgbdFrame& frame) const;
   // The odometry and the motion prior.
   /// This frame's odometry: run ahead (waited for here) or now; then starts next's, if given.
   OdometryResult RunOdometry(const RgbdFrame& frame, const RgbdFrame* next, PipelineFrame* out);

@@ -88,6 +88,9 @@ struct PipelineOptions {
 /// What one frame gave.
 struct PipelineFrame {
   int64_t t_ns = 0;
+  /// Why the frame was not processed (its images do not fit the camera: a resolution change);
+  /// empty when it was. A skipped frame changes nothing in the pipeline.
+  std::string skipped;
   std::optional<PoseEstimate> estimate;  ///< The estimate at this frame's stamp, if there is one.
   bool odometry_ok = false;
   std::string odometry_failure;
@@ -130,7 +133,9 @@ class Pipeline {
                          const std::vector<Eigen::Vector2d>& pixels = {},
                          const std::optional<Pose3>& pose = std::nullopt);
 
-  /// Processes one frame. Bad input in a frame gives a frame without a pose, never an exception.
+  /// Processes one frame. Bad input in a frame gives a frame without a pose, never an exception:
+  /// images that do not fit the camera give a `skipped` frame, an odometry that throws a frame
+  /// without odometry (the same with and without the second thread).
   /// `next`, when the caller already holds the frame after this one (a recording read ahead, a
   /// queue behind a live sensor), starts its odometry on a second thread now (with `concurrent`);
   /// the next call must then be Process(*next), or it throws std::logic_error. The frame's images
