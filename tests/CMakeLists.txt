@@ -136,7 +136,7 @@ endif()
 if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(pipeline_test LABEL slow SOURCES frontends/pipeline_test.cc
     frontends/pipeline_threads_test.cc)
-  target_link_libraries(pipeline_test PRIVATE mbfuse::runner mbfuse::sim)
+  target_link_libraries(pipeline_test PRIVATE mbfuse::runner mbfuse::sim opencv_imgcodecs)
   # The pipeline's private odometry-ahead class, tested on its own.
   target_include_directories(pipeline_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/pipeline/src)
   mbfuse_add_test_suite(localization_pipeline_test LABEL slow SOURCES

@@ -1,5 +1,6 @@
 # Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found).
 mbfuse_add_library(io src/frame_source.cc src/tum_sequence.cc src/visp_castle_sequence.cc
+  src/visp_rgbd_sequence.cc
   src/read_ahead_source.cc
   src/depth_registration.cc)
 find_package(Threads REQUIRED)  # ReadAheadSource's reader thread.

@@ -36,15 +36,16 @@ void DeclareRun(std::vector<OptionDeclaration>* t) {
       .Choice<InitMode>(
           "init",
           &Run::init,
-          {"points", "groundtruth", "auto"},
+          {"points", "pose", "groundtruth", "auto"},
           [](const std::string& s) { return ParseInitMode(s); },
           [](const InitMode& m) {
             return std::string(m == InitMode::kAuto          ? "auto"
                                : m == InitMode::kGroundTruth ? "groundtruth"
+                               : m == InitMode::kPose        ? "pose"
                                                              : "points");
           },
-          "the first pose: clicked points beside the model, the first ground-truth pose, or "
-          "searched from the frames");
+          "the first pose: clicked points beside the model, <model>.0.pos, the first "
+          "ground-truth pose, or searched from the frames");
   Group<PipelineOptions>(
       "", [](RunOptions& o) -> PipelineOptions& { return o.pipeline; }, t)
       .Choice<FusionMode>(

@@ -8,6 +8,7 @@
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/io/read_ahead_source.h"
+#include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "mbfuse/runner/option_table.h"
@@ -30,15 +31,33 @@ bool SetUpInitialization(const std::string& folder,
                          const RunOptions& options,
                          const FrameSource& sequence,
                          const std::vector<StampedPose>& truth,
-                         Pipeline* pipeline) {
+                         Pipeline* pipeline,
+                         std::string* described) {
+  const fs::path beside = fs::path(model).parent_path();
+  const std::string stem = fs::path(model).stem().string();
+  if (options.init == InitMode::kPose) {
+    // ViSP's convention: the first frame's cMo as a pose vector, <model>.0.pos.
+    const std::string file = (beside / (stem + ".0.pos")).string();
+    if (!fs::exists(file))
+      throw std::runtime_error(file + ": no such file: --init pose needs <model>.0.pos");
+    pipeline->SetInitialization(InitMode::kPose, {}, {}, ReadVispPoseFile(file).Inverse());
+    *described = "pose (" + fs::path(file).filename().string() + ")";
+    return true;
+  }
   if (options.init == InitMode::kPoints) {
-    const std::string init = (fs::path(model).parent_path() / "door.init").string();
-    const std::string clicks = (fs::path(model).parent_path() / "door.2d.txt").string();
+    // The model's own <model>.init (ViSP's name) with its clicks, else the generated door's.
+    std::string init = (beside / (stem + ".init")).string();
+    std::string clicks = (beside / (stem + ".2d.txt")).string();
+    if (!fs::exists(init) || !fs::exists(clicks)) {
+      init = (beside / "door.init").string();
+      clicks = (beside / "door.2d.txt").string();
+    }
     for (const std::string& file : {init, clicks}) {
       if (!fs::exists(file)) {
-        throw std::runtime_error(file + ": no such file: --init points needs door.init and " +
-                                 "door.2d.txt beside the model" +
-                                 (truth.empty() ? "" : " (or give --init groundtruth)"));
+        throw std::runtime_error(file + ": no such file: --init points needs <model>.init and " +
+                                 "<model>.2d.txt (or door.init and door.2d.txt) beside the model" +
+                                 (truth.empty() ? " (or give --init pose with <model>.0.pos)"
+                                                : " (or give --init groundtruth)"));
       }
     }
     const std::vector<Eigen::Vector3d> points = ReadVispInitFile(init);
@@ -51,6 +70,10 @@ bool SetUpInitialization(const std::string& folder,
       throw std::runtime_error(init + " + " + clicks + ": " + e.what());
     }
     pipeline->SetInitialization(InitMode::kPoints, points, pixels);
+    *described = fs::path(init).filename() == "door.init"
+                     ? "points (model/door.init + door.2d.txt)"
+                     : "points (" + fs::path(init).filename().string() + " + " +
+                           fs::path(clicks).filename().string() + ")";
     return true;
   }
   if (options.init == InitMode::kAuto) {
@@ -59,10 +82,12 @@ bool SetUpInitialization(const std::string& folder,
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(e.what());
     }
+    *described = "auto (searched from the frames)";
     return true;
   }
   if (truth.empty())
     throw std::runtime_error(folder + ": --init groundtruth needs ground truth (groundtruth.txt)");
+  *described = "first ground-truth pose";
   return false;
 }
 
@@ -115,11 +140,13 @@ class FrameFeed {
 InitMode ParseInitMode(const std::string& name) {
   if (name == "points")
     return InitMode::kPoints;
+  if (name == "pose")
+    return InitMode::kPose;
   if (name == "groundtruth")
     return InitMode::kGroundTruth;
   if (name == "auto")
     return InitMode::kAuto;
-  throw std::invalid_argument("unknown init '" + name + "' (points, groundtruth, auto)");
+  throw std::invalid_argument("unknown init '" + name + "' (points, pose, groundtruth, auto)");
 }
 
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
@@ -151,7 +178,9 @@ RunOutput RunSequence(const std::string& folder,
   if (!fs::exists(model))
     throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
   Pipeline pipeline(model, sequence.camera(), options.pipeline);
-  bool initialised = SetUpInitialization(folder, model, options, sequence, truth, &pipeline);
+  std::string init_described;
+  bool initialised =
+      SetUpInitialization(folder, model, options, sequence, truth, &pipeline, &init_described);
 
   RunOutput out;
   out.truth = truth;
@@ -217,9 +246,7 @@ RunOutput RunSequence(const std::string& folder,
   out.report = recorder.Report(pipeline, out.trajectory, out.online, truth);
   out.report["sequence"] = opened.name;
   out.report["source"] = opened.kind;
-  out.report["init"] = options.init == InitMode::kPoints ? "points (model/door.init + door.2d.txt)"
-                       : options.init == InitMode::kAuto ? "auto (searched from the frames)"
-                                                         : "first ground-truth pose";
+  out.report["init"] = init_described;
   out.report["tracker_every_n_frames"] = options.pipeline.tracker_every_n_frames;
   out.report["config"] = ConfigAsJson(options);  // Every option: the run can be repeated.
   out.report["threads"]["read_ahead_frames"] = options.read_ahead_frames;

@@ -6,6 +6,7 @@
 
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/io/visp_castle_sequence.h"
+#include "mbfuse/io/visp_rgbd_sequence.h"
 #ifdef MBFUSE_HAVE_OPENNI2
 #include "mbfuse/io/openni2_source.h"
 #endif
@@ -32,6 +33,21 @@ bool IsCastleSimu(const fs::path& p) {
          fs::exists(p / "Config/chateau.xml");
 }
 
+/// ViSP's grey image sequences for model-based tracking (mbt/cube): <folder>/image%04d.pgm, with
+/// <folder's name>.cao and .xml beside the folder.
+fs::path VispImagesModel(const fs::path& p) {
+  const fs::path normal = p.lexically_normal();
+  const std::string name = normal.filename().empty() ? normal.parent_path().filename().string()
+                                                     : normal.filename().string();
+  const fs::path parent = fs::absolute(normal).parent_path();
+  const fs::path model =
+      (normal.filename().empty() ? parent.parent_path() : parent) / (name + ".cao");
+  if (fs::exists(p / "image0000.pgm") && fs::exists(model) &&
+      fs::exists(fs::path(model).replace_extension(".xml")))
+    return model;
+  return {};
+}
+
 std::string NameOf(const fs::path& path) {
   const fs::path normal = path.lexically_normal();
   return normal.filename().empty() ? normal.parent_path().filename().string()
@@ -42,14 +58,24 @@ std::string NameOf(const fs::path& path) {
 
 const char* SequenceKinds() {
   return "a TUM RGB-D folder (rgb.txt, depth.txt), ViSP's Castle-simu folder (Images/, Depth/, "
-         "CameraPose/), an OpenNI2 recording (.oni), or openni2:// for a live device";
+         "CameraPose/), ViSP's RGB-D recording layout (mbt-depth/castel: depth_M_color.txt, "
+         "<name>.cao/.xml, image_%04d + depth_image_%04d.bin), ViSP's grey image folders "
+         "(mbt/cube: "
+         "image%04d.pgm, with cube.cao and cube.xml beside the folder), an OpenNI2 recording "
+         "(.oni), or openni2:// for a live device";
 }
 
 std::string DefaultModelPath(const std::string& path) {
   const fs::path p(path);
   if (path.rfind(kDevicePrefix, 0) == 0 || p.extension() == ".oni")
     return "";
-  return (IsCastleSimu(p) ? p / "Models/chateau.cao" : p / "model/building.cao").string();
+  if (IsCastleSimu(p))
+    return (p / "Models/chateau.cao").string();
+  if (VispRgbdSequence::Holds(path))
+    return VispRgbdSequence::ModelOf(path);
+  if (!VispImagesModel(p).empty())
+    return VispImagesModel(p).string();
+  return (p / "model/building.cao").string();
 }
 
 OpenedSequence OpenSequence(const std::string& path) {
@@ -81,6 +107,19 @@ OpenedSequence OpenSequence(const std::string& path) {
     out.kind = "visp_castle";
     out.source = std::make_unique<VispCastleSequence>(path);
     out.default_model = DefaultModelPath(path);
+    return out;
+  }
+  if (VispRgbdSequence::Holds(path)) {
+    out.kind = "visp_rgbd";
+    out.source = std::make_unique<VispRgbdSequence>(path);
+    out.default_model = DefaultModelPath(path);
+    return out;
+  }
+  if (const fs::path model = VispImagesModel(p); !model.empty()) {
+    out.kind = "visp_images";
+    out.source = std::make_unique<VispImageSequence>(
+        (p / "image%04d.pgm").string(), 0, fs::path(model).replace_extension(".xml").string());
+    out.default_model = model.string();
     return out;
   }
   throw std::runtime_error(path + ": not a sequence: expected " + std::string(SequenceKinds()));

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -171,6 +172,98 @@ TEST(SequenceSourceTest, EveryReaderIsPickedFromWhatThePathHolds) {
   EXPECT_EQ(DefaultModelPath("openni2://"), "");
   // No device on this machine: OpenNI2's own reason, not a missing-file error.
   MBFUSE_EXPECT_THROW_WITH(OpenSequence("openni2://"), std::runtime_error, "OpenNI2");
+}
+
+// Tried as a new user would: ViSP's own real recordings given to mbfuse_run. Before, "not a
+// sequence" for both; now the RGB-D castel runs from its own <model>.0.pos with a pose on every
+// frame, and the grey cube is tracked on every frame by the tracker alone.
+TEST(SequenceSourceTest, ViSPsRealRecordingsRunFromTheirOwnInitialPose) {
+  const std::string root = "/usr/share/visp-images-data/ViSP-images";
+  const OpenedSequence castel = OpenSequence(root + "/mbt-depth/castel");
+  EXPECT_EQ(castel.kind, "visp_rgbd");
+  EXPECT_EQ(castel.default_model, root + "/mbt-depth/castel/chateau.cao");
+  EXPECT_EQ(castel.source->size(), 30);
+  const FrameResult first = OpenSequence(root + "/mbt-depth/castel").source->Next();
+  ASSERT_EQ(first.status, FrameStatus::kFrame);
+  // The SR300's depth, registered to the colour camera: the castle 0.18-0.82 m away, with holes.
+  double nearest = 1e9, farthest = 0.0;
+  int with_depth = 0;
+  for (int v = 0; v < first.frame.depth_m.rows; ++v) {
+    for (int u = 0; u < first.frame.depth_m.cols; ++u) {
+      const float z = first.frame.depth_m.at<float>(v, u);
+      if (z <= 0.0F)
+        continue;
+      ++with_depth;
+      nearest = std::min<double>(nearest, z);
+      farthest = std::max<double>(farthest, z);
+    }
+  }
+  EXPECT_GT(with_depth, 0.3 * 640 * 480);
+  EXPECT_GT(nearest, 0.15);
+  EXPECT_LT(farthest, 0.9);
+  RunOptions options;
+  options.init = InitMode::kPose;
+  const RunOutput run = RunSequence(root + "/mbt-depth/castel", options);
+  EXPECT_EQ(run.report["init"].get<std::string>(), "pose (chateau.0.pos)");
+  EXPECT_EQ(run.report["metrics"]["availability"].get<double>(), 1.0);
+  EXPECT_GT(run.report["absolute"]["valid_frames"].get<int>(), 0);
+
+  const OpenedSequence cube = OpenSequence(root + "/mbt/cube");
+  EXPECT_EQ(cube.kind, "visp_images");
+  EXPECT_EQ(cube.default_model, root + "/mbt/cube.cao");
+  options.pipeline.mode = FusionMode::kModel;
+  const RunOutput tracked = RunSequence(root + "/mbt/cube", options);
+  EXPECT_EQ(tracked.report["frames"].get<int>(), 218);
+  EXPECT_EQ(tracked.report["absolute"]["valid_frames"].get<int>(), 218);
+}
+
+// The RGB-D layout on a fixture written here: a model with its camera, two frames of known depth
+// in a sub-folder, a depth unit of its own and an identity extrinsic, so that the registered depth
+// is the written one, exactly, in metres.
+TEST(SequenceSourceTest, TheVispRgbdLayoutReadsItsDepthInItsOwnUnit) {
+  TempDir dir;
+  const std::string root = "/usr/share/visp-images-data/ViSP-images";
+  std::filesystem::copy_file(root + "/mbt/cube.cao", dir / "box.cao");
+  testing::WriteText(dir / "box.xml",
+                     "<?xml version=\"1.0\"?>\n<conf>\n  <camera>\n    <px>500</px>\n    "
+                     "<py>500</py>\n    <u0>31.5</u0>\n    <v0>23.5</v0>\n  </camera>\n</conf>\n");
+  testing::WriteText(dir / "depth_M_color.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  testing::WriteText(dir / "depth_scale.txt", "0.001\n");
+  std::filesystem::create_directories(dir / "frames");
+  for (int i = 0; i < 2; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "frames/color_image_%04d.png", i);
+    cv::imwrite(dir / name, cv::Mat(48, 64, CV_8UC3, cv::Scalar(10, 20, 30)));
+    std::snprintf(name, sizeof(name), "frames/depth_image_%04d.bin", i);
+    std::ofstream bin(dir / name, std::ios::binary);
+    const uint32_t height = 48, width = 64;
+    bin.write(reinterpret_cast<const char*>(&height), 4);
+    bin.write(reinterpret_cast<const char*>(&width), 4);
+    for (uint32_t k = 0; k < height * width; ++k) {
+      const uint16_t units = k % 7 == 0 ? 0 : static_cast<uint16_t>(500 + i * 100);  // Holes.
+      bin.write(reinterpret_cast<const char*>(&units), 2);
+    }
+  }
+  const OpenedSequence opened = OpenSequence(dir.str());
+  EXPECT_EQ(opened.kind, "visp_rgbd");
+  EXPECT_EQ(opened.default_model, (dir / "box.cao"));
+  ASSERT_EQ(opened.source->size(), 2);
+  EXPECT_DOUBLE_EQ(opened.source->camera().fx, 500.0);
+  for (int i = 0; i < 2; ++i) {
+    const FrameResult r = opened.source->Next();
+    ASSERT_EQ(r.status, FrameStatus::kFrame);
+    EXPECT_EQ(r.frame.t_ns, static_cast<int64_t>(std::llround(i * 1e9 / 30.0)));
+    for (int k = 0; k < 48 * 64; ++k) {
+      const float z = r.frame.depth_m.at<float>(k / 64, k % 64);
+      if (k % 7 == 0)
+        EXPECT_EQ(z, 0.0F) << k;  // A hole stays a hole.
+      else
+        EXPECT_NEAR(z, 0.5 + 0.1 * i, 1e-6) << k;
+    }
+  }
+  EXPECT_EQ(opened.source->Next().status, FrameStatus::kEnd);
+  testing::WriteText(dir / "depth_scale.txt", "-1\n");
+  MBFUSE_EXPECT_THROW_WITH(OpenSequence(dir.str()), std::runtime_error, "depth_scale.txt");
 }
 
 }  // namespace

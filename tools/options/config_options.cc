@@ -19,8 +19,9 @@ void AddConfigOptions(CLI::App* app, ConfigCommandLine* c, bool with_mode) {
   }
   app->add_option("--init",
                   c->init,
-                  "points (model/door.init + door.2d.txt, as clicked), groundtruth, or auto (found "
-                  "from the frames; relocalises after a loss)")
+                  "points (<model>.init + <model>.2d.txt, or door.init + door.2d.txt, as clicked), "
+                  "pose (<model>.0.pos, ViSP's), groundtruth, or auto (found from the frames; "
+                  "relocalises after a loss)")
       ->check(CLI::IsMember(FindOption("init")->choices));
   app->add_option("--tracker-every", c->tracker_every, "Model tracker on every n-th frame")
       ->check(CLI::PositiveNumber);

@@ -11,11 +11,14 @@ namespace mbfuse {
 /// A sequence opened by what its path holds (docs/executables.md, "Sequences"):
 ///  - a TUM RGB-D folder: rgb.txt and depth.txt (mbfuse_gen's output, or a real TUM folder);
 ///  - ViSP's Castle-simu folder (visp-images-data: Images/, Depth/, CameraPose/, Config/);
+///  - ViSP's RGB-D recording layout (mbt-depth/castel: io/visp_rgbd_sequence.h);
+///  - ViSP's grey image folders for model-based tracking (mbt/cube: image%04d.pgm, with
+///    <folder's name>.cao and .xml beside the folder; no depth);
 ///  - an OpenNI2 recording: a file ending in .oni;
 ///  - a live OpenNI2 device: openni2:// (the first one) or openni2://<uri>.
 struct OpenedSequence {
   std::unique_ptr<FrameSource> source;
-  std::string kind;           ///< "tum", "visp_castle", "oni" or "openni2".
+  std::string kind;  ///< "tum", "visp_castle", "visp_rgbd", "visp_images", "oni" or "openni2".
   std::string name;           ///< For reports: the folder's or file's name, or "openni2".
   std::string default_model;  ///< The wireframe it comes with; empty when it has none.
 };
