@@ -103,7 +103,10 @@ Verdict SlidingWindowSmoother::AddPartialAbsolute(const PartialAbsolutePose& mea
     return Verdict::kTooOld;
   const Verdict verdict =
       AddFactor(measurement.t_ns, PartialAbsolutePoseFactor::Create(measurement.T_M_C, S));
-  mutable_diagnostics().partial_accepted += verdict == Verdict::kAccepted ? 1 : 0;
+  if (verdict == Verdict::kAccepted) {
+    ++mutable_diagnostics().partial_accepted;
+    NoteAccepted(measurement.t_ns);
+  }
   return verdict;
 }
 

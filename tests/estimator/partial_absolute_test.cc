@@ -105,5 +105,32 @@ TEST(PartialAbsolutePoseTest, TheThreadSafeWrapperPassesItOn) {
   EXPECT_EQ(wrapped.diagnostics().partial_accepted, 1);
 }
 
+// Frames held by depth fixes alone are fused estimates, not dead reckoning: an accepted partial
+// fix counts as an accepted absolute measurement for the estimate's status.
+TEST(PartialAbsolutePoseTest, AcceptedFixesKeepTheEstimateFused) {
+  FuserOptions options;
+  options.fused_timeout_s = 1.0;
+  SlidingWindowSmoother smoother{options, SmootherOptions()};
+  const Pose3 start(Eigen::Vector3d(3.0, 1.0, 1.5), Eigen::Quaterniond::Identity());
+  smoother.SetPose(0, start, 1e-4 * Matrix6d::Identity());
+  constexpr int64_t kStepNs = 33'333'333;
+  Pose3 at = start;
+  for (int k = 1; k <= 90; ++k) {  // 3 s, three times the timeout.
+    RelativePose step;
+    step.t_from_ns = (k - 1) * kStepNs;
+    step.t_to_ns = k * kStepNs;
+    step.T_from_to = Pose3(Eigen::Vector3d(0.01, 0, 0), Eigen::Quaterniond::Identity());
+    step.covariance = 1e-6 * Matrix6d::Identity();
+    smoother.AddOdometry(step);
+    at = at * step.T_from_to;
+    PartialAbsolutePose fix;
+    fix.t_ns = step.t_to_ns;
+    fix.T_M_C = at;
+    fix.information = CorridorInformation();
+    ASSERT_EQ(smoother.AddPartialAbsolute(fix), Verdict::kAccepted) << k;
+  }
+  EXPECT_EQ(smoother.Latest()->status, EstimateStatus::kFused);
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <deque>
 #include <optional>
@@ -46,6 +47,11 @@ class FuserBase : public Fuser {
   /// whether it passes the chi-squared gate.
   bool PassesGate(double mahalanobis_sq, int dof);
   Diagnostics& mutable_diagnostics() { return diagnostics_; }
+  /// A measurement other than an absolute pose (a partial fix) was accepted at t_ns: estimates
+  /// stay kFused for fused_timeout_s after it, as after an absolute pose.
+  void NoteAccepted(int64_t t_ns) {
+    last_accepted_t_ns_ = std::max(last_accepted_t_ns_.value_or(t_ns), t_ns);
+  }
 
  private:
   void Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance);
