@@ -30,6 +30,10 @@ namespace mbfuse {
 
 constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 
+/// "[min, max]" and "a | b | c", for errors and the table (option_table.cc).
+std::string RangeText(double min, double max);
+std::string ChoicesText(const std::vector<std::string>& choices);
+
 /// The options of one struct S, reached from RunOptions by `at`, under a key prefix.
 template <typename S>
 class OptionGroup {
@@ -124,9 +128,6 @@ class OptionGroup {
         doc);
   }
 
-  static std::string RangeText(double min, double max);
-  static std::string ChoicesText(const std::vector<std::string>& choices);
-
  private:
   template <typename T>
   static const T& Field(const Access& at, T S::*member, const RunOptions& o) {
@@ -147,18 +148,6 @@ class OptionGroup {
   Access at_;
   std::vector<OptionDeclaration>* table_;
 };
-
-std::string RangeText(double min, double max);
-std::string ChoicesText(const std::vector<std::string>& choices);
-
-template <typename S>
-std::string OptionGroup<S>::RangeText(double min, double max) {
-  return mbfuse::RangeText(min, max);
-}
-template <typename S>
-std::string OptionGroup<S>::ChoicesText(const std::vector<std::string>& choices) {
-  return mbfuse::ChoicesText(choices);
-}
 
 /// Adds every declared option to `table` (option_declarations.cc).
 void DeclareOptions(std::vector<OptionDeclaration>* table);

@@ -12,10 +12,6 @@
 namespace mbfuse {
 namespace {
 
-/// Ground truth is matched to estimates within 10 ms: exact for synthetic sequences, the nearest
-/// mocap sample for real TUM ones.
-constexpr int64_t kTruthMatchNs = 10'000'000;
-
 nlohmann::json Timing(const std::vector<double>& ms) {
   const SampleSummary s = Summarize(ms);
   return {{"median", s.median}, {"p95", s.p95}, {"max", s.max}};
@@ -37,8 +33,6 @@ std::vector<double> QuarterMedians(const std::vector<double>& ms) {
   }
   return medians;
 }
-
-StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
 
 }  // namespace
 

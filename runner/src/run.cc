@@ -19,11 +19,6 @@ namespace mbfuse {
 namespace fs = std::filesystem;
 namespace {
 
-/// Ground truth is matched to the first frame within 10 ms, as the report matches it.
-constexpr int64_t kTruthMatchNs = 10'000'000;
-
-StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
-
 /// Sets the pipeline's initialisation from --init; checks the files it needs now, before the
 /// first frame. Returns false when the pose comes from the ground truth at the first frame.
 bool SetUpInitialization(const std::string& folder,

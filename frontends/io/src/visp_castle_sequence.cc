@@ -21,15 +21,11 @@
 namespace mbfuse {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string Numbered(const std::string& pattern, int i) {
-  char buffer[256];
-  std::snprintf(buffer, sizeof(buffer), pattern.c_str(), i);
-  return buffer;
+std::string NumberedPath(const std::string& pattern, int i) {
+  std::vector<char> text(pattern.size() + 32);  // Any path length (a fixed buffer cut long ones).
+  std::snprintf(text.data(), text.size(), pattern.c_str(), i);
+  return text.data();
 }
-
-}  // namespace
 
 std::string VispImagesRoot() {
   if (const char* env = std::getenv("VISP_INPUT_IMAGE_PATH")) {
@@ -139,7 +135,7 @@ VispCastleSequence::VispCastleSequence(const std::string& folder, double rate_hz
   if (!fs::is_directory(root / "Images") || !fs::is_directory(root / "Depth")) {
     throw std::runtime_error(folder + ": not a ViSP Castle-simu folder (needs Images/ and Depth/)");
   }
-  while (fs::exists(root / Numbered("Images/Image_%04d.pgm", frames_ + 1))) ++frames_;
+  while (fs::exists(root / NumberedPath("Images/Image_%04d.pgm", frames_ + 1))) ++frames_;
   if (frames_ == 0)
     throw std::runtime_error(folder + ": no Images/Image_0001.pgm");
   const cv::Mat first = cv::imread((root / "Images/Image_0001.pgm").string(), cv::IMREAD_GRAYSCALE);
@@ -147,7 +143,7 @@ VispCastleSequence::VispCastleSequence(const std::string& folder, double rate_hz
     throw std::runtime_error(folder + ": Images/Image_0001.pgm is unreadable");
   camera_ = ReadVispCameraXml((root / "Config/chateau.xml").string(), first.cols, first.rows);
   for (int i = 0; i < frames_; ++i) {
-    const fs::path pose_file = root / Numbered("CameraPose/Camera_%03d.txt", i + 1);
+    const fs::path pose_file = root / NumberedPath("CameraPose/Camera_%03d.txt", i + 1);
     if (!fs::exists(pose_file))
       break;
     StampedPose pose;
@@ -175,7 +171,7 @@ FrameResult VispCastleSequence::Next() {
   result.frame.index = i;
   result.frame.t_ns = static_cast<int64_t>(std::llround(i * 1e9 / rate_hz_));
   result.frame.camera = camera_;
-  const std::string image = (root / Numbered("Images/Image_%04d.pgm", i + 1)).string();
+  const std::string image = (root / NumberedPath("Images/Image_%04d.pgm", i + 1)).string();
   const cv::Mat gray = cv::imread(image, cv::IMREAD_GRAYSCALE);
   result.status = FrameStatus::kSkipped;
   if (gray.empty()) {
@@ -184,8 +180,8 @@ FrameResult VispCastleSequence::Next() {
   }
   cv::Mat depth;
   try {
-    depth =
-        ReadVispDepthBin((root / Numbered("Depth/Depth_%04d.bin", i + 1)).string(), kMetresPerUnit);
+    depth = ReadVispDepthBin((root / NumberedPath("Depth/Depth_%04d.bin", i + 1)).string(),
+                             kMetresPerUnit);
   } catch (const std::runtime_error& e) {
     result.message = e.what();
     return result;
@@ -226,12 +222,12 @@ VispImageSequence::VispImageSequence(const std::string& pattern,
                                      const std::string& camera_xml,
                                      double rate_hz)
     : pattern_(pattern), first_index_(first_index), rate_hz_(rate_hz) {
-  while (fs::exists(Numbered(pattern, first_index + frames_))) ++frames_;
+  while (fs::exists(NumberedPath(pattern, first_index + frames_))) ++frames_;
   if (frames_ == 0)
-    throw std::runtime_error(Numbered(pattern, first_index) + ": no such image");
-  const cv::Mat first = cv::imread(Numbered(pattern, first_index), cv::IMREAD_GRAYSCALE);
+    throw std::runtime_error(NumberedPath(pattern, first_index) + ": no such image");
+  const cv::Mat first = cv::imread(NumberedPath(pattern, first_index), cv::IMREAD_GRAYSCALE);
   if (first.empty())
-    throw std::runtime_error(Numbered(pattern, first_index) + ": unreadable image");
+    throw std::runtime_error(NumberedPath(pattern, first_index) + ": unreadable image");
   camera_ = ReadVispCameraXml(camera_xml, first.cols, first.rows);
   camera_.depth_scale = 1000.0;
 }
@@ -245,7 +241,7 @@ FrameResult VispImageSequence::Next() {
   if (next_ >= frames_)
     return result;
   const int i = next_++;
-  const std::string path = Numbered(pattern_, first_index_ + i);
+  const std::string path = NumberedPath(pattern_, first_index_ + i);
   result.frame.index = i;
   result.frame.t_ns = static_cast<int64_t>(std::llround(i * 1e9 / rate_hz_));
   result.frame.camera = camera_;

@@ -18,12 +18,6 @@ namespace mbfuse {
 namespace fs = std::filesystem;
 namespace {
 
-std::string Numbered(const std::string& pattern, int i) {
-  std::vector<char> text(pattern.size() + 32);
-  std::snprintf(text.data(), text.size(), pattern.c_str(), i);
-  return text.data();
-}
-
 /// The one .cao in the folder that has its camera .xml beside it; "" when there is none or more.
 fs::path ModelIn(const fs::path& folder) {
   fs::path found;
@@ -50,12 +44,12 @@ std::pair<std::string, std::string> FramePatterns(const fs::path& folder) {
   }
   for (const fs::path& place : places) {
     const std::string depth = (place / "depth_image_%04d.bin").string();
-    if (!fs::exists(Numbered(depth, 0)))
+    if (!fs::exists(NumberedPath(depth, 0)))
       continue;
     for (const char* stem : {"image_%04d", "color_image_%04d"}) {
       for (const char* extension : {".pgm", ".ppm", ".png", ".jpg"}) {
         const std::string images = (place / (std::string(stem) + extension)).string();
-        if (fs::exists(Numbered(images, 0)))
+        if (fs::exists(NumberedPath(images, 0)))
           return {images, depth};
       }
     }
@@ -92,12 +86,12 @@ VispRgbdSequence::VispRgbdSequence(const std::string& folder, double rate_hz) : 
   std::tie(images_, depths_) = FramePatterns(root);
   if (images_.empty())
     throw std::runtime_error(folder + ": no image_0000 with depth_image_0000.bin beside it");
-  while (fs::exists(Numbered(images_, frames_)) && fs::exists(Numbered(depths_, frames_)))
+  while (fs::exists(NumberedPath(images_, frames_)) && fs::exists(NumberedPath(depths_, frames_)))
     ++frames_;
-  const cv::Mat first = cv::imread(Numbered(images_, 0), cv::IMREAD_UNCHANGED);
+  const cv::Mat first = cv::imread(NumberedPath(images_, 0), cv::IMREAD_UNCHANGED);
   if (first.empty())
-    throw std::runtime_error(Numbered(images_, 0) + ": unreadable image");
-  const cv::Mat depth = ReadVispDepthBin(Numbered(depths_, 0), 1.0);
+    throw std::runtime_error(NumberedPath(images_, 0) + ": unreadable image");
+  const cv::Mat depth = ReadVispDepthBin(NumberedPath(depths_, 0), 1.0);
   camera_ =
       ReadVispCameraXml(fs::path(model).replace_extension(".xml").string(), first.cols, first.rows);
   fs::path depth_xml = model;
@@ -125,7 +119,7 @@ FrameResult VispRgbdSequence::Next() {
   result.frame.t_ns = static_cast<int64_t>(std::llround(i * 1e9 / rate_hz_));
   result.frame.camera = camera_;
   result.status = FrameStatus::kSkipped;
-  const std::string image = Numbered(images_, i);
+  const std::string image = NumberedPath(images_, i);
   const cv::Mat read = cv::imread(image, cv::IMREAD_COLOR);  // Grey images come as three channels.
   if (read.empty() || read.cols != camera_.width || read.rows != camera_.height) {
     result.message = image + ": missing, unreadable or of another size than the first";
@@ -133,13 +127,13 @@ FrameResult VispRgbdSequence::Next() {
   }
   cv::Mat depth;
   try {
-    depth = ReadVispDepthBin(Numbered(depths_, i), metres_per_unit_);
+    depth = ReadVispDepthBin(NumberedPath(depths_, i), metres_per_unit_);
   } catch (const std::runtime_error& e) {
     result.message = e.what();
     return result;
   }
   if (depth.cols != depth_camera_.width || depth.rows != depth_camera_.height) {
-    result.message = Numbered(depths_, i) + ": of another size than the first";
+    result.message = NumberedPath(depths_, i) + ": of another size than the first";
     return result;
   }
   result.frame.bgr = read;

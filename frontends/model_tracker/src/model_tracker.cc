@@ -345,9 +345,7 @@ std::vector<Eigen::Vector2d> ModelTracker::MovingEdgeSites() const { return impl
 
 const ModelSurface* ModelTracker::surface() const { return impl_->surface.get(); }
 
-const PolygonModel* ModelTracker::model() const {
-  return impl_->model ? &*impl_->model : nullptr;
-}
+const PolygonModel* ModelTracker::model() const { return impl_->model ? &*impl_->model : nullptr; }
 
 TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C) {
   Impl& s = *impl_;

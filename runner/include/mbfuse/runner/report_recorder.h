@@ -13,6 +13,12 @@
 
 namespace mbfuse {
 
+/// Ground truth is matched to estimates within 10 ms: exact for synthetic sequences, the nearest
+/// mocap sample for real TUM ones.
+constexpr int64_t kTruthMatchNs = 10'000'000;
+
+inline StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
+
 /// What a run did, for report.json (docs/executables.md lists its keys): frame results go in one
 /// at a time, the report comes out at the end. A new per-frame number is a field of PipelineFrame
 /// (pipeline.h) and a line of Row() or Add() here, nothing else (docs/architecture.md).

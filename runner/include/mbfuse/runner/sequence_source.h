@@ -19,7 +19,7 @@ namespace mbfuse {
 struct OpenedSequence {
   std::unique_ptr<FrameSource> source;
   std::string kind;  ///< "tum", "visp_castle", "visp_rgbd", "visp_images", "oni" or "openni2".
-  std::string name;           ///< For reports: the folder's or file's name, or "openni2".
+  std::string name;  ///< For reports: the folder's or file's name, or "openni2".
   std::string default_model;  ///< The wireframe it comes with; empty when it has none.
 };
 

@@ -6,9 +6,9 @@
 #include <opencv2/core/mat.hpp>
 
 #include "mbfuse/depth_model/depth_check.h"
-#include "mbfuse/model/model_surface.h"
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/model/model_surface.h"
 
 namespace mbfuse {
 

@@ -3,9 +3,9 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "mbfuse/model/model_surface.h"
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/model/model_surface.h"
 
 namespace mbfuse {
 

@@ -76,6 +76,9 @@ class VispImageSequence final : public FrameSource {
 /// radians; one number a line or all on one), as a Pose3 (= T_C_M).
 Pose3 ReadVispPoseFile(const std::string& path);
 
+/// The path of frame `i` of a printf pattern such as image_%04d.pgm (ViSP's numbering).
+std::string NumberedPath(const std::string& pattern, int i);
+
 /// Installed location of ViSP's dataset (`/usr/share/visp-images-data/ViSP-images`), or the
 /// VISP_INPUT_IMAGE_PATH environment variable's ViSP-images folder when set.
 std::string VispImagesRoot();

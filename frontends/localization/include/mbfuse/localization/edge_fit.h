@@ -7,9 +7,9 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "mbfuse/model/model_surface.h"
 #include "mbfuse/factors/pose3.h"
 #include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/model/model_surface.h"
 #include "mbfuse/model/polygon_model.h"
 
 namespace mbfuse {
