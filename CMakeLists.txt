@@ -87,4 +87,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfigVersion
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/mbfuseConfigVersion.cmake
+              cmake/FindIfcPlusPlus.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mbfuse)

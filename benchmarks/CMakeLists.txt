@@ -28,6 +28,11 @@ if(MBFUSE_BUILD_FRONTENDS)
   target_link_libraries(mbfuse_tracker_bench PRIVATE mbfuse::model_tracker mbfuse::model
     mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
   mbfuse_set_warnings(mbfuse_tracker_bench)
+  add_executable(mbfuse_import_bench import_bench.cc)
+  target_link_libraries(mbfuse_import_bench PRIVATE mbfuse::model_import mbfuse::model_tracker
+    mbfuse::common CLI11::CLI11)
+  target_compile_definitions(mbfuse_import_bench PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  mbfuse_set_warnings(mbfuse_import_bench)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)

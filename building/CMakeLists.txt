@@ -5,3 +5,4 @@ set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cma
 
 add_subdirectory(geometry)
 add_subdirectory(model)
+add_subdirectory(model_import)

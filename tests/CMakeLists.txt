@@ -74,6 +74,11 @@ if(MBFUSE_BUILD_FRONTENDS)
   target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::runner
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The building importer, and ViSP loading what it writes (the shared IFC buildings are in
+  # tests/data/buildings).
+  mbfuse_add_test_suite(model_import_test LABEL unit SOURCES frontends/model_import_test.cc)
+  target_link_libraries(model_import_test PRIVATE mbfuse::model_import)
+  target_compile_definitions(model_import_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_HAVE_OPENNI2)
@@ -103,7 +108,8 @@ if(MBFUSE_BUILD_FRONTENDS)
   find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_mbt)
   mbfuse_add_test_suite(visp_model_test LABEL unit SOURCES frontends/visp_model_test.cc)
   target_link_libraries(visp_model_test PRIVATE mbfuse::sim mbfuse::evaluation mbfuse::model_tracker
-    visp_core visp_mbt opencv_imgproc)
+    mbfuse::model_import visp_core visp_mbt opencv_imgproc)
+  target_compile_definitions(visp_model_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(visp_model_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/model_tracker/src)
 endif()
 

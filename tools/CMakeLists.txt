@@ -18,13 +18,13 @@ target_link_libraries(mbfuse_config_options PUBLIC mbfuse::runner CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_config_options)
 
 add_executable(mbfuse_run run/main.cc run/overlays.cc)
-target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::model mbfuse::mapping mbfuse::io mbfuse::evaluation
+target_link_libraries(mbfuse_run PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::model mbfuse::model_import mbfuse::mapping mbfuse::io mbfuse::evaluation
   CLI11::CLI11 opencv_core
   opencv_imgproc opencv_imgcodecs opencv_videoio)
 mbfuse_set_warnings(mbfuse_run)
 
 add_executable(mbfuse_bench bench/main.cc bench/plots.cc)
-target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
+target_link_libraries(mbfuse_bench PRIVATE mbfuse_viewer mbfuse_config_options mbfuse::runner mbfuse::model_import mbfuse::io mbfuse::evaluation CLI11::CLI11 opencv_core)
 mbfuse_set_warnings(mbfuse_bench)
 
 add_executable(mbfuse_eval eval/main.cc)
@@ -32,9 +32,9 @@ target_link_libraries(mbfuse_eval PRIVATE mbfuse::evaluation CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_eval)
 
 add_executable(mbfuse_c2m c2m/main.cc)
-target_link_libraries(mbfuse_c2m PRIVATE mbfuse::mapping mbfuse::geometry mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(mbfuse_c2m PRIVATE mbfuse::mapping mbfuse::geometry mbfuse::model_import mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
 mbfuse_set_warnings(mbfuse_c2m)
 
 add_executable(mbfuse_tin2poly tin2poly/main.cc)
-target_link_libraries(mbfuse_tin2poly PRIVATE mbfuse::model mbfuse::geometry CLI11::CLI11)
+target_link_libraries(mbfuse_tin2poly PRIVATE mbfuse::model mbfuse::model_import mbfuse::geometry mbfuse::common CLI11::CLI11)
 mbfuse_set_warnings(mbfuse_tin2poly)

@@ -147,7 +147,8 @@ NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
   if (p.input == NodeParameters::Input::kImages) {
     p.run.model_path = nh.param<std::string>("model", "");
     if (p.run.model_path.empty() || !std::filesystem::exists(p.run.model_path))
-      throw std::runtime_error("~model: '" + p.run.model_path + "': no such model (.cao or .wrl)");
+      throw std::runtime_error("~model: '" + p.run.model_path +
+                               "': no such model (.cao, .wrl, .ifc, .gltf, .glb, .obj or .ply)");
     const std::string init = nh.param<std::string>("init", "points");
     const std::string model_dir = std::filesystem::path(p.run.model_path).parent_path().string();
     if (init == "points") {

@@ -40,8 +40,9 @@ TEST(OptionTableTest, EachKeySetsItsOwnFieldAndNothingElse) {
     SetOption(d.key, value, &options);
     EXPECT_EQ(d.get(options), value) << d.key;
     for (const OptionDeclaration& other : OptionTable()) {
-      if (other.key != d.key)
+      if (other.key != d.key) {
         EXPECT_EQ(other.get(options), other.get(defaults)) << d.key << " also set " << other.key;
+      }
     }
   }
 }

@@ -9,8 +9,10 @@
 #include <visp3/mbt/vpMbGenericTracker.h>
 
 #include "mbfuse/common/statistics.h"
+#include "mbfuse/model_import/import_building.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/edge_profile.h"
+#include "testing/ifc_room.h"
 #include "testing/temp_dir.h"
 #include "visp_pose.h"  // The tracker's own conversion, not a copy of it.
 
@@ -118,6 +120,30 @@ TEST(VispModelTest, TrackerLoadsTheCaoAndProjectsItOntoTheRenderedEdges) {
     const double misaligned =
         FractionWithin(ProjectWithVisp(dir / "building.cao", off, image, camera).offsets_px, 0.5);
     EXPECT_LT(misaligned, aligned - 0.5);
+  }
+}
+
+// What the importer writes, ViSP 3.5 reads whole: every face of every shared building (and of
+// the hand-written room) is a polygon of ViSP's tracker after loadModel.
+TEST(VispModelTest, VispLoadsEveryFaceOfTheCaoWrittenFromAnIfcFile) {
+  const testing::TempDir dir;
+  testing::WriteText(dir / "room.ifc", testing::IfcRoom());
+  std::vector<std::string> files = {dir / "room.ifc"};
+  for (const char* name :
+       {"Duplex_A_20110907.ifc", "AC20-FZK-Haus.ifc", "LargeBuilding.ifc", "TallBuilding.ifc"})
+    files.push_back(std::string(MBFUSE_SOURCE_DIR) + "/tests/data/buildings/" + name);
+  for (const std::string& file : files) {
+    SCOPED_TRACE(file);
+    const PolygonModel model = ImportBuilding(file).model;
+    const std::string cao = dir / "building.cao";
+    WriteCao(cao, model);
+    vpMbGenericTracker tracker(1, vpMbGenericTracker::EDGE_TRACKER);
+    tracker.loadModel(cao);
+    EXPECT_EQ(tracker.getNbPolygon(), model.faces.size());
+    // And it reads back as what was written.
+    const PolygonModel again = ReadCao(cao);
+    EXPECT_EQ(again.faces.size(), model.faces.size());
+    EXPECT_EQ(again.points.size(), model.points.size());
   }
 }
 

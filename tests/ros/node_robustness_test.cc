@@ -336,8 +336,9 @@ TEST_F(RosNodeTest, EveryOptionArrivesAsAParameter) {
   RunOptions read;
   ReadPipelineConfig(written.string(), &read);
   for (const OptionDeclaration& d : OptionTable()) {
-    if (expected.count(d.key))
+    if (expected.count(d.key)) {
       EXPECT_EQ(d.get(read), expected[d.key]) << "~" << d.key;
+    }
   }
 }
 

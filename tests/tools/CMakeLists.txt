@@ -69,6 +69,23 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     --out ${CMAKE_CURRENT_BINARY_DIR}/castle_run --quiet)
   set_tests_properties(tools.mbfuse_run.castle_simu PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "Castle-simu smoothing: 40 frames, availability 1.000")
+  # A building model in any format the importer reads: an IFC file through mbfuse_tin2poly (its
+  # storeys listed), the locale trap of the IFC reader (glibc finds no locale under a LOCPATH
+  # without one: a clear error, not an empty model), and the sequence's own mesh as mbfuse_run's
+  # --model (imported, written for ViSP, tracked).
+  set(buildings ${PROJECT_SOURCE_DIR}/tests/data/buildings)
+  add_test(NAME tools.mbfuse_tin2poly.ifc COMMAND mbfuse_tin2poly --in ${buildings}/TallBuilding.ifc
+    --out ${runs}/tall.cao --mesh ${runs}/tall.ply)
+  set_tests_properties(tools.mbfuse_tin2poly.ifc PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "storey Level 6 +at 16.000 m")
+  add_test(NAME tools.mbfuse_tin2poly.ifc_without_locale COMMAND ${CMAKE_COMMAND} -E env
+    LOCPATH=${CMAKE_CURRENT_BINARY_DIR}/no_locales ${expect} "needs the en_US.UTF-8 locale"
+    $<TARGET_FILE:mbfuse_tin2poly> --in ${buildings}/TallBuilding.ifc --out ${runs}/no_locale.cao)
+  set_tests_properties(tools.mbfuse_tin2poly.ifc_without_locale PROPERTIES LABELS unit)
+  add_test(NAME tools.mbfuse_run.mesh_model COMMAND mbfuse_run --sequence ${seq}
+    --model ${seq}/model/building.ply --mode smoothing --out ${runs}/mesh_model --quiet)
+  set_tests_properties(tools.mbfuse_run.mesh_model PROPERTIES FIXTURES_REQUIRED smoke_sequence
+    LABELS slow PASS_REGULAR_EXPRESSION "availability 1.000")
   add_test(NAME tools.mbfuse_run.no_device COMMAND ${expect} "OpenNI2"
     $<TARGET_FILE:mbfuse_run> --sequence openni2:// --out ${CMAKE_CURRENT_BINARY_DIR}/device_run --quiet)
   set_tests_properties(tools.mbfuse_run.no_device PROPERTIES LABELS unit)

@@ -17,6 +17,7 @@
 #include "mbfuse/common/interrupt_request.h"
 #include "mbfuse/common/process_memory.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_import/import_building.h"
 #include "mbfuse/runner/config.h"
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/run_files.h"
@@ -91,11 +92,12 @@ std::vector<std::string> WritePlots(const std::string& sequence,
   const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
   const std::string name = frames.name;
   const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
-  // The wireframe the runs used, once, for the floor plan and the viewer (a .cao; ViSP's .wrl
-  // is not drawn).
+  // The wireframe the runs used, once, for the floor plan and the viewer (any format we read;
+  // ViSP's .wrl is not drawn).
   const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
-      mbfuse::IsCaoFile(model_path) ? mbfuse::ReadCao(model_path).EdgeSegments()
-                                    : std::vector<std::array<Eigen::Vector3d, 2>>{};
+      mbfuse::IsCaoFile(model_path) || mbfuse::IsImportableModel(model_path)
+          ? mbfuse::ReadPolygonModel(model_path).EdgeSegments()
+          : std::vector<std::array<Eigen::Vector3d, 2>>{};
   mbfuse::WriteTopDownSvg(
       dir + "/trajectories.svg", name + ": trajectories from above", truth, runs.best, model_edges);
   mbfuse::WriteErrorSvg(

@@ -12,6 +12,7 @@
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/mapping/cloud_to_mesh.h"
+#include "mbfuse/model_import/import_building.h"
 
 namespace {
 
@@ -59,7 +60,11 @@ int main(int argc, char** argv) try {
   CLI::App app{
       "Cloud-to-mesh distances (closest point on the nearest triangle) and Table 1 statistics."};
   app.add_option("--cloud", cloud_path, "Point cloud (PLY)")->required();
-  app.add_option("--mesh", mesh_path, "Triangle mesh (PLY or OBJ)")->required();
+  app.add_option("--mesh",
+                 mesh_path,
+                 "The building: a triangle mesh (PLY, OBJ, glTF) or an IFC file (its surfaces, no "
+                 "furniture)")
+      ->required();
   app.add_option(
       "--json", json_path, "Write points and thresholds as JSON (docs/executables.md's keys)");
   app.add_option("--histogram", histogram_path, "Write a histogram of the distances (SVG)");
@@ -68,7 +73,7 @@ int main(int argc, char** argv) try {
   CLI11_PARSE(app, argc, argv);
   try {
     const mbfuse::PointCloud cloud = mbfuse::ReadPointCloudPly(cloud_path);
-    const mbfuse::TriangleMesh mesh = mbfuse::ReadMesh(mesh_path);
+    const mbfuse::TriangleMesh mesh = mbfuse::ReadBuildingMesh(mesh_path);
     if (cloud.points.empty())
       throw std::runtime_error(cloud_path + ": no points");
     if (mesh.triangles.empty())

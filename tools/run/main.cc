@@ -15,6 +15,7 @@
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/mapping/point_map.h"
+#include "mbfuse/model_import/import_building.h"
 #include "mbfuse/runner/config.h"
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/run_files.h"
@@ -168,13 +169,15 @@ void PrintSummary(const mbfuse::RunOutput& result, const std::string& out) {
 
 /// The run and its outputs; the exit status.
 int Run(const CommandLine& cl, mbfuse::RunOptions options, mbfuse::InterruptRequest& interrupt) {
-  // The wireframe, for the overlays (which need a .cao) and the viewer (which draws one).
+  // The wireframe, for the overlays (which need one we read: not a .wrl) and the viewer (which
+  // draws one).
   const std::string model_path = mbfuse::SequenceModelPath(cl.sequence, options);
   mbfuse::PolygonModel model;
+  const bool readable = mbfuse::IsCaoFile(model_path) || mbfuse::IsImportableModel(model_path);
   // (A missing model or sequence is RunSequence's to report, with the reason.)
-  if ((cl.overlay_every > 0 || !cl.video.empty() || mbfuse::IsCaoFile(model_path)) &&
+  if ((cl.overlay_every > 0 || !cl.video.empty() || readable) &&
       std::filesystem::is_regular_file(model_path))
-    model = mbfuse::ReadCao(model_path);
+    model = mbfuse::ReadPolygonModel(model_path);
   mbfuse::RunFiles files(cl.out);
   mbfuse::OverlayWriter overlays(cl.out, cl.overlay_every, cl.video, model, options.pipeline.mode);
   mbfuse::PinholeCamera camera;

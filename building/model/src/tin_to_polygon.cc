@@ -12,6 +12,8 @@
 
 #include <Eigen/Geometry>
 
+#include "t_junctions.h"
+
 namespace mbfuse {
 namespace {
 
@@ -41,53 +43,6 @@ TriangleMesh Weld(const TriangleMesh& in, double tolerance, int* welded) {
   for (const auto& t : in.triangles)
     out.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
   return out;
-}
-
-/// Splits triangles where a vertex lies inside one of their edges (T-junctions), until none is
-/// left.
-void SplitTJunctions(TriangleMesh* mesh, double tolerance, int* splits) {
-  bool changed = true;
-  while (changed) {
-    changed = false;
-    std::vector<std::array<int, 3>> result;
-    std::vector<int> labels;
-    for (size_t ti = 0; ti < mesh->triangles.size(); ++ti) {
-      const auto& t = mesh->triangles[ti];
-      const int label = mesh->labels[ti];
-      bool split = false;
-      for (int k = 0; k < 3 && !split; ++k) {
-        const int a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
-        const Eigen::Vector3d& pa = mesh->vertices[a];
-        const Eigen::Vector3d& pb = mesh->vertices[b];
-        const Eigen::Vector3d ab = pb - pa;
-        const double length_sq = ab.squaredNorm();
-        for (size_t v = 0; v < mesh->vertices.size(); ++v) {
-          if (static_cast<int>(v) == a || static_cast<int>(v) == b || static_cast<int>(v) == c)
-            continue;
-          const Eigen::Vector3d& p = mesh->vertices[v];
-          const double s = (p - pa).dot(ab) / length_sq;
-          if (s <= 1e-9 || s >= 1.0 - 1e-9)
-            continue;
-          if ((pa + s * ab - p).norm() > tolerance)
-            continue;
-          result.push_back({a, static_cast<int>(v), c});  // Same winding as (a, b, c).
-          result.push_back({static_cast<int>(v), b, c});
-          labels.push_back(label);
-          labels.push_back(label);
-          split = true;
-          ++*splits;
-          break;
-        }
-      }
-      if (!split) {
-        result.push_back(t);
-        labels.push_back(label);
-      }
-      changed = changed || split;
-    }
-    mesh->triangles = result;
-    mesh->labels = labels;
-  }
 }
 
 /// Chains directed boundary edges into closed loops.
@@ -165,7 +120,7 @@ TriangleMesh Prepare(const TriangleMesh& input,
   mesh.labels = kept_labels;
   if (mesh.triangles.empty())
     throw std::invalid_argument("TinToPolygon: every triangle is degenerate");
-  SplitTJunctions(&mesh, o.weld_tolerance_m * 10.0, &report->t_junction_splits);
+  internal::SplitTJunctions(&mesh, o.weld_tolerance_m * 10.0, &report->t_junction_splits);
   return mesh;
 }
 

@@ -4,9 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <iostream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -21,25 +19,14 @@
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "model_edges.h"
+#include "model_file.h"
 #include "visp_pose.h"
-#include "vrml_check.h"
 
 namespace mbfuse {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
-// Points std::cout at another buffer for its lifetime and restores it however the scope ends.
-class CoutRedirect {
- public:
-  explicit CoutRedirect(std::streambuf* target) : previous_(std::cout.rdbuf(target)) {}
-  ~CoutRedirect() { std::cout.rdbuf(previous_); }
-  CoutRedirect(const CoutRedirect&) = delete;
-  CoutRedirect& operator=(const CoutRedirect&) = delete;
-
- private:
-  std::streambuf* previous_;
-};
 // ViSP names a one-camera tracker "Camera" and an n-camera one "Camera1".."Cameran"; the
 // alphabetically first is the reference (colour) camera.
 const char* const kDepthCamera = "Camera2";
@@ -93,7 +80,7 @@ struct ModelTracker::Impl {
   Pose3 last_T_M_C;
   int64_t last_valid_t_ns = 0;  // Of last_T_M_C (or of the initialisation).
   std::deque<double> accepted_errors;
-  std::optional<PolygonModel> model;  // Our own copy (.cao only) for visibility at any pose.
+  std::optional<PolygonModel> model;  // Our own copy (not of a .wrl) for visibility at any pose.
   std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
   std::unique_ptr<ModelSurface> surface;             // Of `model`'s faces, for the depth check.
 
@@ -279,30 +266,13 @@ ModelTracker::ModelTracker(const std::string& model_path,
   t.setDisplayFeatures(
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
 
-  // Our reader first: ViSP's parser trusts the counts and indices in a .cao file, and only what
-  // ours accepts reaches it.
-  if (IsCaoFile(model_path)) {
-    s.model = ReadCao(model_path);
+  s.model = internal::LoadModelFile(model_path, &t);
+  if (s.model) {
     try {
       s.occlusion.emplace(*s.model);
       s.surface = std::make_unique<ModelSurface>(*s.model);
     } catch (const std::invalid_argument& e) {  // E.g. no face with an area (found by fuzzing).
       throw std::runtime_error(model_path + ": " + e.what());
-    }
-  }
-  // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
-  // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
-  // loads and restored on every way out of that scope, exceptions included.
-  {
-    std::ostringstream parser_chatter;
-    const CoutRedirect silence(parser_chatter.rdbuf());
-    try {
-      if (!IsCaoFile(model_path))
-        CheckVrmlReadable(model_path);
-      t.loadModel(model_path);
-    } catch (const vpException& e) {
-      throw std::runtime_error(model_path +
-                               ": ViSP cannot load the model: " + e.getStringMessage());
     }
   }
   if (t.getNbPolygon() == 0)

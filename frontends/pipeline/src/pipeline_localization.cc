@@ -91,7 +91,9 @@ Localizer& Pipeline::Impl::EnsureLocalizer() {
     // The tracker's model and surface: the file is read and indexed once.
     if (!tracker_->model() || !tracker_->surface())
       throw std::invalid_argument(
-          model_path_ + ": the pose search (--init auto, relocalisation) needs a .cao model");
+          model_path_ +
+          ": the pose search (--init auto, relocalisation) needs a model it can read itself (.cao, "
+          ".ifc, .gltf, .glb, .obj, .ply; not .wrl)");
     localizer_ = std::make_unique<Localizer>(
         *tracker_->model(), *tracker_->surface(), camera_, options_.localization);
   }

@@ -144,7 +144,8 @@ struct TrackResult {
   bool valid() const { return status == TrackStatus::kValid; }
 };
 
-/// ViSP's vpMbGenericTracker behind our types: a wireframe (.cao or .wrl) in frame M, frames in,
+/// ViSP's vpMbGenericTracker behind our types: a wireframe in frame M (.cao, .wrl, or a building
+/// model the importer reads: .ifc, .gltf, .glb, .obj, .ply; docs/building_models.md), frames in,
 /// absolute poses T_M_C with calibrated covariances out, or "no measurement" and why. Never throws
 /// from Track(); ViSP exceptions and its silent NaN poses become statuses.
 class ModelTracker {
@@ -181,7 +182,7 @@ class ModelTracker {
   std::vector<Eigen::Vector2d> MovingEdgeSites() const;
   /// The model's faces for ray casts (the depth check's), or nullptr for a .wrl model.
   const ModelSurface* surface() const;
-  /// The model as read from the .cao file (the one the localizer uses), or nullptr for a .wrl.
+  /// The model as read from its file (the one the localizer uses), or nullptr for a .wrl.
   const PolygonModel* model() const;
 
  private:
