@@ -2,7 +2,8 @@
 // A tiny IFC4 building written by hand, for the importer's tests: one storey, a 4 m x 3 m room
 // inside four 0.2 m walls 2.5 m high on a 0.2 m slab, a 1 m x 2.1 m door in the south wall
 // (x in [1, 2], its leaf 5 cm thick, 10 cm inside the wall), a 1 m x 1 m window in the east wall
-// (y in [1, 2], z in [1, 2]), an IfcSpace and a table (furniture). In its own frame:
+// (y in [1, 2], z in [1, 2]), an IfcSpace, a table (furniture), and on request a ceiling slab.
+// In its own frame:
 //   south wall x [0, 4]      y [-0.2, 0]   north wall x [0, 4]      y [3, 3.2]
 //   west wall  x [-0.2, 0]   y [-0.2, 3.2] east wall  x [4, 4.2]    y [-0.2, 3.2]
 //   slab       x [-0.2, 4.2] y [-0.2, 3.2] z [-0.2, 0]
@@ -19,6 +20,7 @@ struct IfcRoomOptions {
   bool millimetres = false;  ///< The file's length unit (every length written in it).
   double site_yaw_deg = 0;   ///< The site's placement, which every element's placement sits in.
   double site_x = 0, site_y = 0, site_z = 0;  ///< Metres.
+  bool ceiling = false;                       ///< A 0.2 m slab on the walls (z in [2.5, 2.7]).
 };
 
 class IfcRoomWriter {
@@ -55,6 +57,9 @@ class IfcRoomWriter {
     const int west = Element("IFCWALL", "West wall", {-0.2, -0.2, 0}, {0, 3.2, 2.5}, ",$,$");
     const int east = Element("IFCWALL", "East wall", {4, -0.2, 0}, {4.2, 3.2, 2.5}, ",$,$");
     const int slab = Element("IFCSLAB", "Floor", {-0.2, -0.2, -0.2}, {4.2, 3.2, 0}, ",$,.FLOOR.");
+    const int ceiling =
+        o_.ceiling ? Element("IFCSLAB", "Ceiling", {-0.2, -0.2, 2.5}, {4.2, 3.2, 2.7}, ",$,.ROOF.")
+                   : 0;
     const int door_opening =
         Element("IFCOPENINGELEMENT", "Door opening", {1, -0.3, 0}, {2, 0.1, 2.1}, ",$,.OPENING.");
     const int window_opening =
@@ -80,7 +85,8 @@ class IfcRoomWriter {
          "'9YvctVUKr0kugbFTf53O9L',$,$,$,(#" +
          std::to_string(south) + ",#" + std::to_string(north) + ",#" + std::to_string(west) + ",#" +
          std::to_string(east) + ",#" + std::to_string(slab) + ",#" + std::to_string(door) + ",#" +
-         std::to_string(window) + ",#" + std::to_string(table) + "),#50);");
+         std::to_string(window) + ",#" + std::to_string(table) +
+         (ceiling ? ",#" + std::to_string(ceiling) : "") + "),#50);");
     Line("#" + std::to_string(++id_) + "=IFCRELAGGREGATES('AYvctVUKr0kugbFTf53O9L',$,$,$,#50,(#" +
          std::to_string(space) + "));");
     out_ << "ENDSEC;\nEND-ISO-10303-21;\n";

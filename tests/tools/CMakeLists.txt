@@ -82,6 +82,16 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     LOCPATH=${CMAKE_CURRENT_BINARY_DIR}/no_locales ${expect} "needs the en_US.UTF-8 locale"
     $<TARGET_FILE:mbfuse_tin2poly> --in ${buildings}/TallBuilding.ifc --out ${runs}/no_locale.cao)
   set_tests_properties(tools.mbfuse_tin2poly.ifc_without_locale PROPERTIES LABELS unit)
+  add_test(NAME tools.mbfuse_gen.building COMMAND mbfuse_gen --building ${buildings}/TallBuilding.ifc
+    --frames 5 --out ${runs}/tall_walk --quiet)
+  set_tests_properties(tools.mbfuse_gen.building PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "walkthrough: 5 frames")
+  add_test(NAME tools.mbfuse_gen.nothing_to_render COMMAND ${expect} "give --scenario NAME or --building FILE"
+    $<TARGET_FILE:mbfuse_gen> --out ${runs}/nothing)
+  add_test(NAME tools.mbfuse_gen.roof_storey COMMAND ${expect} "storey 4: no free floor"
+    $<TARGET_FILE:mbfuse_gen> --building ${buildings}/TallBuilding.ifc --storey 4 --out ${runs}/roof)
+  set_tests_properties(tools.mbfuse_gen.nothing_to_render tools.mbfuse_gen.roof_storey PROPERTIES
+    LABELS unit)
   add_test(NAME tools.mbfuse_run.mesh_model COMMAND mbfuse_run --sequence ${seq}
     --model ${seq}/model/building.ply --mode smoothing --out ${runs}/mesh_model --quiet)
   set_tests_properties(tools.mbfuse_run.mesh_model PROPERTIES FIXTURES_REQUIRED smoke_sequence

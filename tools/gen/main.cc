@@ -20,7 +20,21 @@ int main(int argc, char** argv) try {
   std::string names;
   for (const std::string& n : mbfuse::ScenarioNames()) names += (names.empty() ? "" : ", ") + n;
   CLI::App app{"Render a synthetic RGB-D sequence (TUM layout, exact ground truth, ViSP model)."};
-  app.add_option("--scenario", options.scenario, "One of: " + names)->required();
+  auto* scenario = app.add_option(
+      "--scenario", options.scenario, "One of: " + names + " (the synthetic building)");
+  auto* building = app.add_option(
+      "--building",
+      options.building_file,
+      "A building model (.ifc, .gltf, .glb, .obj, .ply) to walk through instead: a walk it finds "
+      "itself through the rooms and doors of one storey, doors open");
+  scenario->excludes(building);
+  app.add_option("--storey", options.walk.storey, "--building: the storey, 0 = lowest")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--duration", options.walk.duration_s, "--building: seconds of walk")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--furniture",
+               options.furniture,
+               "--building: the file's furniture in the images, not in the model (clutter)");
   app.add_option("--out", out, "Output folder (created)")->required();
   app.add_option("--frames", options.frames, "Frames to render (default: the whole scenario)")
       ->check(CLI::NonNegativeNumber);
@@ -40,6 +54,11 @@ int main(int argc, char** argv) try {
   app.add_flag("--no-noise", no_noise, "Ideal images and exact depth (for tests)");
   app.add_flag("--quiet", quiet, "No progress line");
   CLI11_PARSE(app, argc, argv);
+  if (options.building_file.empty() && scenario->count() == 0) {
+    std::fprintf(stderr, "mbfuse_gen: give --scenario NAME or --building FILE\n");
+    return 1;
+  }
+  const std::string what = options.building_file.empty() ? options.scenario : "walkthrough";
   options.render.noise = !no_noise;
   try {
     const mbfuse::GenerationReport report =
@@ -47,15 +66,14 @@ int main(int argc, char** argv) try {
           if (quiet)
             return;
           if (done % 10 == 0 || done == total) {
-            std::fprintf(
-                stderr, "\rmbfuse_gen: %s frame %d/%d", options.scenario.c_str(), done, total);
+            std::fprintf(stderr, "\rmbfuse_gen: %s frame %d/%d", what.c_str(), done, total);
             if (done == total)
               std::fprintf(stderr, "\n");
           }
         });
     const mbfuse::SampleSummary render = mbfuse::Summarize(report.render_ms);
     std::printf("%s: %d frames in %s; render ms median %.1f p95 %.1f\n",
-                options.scenario.c_str(),
+                what.c_str(),
                 report.frames,
                 out.c_str(),
                 render.median,

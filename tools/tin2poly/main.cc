@@ -3,6 +3,7 @@
 // wireframe ViSP tracks (the paper's 2.3), and the labelled mesh the renderer and the map use.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -101,6 +102,11 @@ int main(int argc, char** argv) try {
     const mbfuse::Stopwatch clock;
     const mbfuse::ImportedBuilding building = mbfuse::ImportBuilding(in, options);
     const double seconds = clock.ElapsedS();
+    for (const std::string& path : {out, wrl, mesh_out, furniture_out}) {
+      const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+      if (!path.empty() && !parent.empty())
+        std::filesystem::create_directories(parent);
+    }
     mbfuse::WriteCao(out, building.model);
     if (!wrl.empty())
       mbfuse::WriteWrl(wrl, building.model);

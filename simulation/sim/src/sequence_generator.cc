@@ -52,6 +52,8 @@ void WriteModelFolder(const Building& building,
   const fs::path dir(model_folder);
   WritePly((dir / "building.ply").string(), building.mesh);
   WriteCao((dir / "building.cao").string(), building.wireframe);
+  if (scenario.init_door < 0)
+    return;  // A walk through an imported building: no door to click (--init auto, groundtruth).
   const Door& door = building.doors.at(static_cast<size_t>(scenario.init_door));
   WriteVispInitFile((dir / "door.init").string(), {door.corners.begin(), door.corners.end()});
   WriteImagePoints((dir / "door.2d.txt").string(),
@@ -95,16 +97,28 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
         {"cy", c.cy},
         {"depth_scale", c.depth_scale}}},
       {"building",
-       {{"length_m", b.length_m},
-        {"width_m", b.width_m},
-        {"corridor_width_m", b.corridor_width_m},
-        {"height_m", b.height_m},
-        {"door_width_m", b.door_width_m},
-        {"door_height_m", b.door_height_m},
-        {"door_depth_m", b.door_depth_m},
-        {"triangles", building.mesh.triangles.size()},
-        {"doors", doors}}},
-      {"init_door", building.doors.at(static_cast<size_t>(scenario.init_door)).name},
+       !o.building_file.empty()
+           ? nlohmann::json{{"file", o.building_file},
+                            {"storey",
+                             building.storeys.at(static_cast<size_t>(o.walk.storey)).name},
+                            {"storey_elevation_m",
+                             building.storeys.at(static_cast<size_t>(o.walk.storey)).elevation_m},
+                            {"furniture_in_images", o.furniture},
+                            {"triangles", building.mesh.triangles.size()},
+                            {"wireframe_faces", building.wireframe.faces.size()}}
+           : nlohmann::json{{"length_m", b.length_m},
+                            {"width_m", b.width_m},
+                            {"corridor_width_m", b.corridor_width_m},
+                            {"height_m", b.height_m},
+                            {"door_width_m", b.door_width_m},
+                            {"door_height_m", b.door_height_m},
+                            {"door_depth_m", b.door_depth_m},
+                            {"triangles", building.mesh.triangles.size()},
+                            {"doors", doors}}},
+      {"init_door",
+       scenario.init_door < 0
+           ? nlohmann::json(nullptr)
+           : nlohmann::json(building.doors.at(static_cast<size_t>(scenario.init_door)).name)},
       {"render",
        {{"noise", r.noise},
         {"image_noise_sigma", r.image_noise_sigma},
@@ -123,10 +137,12 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
           {"discontinuity_m", d.discontinuity_m},
           {"discontinuity_dropout", d.discontinuity_dropout}}}}},
       {"files",
-       {{"mesh", "model/building.ply"},
-        {"wireframe", "model/building.cao"},
-        {"init_points_3d", "model/door.init"},
-        {"init_points_2d", "model/door.2d.txt"}}},
+       scenario.init_door < 0
+           ? nlohmann::json{{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"}}
+           : nlohmann::json{{"mesh", "model/building.ply"},
+                            {"wireframe", "model/building.cao"},
+                            {"init_points_3d", "model/door.init"},
+                            {"init_points_2d", "model/door.2d.txt"}}},
   };
 }
 
@@ -143,8 +159,11 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
     throw std::invalid_argument("rate_hz must be positive");
   if (o.frames < 0)
     throw std::invalid_argument("frames must not be negative");
-  const Building building = MakeBuilding(o.building);
-  const Scenario scenario = MakeScenario(o.scenario, building);
+  const bool imported = !o.building_file.empty();
+  const Building building =
+      imported ? BuildingFromImport(o.building_file, o.furniture) : MakeBuilding(o.building);
+  const Scenario scenario =
+      imported ? MakeWalkThrough(building, o.walk) : MakeScenario(o.scenario, building);
   if (o.cut_at_s < 0.0 ||
       (o.cut_at_s > 0.0 && (o.cut_at_s >= scenario.duration_s() || o.resume_at_s < 0.0 ||
                             o.resume_at_s >= scenario.duration_s())))

@@ -9,6 +9,7 @@
 
 #include "mbfuse/geometry/triangle_mesh.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_import/import_building.h"
 
 namespace mbfuse {
 
@@ -55,6 +56,8 @@ struct Building {
   /// with its front edges).
   PolygonModel wireframe;
   std::vector<Door> doors;
+  /// An imported building's storeys (BuildingFromImport); none for the synthetic one.
+  std::vector<Storey> storeys;
 
   /// Whether a point is inside the walkable corridor (with a margin from the walls).
   bool InCorridor(const Eigen::Vector3d& p_M, double margin_m) const;

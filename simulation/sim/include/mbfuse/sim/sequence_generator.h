@@ -10,6 +10,7 @@
 #include "mbfuse/sim/building.h"
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
+#include "mbfuse/sim/walkthrough.h"
 
 namespace mbfuse {
 
@@ -26,6 +27,11 @@ struct GeneratorOptions {
   /// resume_at_s on (the camera jumps to that place between two frames; ground truth stays exact).
   double cut_at_s = 0.0;
   double resume_at_s = 0.0;
+  /// A building model file (IFC, glTF, OBJ, PLY: docs/building_models.md) instead of the
+  /// synthetic building; the camera then walks through it (`walk`), not `scenario`.
+  std::string building_file;
+  bool furniture = false;  ///< The file's furniture in the images (not in the model).
+  WalkOptions walk;
 };
 
 /// The scenario time a frame at sequence time t shows (t itself unless the sequence cuts).
