@@ -28,6 +28,8 @@ function(mbfuse_add_fuzz_harness name)
 endfunction()
 
 mbfuse_add_fuzz_harness(cao mbfuse::model)
+mbfuse_add_fuzz_harness(ifc mbfuse::model_import)
+mbfuse_add_fuzz_harness(gltf mbfuse::model_import)
 mbfuse_add_fuzz_harness(init mbfuse::model)
 mbfuse_add_fuzz_harness(clicks mbfuse::model)
 mbfuse_add_fuzz_harness(ply mbfuse::geometry)

@@ -155,6 +155,27 @@ TEST(ModelImportTest, MillimetresAndARotatedSiteGiveTheSameBuildingInMetres) {
   EXPECT_TRUE(box_turned.max().isApprox(box_expected.max(), 1e-9));
 }
 
+TEST(ModelImportTest, ASlabExtrudedDownwardsStillFacesOutwards) {
+  const TempDir dir;
+  IfcRoomOptions down;
+  down.slab_extruded_down = true;
+  const ImportedBuilding b = ImportRoom(dir, down);
+  // Revit extrudes slabs downwards from their top. Whatever the direction, the solid faces
+  // outwards (the importer turns a closed solid of negative volume outwards, and winds each
+  // triangle as its face): the floor faces up, into the room, and the underside down.
+  const std::vector<double> floor = FaceAreasInPlane(b.model, {0, 0, 1}, 0);
+  EXPECT_NEAR(std::accumulate(floor.begin(), floor.end(), 0.0), 4.4 * 3.4, 1e-9);
+  EXPECT_NEAR(FaceAreasInPlane(b.model, {0, 0, -1}, 0.2).at(0), 4.4 * 3.4, 1e-9);
+  for (size_t i = 0; i < b.mesh.triangles.size(); ++i) {
+    if (b.mesh.labels[i] == static_cast<int>(ElementKind::kSlab) &&
+        std::abs(b.mesh.vertices[b.mesh.triangles[i][0]].z()) < 1e-9 &&
+        std::abs(b.mesh.vertices[b.mesh.triangles[i][1]].z()) < 1e-9 &&
+        std::abs(b.mesh.vertices[b.mesh.triangles[i][2]].z()) < 1e-9) {
+      EXPECT_GT(b.mesh.Normal(i).z(), 0.99) << "slab top triangle " << i;
+    }
+  }
+}
+
 TEST(ModelImportTest, ReliefFlatteningLeavesAFreeStandingDoorLeafWhereItIs) {
   const TempDir dir;
   // Flattening moves reliefs joined to their face by shallow strips; an IFC door is a solid of

@@ -21,6 +21,8 @@ struct IfcRoomOptions {
   double site_yaw_deg = 0;   ///< The site's placement, which every element's placement sits in.
   double site_x = 0, site_y = 0, site_z = 0;  ///< Metres.
   bool ceiling = false;                       ///< A 0.2 m slab on the walls (z in [2.5, 2.7]).
+  /// The floor slab extruded down from z = 0, as Revit writes slabs, instead of up from -0.2.
+  bool slab_extruded_down = false;
 };
 
 class IfcRoomWriter {
@@ -36,7 +38,7 @@ class IfcRoomWriter {
          (o_.millimetres ? ".MILLI." : "$") + ",.METRE.);");
     Line("#20=IFCGEOMETRICREPRESENTATIONCONTEXT($,'Model',3,1.E-05,#21,$);");
     Line("#21=IFCAXIS2PLACEMENT3D(#22,$,$);\n#22=IFCCARTESIANPOINT((0.,0.,0.));");
-    Line("#23=IFCDIRECTION((0.,0.,1.));");
+    Line("#23=IFCDIRECTION((0.,0.,1.));\n#24=IFCDIRECTION((0.,0.,-1.));");
     const double yaw = o_.site_yaw_deg * M_PI / 180.0;
     Line("#30=IFCSITE('1YvctVUKr0kugbFTf53O9L',$,'Site',$,$,#31,$,$,.ELEMENT.,$,$,$,$,$);");
     Line("#31=IFCLOCALPLACEMENT($,#32);\n#32=IFCAXIS2PLACEMENT3D(#33,#23,#34);");
@@ -56,7 +58,8 @@ class IfcRoomWriter {
     const int north = Element("IFCWALL", "North wall", {0, 3, 0}, {4, 3.2, 2.5}, ",$,$");
     const int west = Element("IFCWALL", "West wall", {-0.2, -0.2, 0}, {0, 3.2, 2.5}, ",$,$");
     const int east = Element("IFCWALL", "East wall", {4, -0.2, 0}, {4.2, 3.2, 2.5}, ",$,$");
-    const int slab = Element("IFCSLAB", "Floor", {-0.2, -0.2, -0.2}, {4.2, 3.2, 0}, ",$,.FLOOR.");
+    const int slab = Element(
+        "IFCSLAB", "Floor", {-0.2, -0.2, -0.2}, {4.2, 3.2, 0}, ",$,.FLOOR.", o_.slab_extruded_down);
     const int ceiling =
         o_.ceiling ? Element("IFCSLAB", "Ceiling", {-0.2, -0.2, 2.5}, {4.2, 3.2, 2.7}, ",$,.ROOF.")
                    : 0;
@@ -104,7 +107,8 @@ class IfcRoomWriter {
               const std::string& name,
               Point lo,
               Point hi,
-              const std::string& tail) {
+              const std::string& tail,
+              bool downwards = false) {
     const int profile_point = ++id_, profile_axes = ++id_, profile = ++id_;
     const int base_point = ++id_, base = ++id_, solid = ++id_, shape = ++id_, product = ++id_;
     const int placement = ++id_, element = ++id_;
@@ -113,10 +117,10 @@ class IfcRoomWriter {
     Line(Ref(profile_axes) + "=IFCAXIS2PLACEMENT2D(" + Ref(profile_point) + ",$);");
     Line(Ref(profile) + "=IFCRECTANGLEPROFILEDEF(.AREA.,$," + Ref(profile_axes) + "," +
          L(hi.x - lo.x) + "," + L(hi.y - lo.y) + ");");
-    Line(Ref(base_point) + "=IFCCARTESIANPOINT((0.,0.," + L(lo.z) + "));");
+    Line(Ref(base_point) + "=IFCCARTESIANPOINT((0.,0.," + L(downwards ? hi.z : lo.z) + "));");
     Line(Ref(base) + "=IFCAXIS2PLACEMENT3D(" + Ref(base_point) + ",$,$);");
-    Line(Ref(solid) + "=IFCEXTRUDEDAREASOLID(" + Ref(profile) + "," + Ref(base) + ",#23," +
-         L(hi.z - lo.z) + ");");
+    Line(Ref(solid) + "=IFCEXTRUDEDAREASOLID(" + Ref(profile) + "," + Ref(base) +
+         (downwards ? ",#24," : ",#23,") + L(hi.z - lo.z) + ");");
     Line(Ref(shape) + "=IFCSHAPEREPRESENTATION(#20,'Body','SweptSolid',(" + Ref(solid) + "));");
     Line(Ref(product) + "=IFCPRODUCTDEFINITIONSHAPE($,$,(" + Ref(shape) + "));");
     Line(Ref(placement) + "=IFCLOCALPLACEMENT(#51,#21);");

@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ifc_mesh.h"
 
+#include <array>
 #include <clocale>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <unordered_set>
 
+#include <Eigen/Geometry>
 #include <carve/triangulator.hpp>
 #include <ifcpp/IFC4/include/IfcBuildingStorey.h>
 #include <ifcpp/IFC4/include/IfcLabel.h>
@@ -80,36 +82,75 @@ bool IsBodyRepresentation(const std::wstring& identifier) {
          identifier == L"Facetation";
 }
 
-/// Appends one carve face, triangulated in its own plane (faces left by the opening cuts are
-/// often not convex), in M.
-void AppendFace(const carve::mesh::Face<3>& face,
-                const carve::math::Matrix& placement,
-                int label,
-                TriangleMesh* mesh) {
-  std::vector<carve::geom2d::P2> projected;
-  std::vector<int> indices;
+Eigen::Vector3d ToEigen(const carve::geom::vector<3>& v) { return {v.x, v.y, v.z}; }
+
+/// A face's corners in M, in carve's order.
+std::vector<Eigen::Vector3d> Corners(const carve::mesh::Face<3>& face,
+                                     const carve::math::Matrix& placement) {
+  std::vector<Eigen::Vector3d> corners;
   const carve::mesh::Edge<3>* edge = face.edge;
   do {
-    const carve::geom::vector<3> v = placement * edge->vert->v;
-    indices.push_back(static_cast<int>(mesh->vertices.size()));
-    mesh->vertices.emplace_back(v.x, v.y, v.z);
-    projected.push_back(face.project(edge->vert->v));
+    corners.push_back(ToEigen(placement * edge->vert->v));
     edge = edge->next;
   } while (edge != face.edge);
-  if (indices.size() < 3)
+  return corners;
+}
+
+/// Six times the signed volume a closed mesh encloses in M: negative when its faces are wound
+/// inwards (IFC++ gives some extrusions, e.g. Revit's slabs extruded downwards, inside out).
+double SignedVolume6(const carve::mesh::Mesh<3>& part, const carve::math::Matrix& placement) {
+  double volume = 0;
+  for (const carve::mesh::Face<3>* face : part.faces) {
+    const std::vector<Eigen::Vector3d> c = Corners(*face, placement);
+    for (size_t k = 1; k + 1 < c.size(); ++k) volume += c[0].dot(c[k].cross(c[k + 1]));
+  }
+  return volume;
+}
+
+/// Appends one carve face, triangulated in its own plane (faces left by the opening cuts are
+/// often not convex), in M, wound as the face is (reversed with `flip`): the side its normal
+/// points to is the side the tracker sees it from.
+void AppendFace(const carve::mesh::Face<3>& face,
+                const carve::math::Matrix& placement,
+                bool flip,
+                int label,
+                TriangleMesh* mesh) {
+  const std::vector<Eigen::Vector3d> corners = Corners(face, placement);
+  if (corners.size() < 3)
     return;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // Newell's.
+  for (size_t k = 0; k < corners.size(); ++k)
+    normal += corners[k].cross(corners[(k + 1) % corners.size()]);
+  if (flip)
+    normal = -normal;
+  const int first = static_cast<int>(mesh->vertices.size());
+  mesh->vertices.insert(mesh->vertices.end(), corners.begin(), corners.end());
   std::vector<carve::triangulate::tri_idx> triangles;
-  if (indices.size() == 3)
+  if (corners.size() == 3) {
     triangles.emplace_back(0, 1, 2);
-  else
+  } else {
+    std::vector<carve::geom2d::P2> projected;
+    const carve::mesh::Edge<3>* edge = face.edge;
+    do {
+      projected.push_back(face.project(edge->vert->v));
+      edge = edge->next;
+    } while (edge != face.edge);
     carve::triangulate::triangulate(projected, triangles);
+  }
   for (const auto& t : triangles) {
-    mesh->triangles.push_back({indices[t.a], indices[t.b], indices[t.c]});
+    std::array<int, 3> triangle = {first + static_cast<int>(t.a),
+                                   first + static_cast<int>(t.b),
+                                   first + static_cast<int>(t.c)};
+    const Eigen::Vector3d& a = mesh->vertices[triangle[0]];
+    if ((mesh->vertices[triangle[1]] - a).cross(mesh->vertices[triangle[2]] - a).dot(normal) < 0)
+      std::swap(triangle[1], triangle[2]);  // The triangulation's own winding may differ.
+    mesh->triangles.push_back(triangle);
     mesh->labels.push_back(label);
   }
 }
 
 /// The element's body surfaces, closed and open, appended to `mesh`; false if it had none.
+/// Closed meshes are turned outwards where they enclose a negative volume.
 bool AppendProduct(ProductShapeData& product, int label, TriangleMesh* mesh) {
   const carve::math::Matrix placement = product.getTransform();
   const size_t before = mesh->triangles.size();
@@ -118,10 +159,12 @@ bool AppendProduct(ProductShapeData& product, int label, TriangleMesh* mesh) {
       continue;
     for (const auto& item : representation->m_vec_item_data) {
       for (const auto* meshsets : {&item->m_meshsets, &item->m_meshsets_open}) {
+        const bool closed = meshsets == &item->m_meshsets;
         for (const auto& meshset : *meshsets) {
           for (const carve::mesh::Mesh<3>* part : meshset->meshes) {
+            const bool flip = closed && SignedVolume6(*part, placement) < 0;
             for (const carve::mesh::Face<3>* face : part->faces)
-              AppendFace(*face, placement, label, mesh);
+              AppendFace(*face, placement, flip, label, mesh);
           }
         }
       }
