@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <carve/triangulator.hpp>
 #include <ifcpp/IFC4/include/IfcBuildingStorey.h>
+#include <ifcpp/IFC4/include/IfcFeatureElementSubtraction.h>
 #include <ifcpp/IFC4/include/IfcLabel.h>
 #include <ifcpp/IFC4/include/IfcLengthMeasure.h>
 #include <ifcpp/IFC4/include/IfcProduct.h>
@@ -173,6 +174,21 @@ bool AppendProduct(ProductShapeData& product, int label, TriangleMesh* mesh) {
   return mesh->triangles.size() > before;
 }
 
+/// IFC++ follows an opening's placement without checking that it has one (the attribute is
+/// optional; a file without it crashed the reader, found by fuzzing). Such openings are left
+/// uncut, and counted.
+int IgnoreOpeningsWithoutPlacement(BuildingModel& model) {
+  int ignored = 0;
+  for (const auto& [id, entity] : model.getMapIfcEntities()) {
+    const auto opening = dynamic_pointer_cast<IfcFeatureElementSubtraction>(entity);
+    if (opening && opening->m_Representation && !opening->m_ObjectPlacement) {
+      opening->m_Representation.reset();
+      ++ignored;
+    }
+  }
+  return ignored;
+}
+
 std::vector<Storey> ReadStoreys(BuildingModel& model, GeometryConverter& converter) {
   std::vector<Storey> storeys;
   const double to_metres = model.getUnitConverter()->getLengthInMeterFactor();
@@ -273,11 +289,13 @@ IfcMeshes ReadIfcMeshes(const std::string& path) {
   if (model->getMapIfcEntities().empty())
     throw std::runtime_error(path + ": no IFC entity read (not an IFC STEP file?)" +
                              (messages.first_error.empty() ? "" : " " + messages.first_error));
+  IfcMeshes out;
+  if (const int ignored = IgnoreOpeningsWithoutPlacement(*model))
+    out.elements["skipped opening without a placement"] = ignored;
   GeometryConverter converter(model);
   converter.setMessageCallBack(&messages, &IfcMessages::Receive);
   converter.convertGeometry();
 
-  IfcMeshes out;
   for (const auto& [id, product] : converter.getShapeInputData()) {
     if (product->m_ifc_object_definition.expired())
       continue;
