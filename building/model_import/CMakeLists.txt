@@ -5,4 +5,4 @@ find_package(IfcPlusPlus REQUIRED)
 find_package(assimp 5 REQUIRED)
 mbfuse_add_library(model_import src/import_building.cc src/ifc_mesh.cc src/scene_mesh.cc)
 target_link_libraries(mbfuse_model_import PUBLIC mbfuse::model mbfuse::geometry
-  PRIVATE IfcPlusPlus::IfcPlusPlus assimp::assimp)
+  PRIVATE IfcPlusPlus::IfcPlusPlus assimp::assimp nlohmann_json::nlohmann_json)

@@ -19,7 +19,10 @@ using Cell = std::array<int64_t, 3>;
 
 struct CellHash {
   size_t operator()(const Cell& c) const {
-    return static_cast<size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    // Unsigned: wraps where signed products would overflow (far-out coordinates).
+    return static_cast<size_t>(static_cast<uint64_t>(c[0]) * 73856093u ^
+                               static_cast<uint64_t>(c[1]) * 19349663u ^
+                               static_cast<uint64_t>(c[2]) * 83492791u);
   }
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ifc_mesh.h"
 
+#include <algorithm>
 #include <array>
 #include <clocale>
 #include <filesystem>
@@ -15,6 +16,9 @@
 #include <ifcpp/IFC4/include/IfcLabel.h>
 #include <ifcpp/IFC4/include/IfcLengthMeasure.h>
 #include <ifcpp/IFC4/include/IfcProduct.h>
+#include <ifcpp/IFC4/include/IfcProductRepresentation.h>
+#include <ifcpp/IFC4/include/IfcRepresentation.h>
+#include <ifcpp/IFC4/include/IfcRepresentationItem.h>
 #include <ifcpp/geometry/Carve/GeometryConverter.h>
 #include <ifcpp/model/BuildingModel.h>
 #include <ifcpp/reader/ReaderSTEP.h>
@@ -174,12 +178,21 @@ bool AppendProduct(ProductShapeData& product, int label, TriangleMesh* mesh) {
   return mesh->triangles.size() > before;
 }
 
-/// IFC++ follows an opening's placement without checking that it has one (the attribute is
-/// optional; a file without it crashed the reader, found by fuzzing). Such openings are left
-/// uncut, and counted.
+/// IFC++'s geometry follows references it does not check (found by fuzzing): an opening's
+/// placement (optional in IFC), and entries of representation lists that a broken reference
+/// left empty. Empty entries are dropped; openings without a placement are left uncut, and
+/// counted.
 int IgnoreOpeningsWithoutPlacement(BuildingModel& model) {
   int ignored = 0;
   for (const auto& [id, entity] : model.getMapIfcEntities()) {
+    if (const auto shape = dynamic_pointer_cast<IfcProductRepresentation>(entity)) {
+      auto& list = shape->m_Representations;
+      list.erase(std::remove(list.begin(), list.end(), nullptr), list.end());
+    }
+    if (const auto representation = dynamic_pointer_cast<IfcRepresentation>(entity)) {
+      auto& items = representation->m_Items;
+      items.erase(std::remove(items.begin(), items.end(), nullptr), items.end());
+    }
     const auto opening = dynamic_pointer_cast<IfcFeatureElementSubtraction>(entity);
     if (opening && opening->m_Representation && !opening->m_ObjectPlacement) {
       opening->m_Representation.reset();

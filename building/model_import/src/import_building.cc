@@ -50,6 +50,18 @@ ImportedBuilding ReadMeshes(const std::string& path) {
   return out;
 }
 
+/// A building within 1,000 km of its origin: beyond, the polygon and ray-cast grids (and
+/// Embree's single precision) are meaningless, and a coordinate that large is a broken file.
+void CheckExtent(const TriangleMesh& mesh, const std::string& path) {
+  constexpr double kLimit = 1e6;
+  for (const auto& v : mesh.vertices) {
+    if (v.cwiseAbs().maxCoeff() > kLimit)
+      throw std::runtime_error(path + ": a vertex " + std::to_string(v.cwiseAbs().maxCoeff()) +
+                               " m from the origin (more than 1,000 km: a broken file, or a site "
+                               "placed in world coordinates)");
+  }
+}
+
 std::string NoSurface(const std::string& path, const ImportedBuilding& building) {
   return path + ": the file holds no building surface" +
          (building.first_geometry_error.empty()
@@ -155,6 +167,7 @@ ImportedBuilding ImportBuilding(const std::string& path, const ImportOptions& op
   if (polygons_from.triangles.empty())
     throw std::runtime_error(NoSurface(path, out));
   ValidateMesh(polygons_from, path);
+  CheckExtent(polygons_from, path);
   try {
     out.model = TinToPolygon(polygons_from, options.polygons, &out.polygons);
     out.small_faces_dropped = DropSmallFaces(options.min_face_area_m2, &out.model);
