@@ -22,14 +22,6 @@ using testing::IfcRoomOptions;
 using testing::TempDir;
 using testing::WriteText;
 
-double FaceArea(const PolygonModel& model, size_t i) {
-  Eigen::Vector3d twice_area = Eigen::Vector3d::Zero();
-  const auto& v = model.faces[i].vertices;
-  for (size_t k = 0; k < v.size(); ++k)
-    twice_area += model.points[v[k]].cross(model.points[v[(k + 1) % v.size()]]);
-  return 0.5 * twice_area.norm();
-}
-
 /// The faces lying in the plane n.x = d (any winding when `either_side`), by area.
 std::vector<double> FaceAreasInPlane(const PolygonModel& model,
                                      const Eigen::Vector3d& n,
@@ -44,7 +36,7 @@ std::vector<double> FaceAreasInPlane(const PolygonModel& model,
     for (int p : model.faces[i].vertices)
       in_plane = in_plane && std::abs(n.dot(model.points[p]) - d) < 1e-6;
     if (in_plane)
-      areas.push_back(FaceArea(model, i));
+      areas.push_back(model.Area(i));
   }
   std::sort(areas.begin(), areas.end());
   return areas;

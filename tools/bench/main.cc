@@ -95,9 +95,8 @@ std::vector<std::string> WritePlots(const std::string& sequence,
   // The wireframe the runs used, once, for the floor plan and the viewer (any format we read;
   // ViSP's .wrl is not drawn).
   const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
-      mbfuse::IsCaoFile(model_path) || mbfuse::IsImportableModel(model_path)
-          ? mbfuse::ReadPolygonModel(model_path).EdgeSegments()
-          : std::vector<std::array<Eigen::Vector3d, 2>>{};
+      mbfuse::IsPolygonModelFile(model_path) ? mbfuse::ReadPolygonModel(model_path).EdgeSegments()
+                                             : std::vector<std::array<Eigen::Vector3d, 2>>{};
   mbfuse::WriteTopDownSvg(
       dir + "/trajectories.svg", name + ": trajectories from above", truth, runs.best, model_edges);
   mbfuse::WriteErrorSvg(

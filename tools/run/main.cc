@@ -173,9 +173,8 @@ int Run(const CommandLine& cl, mbfuse::RunOptions options, mbfuse::InterruptRequ
   // draws one).
   const std::string model_path = mbfuse::SequenceModelPath(cl.sequence, options);
   mbfuse::PolygonModel model;
-  const bool readable = mbfuse::IsCaoFile(model_path) || mbfuse::IsImportableModel(model_path);
   // (A missing model or sequence is RunSequence's to report, with the reason.)
-  if ((cl.overlay_every > 0 || !cl.video.empty() || readable) &&
+  if ((cl.overlay_every > 0 || !cl.video.empty() || mbfuse::IsPolygonModelFile(model_path)) &&
       std::filesystem::is_regular_file(model_path))
     model = mbfuse::ReadPolygonModel(model_path);
   mbfuse::RunFiles files(cl.out);

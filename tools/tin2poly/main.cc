@@ -110,16 +110,10 @@ int main(int argc, char** argv) try {
     mbfuse::WriteCao(out, building.model);
     if (!wrl.empty())
       mbfuse::WriteWrl(wrl, building.model);
-    auto write_mesh = [](const std::string& path, const mbfuse::TriangleMesh& mesh) {
-      if (path.size() >= 4 && path.compare(path.size() - 4, 4, ".obj") == 0)
-        mbfuse::WriteObj(path, mesh);
-      else
-        mbfuse::WritePly(path, mesh);
-    };
     if (!mesh_out.empty())
-      write_mesh(mesh_out, building.mesh);
+      mbfuse::WriteMesh(mesh_out, building.mesh);
     if (!furniture_out.empty())
-      write_mesh(furniture_out, building.furniture);
+      mbfuse::WriteMesh(furniture_out, building.furniture);
     PrintReport(out, building, seconds);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mbfuse_tin2poly: %s\n", e.what());

@@ -449,6 +449,13 @@ TriangleMesh ReadMesh(const std::string& path) {
   throw std::runtime_error(path + ": unknown mesh format (expected .ply or .obj)");
 }
 
+void WriteMesh(const std::string& path, const TriangleMesh& mesh) {
+  if (EndsWith(path, ".obj"))
+    WriteObj(path, mesh);
+  else
+    WritePly(path, mesh);
+}
+
 void WritePly(const std::string& path, const TriangleMesh& mesh) {
   ValidateMesh(mesh, path);
   std::ofstream out = OpenForWriting(path);

@@ -15,15 +15,27 @@
 
 namespace mbfuse {
 
-Eigen::Vector3d PolygonModel::Normal(size_t i) const {
+namespace {
+
+/// Newell's vector of a face: along its normal, twice its area long.
+Eigen::Vector3d NewellVector(const PolygonModel& model, size_t i) {
   Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  const auto& face = faces[i].vertices;
+  const auto& face = model.faces[i].vertices;
   for (size_t k = 0; k < face.size(); ++k) {
-    n += points[face[k]].cross(points[face[(k + 1) % face.size()]]);
+    n += model.points[face[k]].cross(model.points[face[(k + 1) % face.size()]]);
   }
+  return n;
+}
+
+}  // namespace
+
+Eigen::Vector3d PolygonModel::Normal(size_t i) const {
+  const Eigen::Vector3d n = NewellVector(*this, i);
   const double norm = n.norm();
   return norm > 0.0 ? Eigen::Vector3d(n / norm) : Eigen::Vector3d::Zero();
 }
+
+double PolygonModel::Area(size_t i) const { return 0.5 * NewellVector(*this, i).norm(); }
 
 std::vector<std::array<int, 2>> PolygonModel::Edges() const {
   std::set<std::array<int, 2>> edges;

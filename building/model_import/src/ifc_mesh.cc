@@ -101,26 +101,14 @@ std::vector<Eigen::Vector3d> Corners(const carve::mesh::Face<3>& face,
   return corners;
 }
 
-/// Six times the signed volume a closed mesh encloses in M: negative when its faces are wound
-/// inwards (IFC++ gives some extrusions, e.g. Revit's slabs extruded downwards, inside out).
-double SignedVolume6(const carve::mesh::Mesh<3>& part, const carve::math::Matrix& placement) {
-  double volume = 0;
-  for (const carve::mesh::Face<3>* face : part.faces) {
-    const std::vector<Eigen::Vector3d> c = Corners(*face, placement);
-    for (size_t k = 1; k + 1 < c.size(); ++k) volume += c[0].dot(c[k].cross(c[k + 1]));
-  }
-  return volume;
-}
-
-/// Appends one carve face, triangulated in its own plane (faces left by the opening cuts are
-/// often not convex), in M, wound as the face is (reversed with `flip`): the side its normal
-/// points to is the side the tracker sees it from.
+/// Appends one face, given its corners in M, triangulated in its own plane (faces left by the
+/// opening cuts are often not convex), wound as the face is (reversed with `flip`): the side
+/// its normal points to is the side the tracker sees it from.
 void AppendFace(const carve::mesh::Face<3>& face,
-                const carve::math::Matrix& placement,
+                const std::vector<Eigen::Vector3d>& corners,
                 bool flip,
                 int label,
                 TriangleMesh* mesh) {
-  const std::vector<Eigen::Vector3d> corners = Corners(face, placement);
   if (corners.size() < 3)
     return;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // Newell's.
@@ -154,25 +142,41 @@ void AppendFace(const carve::mesh::Face<3>& face,
   }
 }
 
+/// One carve mesh of an element, in M. A closed one that encloses a negative volume (faces wound
+/// inwards) is turned outwards: a guard, since none of the four shared buildings has one.
+void AppendPart(const carve::mesh::Mesh<3>& part,
+                const carve::math::Matrix& placement,
+                bool closed,
+                int label,
+                TriangleMesh* mesh) {
+  std::vector<std::vector<Eigen::Vector3d>> corners;
+  double volume6 = 0;  // Six times the signed volume.
+  for (const carve::mesh::Face<3>* face : part.faces) {
+    corners.push_back(Corners(*face, placement));
+    const std::vector<Eigen::Vector3d>& c = corners.back();
+    for (size_t k = 1; k + 1 < c.size(); ++k) volume6 += c[0].dot(c[k].cross(c[k + 1]));
+  }
+  const bool flip = closed && volume6 < 0;
+  for (size_t i = 0; i < part.faces.size(); ++i)
+    AppendFace(*part.faces[i], corners[i], flip, label, mesh);
+}
+
 /// The element's body surfaces, closed and open, appended to `mesh`; false if it had none.
-/// Closed meshes are turned outwards where they enclose a negative volume.
 bool AppendProduct(ProductShapeData& product, int label, TriangleMesh* mesh) {
   const carve::math::Matrix placement = product.getTransform();
   const size_t before = mesh->triangles.size();
+  auto append = [&](const std::vector<shared_ptr<carve::mesh::MeshSet<3>>>& meshsets, bool closed) {
+    for (const auto& meshset : meshsets) {
+      for (const carve::mesh::Mesh<3>* part : meshset->meshes)
+        AppendPart(*part, placement, closed, label, mesh);
+    }
+  };
   for (const auto& representation : product.m_vec_representations) {
     if (!IsBodyRepresentation(representation->m_representation_identifier))
       continue;
     for (const auto& item : representation->m_vec_item_data) {
-      for (const auto* meshsets : {&item->m_meshsets, &item->m_meshsets_open}) {
-        const bool closed = meshsets == &item->m_meshsets;
-        for (const auto& meshset : *meshsets) {
-          for (const carve::mesh::Mesh<3>* part : meshset->meshes) {
-            const bool flip = closed && SignedVolume6(*part, placement) < 0;
-            for (const carve::mesh::Face<3>* face : part->faces)
-              AppendFace(*face, placement, flip, label, mesh);
-          }
-        }
-      }
+      append(item->m_meshsets, /*closed=*/true);
+      append(item->m_meshsets_open, /*closed=*/false);
     }
   }
   return mesh->triangles.size() > before;

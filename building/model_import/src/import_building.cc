@@ -6,8 +6,6 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <Eigen/Geometry>
-
 #include "ifc_mesh.h"
 #include "scene_mesh.h"
 
@@ -83,20 +81,12 @@ TriangleMesh TrackedPart(const TriangleMesh& mesh, const std::vector<ElementKind
   return part;
 }
 
-double FaceArea(const PolygonModel& model, const PolygonFace& face) {
-  Eigen::Vector3d twice_area = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < face.vertices.size(); ++k)
-    twice_area += model.points[face.vertices[k]].cross(
-        model.points[face.vertices[(k + 1) % face.vertices.size()]]);
-  return 0.5 * twice_area.norm();
-}
-
 /// Drops faces under `min_area` and the points no face or line uses any more; returns how many.
 int DropSmallFaces(double min_area, PolygonModel* model) {
   std::vector<PolygonFace> kept;
-  for (const PolygonFace& face : model->faces) {
-    if (FaceArea(*model, face) >= min_area)
-      kept.push_back(face);
+  for (size_t i = 0; i < model->faces.size(); ++i) {
+    if (model->Area(i) >= min_area)
+      kept.push_back(model->faces[i]);
   }
   const int dropped = static_cast<int>(model->faces.size() - kept.size());
   std::vector<int> remap(model->points.size(), -1);
@@ -119,43 +109,13 @@ int DropSmallFaces(double min_area, PolygonModel* model) {
 
 }  // namespace
 
-const char* ElementKindName(ElementKind kind) {
-  switch (kind) {
-    case ElementKind::kWall:
-      return "wall";
-    case ElementKind::kSlab:
-      return "slab";
-    case ElementKind::kRoof:
-      return "roof";
-    case ElementKind::kDoor:
-      return "door";
-    case ElementKind::kWindow:
-      return "window";
-    case ElementKind::kStair:
-      return "stair";
-    case ElementKind::kRailing:
-      return "railing";
-    case ElementKind::kColumn:
-      return "column";
-    case ElementKind::kBeam:
-      return "beam";
-    case ElementKind::kMember:
-      return "member";
-    case ElementKind::kPlate:
-      return "plate";
-    case ElementKind::kCovering:
-      return "covering";
-    case ElementKind::kFurniture:
-      return "furniture";
-    case ElementKind::kOther:
-      return "other";
-  }
-  return "other";
-}
-
 bool IsImportableModel(const std::string& path) {
   const std::string ext = LowerExtension(path);
   return ext == ".ifc" || ext == ".gltf" || ext == ".glb" || ext == ".obj" || ext == ".ply";
+}
+
+bool IsPolygonModelFile(const std::string& path) {
+  return IsCaoFile(path) || IsImportableModel(path);
 }
 
 ImportedBuilding ImportBuilding(const std::string& path, const ImportOptions& options) {

@@ -52,8 +52,9 @@ void CheckGltfSizes(const std::string& path) {
   }
   static const std::map<std::string, double> kComponents = {
       {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT2", 4}, {"MAT3", 9}, {"MAT4", 16}};
+  const nlohmann::json accessors = gltf.value("accessors", nlohmann::json::array());
   int index = 0;
-  for (const auto& accessor : gltf.value("accessors", nlohmann::json::array())) {
+  for (const auto& accessor : accessors) {
     const auto type = kComponents.find(accessor.value("type", std::string("SCALAR")));
     const double components = type == kComponents.end() ? 16 : type->second;
     const double bytes = size_of(accessor, "count") * components * 4;  // At most 4 per component.
@@ -70,7 +71,6 @@ void CheckGltfSizes(const std::string& path) {
   }
   // A primitive without positions made assimp count its strip's triangles from zero vertices
   // (found by fuzzing): each must name an accessor of positions, three or more for triangles.
-  const nlohmann::json accessors = gltf.value("accessors", nlohmann::json::array());
   for (const auto& mesh : gltf.value("meshes", nlohmann::json::array())) {
     for (const auto& primitive : mesh.value("primitives", nlohmann::json::array())) {
       const nlohmann::json attributes = primitive.value("attributes", nlohmann::json::object());

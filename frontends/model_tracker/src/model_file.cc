@@ -58,15 +58,13 @@ class TemporaryCao {
 
 std::optional<PolygonModel> LoadModelFile(const std::string& path, vpMbGenericTracker* tracker) {
   std::optional<PolygonModel> model;
-  std::optional<TemporaryCao> imported;
-  if (IsCaoFile(path)) {
-    model = ReadCao(path);
-  } else if (IsImportableModel(path)) {
-    model = ImportBuilding(path).model;
-    imported.emplace(*model);
-  } else {
+  if (IsPolygonModelFile(path))
+    model = ReadPolygonModel(path);
+  else
     CheckVrmlReadable(path);
-  }
+  std::optional<TemporaryCao> imported;
+  if (model && !IsCaoFile(path))
+    imported.emplace(*model);
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
   // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
   // loads and restored on every way out of that scope, exceptions included.

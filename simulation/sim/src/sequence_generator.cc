@@ -76,6 +76,32 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
     for (const auto& p : door.corners) corners.push_back({p.x(), p.y(), p.z()});
     doors.push_back({{"name", door.name}, {"corners_m", corners}});
   }
+  nlohmann::json described_building;
+  if (!o.building_file.empty()) {
+    const Storey& storey = building.storeys.at(static_cast<size_t>(o.walk.storey));
+    described_building = {{"file", o.building_file},
+                          {"storey", storey.name},
+                          {"storey_elevation_m", storey.elevation_m},
+                          {"furniture_in_images", o.furniture},
+                          {"wireframe_faces", building.wireframe.faces.size()}};
+  } else {
+    described_building = {{"length_m", b.length_m},
+                          {"width_m", b.width_m},
+                          {"corridor_width_m", b.corridor_width_m},
+                          {"height_m", b.height_m},
+                          {"door_width_m", b.door_width_m},
+                          {"door_height_m", b.door_height_m},
+                          {"door_depth_m", b.door_depth_m},
+                          {"doors", doors}};
+  }
+  described_building["triangles"] = building.mesh.triangles.size();
+  nlohmann::json files = {{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"}};
+  nlohmann::json init_door = nullptr;
+  if (scenario.init_door >= 0) {  // A walk through an imported building has no door to click.
+    files["init_points_3d"] = "model/door.init";
+    files["init_points_2d"] = "model/door.2d.txt";
+    init_door = building.doors.at(static_cast<size_t>(scenario.init_door)).name;
+  }
   return {
       {"generator", "mbfuse_gen"},
       {"scenario", scenario.name},
@@ -96,29 +122,8 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
         {"cx", c.cx},
         {"cy", c.cy},
         {"depth_scale", c.depth_scale}}},
-      {"building",
-       !o.building_file.empty()
-           ? nlohmann::json{{"file", o.building_file},
-                            {"storey",
-                             building.storeys.at(static_cast<size_t>(o.walk.storey)).name},
-                            {"storey_elevation_m",
-                             building.storeys.at(static_cast<size_t>(o.walk.storey)).elevation_m},
-                            {"furniture_in_images", o.furniture},
-                            {"triangles", building.mesh.triangles.size()},
-                            {"wireframe_faces", building.wireframe.faces.size()}}
-           : nlohmann::json{{"length_m", b.length_m},
-                            {"width_m", b.width_m},
-                            {"corridor_width_m", b.corridor_width_m},
-                            {"height_m", b.height_m},
-                            {"door_width_m", b.door_width_m},
-                            {"door_height_m", b.door_height_m},
-                            {"door_depth_m", b.door_depth_m},
-                            {"triangles", building.mesh.triangles.size()},
-                            {"doors", doors}}},
-      {"init_door",
-       scenario.init_door < 0
-           ? nlohmann::json(nullptr)
-           : nlohmann::json(building.doors.at(static_cast<size_t>(scenario.init_door)).name)},
+      {"building", described_building},
+      {"init_door", init_door},
       {"render",
        {{"noise", r.noise},
         {"image_noise_sigma", r.image_noise_sigma},
@@ -136,13 +141,7 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
           {"grazing_end_deg", d.grazing_end_deg},
           {"discontinuity_m", d.discontinuity_m},
           {"discontinuity_dropout", d.discontinuity_dropout}}}}},
-      {"files",
-       scenario.init_door < 0
-           ? nlohmann::json{{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"}}
-           : nlohmann::json{{"mesh", "model/building.ply"},
-                            {"wireframe", "model/building.cao"},
-                            {"init_points_3d", "model/door.init"},
-                            {"init_points_2d", "model/door.2d.txt"}}},
+      {"files", files},
   };
 }
 

@@ -42,6 +42,8 @@ TriangleMesh ReadMesh(const std::string& path);
 /// Writes binary little-endian PLY with a per-face "label" property when labels are present.
 void WritePly(const std::string& path, const TriangleMesh& mesh);
 void WriteObj(const std::string& path, const TriangleMesh& mesh);
+/// WriteObj for a path ending in .obj, else WritePly.
+void WriteMesh(const std::string& path, const TriangleMesh& mesh);
 
 /// Reads the vertices (and red/green/blue if present) of any PLY file as a point cloud.
 PointCloud ReadPointCloudPly(const std::string& path);

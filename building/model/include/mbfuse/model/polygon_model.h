@@ -25,6 +25,8 @@ struct PolygonModel {
 
   /// Unit normal of face i by Newell's method (robust for any planar polygon).
   Eigen::Vector3d Normal(size_t i) const;
+  /// Area of face i (half the length of Newell's vector).
+  double Area(size_t i) const;
   /// Every face edge and free line once, as point index pairs (smaller index first).
   std::vector<std::array<int, 2>> Edges() const;
   /// The same edges as 3D segments in M (for drawing: plots, the viewer).

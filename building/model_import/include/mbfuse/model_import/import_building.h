@@ -30,8 +30,6 @@ enum class ElementKind {
   kFurniture,  ///< Furniture, proxies and equipment: in ImportedBuilding::furniture, not the model.
   kOther,      ///< A triangle mesh's own faces (OBJ, PLY, glTF: no element classes).
 };
-/// "wall", "slab", ...: how reports and files name a kind.
-const char* ElementKindName(ElementKind kind);
 
 /// A storey of an IFC building (IfcBuildingStorey).
 struct Storey {
@@ -90,6 +88,8 @@ struct ImportedBuilding {
 
 /// Whether ImportBuilding reads this path (by extension: .ifc, .gltf, .glb, .obj, .ply).
 bool IsImportableModel(const std::string& path);
+/// Whether ReadPolygonModel reads this path: a .cao, or what ImportBuilding reads (not a .wrl).
+bool IsPolygonModelFile(const std::string& path);
 
 /// Reads an IFC2X3 or IFC4 file (STEP), a glTF 2.0 scene, or an OBJ or PLY mesh. Throws
 /// std::runtime_error naming the file for a missing, unreadable or malformed file, a file with no
