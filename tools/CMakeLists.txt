@@ -5,7 +5,7 @@ mbfuse_set_warnings(mbfuse_gen)
 # The results viewer's page writer and the results table, shared by mbfuse_run and mbfuse_bench.
 add_library(mbfuse_viewer STATIC viewer/viewer.cc viewer/results_table.cc)
 target_include_directories(mbfuse_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
-target_link_libraries(mbfuse_viewer PUBLIC mbfuse::model mbfuse::geometry mbfuse::evaluation
+target_link_libraries(mbfuse_viewer PUBLIC mbfuse::model mbfuse::model_import mbfuse::geometry mbfuse::evaluation
   nlohmann_json::nlohmann_json)
 # The page's template and the vendored three.js are read from the source tree at run time.
 target_compile_definitions(mbfuse_viewer PRIVATE MBFUSE_VIEWER_ASSETS_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,7 +5,7 @@
 // and a time slider that moves the camera frustum (and the overlay image, when there are
 // overlays). Saves a screenshot.
 //
-// node viewer_test.mjs PAGE SCREENSHOT --trajectories N [--cloud] [--overlays]
+// node viewer_test.mjs PAGE SCREENSHOT --trajectories N [--cloud] [--overlays] [--mesh]
 import fs from "node:fs";
 import path from "node:path";
 import puppeteer from "puppeteer-core";
@@ -64,6 +64,8 @@ try {
     names: window.mbfuseViewer.trajectoryNames,
     lines: window.mbfuseViewer.trajectoryLines,
     cloud: window.mbfuseViewer.cloudPoints,
+    mesh: window.mbfuseViewer.meshTriangles,
+    dataMesh: DATA.mesh.triangles.length / 3,
     frames: window.mbfuseViewer.frames(),
     // What the page was given, to compare the scene against.
     dataEdges: DATA.model_edges.length / 6,
@@ -80,6 +82,9 @@ try {
     Check(scene.cloud > 1000 && scene.cloud === scene.dataCloud, `map points drawn: ${scene.cloud}`);
   } else {
     Check(scene.cloud === 0, `no map without --map: ${scene.cloud} points`);
+  }
+  if (option("--mesh")) {
+    Check(scene.mesh > 0 && scene.mesh === scene.dataMesh, `building mesh drawn: ${scene.mesh} triangles`);
   }
   Check(scene.frames > 1, `the slider spans ${scene.frames} frames`);
 

@@ -1,8 +1,11 @@
-# mbfuse_bench's plots (the tool's own code, compiled into the test).
+# mbfuse_bench's plots (the tool's own code, compiled into the test) and the viewer's building.
 if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
-  mbfuse_add_test_suite(tools_test LABEL unit SOURCES plots_test.cc ${PROJECT_SOURCE_DIR}/tools/bench/plots.cc)
+  mbfuse_add_test_suite(tools_test LABEL unit SOURCES plots_test.cc viewer_mesh_test.cc
+    ${PROJECT_SOURCE_DIR}/tools/bench/plots.cc)
   target_include_directories(tools_test PRIVATE ${PROJECT_SOURCE_DIR}/tools/bench)
-  target_link_libraries(tools_test PRIVATE mbfuse::evaluation)
+  target_link_libraries(tools_test PRIVATE mbfuse_viewer mbfuse::evaluation mbfuse::model
+    mbfuse::model_import)
+  target_compile_definitions(tools_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Every executable answers --help, and bad input gives a non-zero exit with one clear line.
@@ -85,7 +88,16 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
   add_test(NAME tools.mbfuse_gen.building COMMAND mbfuse_gen --building ${buildings}/TallBuilding.ifc
     --frames 5 --out ${runs}/tall_walk --quiet)
   set_tests_properties(tools.mbfuse_gen.building PROPERTIES LABELS unit
-    PASS_REGULAR_EXPRESSION "walkthrough: 5 frames")
+    PASS_REGULAR_EXPRESSION "walkthrough: 5 frames" FIXTURES_SETUP tall_walk)
+  # That walk as a recording of the building, with no mesh or model of its own: mbfuse_bench
+  # tracks it against the IFC file, draws its storeys in the floor plan and its surfaces in the
+  # viewer (browser.viewer.ifc).
+  add_test(NAME tools.mbfuse_bench.ifc_model COMMAND ${CMAKE_COMMAND}
+    -DWALK=${runs}/tall_walk -DRECORDING=${runs}/tall_recording -DOUT=${runs}/ifc_bench
+    "-DCOMMAND=$<TARGET_FILE:mbfuse_bench>;--sequences;${runs}/tall_recording;--modes;smoothing;--init;groundtruth;--model;${buildings}/TallBuilding.ifc;--out;${runs}/ifc_bench"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_without_model.cmake)
+  set_tests_properties(tools.mbfuse_bench.ifc_model PROPERTIES FIXTURES_REQUIRED tall_walk
+    FIXTURES_SETUP ifc_bench LABELS unit)
   add_test(NAME tools.mbfuse_gen.nothing_to_render COMMAND ${expect} "give --scenario NAME or --building FILE"
     $<TARGET_FILE:mbfuse_gen> --out ${runs}/nothing)
   add_test(NAME tools.mbfuse_gen.roof_storey COMMAND ${expect} "storey 4: no free floor"
@@ -112,9 +124,14 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
   file(MAKE_DIRECTORY ${shots})
   if(MBFUSE_NODE AND MBFUSE_CHROMIUM AND EXISTS ${browser_dir}/node_modules/puppeteer-core)
     add_test(NAME browser.viewer.run COMMAND ${MBFUSE_NODE} ${browser_dir}/viewer_test.mjs
-      ${runs}/run/viewer/index.html ${shots}/run.png --trajectories 2 --cloud --overlays)
+      ${runs}/run/viewer/index.html ${shots}/run.png --trajectories 2 --cloud --overlays --mesh)
     add_test(NAME browser.viewer.bench COMMAND ${MBFUSE_NODE} ${browser_dir}/viewer_test.mjs
       ${runs}/bench/smoke_sequence/viewer/index.html ${shots}/bench.png --trajectories 3)
+    # An IFC building's surfaces, drawn for a sequence that has no mesh of its own.
+    add_test(NAME browser.viewer.ifc COMMAND ${MBFUSE_NODE} ${browser_dir}/viewer_test.mjs
+      ${runs}/ifc_bench/tall_recording/viewer/index.html ${shots}/ifc.png --trajectories 2 --mesh)
+    set_tests_properties(browser.viewer.ifc PROPERTIES FIXTURES_REQUIRED ifc_bench LABELS browser
+      ENVIRONMENT MBFUSE_CHROMIUM=${MBFUSE_CHROMIUM})
     set_tests_properties(browser.viewer.run PROPERTIES FIXTURES_REQUIRED "smoke_sequence;smoke_run"
       LABELS browser ENVIRONMENT MBFUSE_CHROMIUM=${MBFUSE_CHROMIUM})
     set_tests_properties(browser.viewer.bench PROPERTIES

@@ -51,24 +51,106 @@ TEST(Plots, TopDownDrawsTheFloorPlanUnderTheTrajectoriesAndTheLegendBesideThem) 
     p.T_M_C = Pose3(Eigen::Vector3d(0.1 * k, 0.5, 1.4), Eigen::Quaterniond::Identity());
     truth.push_back(p);
   }
-  const std::vector<std::array<Eigen::Vector3d, 2>> plan = {
-      {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(6, -1, 0)},
-      {Eigen::Vector3d(-1, 2, 0), Eigen::Vector3d(6, 2, 0)}};
+  const std::vector<FloorPlanLayer> plan = {
+      {"walls",
+       {{Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(6, -1, 0)},
+        {Eigen::Vector3d(-1, 2, 0), Eigen::Vector3d(6, 2, 0)}},
+       true}};
   const std::string path = dir / "top.svg";
   WriteTopDownSvg(path, "test", truth, {{"smoothing", truth}}, plan);
   std::ostringstream text;
   text << std::ifstream(path).rdbuf();
   const std::string svg = text.str();
   // The floor plan's two lines come before (under) the trajectories.
-  const std::size_t first_plan = svg.find("stroke='#bbb'");
+  const std::size_t first_plan = svg.find("stroke='#999'");
   ASSERT_NE(first_plan, std::string::npos);
   EXPECT_LT(first_plan, svg.find("<polyline"));
   // The plot's frame ends where the legend's column begins.
   const double plot_right = Numbers(svg, "<rect x='60' y='60' width='([0-9.]+)'")[0] + 60;
-  for (const double x : Numbers(svg, "<text x='([0-9.]+)' y='[0-9.]+'>(?:ground truth|smoothing)"))
+  for (const double x : Numbers(
+           svg,
+           "<text x='([0-9.]+)' y='[0-9.]+'(?: font-size='10')?>(?:ground truth|smoothing|walls)"))
     EXPECT_GT(x, plot_right);
   // Every trajectory point lies inside the plot.
   for (const double x : Numbers(svg, "([0-9.]+),[0-9.]+ ")) EXPECT_LT(x, plot_right);
+}
+
+int AddFace(const std::vector<Eigen::Vector3d>& corners, PolygonModel* model) {
+  PolygonFace face;
+  for (const Eigen::Vector3d& corner : corners) {
+    face.vertices.push_back(static_cast<int>(model->points.size()));
+    model->points.push_back(corner);
+  }
+  model->faces.push_back(face);
+  return static_cast<int>(model->faces.size()) - 1;
+}
+
+// The four walls of a box from `lo` to `hi`.
+void AddWalls(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, PolygonModel* model) {
+  const Eigen::Vector3d c[4] = {{lo.x(), lo.y(), lo.z()},
+                                {hi.x(), lo.y(), lo.z()},
+                                {hi.x(), hi.y(), lo.z()},
+                                {lo.x(), hi.y(), lo.z()}};
+  const Eigen::Vector3d up(0, 0, hi.z() - lo.z());
+  for (int i = 0; i < 4; ++i)
+    AddFace({c[i], c[(i + 1) % 4], c[(i + 1) % 4] + up, c[i] + up}, model);
+}
+
+std::vector<StampedPose> WalkAtHeight(double z, int frames = 11) {
+  std::vector<StampedPose> walk;
+  for (int k = 0; k < frames; ++k)
+    walk.push_back({k * 33'000'000,
+                    Pose3(Eigen::Vector3d(0.5 + 0.1 * k, 0.5, z), Eigen::Quaterniond::Identity())});
+  return walk;
+}
+
+TEST(FloorPlan, EachStoreyIsCutAboveItsFloorAndTheOneWalkedOnIsMarked) {
+  // Two storeys of different plans: 4 m x 3 m below, 6 m x 3 m above, 3 m apart.
+  PolygonModel building;
+  AddWalls({0, 0, 0}, {4, 3, 2.8}, &building);
+  AddWalls({0, 0, 3}, {6, 3, 5.8}, &building);
+  const std::vector<Storey> storeys = {{"ground & hall", 0.0}, {"first", 3.0}};
+  const std::vector<FloorPlanLayer> plan = FloorPlan(building, storeys, WalkAtHeight(4.5));
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].name, "ground & hall, cut at 1.20 m");
+  EXPECT_EQ(plan[1].name, "first, cut at 4.20 m");
+  EXPECT_FALSE(plan[0].walked);
+  EXPECT_TRUE(plan[1].walked);
+  ASSERT_EQ(plan[0].lines.size(), 4u);
+  ASSERT_EQ(plan[1].lines.size(), 4u);
+  for (const auto& [a, b] : plan[1].lines) {
+    EXPECT_DOUBLE_EQ(a.z(), 4.2);
+    EXPECT_LE(std::max(a.x(), b.x()), 6.0);
+  }
+  double widest = 0;
+  for (const auto& [a, b] : plan[1].lines) widest = std::max(widest, std::max(a.x(), b.x()));
+  EXPECT_DOUBLE_EQ(widest, 6.0);  // The upper plan, not the lower one.
+  // In the SVG: the name escaped, the storey walked on drawn over (after) the other.
+  const testing::TempDir dir;
+  const std::string path = dir / "plan.svg";
+  WriteTopDownSvg(path, "two storeys", WalkAtHeight(4.5), {}, plan);
+  std::ostringstream text;
+  text << std::ifstream(path).rdbuf();
+  const std::string svg = text.str();
+  EXPECT_NE(svg.find("ground &amp; hall"), std::string::npos);
+  EXPECT_LT(svg.find("stroke-dasharray"), svg.find("stroke='#999'"));
+}
+
+TEST(FloorPlan, WithoutStoreysTheModelIsCutAtTheWalksHeightAndFromAboveWhenThatCutsNothing) {
+  PolygonModel room;
+  AddWalls({0, 0, 0}, {4, 3, 2.5}, &room);
+  const std::vector<FloorPlanLayer> cut = FloorPlan(room, {}, WalkAtHeight(1.4));
+  ASSERT_EQ(cut.size(), 1u);
+  EXPECT_EQ(cut[0].name, "model cut at 1.40 m");
+  EXPECT_EQ(cut[0].lines.size(), 4u);
+  // An object on a table, the camera above it: its edges from above.
+  PolygonModel box;
+  AddWalls({0, 0, 0.7}, {0.3, 0.2, 0.9}, &box);
+  const std::vector<FloorPlanLayer> above = FloorPlan(box, {}, WalkAtHeight(1.4));
+  ASSERT_EQ(above.size(), 1u);
+  EXPECT_EQ(above[0].name, "model from above");
+  EXPECT_EQ(above[0].lines.size(), box.EdgeSegments().size());
+  EXPECT_TRUE(FloorPlan(room, {}, {}).empty());  // No ground truth: no plot to put it under.
 }
 
 }  // namespace

@@ -92,13 +92,22 @@ std::vector<std::string> WritePlots(const std::string& sequence,
   const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
   const std::string name = frames.name;
   const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
-  // The wireframe the runs used, once, for the floor plan and the viewer (any format we read;
-  // ViSP's .wrl is not drawn).
-  const std::vector<std::array<Eigen::Vector3d, 2>> model_edges =
-      mbfuse::IsPolygonModelFile(model_path) ? mbfuse::ReadPolygonModel(model_path).EdgeSegments()
-                                             : std::vector<std::array<Eigen::Vector3d, 2>>{};
-  mbfuse::WriteTopDownSvg(
-      dir + "/trajectories.svg", name + ": trajectories from above", truth, runs.best, model_edges);
+  // The model the runs used, once, for the floor plan (any format we read; ViSP's .wrl is not
+  // drawn), with its storeys when it is a building.
+  mbfuse::PolygonModel model;
+  std::vector<mbfuse::Storey> storeys;
+  if (mbfuse::IsImportableModel(model_path)) {
+    mbfuse::ImportedBuilding building = mbfuse::ImportBuilding(model_path);
+    model = std::move(building.model);
+    storeys = std::move(building.storeys);
+  } else if (mbfuse::IsPolygonModelFile(model_path)) {
+    model = mbfuse::ReadPolygonModel(model_path);
+  }
+  mbfuse::WriteTopDownSvg(dir + "/trajectories.svg",
+                          name + ": trajectories from above",
+                          truth,
+                          runs.best,
+                          mbfuse::FloorPlan(model, storeys, truth));
   mbfuse::WriteErrorSvg(
       dir + "/error.svg", name + ": position error of the best estimate", truth, runs.best);
   if (!truth.empty()) {
@@ -113,8 +122,8 @@ std::vector<std::string> WritePlots(const std::string& sequence,
     plots.push_back(dir + "/" + plot);
   mbfuse::ViewerData page;
   page.title = name + " (mbfuse_bench)";
-  page.model_edges = model_edges;
-  page.mesh_path = sequence + "/model/building.ply";
+  page.model_edges = model.EdgeSegments();
+  page.mesh = mbfuse::ViewerBuildingMesh(sequence, model_path);
   runs.viewed.insert(runs.viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
   page.trajectories = std::move(runs.viewed);
   page.results_markdown = mbfuse::ResultsTable(runs.summaries);
@@ -167,6 +176,10 @@ int main(int argc, char** argv) try {
       ->capture_default_str();
   app.add_option(
       "--out", out, "Output folder (required): results.json, results.md, <sequence>/<mode>/");
+  app.add_option("--model",
+                 options.model_path,
+                 "The building model for every sequence (.cao or .wrl; or .ifc, .gltf/.glb, .obj, "
+                 ".ply, imported); default each sequence's own");
   app.add_option("--frames", options.max_frames, "At most this many frames per sequence");
   mbfuse::AddConfigOptions(&app, &config, /*with_mode=*/false);
   CLI11_PARSE(app, argc, argv);

@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+
+#include "mbfuse/model/model_section.h"
 
 namespace mbfuse {
 namespace {
@@ -93,6 +96,46 @@ std::string Legend(const std::vector<std::string>& names) {
   return s.str();
 }
 
+// Text from a file (an IFC storey's name) as SVG text.
+std::string Escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// The floor plan's strokes: the storeys walked on dark, the others light and dashed.
+std::string PlanStroke(bool walked) {
+  return walked ? "stroke='#999' stroke-width='1.2'"
+                : "stroke='#ccc' stroke-width='1' stroke-dasharray='4 3'";
+}
+
+// The floor plan's layers, under the series' names in the legend's column.
+std::string PlanLegend(const std::vector<FloorPlanLayer>& layers, size_t rows_above) {
+  std::ostringstream s;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const double y = kMargin + 16 + 16 * (rows_above + 1 + i);
+    s << "<line x1='" << kPlotRight + 12 << "' y1='" << y - 4 << "' x2='" << kPlotRight + 32
+      << "' y2='" << y - 4 << "' " << PlanStroke(layers[i].walked) << "/>"
+      << "<text x='" << kPlotRight + 38 << "' y='" << y << "' font-size='10'>"
+      << Escaped(layers[i].name) << "</text>\n";
+  }
+  return s.str();
+}
+
 void Write(const std::string& path, const std::string& svg) {
   std::ofstream out(path);
   if (!out)
@@ -126,11 +169,53 @@ std::vector<double> RoundTicks(double lo, double hi, int target) {
   return ticks;
 }
 
+std::vector<FloorPlanLayer> FloorPlan(const PolygonModel& model,
+                                      const std::vector<Storey>& storeys,
+                                      const std::vector<StampedPose>& truth) {
+  // Where architects cut a plan: above the sills and below the door heads, so that walls,
+  // doors and windows all show.
+  constexpr double kCutAboveFloorM = 1.2;
+  std::vector<FloorPlanLayer> layers;
+  if (truth.empty())
+    return layers;
+  std::vector<double> heights;
+  for (const StampedPose& pose : truth) heights.push_back(pose.T_M_C.translation().z());
+  char name[160];
+  for (size_t i = 0; i < storeys.size(); ++i) {
+    const double floor = storeys[i].elevation_m;
+    const double next = i + 1 < storeys.size() ? storeys[i + 1].elevation_m
+                                               : std::numeric_limits<double>::infinity();
+    const double cut = std::min(floor + kCutAboveFloorM, 0.5 * (floor + next));
+    FloorPlanLayer layer;
+    layer.lines = HorizontalSection(model, cut);
+    if (layer.lines.empty())
+      continue;  // Nothing stands there (a roof storey).
+    layer.walked = std::any_of(
+        heights.begin(), heights.end(), [&](double z) { return z >= floor && z < next; });
+    std::snprintf(name, sizeof(name), "%s, cut at %.2f m", storeys[i].name.c_str(), cut);
+    layer.name = name;
+    layers.push_back(std::move(layer));
+  }
+  if (storeys.empty()) {
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    const double cut = heights[heights.size() / 2];
+    FloorPlanLayer layer;
+    layer.lines = HorizontalSection(model, cut);
+    std::snprintf(name, sizeof(name), "model cut at %.2f m", cut);
+    layer.name = name;
+    if (!layer.lines.empty())
+      layers.push_back(std::move(layer));
+  }
+  if (layers.empty() && !model.faces.empty())
+    layers.push_back({"model from above", model.EdgeSegments(), true});
+  return layers;
+}
+
 void WriteTopDownSvg(const std::string& path,
                      const std::string& title,
                      const std::vector<StampedPose>& truth,
                      const std::vector<PlotSeries>& series,
-                     const std::vector<std::array<Eigen::Vector3d, 2>>& floor_plan) {
+                     const std::vector<FloorPlanLayer>& floor_plan) {
   Frame f{1e9, -1e9, 1e9, -1e9};
   auto extend = [&](const Eigen::Vector3d& p) {
     f.x0 = std::min(f.x0, p.x()), f.x1 = std::max(f.x1, p.x()), f.y0 = std::min(f.y0, p.y()),
@@ -139,9 +224,11 @@ void WriteTopDownSvg(const std::string& path,
   for (const StampedPose& p : truth) extend(p.T_M_C.translation());
   if (truth.empty())
     return;
-  for (const auto& [a, b] : floor_plan) {
-    extend(a);
-    extend(b);
+  for (const FloorPlanLayer& layer : floor_plan) {
+    for (const auto& [a, b] : layer.lines) {
+      extend(a);
+      extend(b);
+    }
   }
   // Equal scale on both axes, padded.
   const double plot_w = kPlotRight - kMargin, plot_h = kHeight - 2 * kMargin;
@@ -151,12 +238,19 @@ void WriteTopDownSvg(const std::string& path,
   f = {cx - span / 2, cx + span / 2, cy - span_y / 2, cy + span_y / 2};
   std::ostringstream s;
   s << Header(title, f, "x [m] (model frame)", "y [m]");
-  // The building from above, under the trajectories: where in it each error happened.
-  for (const auto& [a, b] : floor_plan) {
-    s << "<line x1='" << f.X(a.x()) << "' y1='" << f.Y(a.y()) << "' x2='" << f.X(b.x()) << "' y2='"
-      << f.Y(b.y()) << "' stroke='#bbb' stroke-width='1'/>";
+  // The building from above, under the trajectories: where in it each error happened. The
+  // storeys walked on last, over the others.
+  for (const bool walked : {false, true}) {
+    for (const FloorPlanLayer& layer : floor_plan) {
+      if (layer.walked != walked)
+        continue;
+      for (const auto& [a, b] : layer.lines) {
+        s << "<line x1='" << f.X(a.x()) << "' y1='" << f.Y(a.y()) << "' x2='" << f.X(b.x())
+          << "' y2='" << f.Y(b.y()) << "' " << PlanStroke(walked) << "/>";
+      }
+      s << '\n';
+    }
   }
-  s << '\n';
   auto polyline = [&](const std::vector<StampedPose>& poses, const char* color, double width) {
     s << "<polyline fill='none' stroke='" << color << "' stroke-width='" << width << "' points='";
     for (const StampedPose& p : poses)
@@ -169,7 +263,7 @@ void WriteTopDownSvg(const std::string& path,
     polyline(series[i].poses, SeriesColor(i), 1.5);
     names.push_back(series[i].name);
   }
-  s << Legend(names);
+  s << Legend(names) << PlanLegend(floor_plan, names.size());
   Write(path, s.str());
 }
 

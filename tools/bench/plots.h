@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_import/import_building.h"
 
 namespace mbfuse {
 
@@ -19,13 +21,27 @@ struct PlotSeries {
 /// `target` intervals (0.02, 0.04, ..., not 0.028, 0.055).
 std::vector<double> RoundTicks(double lo, double hi, int target);
 
-/// Top-down (x-y in M) trajectories of every mode over the ground truth, over the model's edges
-/// seen from above (the floor plan; may be empty).
+/// One layer of the floor plan under the trajectories.
+struct FloorPlanLayer {
+  std::string name;  ///< For the legend: "Erdgeschoss, cut at 1.20 m".
+  std::vector<std::array<Eigen::Vector3d, 2>> lines;
+  bool walked = true;  ///< The ground truth is on it: drawn dark; the others light and dashed.
+};
+
+/// The floor plan of a run: the model cut 1.2 m above each storey's floor (IFC storeys), the
+/// storeys the ground truth walks on marked; without storeys, the model cut at the ground truth's
+/// median height. Where the cut is empty (a model below the camera: an object on a table), the
+/// model's edges seen from above instead. Nothing without a ground truth.
+std::vector<FloorPlanLayer> FloorPlan(const PolygonModel& model,
+                                      const std::vector<Storey>& storeys,
+                                      const std::vector<StampedPose>& truth);
+
+/// Top-down (x-y in M) trajectories of every mode over the ground truth, over the floor plan.
 void WriteTopDownSvg(const std::string& path,
                      const std::string& title,
                      const std::vector<StampedPose>& truth,
                      const std::vector<PlotSeries>& series,
-                     const std::vector<std::array<Eigen::Vector3d, 2>>& floor_plan = {});
+                     const std::vector<FloorPlanLayer>& floor_plan = {});
 /// Position error against time for every mode (frames without an estimate leave gaps).
 void WriteErrorSvg(const std::string& path,
                    const std::string& title,

@@ -47,7 +47,8 @@ void AddRunOptions(CLI::App* app, CommandLine* cl, mbfuse::RunOptions* options) 
   app->add_option(
       "--model",
       options->model_path,
-      "Wireframe (.cao/.wrl); default the sequence's own (<sequence>/model/building.cao, "
+      "The building model (.cao or .wrl; or .ifc, .gltf/.glb, .obj, .ply, imported); default the "
+      "sequence's own (<sequence>/model/building.cao, "
       "Castle-simu's Models/chateau.cao)");
   app->add_option("--frames", options->max_frames, "Process at most this many frames")
       ->check(CLI::NonNegativeNumber);
@@ -132,6 +133,7 @@ void WriteMap(const CommandLine& cl,
 /// The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
 void WriteRunViewer(const CommandLine& cl,
                     const mbfuse::RunOutput& result,
+                    const std::string& model_path,
                     const mbfuse::PolygonModel& model,
                     const mbfuse::PinholeCamera& camera,
                     const std::vector<std::pair<int64_t, std::string>>& overlays,
@@ -139,7 +141,7 @@ void WriteRunViewer(const CommandLine& cl,
   mbfuse::ViewerData page;
   page.title = result.report["sequence"].get<std::string>() + ": " + mbfuse::ToString(mode);
   page.model_edges = model.EdgeSegments();
-  page.mesh_path = cl.sequence + "/model/building.ply";
+  page.mesh = mbfuse::ViewerBuildingMesh(cl.sequence, model_path);
   if (cl.map)
     page.cloud_path = cl.out + "/cloud.ply";
   if (!result.truth.empty())
@@ -196,7 +198,7 @@ int Run(const CommandLine& cl, mbfuse::RunOptions options, mbfuse::InterruptRequ
       });
   if (cl.map)
     WriteMap(cl, result, interrupt);
-  WriteRunViewer(cl, result, model, camera, overlays.written(), options.pipeline.mode);
+  WriteRunViewer(cl, result, model_path, model, camera, overlays.written(), options.pipeline.mode);
   files.Finish(result);  // Last: a report.json says that every other output is complete.
   PrintSummary(result, cl.out);
   if (interrupt.Requested()) {

@@ -13,6 +13,7 @@
 
 #include "mbfuse/common/atomic_file.h"
 #include "mbfuse/geometry/triangle_mesh.h"
+#include "mbfuse/model_import/import_building.h"
 
 namespace mbfuse {
 namespace {
@@ -99,13 +100,9 @@ nlohmann::json Cloud(const std::string& path, int max_points) {
   return cloud;
 }
 
-nlohmann::json Mesh(const std::string& path, int max_triangles) {
+nlohmann::json Mesh(const TriangleMesh& triangles, int max_triangles) {
   nlohmann::json mesh = {{"vertices", nlohmann::json::array()},
                          {"triangles", nlohmann::json::array()}};
-  if (path.empty() || !std::filesystem::exists(path)) {
-    return mesh;
-  }
-  const TriangleMesh triangles = ReadMesh(path);
   if (static_cast<int>(triangles.triangles.size()) > max_triangles) {
     return mesh;  // A dense scan would not draw smoothly; the wireframe stands for it.
   }
@@ -131,11 +128,20 @@ nlohmann::json ModelEdges(const std::vector<std::array<Eigen::Vector3d, 2>>& seg
 
 }  // namespace
 
+TriangleMesh ViewerBuildingMesh(const std::string& sequence, const std::string& model_path) {
+  const std::string own = sequence + "/model/building.ply";
+  if (std::filesystem::is_regular_file(own))
+    return ReadMesh(own);
+  if (IsImportableModel(model_path) && std::filesystem::is_regular_file(model_path))
+    return ReadBuildingMesh(model_path);
+  return {};
+}
+
 void WriteViewer(const ViewerData& data, const std::string& dir, const ViewerLimits& limits) {
   nlohmann::json page;
   page["title"] = data.title;
   page["model_edges"] = ModelEdges(data.model_edges);
-  page["mesh"] = Mesh(data.mesh_path, limits.max_mesh_triangles);
+  page["mesh"] = Mesh(data.mesh, limits.max_mesh_triangles);
   page["cloud"] = Cloud(data.cloud_path, limits.max_cloud_points);
   page["trajectories"] = Trajectories(data.trajectories);
   page["overlays"] = nlohmann::json::array();

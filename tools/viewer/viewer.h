@@ -12,6 +12,7 @@
 
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/geometry/pinhole_camera.h"
+#include "mbfuse/geometry/triangle_mesh.h"
 
 namespace mbfuse {
 
@@ -27,7 +28,7 @@ struct ViewerData {
   std::string title;
   /// The wireframe's edges in M (PolygonModel::EdgeSegments), drawn as lines; may be empty.
   std::vector<std::array<Eigen::Vector3d, 2>> model_edges;
-  std::string mesh_path;   ///< A triangle mesh (PLY/OBJ), drawn as a translucent surface; optional.
+  TriangleMesh mesh;       ///< The building's surfaces, drawn translucent; may be empty.
   std::string cloud_path;  ///< A map (PLY point cloud); optional.
   std::vector<ViewerTrajectory> trajectories;
   /// Overlay images (paths relative to the viewer's folder) and their stamps.
@@ -42,6 +43,12 @@ struct ViewerLimits {
   int max_cloud_points = 150'000;
   int max_mesh_triangles = 50'000;
 };
+
+/// The building's surfaces for the viewer: the sequence's own mesh (<sequence>/model/building.ply,
+/// what its camera saw) when it has one, else those of the model file when it is a building or a
+/// mesh (IFC, glTF, OBJ, PLY: a real recording tracked against the user's building); empty when
+/// there is neither. Throws as ImportBuilding does for a model file it cannot read.
+TriangleMesh ViewerBuildingMesh(const std::string& sequence, const std::string& model_path);
 
 /// Writes <dir>/index.html and <dir>/three.min.js. Errors are attached to each pose by stamp
 /// against the trajectory named "ground truth", if there is one. Throws std::runtime_error naming

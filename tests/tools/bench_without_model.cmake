@@ -1,0 +1,30 @@
+# cmake -DWALK=<sequence> -DRECORDING=<dir> -DOUT=<dir> -DCOMMAND=<mbfuse_bench;args...> -P
+# bench_without_model.cmake: copies a generated walk without its model/ folder (a recording, as a
+# user has one, of a building they have as an IFC file), runs mbfuse_bench on it, and checks that
+# the floor plan holds the IFC file's storeys, the walked one marked.
+file(REMOVE_RECURSE ${RECORDING} ${OUT})
+file(COPY ${WALK}/ DESTINATION ${RECORDING} PATTERN model EXCLUDE)
+if(EXISTS ${RECORDING}/model)
+  message(FATAL_ERROR "${RECORDING}/model was copied")
+endif()
+execute_process(COMMAND ${COMMAND} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "mbfuse_bench exited ${rc}:\n${out}\n${err}")
+endif()
+get_filename_component(name ${RECORDING} NAME)
+file(READ ${OUT}/${name}/trajectories.svg svg)
+foreach(storey "Level 1, cut at 1.20 m" "Level 2, cut at 5.20 m")
+  string(FIND "${svg}" "${storey}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "the floor plan does not list '${storey}'")
+  endif()
+endforeach()
+# The walk is on the ground floor: its storey drawn solid, the upper ones dashed.
+string(REGEX MATCHALL "stroke-dasharray" dashed "${svg}")
+string(REGEX MATCHALL "stroke='#999'" solid "${svg}")
+list(LENGTH dashed n_dashed)
+list(LENGTH solid n_solid)
+if(n_dashed EQUAL 0 OR n_solid EQUAL 0)
+  message(FATAL_ERROR "the floor plan has ${n_solid} solid and ${n_dashed} dashed lines")
+endif()
+message("floor plan: ${n_solid} solid and ${n_dashed} dashed lines\n${out}")
