@@ -116,6 +116,10 @@ void AddOptions(CLI::App* app, BenchArgs* a) {
   app->add_option(
       "--max-jump-deg", options.max_jump_deg, "Largest accepted turn from the start pose, deg");
   app->add_flag("--scanline", options.scanline_visibility, "ViSP's scanline occlusion test");
+  app->add_flag(
+      "--keep-hidden-sites",
+      [&options](std::int64_t) { options.drop_hidden_sites = false; },
+      "Let ViSP search for edges behind walls too (as before drop_hidden_sites)");
   app->add_option("--far-clip-m", options.far_clip_m, "Far clipping distance, m");
   app->add_option(
       "--max-sigma-m", options.max_sigma_position_m, "Degenerate above this position sigma, m");
@@ -153,8 +157,9 @@ class TrackerStats {
     csv_.open(args.frames_csv);
     if (!csv_)
       throw std::runtime_error(args.frames_csv + ": cannot write");
+    // Then the error (PoseMinus, 6 values) and the covariance (36, column-major), unnamed.
     csv_ << "t_ns,nees,position_error_m,rotation_error_deg,sites,hidden_sites,site_sigma_px,"
-            "sigma_position_m,edge_features\n";
+            "sigma_position_m,edge_features,culled_sites\n";
   }
 
   void Skipped() { ++skipped_; }
@@ -171,8 +176,11 @@ class TrackerStats {
         waiting_since_ = frames_;
       out_of_view_run_ = 0;
     }
-    if (!result.valid())
+    if (!result.valid()) {
+      if (args_.verbose && result.status == TrackStatus::kLost)
+        std::printf("  lost frame %d: %s\n", frames_ - 1, result.reason.c_str());
       return;
+    }
     ++valid_;
     if (waiting_since_ >= 0) {
       reacquire_frames_.push_back(frames_ - waiting_since_);
@@ -257,7 +265,7 @@ class TrackerStats {
     csv_ << result.pose->t_ns << ',' << nees_.back() << ',' << e_p << ',' << e_r << ','
          << result.information_sites << ',' << result.hidden_sites << ',' << result.site_sigma_px
          << ',' << std::sqrt(result.pose->covariance.topLeftCorner<3, 3>().trace()) << ','
-         << result.edge_features;
+         << result.edge_features << ',' << result.culled_sites;
     const Vector6d e = PoseMinus(result.pose->T_M_C, gt);
     for (int i = 0; i < 6; ++i) csv_ << ',' << e[i];
     for (int i = 0; i < 36; ++i) csv_ << ',' << result.pose->covariance.data()[i];

@@ -132,6 +132,7 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/model_edges_test.cc frontends/pose_from_points_test.cc
     frontends/tracker_gates_test.cc)
   target_link_libraries(model_tracker_test PRIVATE mbfuse::model_tracker mbfuse::sim mbfuse::model)
+  target_compile_definitions(model_tracker_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # model_edges_test checks the tracker's private covariance code.
   target_include_directories(model_tracker_test PRIVATE ${PROJECT_SOURCE_DIR}/frontends/model_tracker/src)
 endif()

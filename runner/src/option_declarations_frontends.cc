@@ -111,6 +111,10 @@ void DeclareTrackerOptions(std::vector<OptionDeclaration>* t) {
            "clip to the field of view")
       .Add("scanline_visibility", &Trk::scanline_visibility, "", 0, 1,
            "ViSP's scanline occlusion test (2-7 ms a frame)")
+      .Add("drop_hidden_sites", &Trk::drop_hidden_sites, "", 0, 1,
+           "remove the moving edges of model edges that the model's faces hide, before the search")
+      .Add("hidden_site_margin_m", &Trk::hidden_site_margin_m, "m", 0, kInf,
+           "a face nearer than a site by more than this hides it")
       .Add("angle_appear_deg", &Trk::angle_appear_deg, "deg", 0, 180,
            "a face appears below this viewing angle")
       .Add("angle_disappear_deg", &Trk::angle_disappear_deg, "deg", 0, 180,

@@ -105,7 +105,10 @@ try {
     return {p: t.p.slice(3 * k, 3 * k + 3), q: t.q.slice(4 * k, 4 * k + 4)};
   });
   const distance = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
-  const angle = (a, b) => 2 * Math.acos(Math.min(1, Math.abs(a.reduce((s, v, i) => s + v * b[i], 0))));
+  // The page's quaternions are rounded to 1e-5 per component, so not quite unit: normalised here,
+  // or a quaternion's angle to itself is not 0.
+  const unit = q => { const n = Math.hypot(...q); return q.map(v => v / n); };
+  const angle = (a, b) => 2 * Math.acos(Math.min(1, Math.abs(unit(a).reduce((s, v, i) => s + v * unit(b)[i], 0))));
   Check(distance(end.p, expected.p) < 1e-6 && angle(end.q, expected.q) < 1e-5,
         "the slider puts the frustum at the trajectory's pose of that frame");
   const moved = distance(end.p, start.p), turned = angle(end.q, start.q) * 180 / Math.PI;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The building importer: a hand-written IFC room against its exact faces, units and placements,
 // the shared buildings, the locale IFC++ needs, and bad files.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <numeric>
@@ -259,6 +260,36 @@ TEST(ModelImportTest, SharedBuildingsImportWithStoreysInMetres) {
   }
 }
 #endif
+
+TEST(ModelImportTest, ElementKindsAreNamedAndParsedBothWays) {
+  for (int k = 0; k <= static_cast<int>(ElementKind::kOther); ++k) {
+    const auto kind = static_cast<ElementKind>(k);
+    EXPECT_EQ(ParseElementKinds(ElementKindName(kind)), std::vector<ElementKind>{kind});
+  }
+  EXPECT_EQ(ParseElementKinds("wall,stair,"),
+            (std::vector<ElementKind>{ElementKind::kWall, ElementKind::kStair}));
+  try {
+    ParseElementKinds("wall,walls");
+    FAIL() << "an unknown kind was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown element kind 'walls'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("covering"), std::string::npos);  // The known ones.
+  }
+}
+
+TEST(ModelImportTest, StairsAreInTheMeshButNotInTheTrackersModelByDefault) {
+  const std::string duplex =
+      std::string(MBFUSE_SOURCE_DIR) + "/tests/data/buildings/Duplex_A_20110907.ifc";
+  const ImportedBuilding building = ImportBuilding(duplex);
+  const bool mesh_has_stairs = std::count(building.mesh.labels.begin(),
+                                          building.mesh.labels.end(),
+                                          static_cast<int>(ElementKind::kStair)) > 0;
+  EXPECT_TRUE(mesh_has_stairs);
+  ImportOptions with_stairs;
+  with_stairs.tracked_kinds.push_back(ElementKind::kStair);
+  EXPECT_GT(ImportBuilding(duplex, with_stairs).model.faces.size(),
+            building.model.faces.size() + 100);
+}
 
 }  // namespace
 }  // namespace mbfuse

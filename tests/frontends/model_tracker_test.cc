@@ -14,6 +14,7 @@
 #include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/model/tin_to_polygon.h"
 #include "mbfuse/sim/sequence_generator.h"
+#include "mbfuse/sim/walkthrough.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -192,6 +193,48 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
   EXPECT_GT(invalid, 10);  // About 3-10 s: the door is out of view, no pose is claimed.
   EXPECT_GT(reacquired_at, 8.0);
   EXPECT_LT(reacquired_at, 11.0);
+}
+
+TEST(ModelTrackerTest, NoSiteIsSearchedOnAnEdgeBehindAWall) {
+  // Inside a real building (TallBuilding, five storeys of rooms), ViSP's visibility test projects
+  // the edges of the rooms behind the walls and of the storeys above, and searches for them in
+  // the texture in front. With drop_hidden_sites those sites are gone before the search: at the
+  // tracked pose, our own occlusion test (FaceOcclusion, in the covariance; not the ray casts
+  // that dropped them) finds almost none of the matched sites hidden.
+  TempDir dir;
+  const Building building =
+      BuildingFromImport(std::string(MBFUSE_SOURCE_DIR) + "/tests/data/buildings/TallBuilding.ifc");
+  WriteCao(dir / "building.cao", building.wireframe);
+  RenderOptions render;
+  render.noise = false;
+  const Renderer renderer(building, KinectCamera(), render);
+  WalkOptions walk_options;
+  walk_options.duration_s = 10;
+  const Scenario walk = MakeWalkThrough(building, walk_options);
+  int frames_with_hidden_edges = 0;
+  for (const double t : {0.0, 3.0, 6.0}) {
+    const Pose3 truth = ScenarioPose(walk, t, 1);
+    const RgbdFrame frame = Render(renderer, truth);
+    auto track = [&](bool drop) {
+      ModelTrackerOptions options;
+      options.drop_hidden_sites = drop;
+      options.max_jump_m = 0.2;  // Judge the sites, not the gates.
+      ModelTracker tracker(dir / "building.cao", KinectCamera(), options);
+      tracker.InitFromPose(frame, truth);
+      return tracker.Track(frame, truth);
+    };
+    const TrackResult kept = track(false);
+    const TrackResult dropped = track(true);
+    EXPECT_EQ(kept.culled_sites, 0);
+    if (kept.hidden_sites < 50)
+      continue;  // Nothing behind a wall in view here.
+    ++frames_with_hidden_edges;
+    EXPECT_GT(dropped.culled_sites, kept.hidden_sites / 2) << "t = " << t;
+    EXPECT_LT(dropped.hidden_sites, 0.05 * std::max(1, dropped.information_sites))
+        << "t = " << t << ": " << dropped.hidden_sites << " hidden of "
+        << dropped.information_sites;
+  }
+  EXPECT_GE(frames_with_hidden_edges, 1);
 }
 
 TEST(ModelTrackerTest, TracksWithTheModelConvertedFromTheMesh) {

@@ -85,6 +85,10 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     LOCPATH=${CMAKE_CURRENT_BINARY_DIR}/no_locales ${expect} "needs the en_US.UTF-8 locale"
     $<TARGET_FILE:mbfuse_tin2poly> --in ${buildings}/TallBuilding.ifc --out ${runs}/no_locale.cao)
   set_tests_properties(tools.mbfuse_tin2poly.ifc_without_locale PROPERTIES LABELS unit)
+  add_test(NAME tools.mbfuse_tin2poly.unknown_kind COMMAND ${expect} "unknown element kind 'stairs'"
+    $<TARGET_FILE:mbfuse_tin2poly> --in ${buildings}/TallBuilding.ifc --out ${runs}/kinds.cao
+    --track wall,stairs)
+  set_tests_properties(tools.mbfuse_tin2poly.unknown_kind PROPERTIES LABELS unit)
   add_test(NAME tools.mbfuse_gen.building COMMAND mbfuse_gen --building ${buildings}/TallBuilding.ifc
     --frames 5 --out ${runs}/tall_walk --quiet)
   set_tests_properties(tools.mbfuse_gen.building PROPERTIES LABELS unit

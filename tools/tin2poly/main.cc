@@ -79,6 +79,13 @@ int main(int argc, char** argv) try {
                every_kind,
                "Track every IFC element kind, windows, railings, members and plates too (by "
                "default they are in the mesh only)");
+  std::string track;
+  app.add_option("--track",
+                 track,
+                 "The element kinds in the polygon model, comma-separated, of wall, slab, roof, "
+                 "door, window, stair, railing, column, beam, member, plate, covering (default "
+                 "wall,slab,roof,door,column,beam,covering)")
+      ->excludes("--every-element");
   app.add_option("--normal-tolerance-deg",
                  polygons.normal_tolerance_deg,
                  "Merge neighbours within this angle");
@@ -99,6 +106,8 @@ int main(int argc, char** argv) try {
     }
   }
   try {
+    if (!track.empty())
+      options.tracked_kinds = mbfuse::ParseElementKinds(track);
     const mbfuse::Stopwatch clock;
     const mbfuse::ImportedBuilding building = mbfuse::ImportBuilding(in, options);
     const double seconds = clock.ElapsedS();

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <iterator>
+#include <sstream>
 #include <stdexcept>
 
 #include "ifc_mesh.h"
@@ -108,6 +110,46 @@ int DropSmallFaces(double min_area, PolygonModel* model) {
 }
 
 }  // namespace
+
+const char* ElementKindName(ElementKind kind) {
+  static const char* const kNames[] = {"wall",
+                                       "slab",
+                                       "roof",
+                                       "door",
+                                       "window",
+                                       "stair",
+                                       "railing",
+                                       "column",
+                                       "beam",
+                                       "member",
+                                       "plate",
+                                       "covering",
+                                       "furniture",
+                                       "other"};
+  static_assert(std::size(kNames) == static_cast<size_t>(ElementKind::kOther) + 1);
+  return kNames[static_cast<size_t>(kind)];
+}
+
+std::vector<ElementKind> ParseElementKinds(const std::string& names) {
+  std::vector<ElementKind> kinds;
+  std::stringstream list(names);
+  for (std::string name; std::getline(list, name, ',');) {
+    if (name.empty())
+      continue;
+    std::string known;
+    bool found = false;
+    for (int k = 0; k <= static_cast<int>(ElementKind::kOther) && !found; ++k) {
+      const auto kind = static_cast<ElementKind>(k);
+      found = name == ElementKindName(kind);
+      if (found)
+        kinds.push_back(kind);
+      known += std::string(k ? ", " : "") + ElementKindName(kind);
+    }
+    if (!found)
+      throw std::invalid_argument("unknown element kind '" + name + "' (" + known + ")");
+  }
+  return kinds;
+}
 
 bool IsImportableModel(const std::string& path) {
   const std::string ext = LowerExtension(path);

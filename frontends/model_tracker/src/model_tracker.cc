@@ -14,6 +14,7 @@
 #include <visp3/mbt/vpMbGenericTracker.h>
 
 #include "depth_gates.h"
+#include "hidden_sites.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/model/polygon_model.h"
@@ -354,6 +355,14 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
     }
     result.reinitialized = s.need_reinit;
     s.StartFrom(start, s.need_reinit);
+    if (s.surface && o.drop_hidden_sites) {
+      const internal::HiddenSites sites = internal::DropHiddenSites(
+          *s.tracker, s.color_name, *s.surface, s.camera, start, o.hidden_site_margin_m);
+      result.culled_sites = sites.dropped;
+      if (sites.kept == 0 && sites.dropped > 0)
+        return finish(TrackStatus::kModelNotInView,
+                      "every model edge in view is behind the model's own faces");
+    }
     s.TrackImage();
   } catch (const vpException& e) {
     // ViSP throws vpTrackingException and plain vpException with tracking codes alike.

@@ -31,6 +31,12 @@ enum class ElementKind {
   kOther,      ///< A triangle mesh's own faces (OBJ, PLY, glTF: no element classes).
 };
 
+/// "wall", "slab", ..., "other": the names command lines and reports use.
+const char* ElementKindName(ElementKind kind);
+/// The kinds named in a comma-separated list ("wall,slab,stair"). Throws std::invalid_argument
+/// naming an unknown kind and listing the known ones.
+std::vector<ElementKind> ParseElementKinds(const std::string& names);
+
 /// A storey of an IFC building (IfcBuildingStorey).
 struct Storey {
   std::string name;
@@ -52,12 +58,14 @@ struct ImportOptions {
   /// The IFC element kinds the tracker's model holds (all are in the mesh). Not by default:
   /// windows, railings, members and plates, whose frames, bars and mullions are hundreds of
   /// small faces each (the openings' outlines stay, in their walls), and which ViSP 3.5 loads in
-  /// a time that grows with the square of the face count (benchmarks/README.md).
+  /// a time that grows with the square of the face count; and stairs, whose steps are rows of
+  /// short parallel edges a step apart, where moving edges lock onto the next step (measured:
+  /// the Duplex's first 10 s, tracker from the truth, 38.6 mm with stairs and 9.0 mm without;
+  /// benchmarks/README.md).
   std::vector<ElementKind> tracked_kinds = {ElementKind::kWall,
                                             ElementKind::kSlab,
                                             ElementKind::kRoof,
                                             ElementKind::kDoor,
-                                            ElementKind::kStair,
                                             ElementKind::kColumn,
                                             ElementKind::kBeam,
                                             ElementKind::kCovering};

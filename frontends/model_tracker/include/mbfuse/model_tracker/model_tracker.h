@@ -43,6 +43,11 @@ struct ModelTrackerOptions {
   double far_clip_m = 25.0;
   bool fov_clipping = true;
   bool scanline_visibility = false;
+  /// Before ViSP searches, remove the moving-edge sites of edges that the model's own faces hide
+  /// at the start pose (ray casts against the model; a .cao we read, not a .wrl). In a building
+  /// most projected edges are behind walls (docs/model_tracker.md).
+  bool drop_hidden_sites = true;
+  double hidden_site_margin_m = 0.02;  ///< A face nearer than the site by more than this hides it.
   double angle_appear_deg = 70.0;
   double angle_disappear_deg = 80.0;
   int depth_sampling_step_px = 4;  ///< Dense depth: every n-th pixel (ViSP default 2).
@@ -132,6 +137,7 @@ struct TrackResult {
   bool reinitialized = false;  ///< Started from initFromPose (after a failure) this frame.
   int information_sites = 0;   ///< Matched sites the covariance was built from.
   int hidden_sites = 0;        ///< Matched sites dropped as on an edge hidden by another face.
+  int culled_sites = 0;        ///< Sites removed before the search (drop_hidden_sites).
   double site_sigma_px = 0.0;  ///< Their robust spread about the model's edges.
   /// The depth check at the tracked pose (rays compared 0: not run, or no depth).
   DepthAgreement depth;
