@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -144,6 +145,44 @@ TEST_F(PipelineTest, ARunWithoutAPoseReportsAFailureAndNoAte) {
     EXPECT_NEAR(run.report["metrics"]["longest_gap_s"].get<double>(), 44 / 30.0, 0.01);
     for (const char* key : {"ate_rmse_m", "ate_max_m", "nees_mean", "online_ate_rmse_m"})
       EXPECT_FALSE(run.report["metrics"].contains(key)) << key;
+  }
+}
+
+TEST_F(PipelineTest, OdometryAcrossAFrameItCouldNotMeasureIsFusedNotRefused) {
+  // Frame 20 blank: odometry fails there and the motion prior carries the estimate; frame 21's
+  // odometry runs from frame 19. Before, the smoother refused it ("does not chain from the latest
+  // state") and the prior was used again; now it joins frame 19's state to frame 21's.
+  TempDir dir;
+  const std::string copy = dir / "copy";
+  std::filesystem::copy(*folder_, copy, std::filesystem::copy_options::recursive);
+  std::vector<std::filesystem::path> images;
+  for (const auto& e : std::filesystem::directory_iterator(copy + "/rgb"))
+    images.push_back(e.path());
+  std::sort(images.begin(), images.end());
+  ASSERT_GT(images.size(), 22u);
+  cv::imwrite(images[20].string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(128)));
+  for (const FusionMode mode : {FusionMode::kSmoothing, FusionMode::kEkf}) {
+    SCOPED_TRACE(ToString(mode));
+    RunOptions options;
+    options.pipeline.mode = mode;
+    std::vector<PipelineFrame> frames;
+    options.on_frame = [&](const RgbdFrame&, const PipelineFrame& f) { frames.push_back(f); };
+    RunSequence(copy, options);
+    ASSERT_GT(frames.size(), 22u);
+    EXPECT_FALSE(frames[20].odometry_ok);
+    EXPECT_TRUE(frames[20].motion_prior);
+    const PipelineFrame& bridged = frames[21];
+    EXPECT_EQ(bridged.odometry_failure.find("refused"), std::string::npos)
+        << bridged.odometry_failure;
+    if (mode == FusionMode::kSmoothing) {
+      EXPECT_TRUE(bridged.odometry_ok) << bridged.odometry_failure;
+    } else {
+      // A filter keeps no past state to join: the prior's step, and why.
+      EXPECT_FALSE(bridged.odometry_ok);
+      EXPECT_NE(bridged.odometry_failure.find("ignored as a closure"), std::string::npos)
+          << bridged.odometry_failure;
+    }
+    EXPECT_TRUE(frames[22].odometry_ok) << frames[22].odometry_failure;
   }
 }
 

@@ -139,7 +139,22 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
   try {
-    if (odometry.odometry) {
+    const std::optional<PoseEstimate> latest = fuser_->Latest();
+    if (odometry.odometry && latest && latest->t_ns > odometry.odometry->t_from_ns &&
+        latest->t_ns < odometry.odometry->t_to_ns) {
+      // Odometry across frames it could not measure, over which the motion prior carried the
+      // estimate: the prior takes it on to this frame too, and the odometry joins the state it
+      // starts from to this one, as a loop closure does (the smoother fuses it; modes that keep
+      // no past states cannot, and keep the prior's step).
+      out->motion_prior = CarryOn(frame.t_ns);
+      const Verdict bridged = fuser_->AddLoopClosure(*odometry.odometry);
+      out->odometry_ok = bridged == Verdict::kAccepted;
+      if (!out->odometry_ok)
+        out->odometry_failure = std::string("odometry across the motion prior's frames: ") +
+                                ToString(bridged) + " as a closure";
+      for (const RelativePose& closure : odometry.loop_closures)
+        out->loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
+    } else if (odometry.odometry) {
       out->motion_prior = CarryOn(odometry.odometry->t_from_ns);
       fuser_->AddOdometry(*odometry.odometry);
       out->odometry_ok = true;
