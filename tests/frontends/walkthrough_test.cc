@@ -2,12 +2,16 @@
 // Walks through imported buildings: every pose in free space, through the doors, at eye height.
 #include "mbfuse/sim/walkthrough.h"
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/model_import/import_building.h"
+#include "mbfuse/sim/renderer.h"
+#include "mbfuse/sim/sequence_generator.h"
 #include "testing/ifc_room.h"
 #include "testing/temp_dir.h"
 
@@ -113,6 +117,41 @@ TEST(WalkThroughTest, ARoomWithItsDoorShutOffHasAWalkInsideAndAStoreyOutOfRangeI
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("no free floor"), std::string::npos) << e.what();
   }
+}
+
+TEST(WalkThroughTest, TheClicksOfAWalkAreCornersInViewSpreadOverTheImage) {
+  const Building building = BuildingFromImport(kBuildings + "TallBuilding.ifc");
+  const Scenario walk = MakeWalkThrough(building, WalkOptions{});
+  const Pose3 T_M_C = ScenarioPose(walk, 0.0, 1);
+  const PinholeCamera camera = KinectCamera();
+  const std::vector<Eigen::Vector3d> points = PointsToClick(building, T_M_C, camera, 6);
+  ASSERT_GE(points.size(), 4u);
+  ASSERT_LE(points.size(), 6u);
+  // Checked against a render (not the ray casts that chose them): nothing in the depth image
+  // stands more than 10 cm before a clicked corner, around its pixel.
+  RenderOptions render;
+  render.noise = false;
+  const RenderedFrame frame = Renderer(building, camera, render).Render(T_M_C, 0);
+  std::vector<Eigen::Vector2d> pixels;
+  for (const Eigen::Vector3d& p_M : points) {
+    const Eigen::Vector3d p_C = T_M_C.Inverse() * p_M;
+    const Eigen::Vector2d uv = camera.Project(p_C);
+    pixels.push_back(uv);
+    ASSERT_GT(uv.x(), 20.0);
+    ASSERT_GT(uv.y(), 20.0);
+    ASSERT_LT(uv.x(), camera.width - 21.0);
+    ASSERT_LT(uv.y(), camera.height - 21.0);
+    for (int dv = -2; dv <= 2; ++dv) {
+      for (int du = -2; du <= 2; ++du) {
+        const float z = frame.depth_m.at<float>(static_cast<int>(std::lround(uv.y())) + dv,
+                                                static_cast<int>(std::lround(uv.x())) + du);
+        if (z > 0.0f)
+          EXPECT_GT(z, p_C.z() - 0.10) << "a surface before the corner at " << uv.transpose();
+      }
+    }
+  }
+  for (size_t a = 0; a < pixels.size(); ++a)
+    for (size_t b = a + 1; b < pixels.size(); ++b) EXPECT_GE((pixels[a] - pixels[b]).norm(), 30.0);
 }
 
 }  // namespace

@@ -93,6 +93,12 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     --frames 5 --out ${runs}/tall_walk --quiet)
   set_tests_properties(tools.mbfuse_gen.building PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "walkthrough: 5 frames" FIXTURES_SETUP tall_walk)
+  # Tried as a new user would: the walk run as it comes, with the default --init points (before,
+  # "door.init: no such file"; now its own building.init and building.2d.txt).
+  add_test(NAME tools.mbfuse_run.walk_default_init COMMAND mbfuse_run --sequence ${runs}/tall_walk
+    --mode smoothing --out ${runs}/tall_walk_run --quiet)
+  set_tests_properties(tools.mbfuse_run.walk_default_init PROPERTIES FIXTURES_REQUIRED tall_walk
+    LABELS unit PASS_REGULAR_EXPRESSION "availability 1.000")
   # That walk as a recording of the building, with no mesh or model of its own: mbfuse_bench
   # tracks it against the IFC file, draws its storeys in the floor plan and its surfaces in the
   # viewer (browser.viewer.ifc).

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/sim/sequence_generator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -43,21 +45,79 @@ std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building,
   return pixels;
 }
 
-void WriteModelFolder(const Building& building,
-                      const Scenario& scenario,
-                      const Pose3& T_M_C0,
-                      const PinholeCamera& camera,
-                      const std::string& model_folder) {
+std::vector<Eigen::Vector3d> PointsToClick(const Building& building,
+                                           const Pose3& T_M_C,
+                                           const PinholeCamera& camera,
+                                           int count) {
+  const TriangleIndex index(building.mesh);
+  const Pose3 T_C_M = T_M_C.Inverse();
+  constexpr double kMarginPx = 20.0;
+  std::vector<Eigen::Vector3d> visible;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const Eigen::Vector3d& p_M : building.wireframe.points) {
+    const Eigen::Vector3d p_C = T_C_M * p_M;
+    if (p_C.z() < 0.5 || p_C.z() > 8.0)
+      continue;
+    const Eigen::Vector2d uv = camera.Project(p_C);
+    if (uv.x() < kMarginPx || uv.y() < kMarginPx || uv.x() > camera.width - 1 - kMarginPx ||
+        uv.y() > camera.height - 1 - kMarginPx)
+      continue;
+    const Eigen::Vector3d direction = p_M - T_M_C.translation();
+    const RayHit hit = index.Intersect(T_M_C.translation(), direction, 2.0);
+    if (hit.hit && hit.distance < 1.0 - 0.02 / direction.norm())
+      continue;  // Hidden: nobody clicks what they cannot see.
+    visible.push_back(p_M);
+    pixels.push_back(uv);
+  }
+  // Spread over the image, as a person clicks: the one nearest the centre, then each time the one
+  // farthest from those chosen.
+  std::vector<Eigen::Vector3d> chosen;
+  if (visible.size() < 4)
+    return chosen;
+  const Eigen::Vector2d centre(camera.cx, camera.cy);
+  std::vector<double> nearest(visible.size(), std::numeric_limits<double>::infinity());
+  size_t next = 0;
+  for (size_t i = 1; i < visible.size(); ++i)
+    if ((pixels[i] - centre).norm() < (pixels[next] - centre).norm())
+      next = i;
+  while (static_cast<int>(chosen.size()) < count) {
+    chosen.push_back(visible[next]);
+    for (size_t i = 0; i < visible.size(); ++i)
+      nearest[i] = std::min(nearest[i], (pixels[i] - pixels[next]).norm());
+    next = static_cast<size_t>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
+    if (nearest[next] < 30.0)
+      break;  // The rest are next to points already chosen.
+  }
+  return chosen.size() >= 4 ? chosen : std::vector<Eigen::Vector3d>{};
+}
+
+std::string WriteModelFolder(const Building& building,
+                             const Scenario& scenario,
+                             const Pose3& T_M_C0,
+                             const PinholeCamera& camera,
+                             const std::string& model_folder) {
   fs::create_directories(model_folder);
   const fs::path dir(model_folder);
   WritePly((dir / "building.ply").string(), building.mesh);
   WriteCao((dir / "building.cao").string(), building.wireframe);
-  if (scenario.init_door < 0)
-    return;  // A walk through an imported building: no door to click (--init auto, groundtruth).
+  if (scenario.init_door < 0) {
+    // A walk through an imported building has no door: the clicks are corners of the model in
+    // view, ViSP's <model>.init beside the .cao (none when fewer than 4 are in view).
+    const std::vector<Eigen::Vector3d> points = PointsToClick(building, T_M_C0, camera, 6);
+    if (points.empty())
+      return "";
+    std::vector<Eigen::Vector2d> pixels;
+    for (const Eigen::Vector3d& p_M : points)
+      pixels.push_back(camera.Project(T_M_C0.Inverse() * p_M));
+    WriteVispInitFile((dir / "building.init").string(), points);
+    WriteImagePoints((dir / "building.2d.txt").string(), pixels);
+    return "building";
+  }
   const Door& door = building.doors.at(static_cast<size_t>(scenario.init_door));
   WriteVispInitFile((dir / "door.init").string(), {door.corners.begin(), door.corners.end()});
   WriteImagePoints((dir / "door.2d.txt").string(),
                    DoorCornersInImage(building, door, T_M_C0, camera));
+  return "door";
 }
 
 namespace {
@@ -65,7 +125,8 @@ namespace {
 nlohmann::json DescribeRun(const GeneratorOptions& o,
                            const Scenario& scenario,
                            int frames,
-                           const Building& building) {
+                           const Building& building,
+                           const std::string& clicks) {
   const RenderOptions& r = o.render;
   const DepthNoiseOptions& d = r.depth;
   const BuildingOptions& b = o.building;
@@ -97,11 +158,12 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
   described_building["triangles"] = building.mesh.triangles.size();
   nlohmann::json files = {{"mesh", "model/building.ply"}, {"wireframe", "model/building.cao"}};
   nlohmann::json init_door = nullptr;
-  if (scenario.init_door >= 0) {  // A walk through an imported building has no door to click.
-    files["init_points_3d"] = "model/door.init";
-    files["init_points_2d"] = "model/door.2d.txt";
-    init_door = building.doors.at(static_cast<size_t>(scenario.init_door)).name;
+  if (!clicks.empty()) {
+    files["init_points_3d"] = "model/" + clicks + ".init";
+    files["init_points_2d"] = "model/" + clicks + ".2d.txt";
   }
+  if (scenario.init_door >= 0)  // A walk through an imported building has no door to click.
+    init_door = building.doors.at(static_cast<size_t>(scenario.init_door)).name;
   return {
       {"generator", "mbfuse_gen"},
       {"scenario", scenario.name},
@@ -176,13 +238,13 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
 
   const Renderer renderer(building, o.camera, o.render);
   TumSequenceWriter writer(folder, o.camera);
-  WriteModelFolder(building,
-                   scenario,
-                   ScenarioPose(scenario, 0.0, o.seed),
-                   o.camera,
-                   (fs::path(folder) / "model").string());
+  const std::string clicks = WriteModelFolder(building,
+                                              scenario,
+                                              ScenarioPose(scenario, 0.0, o.seed),
+                                              o.camera,
+                                              (fs::path(folder) / "model").string());
   std::ofstream(fs::path(folder) / "scenario.json")
-      << DescribeRun(o, scenario, frames, building).dump(2) << '\n';
+      << DescribeRun(o, scenario, frames, building, clicks).dump(2) << '\n';
 
   GenerationReport report;
   std::vector<StampedPose> groundtruth;

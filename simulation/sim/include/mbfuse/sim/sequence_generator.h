@@ -46,12 +46,21 @@ struct GenerationReport {
 /// The model files of a scene, as docs/executables.md's sequence folder holds them in model/:
 /// building.ply (the triangle mesh, labels = materials), building.cao (ViSP wireframe), door.init
 /// (3D corners of the scenario's first door, ViSP's initClick format) and door.2d.txt (their pixels
-/// in frame 0).
-void WriteModelFolder(const Building& building,
-                      const Scenario& scenario,
-                      const Pose3& T_M_C0,
-                      const PinholeCamera& camera,
-                      const std::string& model_folder);
+/// in frame 0); for a walk through an imported building, building.init and building.2d.txt
+/// (PointsToClick) instead. Returns the clicks' stem ("door", "building"), or "" for none.
+std::string WriteModelFolder(const Building& building,
+                             const Scenario& scenario,
+                             const Pose3& T_M_C0,
+                             const PinholeCamera& camera,
+                             const std::string& model_folder);
+
+/// Up to `count` corners of the building's wireframe that the camera sees at T_M_C (in front, 0.5-8
+/// m away, 20 px inside the image, no surface before them), spread over the image as a person
+/// clicks them; none when fewer than 4 are in view.
+std::vector<Eigen::Vector3d> PointsToClick(const Building& building,
+                                           const Pose3& T_M_C,
+                                           const PinholeCamera& camera,
+                                           int count);
 
 /// Pixel positions of a door's corners seen from T_M_C; throws std::logic_error if a corner is
 /// behind the camera, outside the image or hidden (a scenario whose first frame cannot be clicked).
