@@ -8,29 +8,19 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/polygon_faces.h"
+
 namespace mbfuse {
 namespace {
 
-int AddFace(const std::vector<Eigen::Vector3d>& corners, PolygonModel* model) {
-  PolygonFace face;
-  for (const Eigen::Vector3d& corner : corners) {
-    face.vertices.push_back(static_cast<int>(model->points.size()));
-    model->points.push_back(corner);
-  }
-  model->faces.push_back(face);
-  return static_cast<int>(model->faces.size()) - 1;
-}
+using testing::AddFace;
 
 // A 4 m x 3 m room, 2.5 m high, with its floor and ceiling.
 PolygonModel Room() {
   PolygonModel room;
+  testing::AddWalls({0, 0, 0}, {4, 3, 2.5}, &room);
   const Eigen::Vector3d c[4] = {{0, 0, 0}, {4, 0, 0}, {4, 3, 0}, {0, 3, 0}};
   const Eigen::Vector3d up(0, 0, 2.5);
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d& a = c[i];
-    const Eigen::Vector3d& b = c[(i + 1) % 4];
-    AddFace({a, b, b + up, a + up}, &room);
-  }
   AddFace({c[0], c[3], c[2], c[1]}, &room);
   AddFace({c[0] + up, c[1] + up, c[2] + up, c[3] + up}, &room);
   return room;

@@ -124,7 +124,7 @@ TEST(WalkThroughTest, TheClicksOfAWalkAreCornersInViewSpreadOverTheImage) {
   const Scenario walk = MakeWalkThrough(building, WalkOptions{});
   const Pose3 T_M_C = ScenarioPose(walk, 0.0, 1);
   const PinholeCamera camera = KinectCamera();
-  const std::vector<Eigen::Vector3d> points = PointsToClick(building, T_M_C, camera, 6);
+  const std::vector<Eigen::Vector3d> points = PointsToClick(building, T_M_C, camera, 6).points;
   ASSERT_GE(points.size(), 4u);
   ASSERT_LE(points.size(), 6u);
   // Checked against a render (not the ray casts that chose them): nothing in the depth image

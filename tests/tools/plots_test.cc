@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/polygon_faces.h"
 #include "testing/temp_dir.h"
 
 namespace mbfuse {
@@ -75,26 +76,7 @@ TEST(Plots, TopDownDrawsTheFloorPlanUnderTheTrajectoriesAndTheLegendBesideThem) 
   for (const double x : Numbers(svg, "([0-9.]+),[0-9.]+ ")) EXPECT_LT(x, plot_right);
 }
 
-int AddFace(const std::vector<Eigen::Vector3d>& corners, PolygonModel* model) {
-  PolygonFace face;
-  for (const Eigen::Vector3d& corner : corners) {
-    face.vertices.push_back(static_cast<int>(model->points.size()));
-    model->points.push_back(corner);
-  }
-  model->faces.push_back(face);
-  return static_cast<int>(model->faces.size()) - 1;
-}
-
-// The four walls of a box from `lo` to `hi`.
-void AddWalls(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, PolygonModel* model) {
-  const Eigen::Vector3d c[4] = {{lo.x(), lo.y(), lo.z()},
-                                {hi.x(), lo.y(), lo.z()},
-                                {hi.x(), hi.y(), lo.z()},
-                                {lo.x(), hi.y(), lo.z()}};
-  const Eigen::Vector3d up(0, 0, hi.z() - lo.z());
-  for (int i = 0; i < 4; ++i)
-    AddFace({c[i], c[(i + 1) % 4], c[(i + 1) % 4] + up, c[i] + up}, model);
-}
+using testing::AddWalls;
 
 std::vector<StampedPose> WalkAtHeight(double z, int frames = 11) {
   std::vector<StampedPose> walk;

@@ -20,7 +20,7 @@ TEST(ViewerBuildingMesh, IsTheModelFilesSurfacesWhenTheSequenceHasNoMesh) {
   const testing::TempDir sequence;
   const TriangleMesh expected = ReadBuildingMesh(kBuilding);
   ASSERT_GT(expected.triangles.size(), 1000u);
-  const TriangleMesh shown = ViewerBuildingMesh(sequence.str(), kBuilding);
+  const TriangleMesh shown = ViewerBuildingMesh(sequence.str(), ReadViewedModel(kBuilding));
   EXPECT_EQ(shown.triangles.size(), expected.triangles.size());
   EXPECT_EQ(shown.vertices.size(), expected.vertices.size());
 }
@@ -32,11 +32,16 @@ TEST(ViewerBuildingMesh, IsTheSequencesOwnMeshWhenItHasOneAndNothingWithoutEithe
   own.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   own.triangles = {{0, 1, 2}};
   WriteMesh(sequence / "model/building.ply", own);
-  EXPECT_EQ(ViewerBuildingMesh(sequence.str(), kBuilding).triangles.size(), 1u);
+  EXPECT_EQ(ViewerBuildingMesh(sequence.str(), ReadViewedModel(kBuilding)).triangles.size(), 1u);
   // A recording with neither (a .cao model, no mesh): nothing to draw but the wireframe.
   const std::string recording = sequence / "recording";
   std::filesystem::create_directories(recording);
-  EXPECT_TRUE(ViewerBuildingMesh(recording, recording + "/building.cao").triangles.empty());
+  PolygonModel triangle;
+  triangle.points = own.vertices;
+  triangle.faces = {{{0, 1, 2}, ""}};
+  WriteCao(recording + "/building.cao", triangle);
+  EXPECT_TRUE(ViewerBuildingMesh(recording, ReadViewedModel(recording + "/building.cao"))
+                  .triangles.empty());
 }
 
 }  // namespace

@@ -92,22 +92,16 @@ std::vector<std::string> WritePlots(const std::string& sequence,
   const mbfuse::OpenedSequence frames = mbfuse::OpenSequence(sequence);
   const std::string name = frames.name;
   const std::vector<mbfuse::StampedPose> truth = frames.source->groundtruth();
-  // The model the runs used, once, for the floor plan (any format we read; ViSP's .wrl is not
-  // drawn), with its storeys when it is a building.
-  mbfuse::PolygonModel model;
-  std::vector<mbfuse::Storey> storeys;
-  if (mbfuse::IsImportableModel(model_path)) {
-    mbfuse::ImportedBuilding building = mbfuse::ImportBuilding(model_path);
-    model = std::move(building.model);
-    storeys = std::move(building.storeys);
-  } else if (mbfuse::IsPolygonModelFile(model_path)) {
-    model = mbfuse::ReadPolygonModel(model_path);
-  }
+  // The model the runs used, once, for the floor plan and the viewer (any format we read; ViSP's
+  // .wrl is not drawn), with its storeys when it is a building.
+  const mbfuse::ViewedModel model = mbfuse::IsPolygonModelFile(model_path)
+                                        ? mbfuse::ReadViewedModel(model_path)
+                                        : mbfuse::ViewedModel{};
   mbfuse::WriteTopDownSvg(dir + "/trajectories.svg",
                           name + ": trajectories from above",
                           truth,
                           runs.best,
-                          mbfuse::FloorPlan(model, storeys, truth));
+                          mbfuse::FloorPlan(model.model, model.storeys, truth));
   mbfuse::WriteErrorSvg(
       dir + "/error.svg", name + ": position error of the best estimate", truth, runs.best);
   if (!truth.empty()) {
@@ -122,8 +116,8 @@ std::vector<std::string> WritePlots(const std::string& sequence,
     plots.push_back(dir + "/" + plot);
   mbfuse::ViewerData page;
   page.title = name + " (mbfuse_bench)";
-  page.model_edges = model.EdgeSegments();
-  page.mesh = mbfuse::ViewerBuildingMesh(sequence, model_path);
+  page.model_edges = model.model.EdgeSegments();
+  page.mesh = mbfuse::ViewerBuildingMesh(sequence, model);
   runs.viewed.insert(runs.viewed.begin(), mbfuse::ViewerTrajectory{"ground truth", truth, {}});
   page.trajectories = std::move(runs.viewed);
   page.results_markdown = mbfuse::ResultsTable(runs.summaries);

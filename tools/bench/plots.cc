@@ -85,15 +85,26 @@ const char* LegendColor(const std::vector<std::string>& names, size_t i) {
   return SeriesColor(i);
 }
 
-std::string Legend(const std::vector<std::string>& names) {
+// One row of the legend's column: a stroke and its name.
+std::string LegendRow(size_t row,
+                      const std::string& stroke,
+                      const std::string& text_attributes,
+                      const std::string& name) {
   std::ostringstream s;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const double y = kMargin + 16 + 16 * i;
-    s << "<line x1='" << kPlotRight + 12 << "' y1='" << y - 4 << "' x2='" << kPlotRight + 32
-      << "' y2='" << y - 4 << "' stroke='" << LegendColor(names, i) << "' stroke-width='3'/>"
-      << "<text x='" << kPlotRight + 38 << "' y='" << y << "'>" << names[i] << "</text>\n";
-  }
+  const double y = kMargin + 16 + 16 * row;
+  s << "<line x1='" << kPlotRight + 12 << "' y1='" << y - 4 << "' x2='" << kPlotRight + 32
+    << "' y2='" << y - 4 << "' " << stroke << "/>"
+    << "<text x='" << kPlotRight + 38 << "' y='" << y << "'" << text_attributes << ">" << name
+    << "</text>\n";
   return s.str();
+}
+
+std::string Legend(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i)
+    s += LegendRow(
+        i, std::string("stroke='") + LegendColor(names, i) + "' stroke-width='3'", "", names[i]);
+  return s;
 }
 
 // Text from a file (an IFC storey's name) as SVG text.
@@ -125,15 +136,13 @@ std::string PlanStroke(bool walked) {
 
 // The floor plan's layers, under the series' names in the legend's column.
 std::string PlanLegend(const std::vector<FloorPlanLayer>& layers, size_t rows_above) {
-  std::ostringstream s;
-  for (size_t i = 0; i < layers.size(); ++i) {
-    const double y = kMargin + 16 + 16 * (rows_above + 1 + i);
-    s << "<line x1='" << kPlotRight + 12 << "' y1='" << y - 4 << "' x2='" << kPlotRight + 32
-      << "' y2='" << y - 4 << "' " << PlanStroke(layers[i].walked) << "/>"
-      << "<text x='" << kPlotRight + 38 << "' y='" << y << "' font-size='10'>"
-      << Escaped(layers[i].name) << "</text>\n";
-  }
-  return s.str();
+  std::string s;
+  for (size_t i = 0; i < layers.size(); ++i)
+    s += LegendRow(rows_above + 1 + i,
+                   PlanStroke(layers[i].walked),
+                   " font-size='10'",
+                   Escaped(layers[i].name));
+  return s;
 }
 
 void Write(const std::string& path, const std::string& svg) {

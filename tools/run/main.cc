@@ -133,15 +133,14 @@ void WriteMap(const CommandLine& cl,
 /// The run in 3D: the building, the estimate over the ground truth, the map, the overlays.
 void WriteRunViewer(const CommandLine& cl,
                     const mbfuse::RunOutput& result,
-                    const std::string& model_path,
-                    const mbfuse::PolygonModel& model,
+                    const mbfuse::ViewedModel& model,
                     const mbfuse::PinholeCamera& camera,
                     const std::vector<std::pair<int64_t, std::string>>& overlays,
                     mbfuse::FusionMode mode) {
   mbfuse::ViewerData page;
   page.title = result.report["sequence"].get<std::string>() + ": " + mbfuse::ToString(mode);
-  page.model_edges = model.EdgeSegments();
-  page.mesh = mbfuse::ViewerBuildingMesh(cl.sequence, model_path);
+  page.model_edges = model.model.EdgeSegments();
+  page.mesh = mbfuse::ViewerBuildingMesh(cl.sequence, model);
   if (cl.map)
     page.cloud_path = cl.out + "/cloud.ply";
   if (!result.truth.empty())
@@ -174,13 +173,14 @@ int Run(const CommandLine& cl, mbfuse::RunOptions options, mbfuse::InterruptRequ
   // The wireframe, for the overlays (which need one we read: not a .wrl) and the viewer (which
   // draws one).
   const std::string model_path = mbfuse::SequenceModelPath(cl.sequence, options);
-  mbfuse::PolygonModel model;
+  mbfuse::ViewedModel model;
   // (A missing model or sequence is RunSequence's to report, with the reason.)
   if ((cl.overlay_every > 0 || !cl.video.empty() || mbfuse::IsPolygonModelFile(model_path)) &&
       std::filesystem::is_regular_file(model_path))
-    model = mbfuse::ReadPolygonModel(model_path);
+    model = mbfuse::ReadViewedModel(model_path);
   mbfuse::RunFiles files(cl.out);
-  mbfuse::OverlayWriter overlays(cl.out, cl.overlay_every, cl.video, model, options.pipeline.mode);
+  mbfuse::OverlayWriter overlays(
+      cl.out, cl.overlay_every, cl.video, model.model, options.pipeline.mode);
   mbfuse::PinholeCamera camera;
   options.on_frame = [&](const mbfuse::RgbdFrame& frame, const mbfuse::PipelineFrame& f) {
     camera = frame.camera;
@@ -198,7 +198,7 @@ int Run(const CommandLine& cl, mbfuse::RunOptions options, mbfuse::InterruptRequ
       });
   if (cl.map)
     WriteMap(cl, result, interrupt);
-  WriteRunViewer(cl, result, model_path, model, camera, overlays.written(), options.pipeline.mode);
+  WriteRunViewer(cl, result, model, camera, overlays.written(), options.pipeline.mode);
   files.Finish(result);  // Last: a report.json says that every other output is complete.
   PrintSummary(result, cl.out);
   if (interrupt.Requested()) {

@@ -13,7 +13,6 @@
 
 #include "mbfuse/common/atomic_file.h"
 #include "mbfuse/geometry/triangle_mesh.h"
-#include "mbfuse/model_import/import_building.h"
 
 namespace mbfuse {
 namespace {
@@ -128,13 +127,22 @@ nlohmann::json ModelEdges(const std::vector<std::array<Eigen::Vector3d, 2>>& seg
 
 }  // namespace
 
-TriangleMesh ViewerBuildingMesh(const std::string& sequence, const std::string& model_path) {
+ViewedModel ReadViewedModel(const std::string& model_path) {
+  ViewedModel viewed;
+  if (!IsImportableModel(model_path)) {
+    viewed.model = ReadPolygonModel(model_path);
+    return viewed;
+  }
+  ImportedBuilding building = ImportBuilding(model_path);
+  viewed.model = std::move(building.model);
+  viewed.storeys = std::move(building.storeys);
+  viewed.mesh = std::move(building.mesh);
+  return viewed;
+}
+
+TriangleMesh ViewerBuildingMesh(const std::string& sequence, const ViewedModel& model) {
   const std::string own = sequence + "/model/building.ply";
-  if (std::filesystem::is_regular_file(own))
-    return ReadMesh(own);
-  if (IsImportableModel(model_path) && std::filesystem::is_regular_file(model_path))
-    return ReadBuildingMesh(model_path);
-  return {};
+  return std::filesystem::is_regular_file(own) ? ReadMesh(own) : model.mesh;
 }
 
 void WriteViewer(const ViewerData& data, const std::string& dir, const ViewerLimits& limits) {

@@ -13,6 +13,8 @@
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/geometry/triangle_mesh.h"
+#include "mbfuse/model/polygon_model.h"
+#include "mbfuse/model_import/import_building.h"
 
 namespace mbfuse {
 
@@ -44,11 +46,20 @@ struct ViewerLimits {
   int max_mesh_triangles = 50'000;
 };
 
+/// A run's model file as the plots and the viewer draw it, read once.
+struct ViewedModel {
+  PolygonModel model;
+  std::vector<Storey> storeys;  ///< An IFC building's.
+  TriangleMesh mesh;            ///< A building's or a mesh file's surfaces; empty for a .cao.
+};
+/// Reads any file ReadPolygonModel reads: what ImportBuilding reads gives all three, a .cao its
+/// polygons. Throws as those do (a .wrl is not read).
+ViewedModel ReadViewedModel(const std::string& model_path);
+
 /// The building's surfaces for the viewer: the sequence's own mesh (<sequence>/model/building.ply,
-/// what its camera saw) when it has one, else those of the model file when it is a building or a
-/// mesh (IFC, glTF, OBJ, PLY: a real recording tracked against the user's building); empty when
-/// there is neither. Throws as ImportBuilding does for a model file it cannot read.
-TriangleMesh ViewerBuildingMesh(const std::string& sequence, const std::string& model_path);
+/// what its camera saw) when it has one, else the model file's (IFC, glTF, OBJ, PLY: a real
+/// recording tracked against the user's building); empty when there is neither.
+TriangleMesh ViewerBuildingMesh(const std::string& sequence, const ViewedModel& model);
 
 /// Writes <dir>/index.html and <dir>/three.min.js. Errors are attached to each pose by stamp
 /// against the trajectory named "ground truth", if there is one. Throws std::runtime_error naming

@@ -133,20 +133,19 @@ const char* ElementKindName(ElementKind kind) {
 std::vector<ElementKind> ParseElementKinds(const std::string& names) {
   std::vector<ElementKind> kinds;
   std::stringstream list(names);
+  constexpr int kKinds = static_cast<int>(ElementKind::kOther) + 1;
   for (std::string name; std::getline(list, name, ',');) {
     if (name.empty())
       continue;
-    std::string known;
-    bool found = false;
-    for (int k = 0; k <= static_cast<int>(ElementKind::kOther) && !found; ++k) {
-      const auto kind = static_cast<ElementKind>(k);
-      found = name == ElementKindName(kind);
-      if (found)
-        kinds.push_back(kind);
-      known += std::string(k ? ", " : "") + ElementKindName(kind);
-    }
-    if (!found)
+    int k = 0;
+    while (k < kKinds && name != ElementKindName(static_cast<ElementKind>(k))) ++k;
+    if (k == kKinds) {
+      std::string known;
+      for (int j = 0; j < kKinds; ++j)
+        known += std::string(j ? ", " : "") + ElementKindName(static_cast<ElementKind>(j));
       throw std::invalid_argument("unknown element kind '" + name + "' (" + known + ")");
+    }
+    kinds.push_back(static_cast<ElementKind>(k));
   }
   return kinds;
 }

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "hidden_sites.h"
 
-#include <algorithm>
 #include <list>
 
-#include <Eigen/Dense>
 #include <visp3/mbt/vpMbGenericTracker.h>
 #include <visp3/mbt/vpMbtDistanceLine.h>
+
+#include "model_edges.h"
 
 namespace mbfuse::internal {
 namespace {
@@ -33,14 +33,9 @@ HiddenSites DropHiddenSites(vpMbGenericTracker& tracker,
     // ViSP's object frame is M.
     const Eigen::Vector3d a_C = T_C_M * ObjectPoint(*line->p1);
     const Eigen::Vector3d b_C = T_C_M * ObjectPoint(*line->p2);
-    const Eigen::Vector3d along = b_C - a_C;
     auto hidden = [&](const vpMeSite& site) {
-      // The site's point on the 3D edge: the edge's point nearest the site's ray.
-      const Eigen::Vector3d ray = camera.Ray(site.get_jfloat(), site.get_ifloat());
-      Eigen::Matrix<double, 3, 2> A;
-      A << along, -ray;
-      const double s = std::clamp(A.colPivHouseholderQr().solve(-a_C).x(), 0.0, 1.0);
-      const Eigen::Vector3d p_C = a_C + s * along;
+      const Eigen::Vector3d p_C =
+          EdgePointNearestRay(a_C, b_C, camera.Ray(site.get_jfloat(), site.get_ifloat()));
       const double distance = p_C.norm();
       if (p_C.z() <= 1e-3 || distance <= margin_m)
         return false;
@@ -66,7 +61,6 @@ HiddenSites DropHiddenSites(vpMbGenericTracker& tracker,
       // No site left to search from: ViSP would throw on the empty list and drop the line; say
       // so first, so that the line's rows stay out of the pose.
       line->setVisible(false);
-      ++counts.lines_emptied;
     }
   }
   return counts;

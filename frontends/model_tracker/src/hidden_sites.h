@@ -16,7 +16,6 @@ namespace mbfuse::internal {
 struct HiddenSites {
   int kept = 0;
   int dropped = 0;
-  int lines_emptied = 0;  ///< Lines all of whose sites were hidden: not tracked this frame.
 };
 
 /// Removes from the tracker's lines (camera `camera_name`, after setPose or initFromPose at

@@ -98,12 +98,9 @@ std::vector<SiteMatch> MatchSites(const std::vector<VisibleEdge>& edges,
     const Eigen::Vector2d n = Eigen::Vector2d(-d.y(), d.x()).normalized();
     const double signed_distance = n.dot(site - nearest->a_px);
     const Eigen::Vector2d foot = site - signed_distance * n;
-    // Lift the foot to the 3D edge: a + s (b - a) closest to the foot's ray.
-    const Eigen::Vector3d line = nearest->b_C - nearest->a_C;
-    const Eigen::Vector3d ray = camera.Ray(foot.x(), foot.y());
-    const Eigen::Matrix<double, 3, 2> A = (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
-    const Eigen::Vector2d st = A.colPivHouseholderQr().solve(-nearest->a_C);
-    const Eigen::Vector3d P = nearest->a_C + std::clamp(st.x(), 0.0, 1.0) * line;
+    // Lift the foot to the 3D edge.
+    const Eigen::Vector3d P =
+        EdgePointNearestRay(nearest->a_C, nearest->b_C, camera.Ray(foot.x(), foot.y()));
     if (P.z() <= 1e-3) {
       ++information->unmatched;
       continue;
@@ -161,6 +158,16 @@ double LargestStandardDeviation(const Eigen::Matrix3d& covariance) {
 }
 
 }  // namespace
+
+Eigen::Vector3d EdgePointNearestRay(const Eigen::Vector3d& a_C,
+                                    const Eigen::Vector3d& b_C,
+                                    const Eigen::Vector3d& ray) {
+  // a + s (b - a) = t ray in the least-squares sense.
+  const Eigen::Vector3d line = b_C - a_C;
+  const Eigen::Matrix<double, 3, 2> A = (Eigen::Matrix<double, 3, 2>() << line, -ray).finished();
+  const Eigen::Vector2d st = A.colPivHouseholderQr().solve(-a_C);
+  return a_C + std::clamp(st.x(), 0.0, 1.0) * line;
+}
 
 double VisibleEdgeLength(const PolygonModel& model,
                          const PinholeCamera& camera,

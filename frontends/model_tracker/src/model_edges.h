@@ -24,6 +24,13 @@ double VisibleEdgeLength(const PolygonModel& model,
                          double near_m,
                          const Pose3& T_M_C);
 
+/// The point of the 3D edge a_C -> b_C (camera frame) that the ray through a pixel (z = 1:
+/// PinholeCamera::Ray) passes nearest: where a site on the edge's image line sits on the edge.
+/// Clamped to the edge's ends.
+Eigen::Vector3d EdgePointNearestRay(const Eigen::Vector3d& a_C,
+                                    const Eigen::Vector3d& b_C,
+                                    const Eigen::Vector3d& ray);
+
 /// Which points of a model its faces hide from a camera centre: the segment from the centre to
 /// the point is cut with each face's plane and the cut tested against the polygon (even-odd rule,
 /// so concave outlines such as a wall around its door openings work). Built once per model.

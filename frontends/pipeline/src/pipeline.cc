@@ -139,30 +139,29 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
   try {
-    const std::optional<PoseEstimate> latest = fuser_->Latest();
-    if (odometry.odometry && latest && latest->t_ns > odometry.odometry->t_from_ns &&
-        latest->t_ns < odometry.odometry->t_to_ns) {
-      // Odometry across frames it could not measure, over which the motion prior carried the
-      // estimate: the prior takes it on to this frame too, and the odometry joins the state it
-      // starts from to this one, as a loop closure does (the smoother fuses it; modes that keep
-      // no past states cannot, and keep the prior's step).
-      out->motion_prior = CarryOn(frame.t_ns);
-      const Verdict bridged = fuser_->AddLoopClosure(*odometry.odometry);
-      out->odometry_ok = bridged == Verdict::kAccepted;
-      if (!out->odometry_ok)
-        out->odometry_failure = std::string("odometry across the motion prior's frames: ") +
-                                ToString(bridged) + " as a closure";
+    if (odometry.odometry) {
+      const RelativePose& step = *odometry.odometry;
+      const std::optional<PoseEstimate> latest = fuser_->Latest();
+      if (latest && latest->t_ns > step.t_from_ns && latest->t_ns < step.t_to_ns) {
+        // Odometry across frames it could not measure, over which the motion prior carried the
+        // estimate: the prior takes it on to this frame too, and the odometry joins the state it
+        // starts from to this one, as a loop closure does (the smoother fuses it; modes that
+        // keep no past states cannot, and keep the prior's step).
+        out->motion_prior = CarryOn(frame.t_ns);
+        const Verdict bridged = fuser_->AddLoopClosure(step);
+        out->odometry_ok = bridged == Verdict::kAccepted;
+        if (!out->odometry_ok)
+          out->odometry_failure = std::string("odometry across the motion prior's frames: ") +
+                                  ToString(bridged) + " as a closure";
+      } else {
+        out->motion_prior = CarryOn(step.t_from_ns);
+        fuser_->AddOdometry(step);
+        out->odometry_ok = true;
+        if (step.t_from_ns == previous_ns_)
+          motion = step.T_from_to;
+      }
       for (const RelativePose& closure : odometry.loop_closures)
         out->loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
-    } else if (odometry.odometry) {
-      out->motion_prior = CarryOn(odometry.odometry->t_from_ns);
-      fuser_->AddOdometry(*odometry.odometry);
-      out->odometry_ok = true;
-      if (odometry.odometry->t_from_ns == previous_ns_)
-        motion = odometry.odometry->T_from_to;
-      for (const RelativePose& closure : odometry.loop_closures) {
-        out->loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
-      }
     }
   } catch (const std::invalid_argument& e) {
     out->odometry_ok = false;

@@ -19,76 +19,87 @@ namespace fs = std::filesystem;
 
 int64_t FrameStampNs(int i, double rate_hz) { return std::llround(i * 1e6 / rate_hz) * 1000; }
 
+namespace {
+
+enum class Sight { kVisible, kOutOfView, kHidden };
+
+// Whether the camera at T_M_C sees p_M: in front (beyond 0.1 m), margin_px inside the image, and
+// no surface of the building's mesh clearly before it. Sets *uv to its pixel.
+Sight SightOf(const TriangleIndex& index,
+              const Pose3& T_M_C,
+              const PinholeCamera& camera,
+              const Eigen::Vector3d& p_M,
+              double margin_px,
+              Eigen::Vector2d* uv) {
+  const Eigen::Vector3d p_C = T_M_C.Inverse() * p_M;
+  *uv = camera.Project(p_C);
+  if (p_C.z() <= 0.1 || uv->x() < margin_px || uv->y() < margin_px ||
+      uv->x() > camera.width - 1 - margin_px || uv->y() > camera.height - 1 - margin_px)
+    return Sight::kOutOfView;
+  const Eigen::Vector3d direction = p_M - T_M_C.translation();
+  const RayHit hit = index.Intersect(T_M_C.translation(), direction, 2.0);
+  return hit.hit && hit.distance < 1.0 - 0.02 / direction.norm() ? Sight::kHidden : Sight::kVisible;
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector2d> DoorCornersInImage(const Building& building,
                                                 const Door& door,
                                                 const Pose3& T_M_C,
                                                 const PinholeCamera& camera) {
   const TriangleIndex index(building.mesh);
-  const Pose3 T_C_M = T_M_C.Inverse();
   std::vector<Eigen::Vector2d> pixels;
   for (const Eigen::Vector3d& corner_M : door.corners) {
-    const Eigen::Vector3d p_C = T_C_M.rotation() * corner_M + T_C_M.translation();
-    const Eigen::Vector2d uv = camera.Project(p_C);
-    constexpr double kMarginPx = 5.0;
-    if (p_C.z() <= 0.1 || uv.x() < kMarginPx || uv.y() < kMarginPx ||
-        uv.x() > camera.width - 1 - kMarginPx || uv.y() > camera.height - 1 - kMarginPx) {
-      throw std::logic_error(door.name + " is not fully in view in the first frame");
+    Eigen::Vector2d uv;
+    switch (SightOf(index, T_M_C, camera, corner_M, 5.0, &uv)) {
+      case Sight::kOutOfView:
+        throw std::logic_error(door.name + " is not fully in view in the first frame");
+      case Sight::kHidden:
+        throw std::logic_error(door.name + " has a hidden corner in the first frame");
+      case Sight::kVisible:
+        pixels.push_back(uv);
     }
-    // Visible if the ray towards the corner hits nothing clearly in front of it.
-    const Eigen::Vector3d direction = corner_M - T_M_C.translation();
-    const RayHit hit = index.Intersect(T_M_C.translation(), direction, 2.0);
-    if (hit.hit && hit.distance < 1.0 - 0.02 / direction.norm()) {
-      throw std::logic_error(door.name + " has a hidden corner in the first frame");
-    }
-    pixels.push_back(uv);
   }
   return pixels;
 }
 
-std::vector<Eigen::Vector3d> PointsToClick(const Building& building,
-                                           const Pose3& T_M_C,
-                                           const PinholeCamera& camera,
-                                           int count) {
+ClickPoints PointsToClick(const Building& building,
+                          const Pose3& T_M_C,
+                          const PinholeCamera& camera,
+                          int count) {
   const TriangleIndex index(building.mesh);
-  const Pose3 T_C_M = T_M_C.Inverse();
-  constexpr double kMarginPx = 20.0;
-  std::vector<Eigen::Vector3d> visible;
-  std::vector<Eigen::Vector2d> pixels;
+  ClickPoints visible;
   for (const Eigen::Vector3d& p_M : building.wireframe.points) {
-    const Eigen::Vector3d p_C = T_C_M * p_M;
-    if (p_C.z() < 0.5 || p_C.z() > 8.0)
-      continue;
-    const Eigen::Vector2d uv = camera.Project(p_C);
-    if (uv.x() < kMarginPx || uv.y() < kMarginPx || uv.x() > camera.width - 1 - kMarginPx ||
-        uv.y() > camera.height - 1 - kMarginPx)
-      continue;
-    const Eigen::Vector3d direction = p_M - T_M_C.translation();
-    const RayHit hit = index.Intersect(T_M_C.translation(), direction, 2.0);
-    if (hit.hit && hit.distance < 1.0 - 0.02 / direction.norm())
-      continue;  // Hidden: nobody clicks what they cannot see.
-    visible.push_back(p_M);
-    pixels.push_back(uv);
+    const double z = (T_M_C.Inverse() * p_M).z();
+    Eigen::Vector2d uv;
+    // Nobody clicks what they cannot see, or what is too near or far to place well.
+    if (z >= 0.5 && z <= 8.0 && SightOf(index, T_M_C, camera, p_M, 20.0, &uv) == Sight::kVisible) {
+      visible.points.push_back(p_M);
+      visible.pixels.push_back(uv);
+    }
   }
   // Spread over the image, as a person clicks: the one nearest the centre, then each time the one
   // farthest from those chosen.
-  std::vector<Eigen::Vector3d> chosen;
-  if (visible.size() < 4)
+  ClickPoints chosen;
+  if (visible.points.size() < 4)
     return chosen;
+  const std::vector<Eigen::Vector2d>& pixels = visible.pixels;
   const Eigen::Vector2d centre(camera.cx, camera.cy);
-  std::vector<double> nearest(visible.size(), std::numeric_limits<double>::infinity());
+  std::vector<double> nearest(pixels.size(), std::numeric_limits<double>::infinity());
   size_t next = 0;
-  for (size_t i = 1; i < visible.size(); ++i)
+  for (size_t i = 1; i < pixels.size(); ++i)
     if ((pixels[i] - centre).norm() < (pixels[next] - centre).norm())
       next = i;
-  while (static_cast<int>(chosen.size()) < count) {
-    chosen.push_back(visible[next]);
-    for (size_t i = 0; i < visible.size(); ++i)
+  while (static_cast<int>(chosen.points.size()) < count) {
+    chosen.points.push_back(visible.points[next]);
+    chosen.pixels.push_back(pixels[next]);
+    for (size_t i = 0; i < pixels.size(); ++i)
       nearest[i] = std::min(nearest[i], (pixels[i] - pixels[next]).norm());
     next = static_cast<size_t>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
     if (nearest[next] < 30.0)
       break;  // The rest are next to points already chosen.
   }
-  return chosen.size() >= 4 ? chosen : std::vector<Eigen::Vector3d>{};
+  return chosen.points.size() >= 4 ? chosen : ClickPoints{};
 }
 
 std::string WriteModelFolder(const Building& building,
@@ -103,14 +114,11 @@ std::string WriteModelFolder(const Building& building,
   if (scenario.init_door < 0) {
     // A walk through an imported building has no door: the clicks are corners of the model in
     // view, ViSP's <model>.init beside the .cao (none when fewer than 4 are in view).
-    const std::vector<Eigen::Vector3d> points = PointsToClick(building, T_M_C0, camera, 6);
-    if (points.empty())
+    const ClickPoints clicks = PointsToClick(building, T_M_C0, camera, 6);
+    if (clicks.points.empty())
       return "";
-    std::vector<Eigen::Vector2d> pixels;
-    for (const Eigen::Vector3d& p_M : points)
-      pixels.push_back(camera.Project(T_M_C0.Inverse() * p_M));
-    WriteVispInitFile((dir / "building.init").string(), points);
-    WriteImagePoints((dir / "building.2d.txt").string(), pixels);
+    WriteVispInitFile((dir / "building.init").string(), clicks.points);
+    WriteImagePoints((dir / "building.2d.txt").string(), clicks.pixels);
     return "building";
   }
   const Door& door = building.doors.at(static_cast<size_t>(scenario.init_door));

@@ -54,13 +54,18 @@ std::string WriteModelFolder(const Building& building,
                              const PinholeCamera& camera,
                              const std::string& model_folder);
 
+/// Points a user clicks to start the tracker: in M, and their pixels.
+struct ClickPoints {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+};
 /// Up to `count` corners of the building's wireframe that the camera sees at T_M_C (in front, 0.5-8
 /// m away, 20 px inside the image, no surface before them), spread over the image as a person
 /// clicks them; none when fewer than 4 are in view.
-std::vector<Eigen::Vector3d> PointsToClick(const Building& building,
-                                           const Pose3& T_M_C,
-                                           const PinholeCamera& camera,
-                                           int count);
+ClickPoints PointsToClick(const Building& building,
+                          const Pose3& T_M_C,
+                          const PinholeCamera& camera,
+                          int count);
 
 /// Pixel positions of a door's corners seen from T_M_C; throws std::logic_error if a corner is
 /// behind the camera, outside the image or hidden (a scenario whose first frame cannot be clicked).
