@@ -266,6 +266,25 @@ TEST(VispCastleSequenceTest, BadFilesNameThemselves) {
   MBFUSE_EXPECT_THROW_WITH(VispCastleSequence(dir.str()), std::runtime_error, "Castle-simu");
 }
 
+// librealsense's deprojection ("inverse Brown-Conrady"): the pixel's normalised coordinates
+// straight through the polynomial, as its rs2_deproject_pixel_to_point writes it out.
+TEST(DepthRegistrationTest, InverseBrownConradyBendsTheRayAsLibrealsenseDoes) {
+  PinholeCamera camera = KinectCamera();
+  InverseBrownConrady lift;
+  EXPECT_TRUE(lift.IsPinhole());
+  EXPECT_LT((lift.Ray(camera, 100, 50) - camera.Ray(100, 50)).norm(), 1e-15);
+  lift.k = {0.165, -0.05, 0.004, 0.005, 0.25};
+  EXPECT_FALSE(lift.IsPinhole());
+  const double x = (100 - camera.cx) / camera.fx, y = (50 - camera.cy) / camera.fy;
+  const double r2 = x * x + y * y;
+  const double f = 1 + 0.165 * r2 - 0.05 * r2 * r2 + 0.25 * r2 * r2 * r2;
+  const Eigen::Vector3d expected(x * f + 2 * 0.004 * x * y + 0.005 * (r2 + 2 * x * x),
+                                 y * f + 2 * 0.005 * x * y + 0.004 * (r2 + 2 * y * y),
+                                 1.0);
+  EXPECT_LT((lift.Ray(camera, 100, 50) - expected).norm(), 1e-15);
+  EXPECT_NEAR(lift.Ray(camera, camera.cx, camera.cy).head<2>().norm(), 0.0, 1e-15);
+}
+
 TEST(DepthRegistrationTest, IdentityKeepsDepthAndATranslationShiftsIt) {
   PinholeCamera camera = KinectCamera();
   cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(2.0f));

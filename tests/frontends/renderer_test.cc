@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mbfuse/common/statistics.h"
+#include "mbfuse/io/depth_registration.h"
 #include "mbfuse/sim/scenario.h"
 
 namespace mbfuse {
@@ -169,6 +170,76 @@ TEST(RendererTest, MotionBlurSmoothsTheImage) {
   };
   EXPECT_LT(sharpness(renderer.Render(pose, 0, false, exposure).bgr),
             0.8 * sharpness(renderer.Render(pose, 0).bgr));
+}
+
+// Depth registered to the colour camera against a rendered pair with a known extrinsic: the depth
+// camera (an SR300's intrinsics, 2.5 cm beside the colour camera and turned 0.8 degrees, as
+// castel's) renders exact depth; RegisterDepth moves it into the colour camera, which renders its
+// own for the answer. Depth is exact where it lands; positions are within the half pixel of the
+// nearest-pixel splat (the silhouette of the doorway within 0.5 px); nothing but the occluded
+// strip and the grazing sub-pixel gaps stays empty.
+TEST(DepthRegistrationTest, AgreesWithTheColourCamerasOwnRenderForAKnownExtrinsic) {
+  const Building building = MakeBuilding();
+  const PinholeCamera colour = KinectCamera();
+  PinholeCamera depth_camera = colour;
+  depth_camera.fx = 476.05;
+  depth_camera.fy = 476.05;
+  depth_camera.cx = 311.48;
+  depth_camera.cy = 246.28;
+  const Pose3 T_C_D(
+      Eigen::Vector3d(0.0247, 0.0003, -0.0007),
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.8 * M_PI / 180, Eigen::Vector3d::UnitY())));
+  // Along the south corridor, 2 m from its east end wall and the door in it.
+  const Pose3 T_M_C(Eigen::Vector3d(18.0, 1.2, 1.4), LookRotation(0.0, 0.0));
+  const cv::Mat truth = Renderer(building, colour, NoNoise()).Render(T_M_C, 1).depth_m;
+  const cv::Mat raw = Renderer(building, depth_camera, NoNoise()).Render(T_M_C * T_C_D, 1).depth_m;
+  const cv::Mat registered = RegisterDepth(raw, depth_camera, T_C_D, colour);
+
+  std::vector<double> errors;
+  int truth_pixels = 0, filled = 0;
+  for (int v = 1; v + 1 < colour.height; ++v) {
+    for (int u = 1; u + 1 < colour.width; ++u) {
+      const float z = truth.at<float>(v, u);
+      double lo = z, hi = z;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          lo = std::min<double>(lo, truth.at<float>(v + dv, u + du));
+          hi = std::max<double>(hi, truth.at<float>(v + dv, u + du));
+        }
+      }
+      if (!(lo > 0) || hi - lo > 0.05)  // Away from the edges, where a half pixel is a jump.
+        continue;
+      ++truth_pixels;
+      const float r = registered.at<float>(v, u);
+      if (r > 0) {
+        ++filled;
+        errors.push_back(std::abs(r - z));
+      }
+    }
+  }
+  ASSERT_GT(truth_pixels, 200000);
+  RecordProperty("filled", std::to_string(static_cast<double>(filled) / truth_pixels));
+  RecordProperty("error_p50_m", std::to_string(Percentile(errors, 50)));
+  RecordProperty("error_p95_m", std::to_string(Percentile(errors, 95)));
+  EXPECT_GT(static_cast<double>(filled) / truth_pixels, 0.995);  // Measured 1.000.
+  EXPECT_LT(Percentile(errors, 50), 1e-4);  // Measured 0 and 1 um: exact but for floats.
+  EXPECT_LT(Percentile(errors, 95), 1e-4);
+
+  // The door leaf, recessed 12 cm into the end wall 2 m ahead (a depth edge: its pixels are the
+  // nearest depth pixels'), at the same place, to within the splat's half pixel.
+  auto door = [](const cv::Mat& depth) {
+    return cv::moments((depth > 2.06f) & (depth < 2.2f), true);
+  };
+  const cv::Moments truth_door = door(truth);
+  const cv::Moments registered_door = door(registered);
+  ASSERT_GT(truth_door.m00, 200);
+  RecordProperty("door_px", std::to_string(truth_door.m00));
+  EXPECT_NEAR(registered_door.m10 / registered_door.m00, truth_door.m10 / truth_door.m00, 0.5);
+  EXPECT_NEAR(registered_door.m01 / registered_door.m00, truth_door.m01 / truth_door.m00, 0.5);
+  // The wrong direction of the extrinsic is not within those bounds: the test can fail.
+  const cv::Mat inverted = RegisterDepth(raw, depth_camera, T_C_D.Inverse(), colour);
+  const cv::Moments inverted_door = door(inverted);
+  EXPECT_GT(std::abs(inverted_door.m10 / inverted_door.m00 - truth_door.m10 / truth_door.m00), 1.0);
 }
 
 }  // namespace

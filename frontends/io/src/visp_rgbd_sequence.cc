@@ -65,6 +65,17 @@ double ReadDepthScale(const fs::path& file) {
   return scale;
 }
 
+InverseBrownConrady ReadDepthDistortion(const fs::path& file) {
+  std::ifstream in(file);
+  InverseBrownConrady lift;
+  for (double& c : lift.k) {
+    if (!(in >> c) || !std::isfinite(c))
+      throw std::runtime_error(file.string() + ": expected five numbers (the depth camera's " +
+                               "inverse Brown-Conrady k1 k2 p1 p2 k3)");
+  }
+  return lift;
+}
+
 }  // namespace
 
 bool VispRgbdSequence::Holds(const std::string& folder) {
@@ -104,6 +115,8 @@ VispRgbdSequence::VispRgbdSequence(const std::string& folder, double rate_hz) : 
   if (fs::exists(root / "depth_scale.txt"))
     metres_per_unit_ = ReadDepthScale(root / "depth_scale.txt");
   camera_.depth_scale = 1.0 / metres_per_unit_;
+  if (fs::exists(root / "depth_distortion.txt"))
+    depth_lift_ = ReadDepthDistortion(root / "depth_distortion.txt");
 }
 
 std::string VispRgbdSequence::description() const {
@@ -137,7 +150,7 @@ FrameResult VispRgbdSequence::Next() {
     return result;
   }
   result.frame.bgr = read;
-  result.frame.depth_m = RegisterDepth(depth, depth_camera_, T_color_depth_, camera_);
+  result.frame.depth_m = RegisterDepth(depth, depth_camera_, T_color_depth_, camera_, depth_lift_);
   result.status = FrameStatus::kFrame;
   return result;
 }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "mbfuse/factors/pose3.h"
+#include "mbfuse/io/depth_registration.h"
 #include "mbfuse/io/frame_source.h"
 
 namespace mbfuse {
@@ -32,6 +33,15 @@ class VispRgbdSequence final : public FrameSource {
   int size() const override { return frames_; }
   std::string description() const override;
 
+  /// What the recording holds, unregistered (for a reference run that gives ViSP the depth camera
+  /// itself): the printf patterns of its colour images and depth files, the depth camera, and
+  /// the depth unit.
+  const std::string& image_pattern() const { return images_; }
+  const std::string& depth_pattern() const { return depths_; }
+  const PinholeCamera& depth_camera() const { return depth_camera_; }
+  double metres_per_unit() const { return metres_per_unit_; }
+  const InverseBrownConrady& depth_lift() const { return depth_lift_; }
+
   static constexpr double kSr300MetresPerUnit = 0.000124986647;
 
  private:
@@ -41,6 +51,7 @@ class VispRgbdSequence final : public FrameSource {
   double metres_per_unit_ = kSr300MetresPerUnit;
   PinholeCamera camera_, depth_camera_;
   Pose3 T_color_depth_;
+  InverseBrownConrady depth_lift_;
   int frames_ = 0;
   int next_ = 0;
 };
