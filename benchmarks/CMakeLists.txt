@@ -28,6 +28,12 @@ if(MBFUSE_BUILD_FRONTENDS)
   target_link_libraries(mbfuse_tracker_bench PRIVATE mbfuse::model_tracker mbfuse::model
     mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
   mbfuse_set_warnings(mbfuse_tracker_bench)
+  # ViSP's own tracker alone, as its example runs it: the reference for ViSP's RGB-D recordings.
+  find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_io visp_mbt)
+  add_executable(mbfuse_visp_reference_bench visp_reference_bench.cc)
+  target_link_libraries(mbfuse_visp_reference_bench PRIVATE mbfuse::io mbfuse::common visp_core
+    visp_io visp_mbt CLI11::CLI11)
+  mbfuse_set_warnings(mbfuse_visp_reference_bench)
   add_executable(mbfuse_import_bench import_bench.cc)
   target_link_libraries(mbfuse_import_bench PRIVATE mbfuse::model_import mbfuse::model_tracker
     mbfuse::common CLI11::CLI11)

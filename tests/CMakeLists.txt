@@ -51,7 +51,8 @@ target_link_libraries(estimator_slow_test PRIVATE mbfuse::measurement_streams mb
 
 mbfuse_add_test_suite(evaluation_test LABEL unit SOURCES
   evaluation/association_test.cc
-  evaluation/alignment_test.cc)
+  evaluation/alignment_test.cc
+  evaluation/trajectory_metrics_test.cc)
 target_link_libraries(evaluation_test PRIVATE mbfuse::evaluation)
 
 add_subdirectory(install)

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Cholesky>
 
@@ -12,6 +14,16 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 double Rms(double sum_sq, int n) { return n > 0 ? std::sqrt(sum_sq / n) : 0.0; }
+
+double Median(std::vector<double> values) {
+  if (values.empty())
+    return 0.0;
+  const size_t half = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + half, values.end());
+  if (values.size() % 2 == 1)
+    return values[half];
+  return 0.5 * (values[half] + *std::max_element(values.begin(), values.begin() + half));
+}
 
 }  // namespace
 
@@ -33,6 +45,7 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
   double rpe_r_sq = 0.0;
   double nees_sum = 0.0;
   int rpe_count = 0;
+  std::vector<double> position_errors;
   const StampedPose* previous_estimate = nullptr;
   const StampedPose* previous_truth = nullptr;
   for (const StampedPose& est : estimate) {
@@ -47,6 +60,7 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
     ++errors.matched;
     const double position_error = (est.T_M_C.translation() - gt.T_M_C.translation()).norm();
     ate_sq += position_error * position_error;
+    position_errors.push_back(position_error);
     errors.ate_max_m = std::max(errors.ate_max_m, position_error);
     const double rotation_error =
         LogSO3<double>(gt.T_M_C.rotation().conjugate() * est.T_M_C.rotation()).norm();
@@ -72,6 +86,7 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
     previous_truth = &gt;
   }
   errors.ate_rmse_m = Rms(ate_sq, errors.matched);
+  errors.ate_median_m = Median(std::move(position_errors));
   errors.rotation_rmse_deg = Rms(rot_sq, errors.matched) * kRadToDeg;
   errors.rpe_trans_rmse_m = Rms(rpe_t_sq, rpe_count);
   errors.rpe_rot_rmse_deg = Rms(rpe_r_sq, rpe_count) * kRadToDeg;

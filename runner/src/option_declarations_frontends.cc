@@ -82,7 +82,10 @@ void DeclareTrackerOptions(std::vector<OptionDeclaration>* t) {
   OptionGroup<ModelTrackerOptions>(
       "tracker", [](RunOptions& o) -> auto& { return o.pipeline.tracker; }, t)
       .Add("use_depth", &Trk::use_depth, "", 0, 1,
-           "ViSP's dense depth features")
+           "ViSP's dense depth features, whatever the model")
+      .Add("dense_depth_model_size_m", &Trk::dense_depth_model_size_m, "m", 0, kInf,
+           "dense depth too for a model this small (its bounding box's diagonal: an object, not "
+           "a building; 0: only with use_depth)")
       .Add("use_klt", &Trk::use_klt, "", 0, 1,
            "KLT points on the model faces")
       .Add("me_mask_size", &Trk::me_mask_size, "px", 3, kIntMax,

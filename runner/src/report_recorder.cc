@@ -49,6 +49,8 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
     row["tracker"] = ToString(f.track.status);
     if (f.track.depth.compared > 0)
       row["depth_agreement"] = f.track.depth.score();
+    if (f.track.status != TrackStatus::kValid && !f.track.reason.empty())
+      row["tracker_reason"] = f.track.reason;
   }
   if (f.alignment) {
     row["alignment_rank"] = f.alignment->rank;

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/common/statistics.h"
 #include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/model/tin_to_polygon.h"
 #include "mbfuse/sim/sequence_generator.h"
@@ -276,8 +277,12 @@ TEST(ModelTrackerTest, TracksWithTheModelConvertedFromTheMesh) {
 TEST(ModelTrackerTest, TracksVispsCastleSequence) {
   VispCastleSequence sequence(VispImagesRoot() + "/mbt-depth/Castle-simu");
   const std::vector<StampedPose> truth = sequence.groundtruth();
+  ModelTrackerOptions edges_alone;  // ViSP's edges, as the probe below describes them.
+  edges_alone.dense_depth_model_size_m = 0.0;
   ModelTracker tracker(VispImagesRoot() + "/mbt-depth/Castle-simu/Models/chateau.cao",
-                       sequence.camera());
+                       sequence.camera(),
+                       edges_alone);
+  ASSERT_FALSE(tracker.uses_depth());
   int valid = 0;
   std::vector<double> rotation_errors_deg;
   for (size_t i = 0; i < truth.size(); ++i) {
@@ -304,6 +309,58 @@ TEST(ModelTrackerTest, TracksVispsCastleSequence) {
   const double median = rotation_errors_deg[rotation_errors_deg.size() / 2];
   EXPECT_GT(median, 0.15);
   EXPECT_LT(median, 0.6);
+}
+
+// An object's model gets ViSP's dense depth without being asked (dense_depth_model_size_m), a
+// building's does not, and a recording without depth turns it off at the first frame. On
+// Castle-simu, from the exact pose every frame, the depth makes the castle's pose more accurate
+// than its edges alone (measured median 1.8 mm against 2.4 mm; in the pipeline, where the start is
+// the fuser's prediction, the run's ATE goes from 5.7 to 2.0 mm: benchmarks/README.md).
+TEST(ModelTrackerTest, AnObjectsModelIsTrackedWithDenseDepth) {
+  const std::string castle = VispImagesRoot() + "/mbt-depth/Castle-simu";
+  auto median_error_m = [&](const ModelTrackerOptions& options, bool* used_depth) {
+    VispCastleSequence sequence(castle);
+    const std::vector<StampedPose> truth = sequence.groundtruth();
+    ModelTracker tracker(castle + "/Models/chateau.cao", sequence.camera(), options);
+    std::vector<double> errors;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const FrameResult frame = sequence.Next();
+      if (i == 0)
+        tracker.InitFromPose(frame.frame, truth[0].T_M_C);
+      const TrackResult result = tracker.Track(frame.frame, truth[i].T_M_C);
+      if (result.valid())
+        errors.push_back((result.pose->T_M_C.translation() - truth[i].T_M_C.translation()).norm());
+    }
+    *used_depth = tracker.uses_depth();
+    EXPECT_GE(errors.size(), 30u);
+    return Percentile(errors, 50);
+  };
+  bool used_depth = false;
+  ModelTrackerOptions edges_alone;
+  edges_alone.dense_depth_model_size_m = 0.0;
+  const double edges_m = median_error_m(edges_alone, &used_depth);
+  EXPECT_FALSE(used_depth);
+  const double with_depth_m = median_error_m({}, &used_depth);
+  EXPECT_TRUE(used_depth);
+  RecordProperty("edges_median_m", std::to_string(edges_m));
+  RecordProperty("depth_median_m", std::to_string(with_depth_m));
+  EXPECT_LT(with_depth_m, 0.85 * edges_m);
+  EXPECT_LT(with_depth_m, 0.0022);
+
+  // A frame without depth (a grey recording) at the start: edges alone from then on.
+  VispCastleSequence sequence(castle);
+  RgbdFrame grey = sequence.Next().frame;
+  grey.depth_m = cv::Mat::zeros(grey.bgr.size(), CV_32FC1);
+  ModelTracker object(castle + "/Models/chateau.cao", sequence.camera());
+  EXPECT_TRUE(object.uses_depth());
+  object.InitFromPose(grey, sequence.groundtruth()[0].T_M_C);
+  EXPECT_FALSE(object.uses_depth());
+  EXPECT_TRUE(object.Track(grey, sequence.groundtruth()[0].T_M_C).valid());
+
+  // A building's model (the synthetic corridors, 20 m across): edges alone.
+  TempDir dir;
+  WriteCao(dir / "building.cao", MakeBuilding().wireframe);
+  EXPECT_FALSE(ModelTracker(dir / "building.cao", KinectCamera()).uses_depth());
 }
 
 // ViSP's parser chatter is silenced by redirecting std::cout (process-wide) while the model loads;

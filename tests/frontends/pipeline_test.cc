@@ -202,9 +202,9 @@ TEST(SequenceSourceTest, EveryReaderIsPickedFromWhatThePathHolds) {
   const RunOutput run = RunSequence(castle, options);
   EXPECT_EQ(run.report["source"].get<std::string>(), "visp_castle");
   EXPECT_EQ(run.trajectory.size(), 10u);
-  // Tracked, not just read: 0.016 m with the sites behind the castle's towers kept, 0.020 m with
-  // them dropped (the default); a reader that mixed up frames or poses gives decimetres.
-  EXPECT_LT(run.report["metrics"]["ate_rmse_m"].get<double>(), 0.03);
+  // Tracked, not just read: 2.1 mm with the castle's dense depth (the default for an object's
+  // model), 20 mm on its edges alone; a reader that mixed up frames or poses gives decimetres.
+  EXPECT_LT(run.report["metrics"]["ate_rmse_m"].get<double>(), 0.005);
 
   TempDir dir;
   MBFUSE_EXPECT_THROW_WITH(OpenSequence(dir.str()), std::runtime_error, "not a sequence");
@@ -248,11 +248,15 @@ TEST(SequenceSourceTest, ViSPsRealRecordingsRunFromTheirOwnInitialPose) {
   EXPECT_EQ(run.report["init"].get<std::string>(), "pose (chateau.0.pos)");
   EXPECT_EQ(run.report["metrics"]["availability"].get<double>(), 1.0);
   EXPECT_GT(run.report["absolute"]["valid_frames"].get<int>(), 0);
+  // The tracker alone holds every frame (before the castle's dense depth: 1 of 30, then the depth
+  // check refused each pose that its edges alone had fitted 3-19 degrees from the depth).
+  options.pipeline.mode = FusionMode::kModel;
+  const RunOutput alone = RunSequence(root + "/mbt-depth/castel", options);
+  EXPECT_EQ(alone.report["absolute"]["valid_frames"].get<int>(), 30);
 
   const OpenedSequence cube = OpenSequence(root + "/mbt/cube");
   EXPECT_EQ(cube.kind, "visp_images");
   EXPECT_EQ(cube.default_model, root + "/mbt/cube.cao");
-  options.pipeline.mode = FusionMode::kModel;
   const RunOutput tracked = RunSequence(root + "/mbt/cube", options);
   EXPECT_EQ(tracked.report["frames"].get<int>(), 218);
   EXPECT_EQ(tracked.report["absolute"]["valid_frames"].get<int>(), 218);
@@ -303,6 +307,16 @@ TEST(SequenceSourceTest, TheVispRgbdLayoutReadsItsDepthInItsOwnUnit) {
     }
   }
   EXPECT_EQ(opened.source->Next().status, FrameStatus::kEnd);
+  testing::WriteText(dir / "depth_distortion.txt", "0.1 0.01\n");
+  MBFUSE_EXPECT_THROW_WITH(
+      OpenSequence(dir.str()), std::runtime_error, "depth_distortion.txt", "five numbers");
+  testing::WriteText(dir / "depth_distortion.txt", "-50 0 0 0 0\n");
+  // The depth camera's rays bent inwards (30 % at its corners): its corner pixels land inside the
+  // colour image, whose corners have no depth; the centre keeps its own.
+  const RgbdFrame bent = OpenSequence(dir.str()).source->Next().frame;
+  EXPECT_EQ(bent.depth_m.at<float>(0, 1), 0.0F);
+  EXPECT_EQ(bent.depth_m.at<float>(47, 62), 0.0F);
+  EXPECT_NEAR(bent.depth_m.at<float>(24, 33), 0.5F, 1e-6);
   testing::WriteText(dir / "depth_scale.txt", "-1\n");
   MBFUSE_EXPECT_THROW_WITH(OpenSequence(dir.str()), std::runtime_error, "depth_scale.txt");
 }

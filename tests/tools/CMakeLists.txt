@@ -67,6 +67,13 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     FIXTURES_REQUIRED smoke_sequence LABELS slow)
   # Every reader runs through mbfuse_run, picked from what the path holds: ViSP's own Castle-simu
   # folder, and a live OpenNI2 device (none here: OpenNI2's reason, exit 1).
+  add_test(NAME tools.mbfuse_run.castel_against_visp COMMAND ${CMAKE_COMMAND}
+    -DREFERENCE=$<TARGET_FILE:mbfuse_visp_reference_bench> -DRUN=$<TARGET_FILE:mbfuse_run>
+    -DEVAL=$<TARGET_FILE:mbfuse_eval>
+    -DCASTEL=/usr/share/visp-images-data/ViSP-images/mbt-depth/castel
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/castel_against_visp
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/castel_against_visp.cmake)
+  set_tests_properties(tools.mbfuse_run.castel_against_visp PROPERTIES LABELS unit)
   add_test(NAME tools.mbfuse_run.castle_simu COMMAND mbfuse_run
     --sequence /usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu --init groundtruth
     --out ${CMAKE_CURRENT_BINARY_DIR}/castle_run --quiet)

@@ -39,13 +39,15 @@ int main(int argc, char** argv) try {
     const mbfuse::TrajectoryErrors errors =
         mbfuse::CompareTrajectories(pairs.estimate, pairs.truth);
     std::printf(
-        "matched %d of %zu poses (align %s)\nate_rmse_m %.6f\nate_max_m %.6f\nrotation_rmse_deg "
+        "matched %d of %zu poses (align %s)\nate_rmse_m %.6f\nate_median_m %.6f\nate_max_m "
+        "%.6f\nrotation_rmse_deg "
         "%.4f\n"
         "rpe_trans_rmse_m %.6f (consecutive poses)\nrpe_rot_rmse_deg %.4f\nmax_jump_m %.6f\n",
         errors.matched,
         estimate.size(),
         align.c_str(),
         errors.ate_rmse_m,
+        errors.ate_median_m,
         errors.ate_max_m,
         errors.rotation_rmse_deg,
         errors.rpe_trans_rmse_m,

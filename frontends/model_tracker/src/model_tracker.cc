@@ -76,6 +76,10 @@ struct ModelTracker::Impl {
   vpCameraParameters cam;
   vpImage<unsigned char> image;
   std::vector<vpColVector> cloud;  // Reused: building 307k vpColVectors per frame costs ~10 ms.
+  bool cloud_is_holes = false;     // `cloud` is all holes (a frame without depth).
+  // The model's path while dense depth is on for an object's model alone, not asked for: the
+  // first frame turns it off if the recording has no depth.
+  std::string depth_for_object;
   bool initialized = false;
   bool need_reinit = false;  // The last frame failed: start the next from initFromPose.
   Pose3 last_T_M_C;
@@ -91,6 +95,14 @@ struct ModelTracker::Impl {
     vpImageConvert::convert(gray, image);
     if (!options.use_depth)
       return;
+    if (frame.depth_m.empty()) {  // No depth this frame: every point a hole, which ViSP skips.
+      const size_t pixels = static_cast<size_t>(image.getWidth()) * image.getHeight();
+      if (!cloud_is_holes || cloud.size() != pixels)
+        cloud.assign(pixels, vpColVector(3, 0.0));
+      cloud_is_holes = true;
+      return;
+    }
+    cloud_is_holes = false;
     const int w = frame.depth_m.cols;
     const int h = frame.depth_m.rows;
     const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
@@ -219,36 +231,31 @@ struct ModelTracker::Impl {
 
 ModelTracker::~ModelTracker() = default;
 
-ModelTracker::ModelTracker(const std::string& model_path,
-                           const PinholeCamera& camera,
-                           const ModelTrackerOptions& options)
-    : impl_(std::make_unique<Impl>()) {
-  Impl& s = *impl_;
-  ValidateCamera(camera, "ModelTracker");
-  std::string why;
-  if (!options.IsValid(&why))
-    throw std::invalid_argument("ModelTrackerOptions: " + why);
-  s.camera = camera;
-  s.options = options;
+namespace {
+
+/// ViSP's tracker as the options set it up, the model loaded into it; our copy of the model is
+/// returned (none for a .wrl).
+std::optional<PolygonModel> MakeVispTracker(const std::string& model_path,
+                                            const ModelTrackerOptions& options,
+                                            const vpCameraParameters& cam,
+                                            std::unique_ptr<vpMbGenericTracker>* made) {
   int color_type = vpMbGenericTracker::EDGE_TRACKER;
   if (options.use_klt)
     color_type |= vpMbGenericTracker::KLT_TRACKER;
   if (options.use_depth) {
-    s.tracker = std::make_unique<vpMbGenericTracker>(
+    *made = std::make_unique<vpMbGenericTracker>(
         std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER});
   } else {
-    s.tracker = std::make_unique<vpMbGenericTracker>(1, color_type);
+    *made = std::make_unique<vpMbGenericTracker>(1, color_type);
   }
-  vpMbGenericTracker& t = *s.tracker;
-  s.color_name = t.getReferenceCameraName();
-  s.cam.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
+  vpMbGenericTracker& t = **made;
   if (options.use_depth) {
-    t.setCameraParameters(s.cam, s.cam);
+    t.setCameraParameters(cam, cam);
     t.setCameraTransformationMatrix(kDepthCamera, vpHomogeneousMatrix());  // Registered depth.
     t.setDepthDenseSamplingStep(static_cast<unsigned>(options.depth_sampling_step_px),
                                 static_cast<unsigned>(options.depth_sampling_step_px));
   } else {
-    t.setCameraParameters(s.cam);
+    t.setCameraParameters(cam);
   }
   vpMe me;
   me.setMaskSize(static_cast<unsigned>(options.me_mask_size));
@@ -266,16 +273,7 @@ ModelTracker::ModelTracker(const std::string& model_path,
   t.setProjectionErrorComputation(true);
   t.setDisplayFeatures(
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
-
-  s.model = internal::LoadModelFile(model_path, &t);
-  if (s.model) {
-    try {
-      s.occlusion.emplace(*s.model);
-      s.surface = std::make_unique<ModelSurface>(*s.model);
-    } catch (const std::invalid_argument& e) {  // E.g. no face with an area (found by fuzzing).
-      throw std::runtime_error(model_path + ": " + e.what());
-    }
-  }
+  std::optional<PolygonModel> model = internal::LoadModelFile(model_path, &t);
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
@@ -285,12 +283,64 @@ ModelTracker::ModelTracker(const std::string& model_path,
     if (options.fov_clipping)
       t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
   }
+  return model;
+}
+
+/// The diagonal of the model's bounding box, metres.
+double ModelSize(const PolygonModel& model) {
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& p : model.points) box.extend(p);
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
+}  // namespace
+
+ModelTracker::ModelTracker(const std::string& model_path,
+                           const PinholeCamera& camera,
+                           const ModelTrackerOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  ValidateCamera(camera, "ModelTracker");
+  std::string why;
+  if (!options.IsValid(&why))
+    throw std::invalid_argument("ModelTrackerOptions: " + why);
+  s.camera = camera;
+  s.options = options;
+  s.cam.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
+  s.model = MakeVispTracker(model_path, s.options, s.cam, &s.tracker);
+  if (!s.options.use_depth && s.model && ModelSize(*s.model) <= options.dense_depth_model_size_m) {
+    // An object in front of the camera: set up again with dense depth (measured to help there,
+    // and to lose the track on a building's faces clipped by the image).
+    s.options.use_depth = true;
+    s.model = MakeVispTracker(model_path, s.options, s.cam, &s.tracker);
+    s.depth_for_object = model_path;
+  }
+  s.color_name = s.tracker->getReferenceCameraName();
+  if (s.model) {
+    try {
+      s.occlusion.emplace(*s.model);
+      s.surface = std::make_unique<ModelSurface>(*s.model);
+    } catch (const std::invalid_argument& e) {  // E.g. no face with an area (found by fuzzing).
+      throw std::runtime_error(model_path + ": " + e.what());
+    }
+  }
 }
 
 bool ModelTracker::initialized() const { return impl_->initialized; }
 
+bool ModelTracker::uses_depth() const { return impl_->options.use_depth; }
+
 void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
   Impl& s = *impl_;
+  if (!s.depth_for_object.empty() &&
+      (frame.depth_m.empty() || cv::countNonZero(frame.depth_m) == 0)) {
+    // A recording without depth (ViSP's grey sequences, read as all holes): edges alone, not a
+    // cloud of holes that ViSP would still walk every frame.
+    s.options.use_depth = false;
+    MakeVispTracker(s.depth_for_object, s.options, s.cam, &s.tracker);
+    s.color_name = s.tracker->getReferenceCameraName();
+    s.depth_for_object.clear();
+  }
   s.SetImage(frame);
   s.tracker->initFromPose(s.image, ToVisp(T_M_C.Inverse()));
   s.last_T_M_C = T_M_C;
@@ -335,7 +385,7 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
     return finish(TrackStatus::kNotInitialized, "call InitFromPose or InitFromPoints first");
   if (frame.bgr.type() != CV_8UC3 || frame.bgr.cols != s.camera.width ||
       frame.bgr.rows != s.camera.height ||
-      (o.use_depth &&
+      (o.use_depth && !frame.depth_m.empty() &&
        (frame.depth_m.type() != CV_32FC1 || frame.depth_m.size() != frame.bgr.size()))) {
     return finish(TrackStatus::kBadInput, "frame size or type differs from the tracker's camera");
   }

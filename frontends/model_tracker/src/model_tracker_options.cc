@@ -46,6 +46,7 @@ bool ModelTrackerOptions::IsValid(std::string* why) const {
           "angle_disappear_deg",
           "in [angle_appear_deg, 90)");
   c.Check(depth_sampling_step_px >= 1, "depth_sampling_step_px", ">= 1");
+  c.Check(dense_depth_model_size_m >= 0.0, "dense_depth_model_size_m", ">= 0");  // inf: always.
   c.Check(NonNegative(min_visible_model_px), "min_visible_model_px", ">= 0");
   c.Check(min_edge_features >= 0, "min_edge_features", ">= 0");
   c.Check(max_projection_error_deg > 0.0 && max_projection_error_deg <= 90.0,

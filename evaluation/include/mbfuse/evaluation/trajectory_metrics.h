@@ -13,6 +13,7 @@ struct TrajectoryErrors {
   int matched = 0;
   double ate_rmse_m = 0.0;         ///< RMS of position errors.
   double ate_max_m = 0.0;          ///< Largest position error.
+  double ate_median_m = 0.0;       ///< Median position error (the middle two's mean if even).
   double rotation_rmse_deg = 0.0;  ///< RMS of rotation errors.
   /// Relative pose error between consecutive matched estimates: translation RMS and rotation RMS.
   double rpe_trans_rmse_m = 0.0;

@@ -19,8 +19,14 @@ namespace mbfuse {
 /// Settings of the model-based tracker. ViSP's own defaults are given where ours differ (ViSP 3.5,
 /// vpMbTracker/vpMe constructors); docs/model_tracker.md says what the tracker relies on in ViSP.
 struct ModelTrackerOptions {
-  // Features. Moving edges always; dense depth (point-to-plane on the registered depth) optional.
+  // Features. Moving edges always; dense depth (point-to-plane on the registered depth) when asked
+  // or when the model is an object's.
   bool use_depth = false;
+  /// Dense depth also for a model this small or smaller (its bounding box's diagonal): an object in
+  /// front of the camera, where it measured 3-10x more accurate (benchmarks/README.md). Not for a
+  /// building: on its large faces clipped by the image ViSP's dense depth loses the track. 0: only
+  /// with use_depth. Frames without depth are then tracked on their edges alone.
+  double dense_depth_model_size_m = 2.0;
   bool use_klt = false;  ///< KLT points on the model faces (ViSP: off unless asked).
 
   // Moving edges (vpMe). ViSP defaults: mask 5, 180 masks, range 4, threshold 10000, mu 0.5/0.5,
@@ -181,6 +187,8 @@ class ModelTracker {
   TrackResult Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C = std::nullopt);
 
   bool initialized() const;
+  /// Whether ViSP's dense depth is in the pose (use_depth, or an object's model).
+  bool uses_depth() const;
   /// The model's edges as ViSP projects them from T_M_C (after visibility and clipping), pixels.
   /// With the scanline test on, only right at the last tracked pose.
   std::vector<std::array<Eigen::Vector2d, 2>> ProjectedModel(const Pose3& T_M_C) const;
