@@ -35,6 +35,21 @@ int main(int argc, char** argv) try {
   app.add_flag("--furniture",
                options.furniture,
                "--building: the file's furniture in the images, not in the model (clutter)");
+  app.add_option("--plain-walls",
+                 options.world.plain_wall_fraction,
+                 "This share of the wall planes painted plain (little texture), [0, 1]")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--clutter",
+                 options.world.clutter_boxes,
+                 "Furniture-sized boxes along the corridors' walls, in the images, not the model")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--model-wall-offset",
+                 options.world.model_wall_offset_m,
+                 "The model's --model-error-wall moved this far (m) along its normal; the images "
+                 "keep the building as built");
+  app.add_option("--model-error-wall",
+                 options.world.model_error_wall,
+                 "The wall --model-wall-offset moves (a face name of model/building.cao)");
   app.add_option("--out", out, "Output folder (created)")->required();
   app.add_option("--frames", options.frames, "Frames to render (default: the whole scenario)")
       ->check(CLI::NonNegativeNumber);

@@ -130,11 +130,31 @@ std::string WriteModelFolder(const Building& building,
 
 namespace {
 
+/// What WorldChanges did; null when nothing was asked (the earlier sequences' scenario.json).
+nlohmann::json DescribeWorld(const WorldChanges& w, const WorldChangeReport& done) {
+  if (!w.Any())
+    return nullptr;
+  nlohmann::json boxes = nlohmann::json::array();
+  for (const ClutterBox& box : done.boxes)
+    boxes.push_back({{"corner_m", {box.corner.x(), box.corner.y(), box.corner.z()}},
+                     {"size_m", {box.size.x(), box.size.y(), box.size.z()}}});
+  return {
+      {"plain_wall_fraction", w.plain_wall_fraction},
+      {"plain_wall_planes", done.plain_wall_planes},
+      {"wall_planes", done.wall_planes},
+      {"clutter_boxes_in_images_not_in_model", boxes},
+      {"model_wall_offset_m", w.model_wall_offset_m},
+      {"model_error_wall",
+       w.model_wall_offset_m != 0.0 ? nlohmann::json(w.model_error_wall) : nlohmann::json(nullptr)},
+      {"model_faces_moved", done.moved_faces}};
+}
+
 nlohmann::json DescribeRun(const GeneratorOptions& o,
                            const Scenario& scenario,
                            int frames,
                            const Building& building,
-                           const std::string& clicks) {
+                           const std::string& clicks,
+                           const WorldChangeReport& world) {
   const RenderOptions& r = o.render;
   const DepthNoiseOptions& d = r.depth;
   const BuildingOptions& b = o.building;
@@ -193,6 +213,7 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
         {"cy", c.cy},
         {"depth_scale", c.depth_scale}}},
       {"building", described_building},
+      {"world", DescribeWorld(o.world, world)},
       {"init_door", init_door},
       {"render",
        {{"noise", r.noise},
@@ -229,8 +250,9 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
   if (o.frames < 0)
     throw std::invalid_argument("frames must not be negative");
   const bool imported = !o.building_file.empty();
-  const Building building =
+  Building building =
       imported ? BuildingFromImport(o.building_file, o.furniture) : MakeBuilding(o.building);
+  const WorldChangeReport world = ApplyWorldChanges(o.world, o.seed, &building);
   const Scenario scenario =
       imported ? MakeWalkThrough(building, o.walk) : MakeScenario(o.scenario, building);
   if (o.cut_at_s < 0.0 ||
@@ -252,7 +274,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
                                               o.camera,
                                               (fs::path(folder) / "model").string());
   std::ofstream(fs::path(folder) / "scenario.json")
-      << DescribeRun(o, scenario, frames, building, clicks).dump(2) << '\n';
+      << DescribeRun(o, scenario, frames, building, clicks, world).dump(2) << '\n';
 
   GenerationReport report;
   std::vector<StampedPose> groundtruth;

@@ -61,6 +61,8 @@ Look LookOf(Material material) {
       return {{0.50f, 0.50f, 0.50f}, 0.03f, 0.0f, 0.5, 2};
     case Material::kPlainCeiling:
       return {{0.90f, 0.90f, 0.90f}, 0.03f, 0.0f, 0.5, 2};
+    case Material::kClutter:
+      return {{0.35f, 0.45f, 0.55f}, 0.6f, 0.3f, 3.0, 6};
   }
   return {{0.5f, 0.5f, 0.5f}, 0.0f, 0.0f, 1.0, 1};
 }

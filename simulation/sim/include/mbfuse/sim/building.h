@@ -24,6 +24,7 @@ enum class Material : int {
   kPlainWall = 6,  ///< The feature-poor stretch: nearly uniform wall, floor and ceiling.
   kPlainFloor = 7,
   kPlainCeiling = 8,
+  kClutter = 9,  ///< Furniture the model does not hold (WorldChanges).
 };
 
 /// A door: its opening in the wall plane, corners counter-clockwise seen from the corridor

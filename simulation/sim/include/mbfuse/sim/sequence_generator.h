@@ -11,6 +11,7 @@
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 #include "mbfuse/sim/walkthrough.h"
+#include "mbfuse/sim/world_changes.h"
 
 namespace mbfuse {
 
@@ -31,6 +32,7 @@ struct GeneratorOptions {
   /// synthetic building; the camera then walks through it (`walk`), not `scenario`.
   std::string building_file;
   bool furniture = false;  ///< The file's furniture in the images (not in the model).
+  WorldChanges world;      ///< A world that is not its model (plain walls, clutter, model error).
   WalkOptions walk;
 };
 

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mbfuse/sim/building.h"
+
+namespace mbfuse {
+
+/// Ways the rendered world differs from a building that is fully textured and exactly its model,
+/// as real buildings do. Each is off by default, so that earlier sequences stay as they were.
+struct WorldChanges {
+  /// This share of the wall planes painted plain (little texture, as plaster is), chosen per
+  /// plane from the seed; [0, 1].
+  double plain_wall_fraction = 0.0;
+  /// Furniture-sized boxes against the corridors' long walls (synthetic building only), in the
+  /// images and not in the model.
+  int clutter_boxes = 0;
+  /// The named wall of the model (with the doors in its plane) moved this far along its normal,
+  /// into the corridor for a positive offset; the images keep the building as built.
+  double model_wall_offset_m = 0.0;
+  std::string model_error_wall = "south_inner";
+
+  bool Any() const {
+    return plain_wall_fraction > 0.0 || clutter_boxes > 0 || model_wall_offset_m != 0.0;
+  }
+};
+
+/// A clutter box: its footprint's corner on the floor and its sizes along x, y and z.
+struct ClutterBox {
+  Eigen::Vector3d corner;
+  Eigen::Vector3d size;
+};
+
+/// What ApplyWorldChanges did, for scenario.json.
+struct WorldChangeReport {
+  int plain_wall_planes = 0;
+  int wall_planes = 0;
+  std::vector<ClutterBox> boxes;
+  int moved_faces = 0;  ///< Of the model: the wall and the doors in its plane.
+};
+
+/// Changes `building` as `changes` asks, drawing from `seed`. Throws std::invalid_argument for a
+/// fraction outside [0, 1], a negative box count, clutter in an imported building, or a wall name
+/// the model does not hold.
+WorldChangeReport ApplyWorldChanges(const WorldChanges& changes, uint64_t seed, Building* building);
+
+}  // namespace mbfuse

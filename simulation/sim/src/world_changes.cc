@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "mbfuse/sim/world_changes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <tuple>
+
+#include <Eigen/Geometry>
+
+#include "mbfuse/common/random.h"
+
+namespace mbfuse {
+namespace {
+
+using Eigen::Vector3d;
+
+/// A plane of the mesh, to centimetres: its normal and its offset along it.
+using PlaneKey = std::tuple<long, long, long, long>;
+
+PlaneKey PlaneOf(const TriangleMesh& mesh, size_t t) {
+  const Vector3d n = mesh.Normal(t);
+  const Vector3d& p = mesh.vertices[static_cast<size_t>(mesh.triangles[t][0])];
+  return {std::lround(n.x() * 100),
+          std::lround(n.y() * 100),
+          std::lround(n.z() * 100),
+          std::lround(n.dot(p) * 100)};
+}
+
+void PaintPlainWalls(double fraction, uint64_t seed, Building* b, WorldChangeReport* report) {
+  std::map<PlaneKey, bool> plain;
+  SplitMix64 rng(MixBits(seed ^ 0x91A1));
+  for (size_t t = 0; t < b->mesh.triangles.size(); ++t) {
+    if (b->mesh.labels[t] != static_cast<int>(Material::kWall))
+      continue;
+    // The first triangle of a plane decides it, in the mesh's order: the same planes for a seed.
+    const auto [it, first] = plain.emplace(PlaneOf(b->mesh, t), false);
+    if (first)
+      it->second = rng.Uniform() < fraction;
+    if (it->second)
+      b->mesh.labels[t] = static_cast<int>(Material::kPlainWall);
+  }
+  report->wall_planes = static_cast<int>(plain.size());
+  report->plain_wall_planes = static_cast<int>(
+      std::count_if(plain.begin(), plain.end(), [](const auto& p) { return p.second; }));
+}
+
+void AddBox(const ClutterBox& box, TriangleMesh* mesh) {
+  const Vector3d& c = box.corner;
+  const Vector3d x(box.size.x(), 0, 0), y(0, box.size.y(), 0), z(0, 0, box.size.z());
+  auto rectangle = [&](const Vector3d& o, const Vector3d& u, const Vector3d& v, Vector3d normal) {
+    const int base = static_cast<int>(mesh->vertices.size());
+    for (const Vector3d& p : {o, Vector3d(o + u), Vector3d(o + u + v), Vector3d(o + v)})
+      mesh->vertices.push_back(p);
+    const bool flip = u.cross(v).dot(normal) < 0.0;
+    mesh->triangles.push_back(flip ? std::array<int, 3>{base, base + 2, base + 1}
+                                   : std::array<int, 3>{base, base + 1, base + 2});
+    mesh->triangles.push_back(flip ? std::array<int, 3>{base, base + 3, base + 2}
+                                   : std::array<int, 3>{base, base + 2, base + 3});
+    mesh->labels.push_back(static_cast<int>(Material::kClutter));
+    mesh->labels.push_back(static_cast<int>(Material::kClutter));
+  };
+  rectangle(c + z, x, y, Vector3d::UnitZ());  // Top, then the four sides.
+  rectangle(c, x, z, -Vector3d::UnitY());
+  rectangle(c + y, x, z, Vector3d::UnitY());
+  rectangle(c, y, z, -Vector3d::UnitX());
+  rectangle(c + x, y, z, Vector3d::UnitX());
+}
+
+/// Boxes against the four long walls of the synthetic building's south and north corridors,
+/// clear of the doors and of each other, at most half the corridor deep.
+void PlaceClutter(int count, uint64_t seed, Building* b, WorldChangeReport* report) {
+  const BuildingOptions& o = b->options;
+  const double w = o.corridor_width_m;
+  struct Wall {
+    double y;
+    double into;  // +1: the corridor is towards +y.
+  };
+  const std::vector<Wall> walls = {{0.0, 1}, {w, -1}, {o.width_m - w, 1}, {o.width_m, -1}};
+  SplitMix64 rng(MixBits(seed ^ 0xC1A7));
+  auto overlaps = [](const ClutterBox& a, const ClutterBox& b, double gap) {
+    for (int k = 0; k < 2; ++k) {
+      if (a.corner[k] + a.size[k] + gap <= b.corner[k] ||
+          b.corner[k] + b.size[k] + gap <= a.corner[k])
+        return false;
+    }
+    return true;
+  };
+  std::vector<ClutterBox> doorways;  // Each door's opening and the floor before it, kept clear.
+  for (const Door& door : b->doors) {
+    const Vector3d lo = door.corners[0].cwiseMin(door.corners[1]) - Vector3d(0.3, 0.6, 0);
+    const Vector3d hi = door.corners[0].cwiseMax(door.corners[1]) + Vector3d(0.3, 0.6, 0);
+    doorways.push_back({lo, hi - lo});
+  }
+  for (int tries = 0; static_cast<int>(report->boxes.size()) < count && tries < 100 * count;
+       ++tries) {
+    const Wall& wall = walls[static_cast<size_t>(rng.Next() % walls.size())];
+    ClutterBox box;
+    box.size = {0.4 + 0.8 * rng.Uniform(),
+                std::min(0.3 + 0.2 * rng.Uniform(), 0.5 * w - 0.2),
+                0.4 + 1.0 * rng.Uniform()};
+    const double x = w + 0.2 + (o.length_m - 2 * w - 0.4 - box.size.x()) * rng.Uniform();
+    box.corner = {x, wall.into > 0 ? wall.y : wall.y - box.size.y(), 0.0};
+    const bool blocked =
+        std::any_of(doorways.begin(),
+                    doorways.end(),
+                    [&](const ClutterBox& d) { return overlaps(box, d, 0.0); }) ||
+        std::any_of(report->boxes.begin(), report->boxes.end(), [&](const ClutterBox& other) {
+          return overlaps(box, other, 0.3);
+        });
+    if (blocked)
+      continue;
+    report->boxes.push_back(box);
+    AddBox(box, &b->mesh);
+  }
+}
+
+int MoveModelWall(const std::string& name, double offset_m, PolygonModel* model) {
+  const auto named = std::find_if(model->faces.begin(),
+                                  model->faces.end(),
+                                  [&](const PolygonFace& f) { return f.name == name; });
+  if (named == model->faces.end())
+    throw std::invalid_argument("model_error_wall: the model has no face named '" + name + "'");
+  const size_t index = static_cast<size_t>(named - model->faces.begin());
+  const Vector3d n = model->Normal(index);
+  const double d = n.dot(model->points[static_cast<size_t>(named->vertices[0])]);
+  std::set<int> moved;  // Each point once, though faces never share them in this building.
+  int faces = 0;
+  for (const PolygonFace& face : model->faces) {
+    const bool in_plane = std::all_of(face.vertices.begin(), face.vertices.end(), [&](int v) {
+      return std::abs(n.dot(model->points[static_cast<size_t>(v)]) - d) < 1e-6;
+    });
+    if (!in_plane)
+      continue;
+    ++faces;
+    moved.insert(face.vertices.begin(), face.vertices.end());
+  }
+  for (int v : moved) model->points[static_cast<size_t>(v)] += offset_m * n;
+  return faces;
+}
+
+}  // namespace
+
+WorldChangeReport ApplyWorldChanges(const WorldChanges& changes,
+                                    uint64_t seed,
+                                    Building* building) {
+  if (!(changes.plain_wall_fraction >= 0.0 && changes.plain_wall_fraction <= 1.0))
+    throw std::invalid_argument("plain_wall_fraction must be in [0, 1]");
+  if (changes.clutter_boxes < 0)
+    throw std::invalid_argument("clutter_boxes must not be negative");
+  if (!std::isfinite(changes.model_wall_offset_m))
+    throw std::invalid_argument("model_wall_offset_m must be finite");
+  if (changes.clutter_boxes > 0 && !building->storeys.empty())
+    throw std::invalid_argument(
+        "clutter boxes go in the synthetic building; an imported one has --furniture");
+  WorldChangeReport report;
+  if (changes.plain_wall_fraction > 0.0)
+    PaintPlainWalls(changes.plain_wall_fraction, seed, building, &report);
+  if (changes.clutter_boxes > 0)
+    PlaceClutter(changes.clutter_boxes, seed, building, &report);
+  if (changes.model_wall_offset_m != 0.0)
+    report.moved_faces =
+        MoveModelWall(changes.model_error_wall, changes.model_wall_offset_m, &building->wireframe);
+  return report;
+}
+
+}  // namespace mbfuse
