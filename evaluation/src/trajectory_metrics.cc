@@ -70,6 +70,8 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
       nees_sum += nees;
       ++errors.nees_count;
     }
+    errors.confidently_wrong +=
+        position_error > kConfidentlyWrongM && (nees < 0.0 || nees > kChiSquared6Quantile999);
     if (previous_estimate != nullptr) {
       const Pose3 rel_est = previous_estimate->T_M_C.Inverse() * est.T_M_C;
       const Pose3 rel_gt = previous_truth->T_M_C.Inverse() * gt.T_M_C;

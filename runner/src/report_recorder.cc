@@ -133,9 +133,25 @@ void ReportRecorder::AddTracking(const PipelineFrame& f) {
     lost_ = false;
   }
   was_valid_ = f.track.valid();
-  if (f.track.valid())
+  if (f.track.valid()) {
     tracker_valid_ns_.push_back(f.t_ns);
+    tracker_valid_poses_.push_back({f.t_ns, f.track.pose->T_M_C, Matrix6d::Zero()});
+  }
 }
+
+namespace {
+
+/// Tracker poses the tracker called valid that are more than 10 cm or 5 degrees from the truth.
+int FalseValid(const std::vector<StampedPose>& valid, const std::vector<StampedPose>& truth) {
+  int wrong = 0;
+  for (const StampedPose& pose : valid) {
+    const std::optional<PoseError> e = ErrorAgainstTruth(pose, truth, kTruthMatchNs);
+    wrong += e && (e->position_m > kConfidentlyWrongM || e->rotation_deg > 5.0);
+  }
+  return wrong;
+}
+
+}  // namespace
 
 nlohmann::json ReportRecorder::Metrics(const std::vector<StampedPose>& trajectory,
                                        const std::vector<StampedPose>& online,
@@ -163,6 +179,8 @@ nlohmann::json ReportRecorder::Metrics(const std::vector<StampedPose>& trajector
                   {"online_ate_rmse_m", now.ate_rmse_m},
                   {"online_max_jump_m", now.max_jump_m},
                   {"nees_mean", now.nees_mean},
+                  {"confidently_wrong_frames", now.confidently_wrong},
+                  {"tracker_false_valid_frames", FalseValid(tracker_valid_poses_, truth)},
                   {"matched", best.matched}});
   return metrics;
 }

@@ -55,6 +55,18 @@ TEST(CompareTrajectories, EstimatesWithoutTruthAtTheirStampAreSkipped) {
   EXPECT_NEAR(errors.ate_max_m, 0.002, 1e-12);
 }
 
+// Confidently wrong: more than 10 cm off and outside its own 99.9 % ellipsoid. 20 cm off with a
+// 1 cm sigma is; 20 cm off with a 1 m sigma is not (it said so); 5 cm off is not, whatever it says.
+TEST(CompareTrajectories, ConfidentlyWrongIsFarAndOutsideItsOwnEllipsoid) {
+  const std::vector<StampedPose> truth = Line(4);
+  std::vector<StampedPose> estimate = Moved(truth, {0.20, 0.20, 0.05, 0.20});
+  estimate[0].covariance = Matrix6d::Identity() * 1e-4;  // 1 cm, 0.01 rad.
+  estimate[1].covariance = Matrix6d::Identity() * 1.0;
+  estimate[2].covariance = Matrix6d::Identity() * 1e-6;
+  estimate[3].covariance = Matrix6d::Zero();  // No uncertainty claimed: taken as certain.
+  EXPECT_EQ(CompareTrajectories(estimate, truth).confidently_wrong, 2);
+}
+
 TEST(CompareTrajectories, NothingMatchedIsAllZero) {
   const TrajectoryErrors errors = CompareTrajectories({}, Line(3));
   EXPECT_EQ(errors.matched, 0);

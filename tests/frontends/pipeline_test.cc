@@ -48,9 +48,14 @@ TEST_F(PipelineTest, EveryModeRunsAndFusionKeepsAPoseOnEveryFrame) {
                             "rpe_rot_rmse_deg",
                             "availability",
                             "longest_gap_s",
-                            "max_jump_m"}) {
+                            "max_jump_m",
+                            "confidently_wrong_frames",
+                            "tracker_false_valid_frames"}) {
       EXPECT_TRUE(m.contains(key)) << key;
     }
+    // This short walk from the clicked door: nothing 10 cm off, the tracker's or the estimate's.
+    EXPECT_EQ(m["confidently_wrong_frames"].get<int>(), 0);
+    EXPECT_EQ(m["tracker_false_valid_frames"].get<int>(), 0);
     for (const char* stage : {"odometry", "tracker", "fuser", "frame"}) {
       EXPECT_TRUE(run.report["timing_ms"][stage].contains("p95")) << stage;
     }

@@ -25,7 +25,13 @@ struct TrajectoryErrors {
   /// consistent estimates give 6). 0 when no estimate has a positive definite covariance.
   double nees_mean = 0.0;
   int nees_count = 0;
+  /// Estimates more than kConfidentlyWrongM off and outside their own 99.9 % ellipsoid (NEES
+  /// above chi-squared(6)'s 99.9 % point): what a navigation stack would trust and be misled by.
+  int confidently_wrong = 0;
 };
+
+inline constexpr double kConfidentlyWrongM = 0.10;
+inline constexpr double kChiSquared6Quantile999 = 22.4577;
 
 TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
                                      const std::vector<StampedPose>& groundtruth);

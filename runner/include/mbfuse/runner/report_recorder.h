@@ -70,6 +70,7 @@ class ReportRecorder {
   std::map<std::string, int> track_statuses_;
   std::string first_init_failure_;
   std::vector<int64_t> tracker_valid_ns_;
+  std::vector<StampedPose> tracker_valid_poses_;  // For the false-valid count against the truth.
   // Gaps between poses.
   double longest_gap_s_ = 0.0;
   int64_t last_pose_t_ = -1, first_t_ = -1, last_t_ = -1;
