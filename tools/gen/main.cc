@@ -50,6 +50,15 @@ int main(int argc, char** argv) try {
   app.add_option("--model-error-wall",
                  options.world.model_error_wall,
                  "The wall --model-wall-offset moves (a face name of model/building.cao)");
+  app.add_option("--sensor", options.sensor, "Sensor profile: kinect (default) or d435")
+      ->check(CLI::IsMember({"kinect", "d435"}));
+  app.add_option("--exposure-steps",
+                 options.exposure_step,
+                 "Auto-exposure: the colour's gain steps every 2 s within 1 +- this")
+      ->check(CLI::Range(0.0, 0.9));
+  app.add_option("--depth-time-offset",
+                 options.depth_time_offset_s,
+                 "The depth image taken this many seconds after the colour image");
   app.add_option("--out", out, "Output folder (created)")->required();
   app.add_option("--frames", options.frames, "Frames to render (default: the whole scenario)")
       ->check(CLI::NonNegativeNumber);
@@ -74,6 +83,9 @@ int main(int argc, char** argv) try {
     return 1;
   }
   const std::string what = options.building_file.empty() ? options.scenario : "walkthrough";
+  const int blur = options.render.motion_blur_samples;
+  options.render = mbfuse::SensorProfile(options.sensor);
+  options.render.motion_blur_samples = blur;
   options.render.noise = !no_noise;
   try {
     const mbfuse::GenerationReport report =

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -75,7 +77,35 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
   }
 }
 
-void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Mat* depth) const {
+RenderOptions SensorProfile(const std::string& name) {
+  RenderOptions o;
+  if (name == "kinect")
+    return o;
+  if (name != "d435")
+    throw std::invalid_argument("unknown sensor profile '" + name + "' (kinect, d435)");
+  // RealSense D435-class (Intel's datasheet: RMS error under 2 % at 2 m, 0.3 m minimum range;
+  // 50 mm baseline, about 1/12 pixel disparity resolution).
+  o.depth.axial_sigma_coefficient = 4.0e-3;
+  o.depth.baseline_m = 0.05;
+  o.depth.disparity_subpixel_steps = 12.0;
+  o.depth.min_depth_m = 0.3;
+  o.depth.max_depth_m = 6.0;
+  o.depth.grazing_start_deg = 60.0;
+  o.depth.grazing_end_deg = 78.0;
+  o.depth.discontinuity_dropout = 0.5;
+  o.depth.flying_pixel_fraction = 0.3;
+  o.depth.dark_level = 0.15;
+  o.depth.dark_dropout = 0.6;
+  o.image_noise_sigma = 1.5;
+  o.shot_noise = 0.5;
+  o.vignetting = 0.35;
+  return o;
+}
+
+void Renderer::AddDepthNoise(const cv::Mat& cos_incidence,
+                             const cv::Mat& color,
+                             uint64_t seed,
+                             cv::Mat* depth) const {
   const DepthNoiseOptions& o = options_.depth;
   SplitMix64 rng(MixBits(seed ^ 0xDE9748ull));
   const cv::Mat ideal = depth->clone();
@@ -84,9 +114,12 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
   const double cos_end = std::cos(o.grazing_end_deg * M_PI / 180.0);
   const int rows = depth->rows;
   const int cols = depth->cols;
+  const bool flying = o.flying_pixel_fraction > 0.0;
+  const bool dark = o.dark_dropout > 0.0;
   for (int v = 0; v < rows; ++v) {
     const float* z_row = ideal.ptr<float>(v);
     const float* cos_row = cos_incidence.ptr<float>(v);
+    const auto* color_row = color.ptr<cv::Vec3f>(v);
     float* out = depth->ptr<float>(v);
     for (int u = 0; u < cols; ++u) {
       const double z = z_row[u];
@@ -95,6 +128,10 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
       const double gaussian = rng.Gaussian();
       const double grazing_draw = rng.Uniform();
       const double edge_draw = rng.Uniform();
+      // Drawn only when asked for, so that the defaults draw what they drew before.
+      const double flying_draw = flying ? rng.Uniform() : 1.0;
+      const double flying_mix = flying ? rng.Uniform() : 0.0;
+      const double dark_draw = dark ? rng.Uniform() : 1.0;
       if (!(z >= o.min_depth_m && z <= o.max_depth_m)) {
         out[u] = 0.0f;
         continue;
@@ -105,8 +142,14 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
         out[u] = 0.0f;
         continue;
       }
+      const cv::Vec3f& c = color_row[u];
+      if ((c[0] + c[1] + c[2]) / 3.0f < o.dark_level && dark_draw < o.dark_dropout) {
+        out[u] = 0.0f;
+        continue;
+      }
       // The far side of a depth discontinuity is in the projector's shadow.
       bool behind_edge = false;
+      double other_side = 0.0;  // The depth across the discontinuity, for a flying pixel.
       const int du[4] = {-1, 1, 0, 0};
       const int dv[4] = {0, 0, -1, 1};
       for (int n = 0; n < 4; ++n) {
@@ -117,6 +160,12 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
         const float neighbour = ideal.ptr<float>(vv)[uu];
         if (neighbour > 0.0f && z - neighbour > o.discontinuity_m)
           behind_edge = true;
+        if (neighbour > 0.0f && std::abs(z - neighbour) > o.discontinuity_m)
+          other_side = neighbour;
+      }
+      if (other_side > 0.0 && flying_draw < o.flying_pixel_fraction) {
+        out[u] = static_cast<float>(z + (other_side - z) * flying_mix);
+        continue;
       }
       if (behind_edge && edge_draw < o.discontinuity_dropout) {
         out[u] = 0.0f;
@@ -132,7 +181,8 @@ void Renderer::AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Ma
 RenderedFrame Renderer::Render(const Pose3& T_M_C,
                                uint64_t seed,
                                bool with_triangle_ids,
-                               const std::vector<Pose3>& exposure_poses) const {
+                               const std::vector<Pose3>& exposure_poses,
+                               double gain) const {
   Trace trace;
   TraceView(T_M_C, &trace);
   cv::Mat color = trace.color;
@@ -150,19 +200,26 @@ RenderedFrame Renderer::Render(const Pose3& T_M_C,
   frame.bgr.create(color.size(), CV_8UC3);
   SplitMix64 rng(MixBits(seed ^ 0xC0102ull));
   const double sigma = options_.noise ? options_.image_noise_sigma : 0.0;
+  const double shot = options_.noise ? options_.shot_noise : 0.0;
+  const double corner_r2 = camera_.cx * camera_.cx + camera_.cy * camera_.cy;
   for (int v = 0; v < color.rows; ++v) {
     const auto* in = color.ptr<cv::Vec3f>(v);
     auto* out = frame.bgr.ptr<cv::Vec3b>(v);
     for (int u = 0; u < color.cols; ++u) {
+      const double r2 = (u - camera_.cx) * (u - camera_.cx) + (v - camera_.cy) * (v - camera_.cy);
+      const double scale = 255.0 * gain * (1.0 - options_.vignetting * r2 / corner_r2);
       for (int c = 0; c < 3; ++c) {
-        const double value = 255.0 * in[u][c] + (sigma > 0.0 ? sigma * rng.FastGaussian() : 0.0);
+        const double clean = scale * in[u][c];
+        double value = clean + (sigma > 0.0 ? sigma * rng.FastGaussian() : 0.0);
+        if (shot > 0.0)
+          value += shot * std::sqrt(std::max(clean, 0.0)) * rng.FastGaussian();
         out[u][c] = static_cast<uint8_t>(std::clamp(std::lround(value), 0L, 255L));
       }
     }
   }
   frame.depth_m = trace.depth;
   if (options_.noise)
-    AddDepthNoise(trace.cos_incidence, seed, &frame.depth_m);
+    AddDepthNoise(trace.cos_incidence, trace.color, seed, &frame.depth_m);
   if (with_triangle_ids)
     frame.triangle_ids = trace.ids;
   return frame;

@@ -216,8 +216,14 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
       {"world", DescribeWorld(o.world, world)},
       {"init_door", init_door},
       {"render",
-       {{"noise", r.noise},
+       {{"sensor", o.sensor},
+        {"noise", r.noise},
         {"image_noise_sigma", r.image_noise_sigma},
+        {"shot_noise", r.shot_noise},
+        {"vignetting", r.vignetting},
+        {"exposure_step", o.exposure_step},
+        {"exposure_period_s", o.exposure_period_s},
+        {"depth_time_offset_s", o.depth_time_offset_s},
         {"motion_blur_samples", r.motion_blur_samples},
         {"exposure_s", o.exposure_s},
         {"texture_seed", r.texture_seed},
@@ -231,9 +237,21 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
           {"grazing_start_deg", d.grazing_start_deg},
           {"grazing_end_deg", d.grazing_end_deg},
           {"discontinuity_m", d.discontinuity_m},
-          {"discontinuity_dropout", d.discontinuity_dropout}}}}},
+          {"discontinuity_dropout", d.discontinuity_dropout},
+          {"flying_pixel_fraction", d.flying_pixel_fraction},
+          {"dark_level", d.dark_level},
+          {"dark_dropout", d.dark_dropout}}}}},
       {"files", files},
   };
+}
+
+/// The colour's gain at time t: a new value every exposure_period_s, drawn from the seed.
+double ExposureGain(const GeneratorOptions& o, double t_s) {
+  if (o.exposure_step <= 0.0)
+    return 1.0;
+  const auto period = static_cast<uint64_t>(std::floor(t_s / o.exposure_period_s));
+  SplitMix64 rng(MixBits(o.seed ^ (0xE3905ull + period * 0x9E37ull)));
+  return 1.0 + o.exposure_step * (2.0 * rng.Uniform() - 1.0);
 }
 
 }  // namespace
@@ -288,8 +306,12 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
       const double offset = (k / (o.render.motion_blur_samples - 1.0) - 0.5) * o.exposure_s;
       exposure.push_back(ScenarioPose(scenario, t + offset, o.seed));
     }
-    const RenderedFrame frame = renderer.Render(
-        T_M_C, MixBits(o.seed * 1000003 + static_cast<uint64_t>(i)), false, exposure);
+    const uint64_t frame_seed = MixBits(o.seed * 1000003 + static_cast<uint64_t>(i));
+    RenderedFrame frame = renderer.Render(T_M_C, frame_seed, false, exposure, ExposureGain(o, t));
+    if (o.depth_time_offset_s != 0.0) {
+      const double t_depth = std::max(0.0, t + o.depth_time_offset_s);
+      frame.depth_m = renderer.Render(ScenarioPose(scenario, t_depth, o.seed), frame_seed).depth_m;
+    }
     report.render_ms.push_back(frame_time.ElapsedMs());
     writer.Write(t_ns, frame.bgr, frame.depth_m);
     groundtruth.push_back({t_ns, T_M_C, Matrix6d::Zero()});

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -32,6 +33,13 @@ struct DepthNoiseOptions {
   double discontinuity_m = 0.08;
   /// ...and is dropped with this probability.
   double discontinuity_dropout = 0.7;
+  /// Flying pixels: this share of the pixels on either side of a discontinuity report a depth
+  /// between the two surfaces (a mixed return), uniformly between them. 0: none.
+  double flying_pixel_fraction = 0.0;
+  /// Dark surfaces: where the rendered brightness (0-1) is below dark_level, the depth is missing
+  /// with probability dark_dropout (too little light returns). 0: none.
+  double dark_level = 0.0;
+  double dark_dropout = 0.0;
 };
 
 struct RenderOptions {
@@ -41,7 +49,19 @@ struct RenderOptions {
   /// Motion blur: average this many renders spread over the exposure (1 = none).
   int motion_blur_samples = 1;
   uint64_t texture_seed = 0;
+  /// Photon shot noise on top of image_noise_sigma: sigma = shot_noise * sqrt(value) in 8-bit
+  /// units (a brighter pixel is noisier). 0: none.
+  double shot_noise = 0.0;
+  /// Vignetting: brightness times 1 - vignetting * (r / r_corner)^2, r from the principal point.
+  double vignetting = 0.0;
 };
+
+/// A sensor's profile: "kinect" (the defaults above: Kinect v1-class depth, even colour) or
+/// "d435" (a RealSense D435-class active stereo pair: more depth noise growing with z^2 and a
+/// finer disparity step, 0.3-6 m, more dropout at grazing angles and on dark surfaces, flying
+/// pixels at depth edges, shot noise and vignetting in colour). Throws std::invalid_argument
+/// naming the known profiles for another name.
+RenderOptions SensorProfile(const std::string& name);
 
 /// One rendered frame: colour (CV_8UC3, BGR as OpenCV stores it), depth in metres (CV_32FC1, 0 = no
 /// depth) and, on request, the triangle seen at each pixel (CV_32SC1, -1 = nothing).
@@ -59,10 +79,12 @@ class Renderer {
 
   /// Renders the view from T_M_C. `exposure_poses` (optional) are poses spread over the exposure
   /// for motion blur; depth always comes from T_M_C. `seed` drives every noise draw of this frame.
+  /// `gain` scales the colour before noise (an auto-exposure step).
   RenderedFrame Render(const Pose3& T_M_C,
                        uint64_t seed,
                        bool with_triangle_ids = false,
-                       const std::vector<Pose3>& exposure_poses = {}) const;
+                       const std::vector<Pose3>& exposure_poses = {},
+                       double gain = 1.0) const;
 
   const PinholeCamera& camera() const { return camera_; }
   const TriangleIndex& index() const { return *index_; }
@@ -77,7 +99,10 @@ class Renderer {
     cv::Mat cos_incidence;
   };
   void TraceView(const Pose3& T_M_C, Trace* trace) const;
-  void AddDepthNoise(const cv::Mat& cos_incidence, uint64_t seed, cv::Mat* depth) const;
+  void AddDepthNoise(const cv::Mat& cos_incidence,
+                     const cv::Mat& color,
+                     uint64_t seed,
+                     cv::Mat* depth) const;
 
   PinholeCamera camera_;
   RenderOptions options_;

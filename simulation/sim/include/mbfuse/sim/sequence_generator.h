@@ -33,6 +33,14 @@ struct GeneratorOptions {
   std::string building_file;
   bool furniture = false;  ///< The file's furniture in the images (not in the model).
   WorldChanges world;      ///< A world that is not its model (plain walls, clutter, model error).
+  std::string sensor = "kinect";  ///< The SensorProfile `render` came from (for scenario.json).
+  /// Auto-exposure: every exposure_period_s the colour's gain steps to a new value drawn in
+  /// [1 - exposure_step, 1 + exposure_step]. 0: a fixed exposure.
+  double exposure_step = 0.0;
+  double exposure_period_s = 2.0;
+  /// The depth image is taken this long after the colour image (a depth-colour time offset);
+  /// stamps and ground truth are the colour image's.
+  double depth_time_offset_s = 0.0;
   WalkOptions walk;
 };
 
