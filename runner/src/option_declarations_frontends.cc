@@ -30,6 +30,8 @@ void DeclareOdometryOptions(std::vector<OptionDeclaration>* t) {
            "orb | sift: the keypoints (orb as RGBDSLAM v2; sift the paper's)")
       .Add("max_features", &Odo::max_features, "", 1, kIntMax,
            "keypoints per frame")
+      .Add("normalise_brightness", &Odo::normalise_brightness, "", 0, 1,
+           "grey images scaled to a mean of 128 before feature detection (exposure changes)")
       .Add("ratio", &Odo::ratio, "", 0, 1,
            "Lowe's ratio test on the two nearest descriptors")
       .Add("min_depth_m", &Odo::min_depth_m, "m", 0, kInf,

@@ -161,6 +161,36 @@ TEST_F(OdometryTest, SameMotionWhateverTheEpoch) {
   }
 }
 
+// An exposure change is not a change of the scene: the same motion seen through a camera that
+// turned its gain down to 0.45 between the frames keeps its inliers with the grey images scaled to
+// a common mean (normalise_brightness, the default) and loses most of them without.
+TEST_F(OdometryTest, AnExposureChangeKeepsTheInliersWhenBrightnessIsNormalised) {
+  const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));
+  const Pose3 b(Eigen::Vector3d(8.03, 1.49, 1.41), LookRotation(-38.5, -5.3));
+  RgbdFrame dark = Frame(b, 33'000'000);
+  dark.bgr.convertTo(dark.bgr, -1, 0.45);
+  auto inliers = [&](bool normalise, RgbdFrame second) {
+    OdometryOptions options;
+    options.normalise_brightness = normalise;
+    auto odometry = MakeFeatureOdometry(KinectCamera(), options);
+    odometry->Process(Frame(a, 0));
+    const OdometryResult result = odometry->Process(second);
+    if (result.odometry) {
+      EXPECT_LT(TranslationError(result.odometry->T_from_to, a.Inverse() * b), 0.005);
+    }
+    return result.inliers;
+  };
+  const int bright = inliers(true, Frame(b, 33'000'000));
+  const int normalised = inliers(true, dark);
+  const int raw = inliers(false, dark);
+  RecordProperty(
+      "inliers_bright_normalised_raw",
+      std::to_string(bright) + " " + std::to_string(normalised) + " " + std::to_string(raw));
+  EXPECT_GT(normalised, 0.8 * bright);
+  EXPECT_LT(raw, 0.6 * normalised);
+  EXPECT_TRUE(OdometryOptions{}.normalise_brightness);
+}
+
 TEST_F(OdometryTest, OpenCvDenseOdometryRuns) {
   auto dense = MakeDenseOdometry(KinectCamera(), "rgbd");
   const Pose3 a(Eigen::Vector3d(8.0, 1.5, 1.4), LookRotation(-40.0, -5.0));

@@ -106,6 +106,11 @@ class FeatureOdometry final : public RgbdOdometry {
   FrameFeatures Extract(const RgbdFrame& frame) {
     cv::Mat gray;
     cv::cvtColor(frame.bgr, gray, cv::COLOR_BGR2GRAY);
+    if (options_.normalise_brightness) {
+      const double mean = cv::mean(gray)[0];
+      if (mean > 1.0)
+        gray.convertTo(gray, -1, 128.0 / mean);
+    }
     std::vector<cv::KeyPoint> keypoints;
     cv::Mat descriptors;
     detector_->detectAndCompute(gray, cv::noArray(), keypoints, descriptors);

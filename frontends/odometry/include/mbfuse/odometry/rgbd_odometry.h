@@ -16,6 +16,10 @@ struct OdometryOptions {
   // Features and matching.
   std::string features = "orb";  ///< "orb" (default, as RGBDSLAM v2) or "sift" (the paper's).
   int max_features = 1000;
+  /// Scale each grey image to a mean of 128 before detecting features: FAST's threshold is in
+  /// grey levels, so an image made darker by the camera's exposure (not by the scene) loses its
+  /// corners otherwise. The descriptors do not change with a gain.
+  bool normalise_brightness = true;
   double ratio = 0.8;        ///< Lowe's ratio test on the two nearest descriptors.
   double min_depth_m = 0.3;  ///< Keypoints without depth in [min, max] are not used.
   double max_depth_m = 6.0;
