@@ -244,7 +244,7 @@ class TrackerStats {
     const double e_r = RotationDeg(result.pose->T_M_C, gt);
     position_errors_.push_back(e_p);
     rotation_errors_.push_back(e_r);
-    const bool wrong = e_p > 0.10 || e_r > 5.0;
+    const bool wrong = IsFalseValid(e_p, e_r);
     false_valid_ += wrong;
     if (wrong && args_.verbose) {
       std::printf(

@@ -5,6 +5,7 @@
 // depth_M_color.txt, the point cloud in the depth camera's own frame (not registered to the
 // colour), started from <model>.0.pos. It writes the colour camera's trajectory in the model
 // frame (TUM), the reference mbfuse_run's trajectory on the same frames is compared with.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -40,50 +41,23 @@ struct Args {
   double rate_hz = 30.0;
 };
 
-/// A depth pixel lifted to the depth camera's frame, as librealsense deprojects it: the normalised
-/// coordinates corrected by its inverse Brown-Conrady model when coefficients are given.
-vpColVector Deproject(double u,
-                      double v,
-                      double z,
-                      const mbfuse::PinholeCamera& camera,
-                      const std::vector<double>& k) {
-  double x = (u - camera.cx) / camera.fx, y = (v - camera.cy) / camera.fy;
-  if (k.size() == 5) {
-    const double r2 = x * x + y * y;
-    const double radial = 1 + k[0] * r2 + k[1] * r2 * r2 + k[4] * r2 * r2 * r2;
-    const double ux = x * radial + 2 * k[2] * x * y + k[3] * (r2 + 2 * x * x);
-    const double uy = y * radial + 2 * k[3] * x * y + k[2] * (r2 + 2 * y * y);
-    x = ux;
-    y = uy;
-  }
-  vpColVector p(3);
-  p[0] = z * x;
-  p[1] = z * y;
-  p[2] = z;
-  return p;
-}
-
+/// The depth image as a point cloud in the depth camera's own frame, each pixel lifted as the
+/// reader lifts it (librealsense's deprojection when `lift` is not a pinhole).
 std::vector<vpColVector> PointCloud(const cv::Mat& depth_m,
                                     const mbfuse::PinholeCamera& camera,
-                                    const std::vector<double>& k) {
+                                    const mbfuse::InverseBrownConrady& lift) {
   std::vector<vpColVector> cloud(static_cast<size_t>(depth_m.rows) * depth_m.cols);
   for (int v = 0; v < depth_m.rows; ++v) {
-    for (int u = 0; u < depth_m.cols; ++u)
-      cloud[static_cast<size_t>(v) * depth_m.cols + u] =
-          Deproject(u, v, depth_m.at<float>(v, u), camera, k);
+    for (int u = 0; u < depth_m.cols; ++u) {
+      const Eigen::Vector3d p = depth_m.at<float>(v, u) * lift.Ray(camera, u, v);
+      vpColVector& point = cloud[static_cast<size_t>(v) * depth_m.cols + u];
+      point.resize(3);
+      point[0] = p.x();
+      point[1] = p.y();
+      point[2] = p.z();
+    }
   }
   return cloud;
-}
-
-/// ViSP's .0.pos: the first frame's cMo as a pose vector (tx ty tz θux θuy θuz).
-vpHomogeneousMatrix ReadPoseVector(const std::string& path) {
-  std::ifstream in(path);
-  vpPoseVector pose;
-  for (unsigned i = 0; i < 6; ++i) {
-    if (!(in >> pose[i]))
-      throw std::runtime_error(path + ": expected six numbers (a ViSP pose vector)");
-  }
-  return vpHomogeneousMatrix(pose);
 }
 
 mbfuse::StampedPose ModelFromColour(int64_t t_ns, const vpHomogeneousMatrix& cMo) {
@@ -106,9 +80,9 @@ int Run(const Args& a) {
   if (!fs::exists(depth_xml))
     throw std::runtime_error(depth_xml.string() + ": no such file (the depth camera's XML)");
   const mbfuse::PinholeCamera& depth_camera = recording.depth_camera();
-  std::vector<double> lift = a.depth_distortion;  // Else the recording's depth_distortion.txt.
-  if (lift.empty() && !recording.depth_lift().IsPinhole())
-    lift.assign(recording.depth_lift().k.begin(), recording.depth_lift().k.end());
+  mbfuse::InverseBrownConrady lift = recording.depth_lift();  // Its depth_distortion.txt, if any.
+  if (!a.depth_distortion.empty())
+    std::copy(a.depth_distortion.begin(), a.depth_distortion.end(), lift.k.begin());
   vpImage<unsigned char> I;
   vpImageIo::read(I, mbfuse::NumberedPath(recording.image_pattern(), 0));
 
@@ -127,7 +101,8 @@ int Run(const Args& a) {
     depth_M_color.load(file);
     tracker.setCameraTransformationMatrix({{"Camera2", depth_M_color}});
   }
-  tracker.initFromPose(I, ReadPoseVector(fs::path(model).replace_extension(".0.pos").string()));
+  // ViSP reads its own .0.pos (the first frame's cMo as a pose vector).
+  tracker.initFromPose(I, fs::path(model).replace_extension(".0.pos").string());
 
   std::vector<mbfuse::StampedPose> poses;
   std::vector<double> track_ms;

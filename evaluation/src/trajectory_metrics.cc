@@ -3,10 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
+
+#include "mbfuse/common/statistics.h"
 
 namespace mbfuse {
 namespace {
@@ -14,16 +15,6 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
 double Rms(double sum_sq, int n) { return n > 0 ? std::sqrt(sum_sq / n) : 0.0; }
-
-double Median(std::vector<double> values) {
-  if (values.empty())
-    return 0.0;
-  const size_t half = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + half, values.end());
-  if (values.size() % 2 == 1)
-    return values[half];
-  return 0.5 * (values[half] + *std::max_element(values.begin(), values.begin() + half));
-}
 
 }  // namespace
 
@@ -88,7 +79,7 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
     previous_truth = &gt;
   }
   errors.ate_rmse_m = Rms(ate_sq, errors.matched);
-  errors.ate_median_m = Median(std::move(position_errors));
+  errors.ate_median_m = Percentile(position_errors, 50.0);  // The middle two's mean if even.
   errors.rotation_rmse_deg = Rms(rot_sq, errors.matched) * kRadToDeg;
   errors.rpe_trans_rmse_m = Rms(rpe_t_sq, rpe_count);
   errors.rpe_rot_rmse_deg = Rms(rpe_r_sq, rpe_count) * kRadToDeg;

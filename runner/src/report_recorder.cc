@@ -133,20 +133,24 @@ void ReportRecorder::AddTracking(const PipelineFrame& f) {
     lost_ = false;
   }
   was_valid_ = f.track.valid();
-  if (f.track.valid()) {
-    tracker_valid_ns_.push_back(f.t_ns);
+  if (f.track.valid())
     tracker_valid_poses_.push_back({f.t_ns, f.track.pose->T_M_C, Matrix6d::Zero()});
-  }
+}
+
+std::vector<int64_t> ReportRecorder::tracker_valid_ns() const {
+  std::vector<int64_t> stamps;
+  for (const StampedPose& pose : tracker_valid_poses_) stamps.push_back(pose.t_ns);
+  return stamps;
 }
 
 namespace {
 
-/// Tracker poses the tracker called valid that are more than 10 cm or 5 degrees from the truth.
+/// Poses the tracker called valid that are wrong (IsFalseValid) against the truth.
 int FalseValid(const std::vector<StampedPose>& valid, const std::vector<StampedPose>& truth) {
   int wrong = 0;
   for (const StampedPose& pose : valid) {
     const std::optional<PoseError> e = ErrorAgainstTruth(pose, truth, kTruthMatchNs);
-    wrong += e && (e->position_m > kConfidentlyWrongM || e->rotation_deg > 5.0);
+    wrong += e && IsFalseValid(e->position_m, e->rotation_deg);
   }
   return wrong;
 }

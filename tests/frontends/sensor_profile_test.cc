@@ -22,6 +22,15 @@ namespace {
 // Looking along the south corridor past its doors: walls at many depths, door recesses as edges.
 const Pose3 kAlongTheCorridor(Eigen::Vector3d(3.0, 1.5, 1.4), LookRotation(-35.0, -5.0));
 
+/// mbfuse_gen's first frame of the hallway, rendered exactly.
+GeneratorOptions OneExactHallwayFrame() {
+  GeneratorOptions options;
+  options.scenario = "hallway";
+  options.frames = 1;
+  options.render.noise = false;
+  return options;
+}
+
 TEST(SensorProfileTest, KinectIsTheDefaultAndOtherNamesAreRefused) {
   const RenderOptions kinect = SensorProfile("kinect"), defaults;
   EXPECT_EQ(kinect.depth.axial_sigma_coefficient, defaults.depth.axial_sigma_coefficient);
@@ -149,10 +158,7 @@ TEST(SensorProfileTest, DarkSurfacesLoseTheirDepth) {
 
 TEST(SensorProfileTest, TheDepthTimeOffsetRendersTheDepthFromLaterOn) {
   testing::TempDir dir;
-  GeneratorOptions options;
-  options.scenario = "hallway";
-  options.frames = 1;
-  options.render.noise = false;
+  GeneratorOptions options = OneExactHallwayFrame();
   options.depth_time_offset_s = 0.5;
   GenerateSequence(options, dir / "late");
   const cv::Mat late = cv::imread(dir / "late/depth/0.000000.png", cv::IMREAD_UNCHANGED);
@@ -171,10 +177,7 @@ TEST(SensorProfileTest, TheDepthTimeOffsetRendersTheDepthFromLaterOn) {
 // An auto-exposure step scales the colour by one gain within the bound, and leaves the depth.
 TEST(SensorProfileTest, AnExposureStepScalesTheColourOnly) {
   testing::TempDir dir;
-  GeneratorOptions options;
-  options.scenario = "hallway";
-  options.frames = 1;
-  options.render.noise = false;
+  GeneratorOptions options = OneExactHallwayFrame();
   GenerateSequence(options, dir / "fixed");
   options.exposure_step = 0.3;
   GenerateSequence(options, dir / "stepped");

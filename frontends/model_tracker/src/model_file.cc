@@ -56,12 +56,16 @@ class TemporaryCao {
 
 }  // namespace
 
-std::optional<PolygonModel> LoadModelFile(const std::string& path, vpMbGenericTracker* tracker) {
-  std::optional<PolygonModel> model;
+std::optional<PolygonModel> ReadTrackerModel(const std::string& path) {
   if (IsPolygonModelFile(path))
-    model = ReadPolygonModel(path);
-  else
-    CheckVrmlReadable(path);
+    return ReadPolygonModel(path);
+  CheckVrmlReadable(path);
+  return std::nullopt;
+}
+
+void LoadModelFile(const std::string& path,
+                   const std::optional<PolygonModel>& model,
+                   vpMbGenericTracker* tracker) {
   std::optional<TemporaryCao> imported;
   if (model && !IsCaoFile(path))
     imported.emplace(*model);
@@ -75,7 +79,6 @@ std::optional<PolygonModel> LoadModelFile(const std::string& path, vpMbGenericTr
   } catch (const vpException& e) {
     throw std::runtime_error(path + ": ViSP cannot load the model: " + e.getStringMessage());
   }
-  return model;
 }
 
 }  // namespace internal

@@ -11,12 +11,18 @@ class vpMbGenericTracker;
 namespace mbfuse {
 namespace internal {
 
-/// Loads a model file into ViSP's tracker. Ours reads it first: a .cao (ViSP's parser trusts the
-/// counts and indices in it, so only what ReadCao accepts reaches it), or any format
-/// ImportBuilding reads (IFC, glTF, OBJ, PLY), which ViSP then gets as a .cao written to a
-/// temporary file and removed. A .wrl goes to ViSP as it is, after CheckVrmlReadable. Returns our
-/// copy of the model (none for a .wrl). Throws std::runtime_error naming the file.
-std::optional<PolygonModel> LoadModelFile(const std::string& path, vpMbGenericTracker* tracker);
+/// Our copy of a model file, read before ViSP sees it: a .cao (ViSP's parser trusts the counts
+/// and indices in it, so only what ReadCao accepts reaches it), or any format ImportBuilding reads
+/// (IFC, glTF, OBJ, PLY). None for a .wrl, which is only checked (CheckVrmlReadable). Throws
+/// std::runtime_error naming the file.
+std::optional<PolygonModel> ReadTrackerModel(const std::string& path);
+
+/// Loads the model file into ViSP's tracker: a .cao or .wrl as it is, an imported format as
+/// `model` written to a temporary .cao and removed. `model` is what ReadTrackerModel returned for
+/// `path`. Throws std::runtime_error naming the file.
+void LoadModelFile(const std::string& path,
+                   const std::optional<PolygonModel>& model,
+                   vpMbGenericTracker* tracker);
 
 }  // namespace internal
 }  // namespace mbfuse

@@ -77,9 +77,10 @@ struct ModelTracker::Impl {
   vpImage<unsigned char> image;
   std::vector<vpColVector> cloud;  // Reused: building 307k vpColVectors per frame costs ~10 ms.
   bool cloud_is_holes = false;     // `cloud` is all holes (a frame without depth).
-  // The model's path while dense depth is on for an object's model alone, not asked for: the
-  // first frame turns it off if the recording has no depth.
-  std::string depth_for_object;
+  std::string model_path;
+  // Dense depth is on for an object's model, not asked for: the first frame turns it off if the
+  // recording has no depth.
+  bool depth_for_object = false;
   bool initialized = false;
   bool need_reinit = false;  // The last frame failed: start the next from initFromPose.
   Pose3 last_T_M_C;
@@ -233,12 +234,13 @@ ModelTracker::~ModelTracker() = default;
 
 namespace {
 
-/// ViSP's tracker as the options set it up, the model loaded into it; our copy of the model is
-/// returned (none for a .wrl).
-std::optional<PolygonModel> MakeVispTracker(const std::string& model_path,
-                                            const ModelTrackerOptions& options,
-                                            const vpCameraParameters& cam,
-                                            std::unique_ptr<vpMbGenericTracker>* made) {
+/// ViSP's tracker as the options set it up, the model file loaded into it (`model`: our copy of
+/// it, from ReadTrackerModel).
+void MakeVispTracker(const std::string& model_path,
+                     const std::optional<PolygonModel>& model,
+                     const ModelTrackerOptions& options,
+                     const vpCameraParameters& cam,
+                     std::unique_ptr<vpMbGenericTracker>* made) {
   int color_type = vpMbGenericTracker::EDGE_TRACKER;
   if (options.use_klt)
     color_type |= vpMbGenericTracker::KLT_TRACKER;
@@ -273,7 +275,7 @@ std::optional<PolygonModel> MakeVispTracker(const std::string& model_path,
   t.setProjectionErrorComputation(true);
   t.setDisplayFeatures(
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
-  std::optional<PolygonModel> model = internal::LoadModelFile(model_path, &t);
+  internal::LoadModelFile(model_path, model, &t);
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
@@ -283,7 +285,6 @@ std::optional<PolygonModel> MakeVispTracker(const std::string& model_path,
     if (options.fov_clipping)
       t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
   }
-  return model;
 }
 
 /// The diagonal of the model's bounding box, metres.
@@ -307,14 +308,15 @@ ModelTracker::ModelTracker(const std::string& model_path,
   s.camera = camera;
   s.options = options;
   s.cam.initPersProjWithoutDistortion(camera.fx, camera.fy, camera.cx, camera.cy);
-  s.model = MakeVispTracker(model_path, s.options, s.cam, &s.tracker);
+  s.model_path = model_path;
+  s.model = internal::ReadTrackerModel(model_path);
   if (!s.options.use_depth && s.model && ModelSize(*s.model) <= options.dense_depth_model_size_m) {
-    // An object in front of the camera: set up again with dense depth (measured to help there,
-    // and to lose the track on a building's faces clipped by the image).
+    // An object in front of the camera: dense depth (measured to help there, and to lose the
+    // track on a building's faces clipped by the image).
     s.options.use_depth = true;
-    s.model = MakeVispTracker(model_path, s.options, s.cam, &s.tracker);
-    s.depth_for_object = model_path;
+    s.depth_for_object = true;
   }
+  MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
   s.color_name = s.tracker->getReferenceCameraName();
   if (s.model) {
     try {
@@ -332,14 +334,13 @@ bool ModelTracker::uses_depth() const { return impl_->options.use_depth; }
 
 void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
   Impl& s = *impl_;
-  if (!s.depth_for_object.empty() &&
-      (frame.depth_m.empty() || cv::countNonZero(frame.depth_m) == 0)) {
+  if (s.depth_for_object && (frame.depth_m.empty() || cv::countNonZero(frame.depth_m) == 0)) {
     // A recording without depth (ViSP's grey sequences, read as all holes): edges alone, not a
     // cloud of holes that ViSP would still walk every frame.
     s.options.use_depth = false;
-    MakeVispTracker(s.depth_for_object, s.options, s.cam, &s.tracker);
+    MakeVispTracker(s.model_path, s.model, s.options, s.cam, &s.tracker);
     s.color_name = s.tracker->getReferenceCameraName();
-    s.depth_for_object.clear();
+    s.depth_for_object = false;
   }
   s.SetImage(frame);
   s.tracker->initFromPose(s.image, ToVisp(T_M_C.Inverse()));

@@ -6,12 +6,9 @@
 #include <Eigen/Geometry>
 
 namespace mbfuse {
-namespace {
 
 using Eigen::Vector3d;
 
-/// Adds the rectangle corner + [0,1] u + [0,1] v as two triangles wound so that their normal is
-/// `normal` (the side that faces free space).
 void AddRectangle(const Vector3d& corner,
                   const Vector3d& u,
                   const Vector3d& v,
@@ -33,6 +30,8 @@ void AddRectangle(const Vector3d& corner,
   mesh->labels.push_back(static_cast<int>(material));
   mesh->labels.push_back(static_cast<int>(material));
 }
+
+namespace {
 
 /// Adds a planar polygon face to the wireframe, oriented so its normal is `normal`.
 void AddFace(std::vector<Vector3d> corners,

@@ -50,23 +50,12 @@ void PaintPlainWalls(double fraction, uint64_t seed, Building* b, WorldChangeRep
 void AddBox(const ClutterBox& box, TriangleMesh* mesh) {
   const Vector3d& c = box.corner;
   const Vector3d x(box.size.x(), 0, 0), y(0, box.size.y(), 0), z(0, 0, box.size.z());
-  auto rectangle = [&](const Vector3d& o, const Vector3d& u, const Vector3d& v, Vector3d normal) {
-    const int base = static_cast<int>(mesh->vertices.size());
-    for (const Vector3d& p : {o, Vector3d(o + u), Vector3d(o + u + v), Vector3d(o + v)})
-      mesh->vertices.push_back(p);
-    const bool flip = u.cross(v).dot(normal) < 0.0;
-    mesh->triangles.push_back(flip ? std::array<int, 3>{base, base + 2, base + 1}
-                                   : std::array<int, 3>{base, base + 1, base + 2});
-    mesh->triangles.push_back(flip ? std::array<int, 3>{base, base + 3, base + 2}
-                                   : std::array<int, 3>{base, base + 2, base + 3});
-    mesh->labels.push_back(static_cast<int>(Material::kClutter));
-    mesh->labels.push_back(static_cast<int>(Material::kClutter));
-  };
-  rectangle(c + z, x, y, Vector3d::UnitZ());  // Top, then the four sides.
-  rectangle(c, x, z, -Vector3d::UnitY());
-  rectangle(c + y, x, z, Vector3d::UnitY());
-  rectangle(c, y, z, -Vector3d::UnitX());
-  rectangle(c + x, y, z, Vector3d::UnitX());
+  const Material m = Material::kClutter;
+  AddRectangle(c + z, x, y, Vector3d::UnitZ(), m, mesh);  // Top, then the four sides.
+  AddRectangle(c, x, z, -Vector3d::UnitY(), m, mesh);
+  AddRectangle(c + y, x, z, Vector3d::UnitY(), m, mesh);
+  AddRectangle(c, y, z, -Vector3d::UnitX(), m, mesh);
+  AddRectangle(c + x, y, z, Vector3d::UnitX(), m, mesh);
 }
 
 /// Boxes against the four long walls of the synthetic building's south and north corridors,
@@ -80,10 +69,10 @@ void PlaceClutter(int count, uint64_t seed, Building* b, WorldChangeReport* repo
   };
   const std::vector<Wall> walls = {{0.0, 1}, {w, -1}, {o.width_m - w, 1}, {o.width_m, -1}};
   SplitMix64 rng(MixBits(seed ^ 0xC1A7));
-  auto overlaps = [](const ClutterBox& a, const ClutterBox& b, double gap) {
+  auto overlaps = [](const ClutterBox& p, const ClutterBox& q, double gap) {
     for (int k = 0; k < 2; ++k) {
-      if (a.corner[k] + a.size[k] + gap <= b.corner[k] ||
-          b.corner[k] + b.size[k] + gap <= a.corner[k])
+      if (p.corner[k] + p.size[k] + gap <= q.corner[k] ||
+          q.corner[k] + q.size[k] + gap <= p.corner[k])
         return false;
     }
     return true;

@@ -33,6 +33,12 @@ struct TrajectoryErrors {
 inline constexpr double kConfidentlyWrongM = 0.10;
 inline constexpr double kChiSquared6Quantile999 = 22.4577;
 
+/// A tracker pose called valid that is wrong: more than 10 cm or 5 degrees from the truth (the
+/// tracker benchmark's and report.json's false-valid frames).
+inline bool IsFalseValid(double position_error_m, double rotation_error_deg) {
+  return position_error_m > 0.10 || rotation_error_deg > 5.0;
+}
+
 TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
                                      const std::vector<StampedPose>& groundtruth);
 

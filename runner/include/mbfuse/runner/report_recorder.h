@@ -35,7 +35,7 @@ class ReportRecorder {
 
   int frames() const { return frames_; }
   /// The stamps of the frames with a valid tracker pose.
-  const std::vector<int64_t>& tracker_valid_ns() const { return tracker_valid_ns_; }
+  std::vector<int64_t> tracker_valid_ns() const;
 
   /// The sections of report.json this recorder knows (everything but what the run itself says:
   /// the sequence, the init and the thread settings). `trajectory` and `online` are the run's
@@ -69,7 +69,6 @@ class ReportRecorder {
   bool was_valid_ = false, lost_ = false;
   std::map<std::string, int> track_statuses_;
   std::string first_init_failure_;
-  std::vector<int64_t> tracker_valid_ns_;
   std::vector<StampedPose> tracker_valid_poses_;  // For the false-valid count against the truth.
   // Gaps between poses.
   double longest_gap_s_ = 0.0;

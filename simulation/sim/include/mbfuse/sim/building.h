@@ -67,4 +67,14 @@ struct Building {
 /// Builds the scene. Door 0 is on the east end wall of the south corridor.
 Building MakeBuilding(const BuildingOptions& options = {});
 
+/// Adds the rectangle corner + [0,1] u + [0,1] v to `mesh` as two triangles labelled `material`,
+/// wound so that their normal is `normal` (the side that faces free space); nothing when u or v
+/// is zero.
+void AddRectangle(const Eigen::Vector3d& corner,
+                  const Eigen::Vector3d& u,
+                  const Eigen::Vector3d& v,
+                  const Eigen::Vector3d& normal,
+                  Material material,
+                  TriangleMesh* mesh);
+
 }  // namespace mbfuse
