@@ -29,7 +29,8 @@ mbfuse_add_test_suite(factors_test LABEL unit SOURCES
   factors/pose_factors_test.cc
   factors/partial_factors_test.cc
   factors/partial_absolute_pose_factor_test.cc
-  factors/marginalization_prior_factor_test.cc)
+  factors/marginalization_prior_factor_test.cc
+  factors/imu_factor_test.cc)
 
 mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/chi_squared_test.cc
