@@ -41,13 +41,15 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/gate_closed_form_test.cc
   estimator/loop_closure_test.cc
   estimator/partial_absolute_test.cc
-  estimator/model_only_fuser_test.cc)
+  estimator/model_only_fuser_test.cc
+  estimator/imu_smoother_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::measurement_streams)
 
 # Monte Carlo tests: seconds each, labelled slow; CI runs them too.
 mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
   estimator/consistency_test.cc
-  estimator/gating_test.cc)
+  estimator/gating_test.cc
+  estimator/imu_consistency_test.cc)
 target_link_libraries(estimator_slow_test PRIVATE mbfuse::measurement_streams mbfuse::evaluation)
 
 mbfuse_add_test_suite(evaluation_test LABEL unit SOURCES

@@ -120,6 +120,43 @@ Verdict FuserBase::AddAbsolute(const AbsolutePose& measurement_in) {
   return Count(DoAbsolute(measurement), measurement.t_ns);
 }
 
+void FuserBase::AddImu(const ImuSample& sample) {
+  if (!sample.gyro.allFinite() || !sample.accel.allFinite()) {
+    throw std::invalid_argument("AddImu: the reading at t=" + std::to_string(sample.t_ns) +
+                                " ns is not finite");
+  }
+  if (last_imu_t_ns_ && sample.t_ns <= *last_imu_t_ns_) {
+    throw std::invalid_argument(
+        "AddImu: the reading at t=" + std::to_string(sample.t_ns) +
+        " ns is not after the previous one at t=" + std::to_string(*last_imu_t_ns_) + " ns");
+  }
+  last_imu_t_ns_ = sample.t_ns;
+  if (!options_.imu.enabled) {
+    return;
+  }
+  ImuSample on_camera_clock = sample;
+  on_camera_clock.t_ns -= static_cast<int64_t>(std::llround(options_.imu.time_shift_s * kNsPerS));
+  DoImu(on_camera_clock);
+}
+
+bool FuserBase::AddInertialState(int64_t t_ns) {
+  if (!initialized() || !options_.imu.enabled) {
+    return false;
+  }
+  if (t_ns <= *latest_t_ns_) {
+    throw std::invalid_argument(
+        "AddInertialState: t=" + std::to_string(t_ns) +
+        " ns is not after the latest state at t=" + std::to_string(*latest_t_ns_) + " ns");
+  }
+  if (!DoInertialState(t_ns)) {
+    return false;
+  }
+  latest_t_ns_ = t_ns;
+  awaiting_first_odometry_.reset();
+  ProcessDeferred();
+  return true;
+}
+
 void FuserBase::SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) {
   const Pose3 pose = ValidatedPose(T_M_C, covariance, "SetPose");
   Initialize(t_ns, pose, covariance);

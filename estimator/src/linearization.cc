@@ -21,20 +21,29 @@ ceres::Problem::Options NonOwningProblemOptions() {
 }
 
 std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
-                                       const std::vector<PoseBlock>& poses) {
+                                       const std::vector<PoseBlock>& poses,
+                                       const std::vector<MotionBlock>& motions) {
   ceres::Problem problem(NonOwningProblemOptions());
   Pose3Manifold manifold;
   // Ceres wants mutable blocks; Evaluate does not change them, but work on a copy regardless.
   std::vector<PoseBlock> values = poses;
   ceres::Problem::EvaluateOptions evaluate_options;
+  std::vector<MotionBlock> motion_values = motions;
   for (PoseBlock& block : values) {
     problem.AddParameterBlock(block.data(), kPoseSize, &manifold);
+    evaluate_options.parameter_blocks.push_back(block.data());
+  }
+  for (MotionBlock& block : motion_values) {
+    problem.AddParameterBlock(block.data(), kMotionSize);
     evaluate_options.parameter_blocks.push_back(block.data());
   }
   for (const ResidualTerm& term : terms) {
     std::vector<double*> blocks;
     for (const int index : term.poses) {
       blocks.push_back(values[index].data());
+    }
+    for (const int index : term.motions) {
+      blocks.push_back(motion_values[index].data());
     }
     evaluate_options.residual_blocks.push_back(
         problem.AddResidualBlock(term.cost, term.loss, blocks));
@@ -90,11 +99,30 @@ std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& lineariza
   return Eigen::MatrixXd(0.5 * (covariance + covariance.transpose()));
 }
 
+std::optional<Eigen::MatrixXd> MarginalCovarianceOfColumns(const Linearization& linearization,
+                                                           Eigen::Index first_column,
+                                                           Eigen::Index size) {
+  const Eigen::SparseMatrix<double> H =
+      Eigen::SparseMatrix<double>(linearization.J.transpose()) * linearization.J;
+  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
+  if (llt.info() != Eigen::Success) {
+    return std::nullopt;
+  }
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(H.rows(), size);
+  rhs.middleRows(first_column, size).setIdentity();
+  const Eigen::MatrixXd columns = llt.solve(rhs);
+  if (llt.info() != Eigen::Success || !columns.allFinite()) {
+    return std::nullopt;
+  }
+  const Eigen::MatrixXd covariance = columns.middleRows(first_column, size);
+  return Eigen::MatrixXd(0.5 * (covariance + covariance.transpose()));
+}
+
 SquareRootPrior MarginalizeLinearSystem(const Eigen::MatrixXd& J,
                                         const Eigen::VectorXd& r,
-                                        int num_marginalized,
+                                        Eigen::Index marginalized_columns,
                                         double rank_tolerance) {
-  const Eigen::Index m = kPoseTangentSize * num_marginalized;
+  const Eigen::Index m = marginalized_columns;
   const Eigen::Index k = J.cols() - m;
   // Eliminate the marginalised columns: Q^T [J_m | J_k | r] = [R_mm R_mk r_m; 0 A a].
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J.leftCols(m));

@@ -6,7 +6,7 @@
 namespace mbfuse {
 namespace {
 
-bool Fail(std::string* why, const char* reason) {
+bool Fail(std::string* why, const std::string& reason) {
   if (why != nullptr) {
     *why = reason;
   }
@@ -31,6 +31,40 @@ bool FuserOptions::IsValid(std::string* why) const {
   }
   if (!(history_s >= 0.0)) {
     return Fail(why, "history_s must be >= 0");
+  }
+  std::string imu_why;
+  if (!imu.IsValid(&imu_why)) {
+    return Fail(why, "imu: " + imu_why);
+  }
+  return true;
+}
+
+bool ImuOptions::IsValid(std::string* why) const {
+  if (!enabled) {
+    return true;
+  }
+  std::string noise_why;
+  if (!noise.IsValid(&noise_why)) {
+    return Fail(why, noise_why);
+  }
+  const Eigen::Matrix<double, kPoseSize, 1> extrinsic = T_C_I.ToVector();
+  if (!extrinsic.allFinite() || std::abs(T_C_I.rotation().norm() - 1.0) > 1e-6) {
+    return Fail(why, "T_C_I must be finite with a unit quaternion");
+  }
+  if (!std::isfinite(time_shift_s) || !(gravity_mps2 > 0.0) || !std::isfinite(gravity_mps2)) {
+    return Fail(why, "time_shift_s must be finite and gravity_mps2 finite and > 0");
+  }
+  for (const double sigma : {initial_velocity_sigma_mps,
+                             initial_gyro_bias_sigma,
+                             initial_accel_bias_sigma,
+                             max_gap_s,
+                             velocity_change_sigma_mps,
+                             min_cost_change}) {
+    if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+      return Fail(why,
+                  "the initial sigmas, max_gap_s, velocity_change_sigma_mps and min_cost_change "
+                  "must be > 0");
+    }
   }
   return true;
 }

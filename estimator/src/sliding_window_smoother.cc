@@ -8,13 +8,16 @@
 #include <string>
 
 #include <Eigen/Cholesky>
+#include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
 #include "mbfuse/estimator/validation.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
+#include "mbfuse/factors/imu_factor.h"
 #include "mbfuse/factors/interpolated_absolute_pose_factor.h"
 #include "mbfuse/factors/marginalization_prior_factor.h"
+#include "mbfuse/factors/motion_state_factors.h"
 #include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/pose3_manifold.h"
 #include "mbfuse/factors/relative_pose_factor.h"
@@ -30,6 +33,39 @@ internal::PoseBlock BlockOf(const Pose3& pose) {
   pose.Write(block.data());
   return block;
 }
+
+Vector9d VectorOf(const internal::MotionBlock& block) { return Vector9d(block.data()); }
+
+internal::MotionBlock BlockOf(const Vector9d& motion) {
+  internal::MotionBlock block{};
+  Vector9d::Map(block.data()) = motion;
+  return block;
+}
+
+// Square-root information of independent per-axis sigmas for [v; b_g; b_a].
+Matrix9d MotionSqrtInformation(double sigma_v, double sigma_bg, double sigma_ba) {
+  Vector9d inverse;
+  inverse << Eigen::Vector3d::Constant(1.0 / sigma_v), Eigen::Vector3d::Constant(1.0 / sigma_bg),
+      Eigen::Vector3d::Constant(1.0 / sigma_ba);
+  return inverse.asDiagonal();
+}
+
+// Ends a solve once a successful iteration lowers the cost (half the whitened chi-squared) by less
+// than an absolute amount: an absolute criterion, unlike Ceres's relative function tolerance,
+// which a large window's cost would loosen.
+class StopOnSmallCostChange final : public ceres::IterationCallback {
+ public:
+  explicit StopOnSmallCostChange(double min_cost_change) : min_cost_change_(min_cost_change) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    return summary.iteration > 0 && summary.step_is_successful &&
+                   summary.cost_change < min_cost_change_
+               ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+               : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double min_cost_change_;
+};
 
 SmootherOptions Validated(const SmootherOptions& smoother) {
   std::string why;
@@ -144,6 +180,17 @@ void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
   prior.cost = AbsolutePoseFactor::Create(T_M_C, SqrtInformationFromCovariance(covariance));
   prior.stamps = {t_ns};
   factors_.push_back(std::move(prior));
+  if (has_imu()) {
+    const ImuOptions& imu = options().imu;
+    Factor motion_prior;
+    motion_prior.cost =
+        MotionStatePriorFactor::Create(Vector9d::Zero(),
+                                       MotionSqrtInformation(imu.initial_velocity_sigma_mps,
+                                                             imu.initial_gyro_bias_sigma,
+                                                             imu.initial_accel_bias_sigma));
+    motion_prior.motion_stamps = {t_ns};
+    factors_.push_back(std::move(motion_prior));
+  }
   latest_covariance_ = covariance;
   mutable_diagnostics().window_size = 1;
 }
@@ -159,24 +206,102 @@ void SlidingWindowSmoother::DoOdometry(const RelativePose& odometry) {
       F * latest_covariance_ * F.transpose() + G * odometry.covariance * G.transpose();
   latest_covariance_ = 0.5 * (latest_covariance_ + latest_covariance_.transpose()).eval();
 
-  Factor factor;
-  factor.cost = RelativePoseFactor::Create(odometry.T_from_to,
-                                           SqrtInformationFromCovariance(odometry.covariance));
-  factor.stamps = {last.t_ns, odometry.t_to_ns};
+  std::vector<Factor> factors(1);
+  factors[0].cost = RelativePoseFactor::Create(odometry.T_from_to,
+                                               SqrtInformationFromCovariance(odometry.covariance));
+  factors[0].stamps = {last.t_ns, odometry.t_to_ns};
   State next;
+  if (has_imu()) {
+    // The IMU predicts the velocity and biases; odometry, the pose.
+    factors.push_back(MotionLink(last, odometry.t_to_ns, &next));
+  }
   next.t_ns = odometry.t_to_ns;
   next.x = BlockOf(T_M_next);
   next.filtered_covariance = latest_covariance_;
-  states_.push_back(next);
-  factors_.push_back(std::move(factor));
+  AppendState(next, std::move(factors), smoother_.solve_on_odometry || has_imu());
+}
 
-  if (smoother_.solve_on_odometry && Solve()) {
+void SlidingWindowSmoother::AppendState(State next, std::vector<Factor> factors, bool solve) {
+  states_.push_back(next);
+  for (Factor& factor : factors) {
+    factors_.push_back(std::move(factor));
+  }
+  if (solve && (Solve() || has_imu())) {
+    // With an IMU the covariance must come from the window even after a failed solve: no
+    // propagation stands in for the IMU factor.
     UpdateLatestCovariance();
   }
   while (OverWindowBounds()) {
     MarginalizeOldest();
   }
   mutable_diagnostics().window_size = static_cast<int>(states_.size());
+}
+
+void SlidingWindowSmoother::DoImu(const ImuSample& sample) {
+  // Keep the last reading at or before the latest state (a step starts there) and all after it;
+  // before initialisation, what the replayed odometry may need.
+  const int64_t keep_from = states_.empty()
+                                ? sample.t_ns - static_cast<int64_t>(options().history_s * 1e9)
+                                : states_.back().t_ns;
+  const auto first_after = std::upper_bound(
+      imu_.begin(), imu_.end(), keep_from, [](int64_t t, const ImuSample& reading) {
+        return t < reading.t_ns;
+      });
+  if (first_after - imu_.begin() > 1) {
+    imu_.erase(imu_.begin(), first_after - 1);
+  }
+  imu_.push_back(sample);
+}
+
+bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
+  const auto max_gap_ns = static_cast<int64_t>(options().imu.max_gap_s * 1e9);
+  if (!ImuCovers(imu_, states_.back().t_ns, t_ns, max_gap_ns)) {
+    return false;
+  }
+  State next;
+  std::vector<Factor> factors;
+  factors.push_back(MotionLink(states_.back(), t_ns, &next));
+  next.t_ns = t_ns;
+  next.filtered_covariance = latest_covariance_;
+  AppendState(next, std::move(factors), true);
+  return true;
+}
+
+SlidingWindowSmoother::Factor SlidingWindowSmoother::MotionLink(const State& from,
+                                                                int64_t t_to_ns,
+                                                                State* next) {
+  const ImuOptions& imu = options().imu;
+  const Vector9d motion = VectorOf(from.motion);
+  const Eigen::Vector3d gravity(0.0, 0.0, -imu.gravity_mps2);
+  const double dt = static_cast<double>(t_to_ns - from.t_ns) * 1e-9;
+  Factor link;
+  link.motion_stamps = {from.t_ns, t_to_ns};
+  next->x = from.x;
+  next->motion = from.motion;
+  Diagnostics& diagnostics = mutable_diagnostics();
+  if (!ImuCovers(imu_, from.t_ns, t_to_ns, static_cast<int64_t>(imu.max_gap_s * 1e9))) {
+    ++diagnostics.imu_gaps;
+    link.cost = MotionStateChangeFactor::Create(
+        MotionSqrtInformation(imu.velocity_change_sigma_mps,
+                              imu.noise.gyro_random_walk * std::sqrt(dt),
+                              imu.noise.accel_random_walk * std::sqrt(dt)));
+    return link;
+  }
+  ++diagnostics.imu_steps;
+  const ImuPreintegration preintegration = PreintegrateBetween(
+      imu_, from.t_ns, t_to_ns, motion.segment<3>(3), motion.tail<3>(), imu.noise);
+  Pose3 T_M_Ij;
+  Eigen::Vector3d v_j;
+  preintegration.Predict(PoseOf(from.x) * imu.T_C_I, motion.head<3>(), gravity, &T_M_Ij, &v_j);
+  Pose3 T_M_Cj = T_M_Ij * imu.T_C_I.Inverse();
+  T_M_Cj.Normalize();
+  next->x = BlockOf(T_M_Cj);
+  Vector9d predicted = motion;
+  predicted.head<3>() = v_j;
+  next->motion = BlockOf(predicted);
+  link.stamps = {from.t_ns, t_to_ns};
+  link.cost = ImuFactor::Create(preintegration, imu.T_C_I, gravity);
+  return link;
 }
 
 Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
@@ -208,6 +333,7 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
 }
 
 void SlidingWindowSmoother::DoClear() {
+  // The IMU's readings stay: they are measurements, not state, and a new start may need them.
   states_.clear();
   factors_.clear();
   history_.clear();
@@ -235,7 +361,9 @@ bool SlidingWindowSmoother::OverWindowBounds() const {
 }
 
 std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
-    const std::vector<const Factor*>& factors, const std::vector<int64_t>& order) const {
+    const std::vector<const Factor*>& factors,
+    const std::vector<int64_t>& order,
+    const std::vector<int64_t>& motion_order) const {
   std::vector<internal::ResidualTerm> terms;
   terms.reserve(factors.size());
   for (const Factor* factor : factors) {
@@ -246,13 +374,26 @@ std::vector<internal::ResidualTerm> SlidingWindowSmoother::Terms(
       term.poses.push_back(
           static_cast<int>(std::lower_bound(order.begin(), order.end(), t_ns) - order.begin()));
     }
+    for (const int64_t t_ns : factor->motion_stamps) {
+      term.motions.push_back(static_cast<int>(
+          std::lower_bound(motion_order.begin(), motion_order.end(), t_ns) - motion_order.begin()));
+    }
     terms.push_back(std::move(term));
   }
   return terms;
 }
 
-std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
+std::vector<internal::MotionBlock> SlidingWindowSmoother::MotionValues(
     const std::vector<int64_t>& stamps) const {
+  std::vector<internal::MotionBlock> values;
+  values.reserve(stamps.size());
+  for (const int64_t t_ns : stamps) {
+    values.push_back(states_[StateIndex(t_ns)].motion);
+  }
+  return values;
+}
+
+std::optional<internal::Linearization> SlidingWindowSmoother::LinearizeWindow() const {
   std::vector<internal::PoseBlock> values;
   for (const State& state : states_) {
     values.push_back(state.x);
@@ -262,8 +403,14 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
   for (const Factor& factor : factors_) {
     all.push_back(&factor);
   }
-  const std::vector<internal::ResidualTerm> terms = Terms(all, WindowStamps());
-  const std::optional<internal::Linearization> linearization = internal::Linearize(terms, values);
+  const std::vector<int64_t> order = WindowStamps();
+  const std::vector<int64_t> motion_order = has_imu() ? order : std::vector<int64_t>();
+  return internal::Linearize(Terms(all, order, motion_order), values, MotionValues(motion_order));
+}
+
+std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
+    const std::vector<int64_t>& stamps) const {
+  const std::optional<internal::Linearization> linearization = LinearizeWindow();
   if (!linearization) {
     return std::nullopt;
   }
@@ -275,37 +422,77 @@ std::optional<Eigen::MatrixXd> SlidingWindowSmoother::JointCovariance(
   return internal::MarginalCovariance(*linearization, indices);
 }
 
+std::optional<Vector9d> SlidingWindowSmoother::Motion(int64_t t_ns) const {
+  const int index = StateIndex(t_ns);
+  if (!has_imu() || index < 0) {
+    return std::nullopt;
+  }
+  return VectorOf(states_[index].motion);
+}
+
+std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) const {
+  const int index = StateIndex(t_ns);
+  if (!has_imu() || index < 0) {
+    return std::nullopt;
+  }
+  const std::optional<internal::Linearization> linearization = LinearizeWindow();
+  if (!linearization) {
+    return std::nullopt;
+  }
+  const auto first = static_cast<Eigen::Index>(kPoseTangentSize * states_.size() +
+                                               kMotionSize * static_cast<std::size_t>(index));
+  const std::optional<Eigen::MatrixXd> covariance =
+      internal::MarginalCovarianceOfColumns(*linearization, first, kMotionSize);
+  if (!covariance) {
+    return std::nullopt;
+  }
+  return Matrix9d(*covariance);
+}
+
 bool SlidingWindowSmoother::Solve() {
   ceres::Problem problem(internal::NonOwningProblemOptions());
   Pose3Manifold manifold;
-  std::vector<internal::PoseBlock> before;
+  std::vector<State> before;
   for (State& state : states_) {
-    before.push_back(state.x);
+    before.push_back(state);
     problem.AddParameterBlock(state.x.data(), kPoseSize, &manifold);
+    if (has_imu()) {
+      problem.AddParameterBlock(state.motion.data(), kMotionSize);
+    }
   }
   for (const Factor& factor : factors_) {
     std::vector<double*> blocks;
     for (const int64_t t_ns : factor.stamps) {
       blocks.push_back(states_[StateIndex(t_ns)].x.data());
     }
+    for (const int64_t t_ns : factor.motion_stamps) {
+      blocks.push_back(states_[StateIndex(t_ns)].motion.data());
+    }
     problem.AddResidualBlock(factor.cost.get(), factor.robust ? loss_.get() : nullptr, blocks);
   }
   const auto start = std::chrono::steady_clock::now();
   ceres::Solver::Summary summary;
-  ceres::Solve(smoother_.solver, &problem, &summary);
+  ceres::Solver::Options solver = smoother_.solver;
+  StopOnSmallCostChange stop(options().imu.min_cost_change);
+  if (has_imu()) {
+    solver.callbacks.push_back(&stop);
+  }
+  ceres::Solve(solver, &problem, &summary);
   Diagnostics& diagnostics = mutable_diagnostics();
   ++diagnostics.solves;
   diagnostics.last_solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   bool usable = summary.IsSolutionUsable();
   for (State& state : states_) {
-    usable = usable &&
-             std::all_of(state.x.begin(), state.x.end(), [](double v) { return std::isfinite(v); });
+    const auto finite = [](double v) { return std::isfinite(v); };
+    usable = usable && std::all_of(state.x.begin(), state.x.end(), finite) &&
+             std::all_of(state.motion.begin(), state.motion.end(), finite);
   }
   if (!usable) {
     ++diagnostics.failed_solves;
     for (std::size_t i = 0; i < states_.size(); ++i) {
-      states_[i].x = before[i];
+      states_[i].x = before[i].x;
+      states_[i].motion = before[i].motion;
     }
     return false;
   }
@@ -326,12 +513,16 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
 Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
   // The factor alone, unrobustified, at the current estimate of its states.
   std::vector<internal::PoseBlock> values;
-  internal::ResidualTerm term{factor.cost.get(), nullptr, {}};
+  internal::ResidualTerm term{factor.cost.get(), nullptr, {}, {}};
   for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
     values.push_back(states_[StateIndex(factor.stamps[i])].x);
     term.poses.push_back(static_cast<int>(i));
   }
-  const std::optional<internal::Linearization> linearization = internal::Linearize({term}, values);
+  for (std::size_t i = 0; i < factor.motion_stamps.size(); ++i) {
+    term.motions.push_back(static_cast<int>(i));
+  }
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize({term}, values, MotionValues(factor.motion_stamps));
   const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
   const std::optional<Eigen::MatrixXd> P = at_latest
                                                ? std::optional<Eigen::MatrixXd>(latest_covariance_)
@@ -365,74 +556,134 @@ Verdict SlidingWindowSmoother::GateAddAndSolve(Factor factor) {
   return Verdict::kAccepted;
 }
 
-SlidingWindowSmoother::Factor SlidingWindowSmoother::FallbackPrior() const {
+std::vector<SlidingWindowSmoother::Factor> SlidingWindowSmoother::FallbackPriors() const {
   const State& next = states_[1];
-  Factor prior;
-  prior.cost = AbsolutePoseFactor::Create(PoseOf(next.x),
-                                          SqrtInformationFromCovariance(next.filtered_covariance));
-  prior.stamps = {next.t_ns};
-  return prior;
+  std::vector<Factor> priors(1);
+  priors[0].cost = AbsolutePoseFactor::Create(
+      PoseOf(next.x), SqrtInformationFromCovariance(next.filtered_covariance));
+  priors[0].stamps = {next.t_ns};
+  if (has_imu()) {
+    const ImuOptions& imu = options().imu;
+    Factor motion_prior;
+    motion_prior.cost =
+        MotionStatePriorFactor::Create(VectorOf(next.motion),
+                                       MotionSqrtInformation(imu.initial_velocity_sigma_mps,
+                                                             imu.initial_gyro_bias_sigma,
+                                                             imu.initial_accel_bias_sigma));
+    motion_prior.motion_stamps = {next.t_ns};
+    priors.push_back(std::move(motion_prior));
+  }
+  return priors;
 }
+
+namespace {
+
+bool Touches(const std::vector<int64_t>& stamps, int64_t t_ns) {
+  return std::find(stamps.begin(), stamps.end(), t_ns) != stamps.end();
+}
+
+// The oldest stamp first (its columns are eliminated), then every other stamp the factors name,
+// sorted (the oldest stamp is the smallest); empty if none names any.
+std::vector<int64_t> EliminationOrder(int64_t oldest,
+                                      const std::vector<const std::vector<int64_t>*>& stamp_lists) {
+  std::vector<int64_t> order;
+  for (const std::vector<int64_t>* stamps : stamp_lists) {
+    order.insert(order.end(), stamps->begin(), stamps->end());
+  }
+  if (order.empty()) {
+    return order;
+  }
+  order.push_back(oldest);
+  std::sort(order.begin(), order.end());
+  order.erase(std::unique(order.begin(), order.end()), order.end());
+  return order;
+}
+
+// Columns [pose 0, motion 0, other poses, other motions] of a system over [poses | motions].
+Eigen::MatrixXd OldestColumnsFirst(const Eigen::MatrixXd& J, Eigen::Index pose_columns) {
+  const Eigen::Index motion_columns = J.cols() - pose_columns;
+  if (motion_columns == 0) {
+    return J;
+  }
+  Eigen::MatrixXd reordered(J.rows(), J.cols());
+  reordered << J.leftCols(kPoseTangentSize), J.middleCols(pose_columns, kMotionSize),
+      J.middleCols(kPoseTangentSize, pose_columns - kPoseTangentSize),
+      J.rightCols(motion_columns - kMotionSize);
+  return reordered;
+}
+
+}  // namespace
 
 void SlidingWindowSmoother::MarginalizeOldest() {
   const State oldest = states_.front();
   std::vector<const Factor*> touching;
-  std::vector<Factor> kept;
-  std::vector<int64_t> order = {oldest.t_ns};
+  std::vector<const std::vector<int64_t>*> pose_lists;
+  std::vector<const std::vector<int64_t>*> motion_lists;
   for (const Factor& factor : factors_) {
-    if (std::find(factor.stamps.begin(), factor.stamps.end(), oldest.t_ns) != factor.stamps.end()) {
+    if (Touches(factor.stamps, oldest.t_ns) || Touches(factor.motion_stamps, oldest.t_ns)) {
       touching.push_back(&factor);
-      for (const int64_t t_ns : factor.stamps) {
-        if (std::find(order.begin(), order.end(), t_ns) == order.end()) {
-          order.push_back(t_ns);
-        }
-      }
+      pose_lists.push_back(&factor.stamps);
+      motion_lists.push_back(&factor.motion_stamps);
     }
   }
-  // The oldest state first (its columns are eliminated), then its blanket; all sorted by stamp,
-  // since the oldest stamp is the smallest.
-  std::sort(order.begin() + 1, order.end());
+  std::vector<int64_t> order = EliminationOrder(oldest.t_ns, pose_lists);
+  if (order.empty()) {
+    order = {oldest.t_ns};
+  }
+  const std::vector<int64_t> motion_order =
+      has_imu() ? EliminationOrder(oldest.t_ns, motion_lists) : std::vector<int64_t>();
   std::vector<internal::PoseBlock> values;
   values.reserve(order.size());
   for (const int64_t t_ns : order) {
     values.push_back(states_[StateIndex(t_ns)].x);
   }
-  std::optional<Factor> prior;
-  if (order.size() > 1) {
+  const std::vector<internal::MotionBlock> motion_values = MotionValues(motion_order);
+  std::vector<Factor> priors;
+  if (order.size() + motion_order.size() > (has_imu() ? 2U : 1U)) {
     const std::optional<internal::Linearization> linearization =
-        internal::Linearize(Terms(touching, order), values);
+        internal::Linearize(Terms(touching, order, motion_order), values, motion_values);
     if (!linearization) {
       // Dropping the factors without a prior would leave the window without an anchor: keep what
       // the next state knew when it was the newest instead (it ignores what the leaving factors
       // said since, so it errs on the cautious side).
       ++mutable_diagnostics().marginalization_fallbacks;
-      prior = FallbackPrior();
+      priors = FallbackPriors();
     } else {
-      const internal::SquareRootPrior marginal =
-          internal::MarginalizeLinearSystem(Eigen::MatrixXd(linearization->J),
-                                            linearization->r,
-                                            1,
-                                            smoother_.marginalization_rank_tolerance);
+      const auto pose_columns = static_cast<Eigen::Index>(kPoseTangentSize * order.size());
+      const internal::SquareRootPrior marginal = internal::MarginalizeLinearSystem(
+          OldestColumnsFirst(Eigen::MatrixXd(linearization->J), pose_columns),
+          linearization->r,
+          kPoseTangentSize + (motion_order.empty() ? 0 : kMotionSize),
+          smoother_.marginalization_rank_tolerance);
       mutable_diagnostics().marginalization_prior_rank = marginal.rank;
       if (marginal.rank > 0) {
         std::vector<Pose3> linearization_points;
         for (std::size_t i = 1; i < order.size(); ++i) {
           linearization_points.push_back(PoseOf(values[i]));
         }
-        prior.emplace();
-        prior->cost = MarginalizationPriorFactor::Create(
-            std::move(linearization_points), marginal.S, marginal.b);
-        prior->stamps.assign(order.begin() + 1, order.end());
+        std::vector<Vector9d> motion_points;
+        for (std::size_t i = 1; i < motion_order.size(); ++i) {
+          motion_points.push_back(VectorOf(motion_values[i]));
+        }
+        Factor prior;
+        prior.cost = MarginalizationPriorFactor::Create(
+            std::move(linearization_points), marginal.S, marginal.b, std::move(motion_points));
+        prior.stamps.assign(order.begin() + 1, order.end());
+        if (!motion_order.empty()) {
+          prior.motion_stamps.assign(motion_order.begin() + 1, motion_order.end());
+        }
+        priors.push_back(std::move(prior));
       }
     }
   }
+  std::vector<Factor> kept;
   for (Factor& factor : factors_) {
     if (std::find(touching.begin(), touching.end(), &factor) == touching.end()) {
       kept.push_back(std::move(factor));
     }
   }
-  if (prior) {
-    kept.push_back(std::move(*prior));
+  for (Factor& prior : priors) {
+    kept.push_back(std::move(prior));
   }
   factors_ = std::move(kept);
   if (options().keep_trajectory) {

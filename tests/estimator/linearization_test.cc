@@ -19,7 +19,7 @@ TEST(MarginalizeLinearSystem, MatchesTheDenseSchurComplement) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::MatrixXd J = RandomMatrix(rng, 30, 18);  // Marginalise 1 pose onto 2.
     const Eigen::VectorXd r = RandomMatrix(rng, 30, 1);
-    const SquareRootPrior prior = MarginalizeLinearSystem(J, r, 1, 1e-12);
+    const SquareRootPrior prior = MarginalizeLinearSystem(J, r, kPoseTangentSize, 1e-12);
     const Eigen::MatrixXd H = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * r;
     const Eigen::MatrixXd H_mm_inv = H.topLeftCorner(6, 6).inverse();  // Reference only.
@@ -41,7 +41,7 @@ TEST(MarginalizeLinearSystem, HandlesRankDeficiency) {
   J.block(6, 6, 4, 12) = basis;
   J.block(10, 0, 6, 6) = RandomMatrix(rng, 6, 6);
   const Eigen::VectorXd r = RandomMatrix(rng, 16, 1);
-  const SquareRootPrior prior = MarginalizeLinearSystem(J, r, 1, 1e-10);
+  const SquareRootPrior prior = MarginalizeLinearSystem(J, r, kPoseTangentSize, 1e-10);
   EXPECT_EQ(prior.rank, 4);
   EXPECT_EQ(prior.S.rows(), 4);
   EXPECT_LT((prior.S.transpose() * prior.S - basis.transpose() * basis).norm(), 1e-9);
@@ -53,7 +53,7 @@ TEST(MarginalizeLinearSystem, HandlesAnUnconstrainedMarginalizedDirection) {
   Eigen::MatrixXd J = RandomMatrix(rng, 20, 12);
   J.col(0).setZero();
   const Eigen::VectorXd r = RandomMatrix(rng, 20, 1);
-  const SquareRootPrior prior = MarginalizeLinearSystem(J, r, 1, 1e-12);
+  const SquareRootPrior prior = MarginalizeLinearSystem(J, r, kPoseTangentSize, 1e-12);
   EXPECT_TRUE(prior.S.allFinite());
   EXPECT_TRUE(prior.b.allFinite());
   EXPECT_EQ(prior.rank, 6);

@@ -195,7 +195,7 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
 struct ImuBlocks {
   ImuBlocks(const Pose3& T_i, const Vector9d& m_i_in, const Pose3& T_j, const Vector9d& m_j_in)
       : x_i(T_i.ToVector()), m_i(m_i_in), x_j(T_j.ToVector()), m_j(m_j_in) {
-    pointers = {x_i.data(), m_i.data(), x_j.data(), m_j.data()};
+    pointers = {x_i.data(), x_j.data(), m_i.data(), m_j.data()};
   }
   Eigen::Matrix<double, kPoseSize, 1> x_i;
   Vector9d m_i;
@@ -257,7 +257,7 @@ TEST(ImuFactor, NeesOfTheTrueStatesIsItsDimension) {
 void ExpectImuJacobiansMatchNumeric(const ceres::CostFunction& cost, const ImuBlocks& blocks) {
   const Pose3Manifold pose_manifold;
   const std::vector<const ceres::Manifold*> manifolds = {
-      &pose_manifold, nullptr, &pose_manifold, nullptr};
+      &pose_manifold, &pose_manifold, nullptr, nullptr};
   ceres::NumericDiffOptions numeric_options;
   numeric_options.ridders_relative_initial_step_size = 1e-3;
   const ceres::GradientChecker checker(&cost, &manifolds, numeric_options);
@@ -328,7 +328,7 @@ TEST(ImuFactor, IsZeroAtTheTrueStatesOfNoiseFreeReadings) {
   // A velocity 1 cm/s off is seen (tens of sigmas).
   ImuBlocks off = blocks;
   off.m_j(0) += 0.01;
-  off.pointers = {off.x_i.data(), off.m_i.data(), off.x_j.data(), off.m_j.data()};
+  off.pointers = {off.x_i.data(), off.x_j.data(), off.m_i.data(), off.m_j.data()};
   EXPECT_GT(FactorResiduals(*cost, off).norm(), 10.0);
 }
 

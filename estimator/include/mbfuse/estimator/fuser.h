@@ -51,6 +51,21 @@ class Fuser {
     (void)measurement;
     return Verdict::kIgnored;
   }
+  /// Adds an IMU reading, stamped on the IMU's clock (FuserOptions::imu::time_shift_s relates it
+  /// to the camera's). Readings come in time order, and those up to a state's stamp before the
+  /// odometry (or AddInertialState) that makes the state: a step whose readings came late is
+  /// joined without them. Modes without an IMU (FuserOptions::imu.enabled false, the filters,
+  /// reset, model) ignore readings (all but model after checking them).
+  /// @throws std::invalid_argument for a non-finite reading or one not after the previous one.
+  virtual void AddImu(const ImuSample& sample) { (void)sample; }
+  /// Adds a state at t_ns joined to the latest by the IMU alone (a frame without odometry).
+  /// Returns false, changing nothing, where the mode has no IMU, before initialisation, or where
+  /// the readings do not cover the step.
+  /// @throws std::invalid_argument if t_ns is not after the latest state.
+  virtual bool AddInertialState(int64_t t_ns) {
+    (void)t_ns;
+    return false;
+  }
   /// Forgets everything and restarts from a known pose (e.g. a user re-initialisation).
   virtual void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) = 0;
   /// Forgets everything; the next absolute pose initialises again.

@@ -20,6 +20,8 @@ class FuserBase : public Fuser {
 
   void AddOdometry(const RelativePose& odometry) final;
   Verdict AddAbsolute(const AbsolutePose& measurement) final;
+  void AddImu(const ImuSample& sample) final;
+  bool AddInertialState(int64_t t_ns) final;
   void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) final;
   void Reset() final;
   [[nodiscard]] Diagnostics diagnostics() const override { return diagnostics_; }
@@ -37,6 +39,13 @@ class FuserBase : public Fuser {
   virtual Verdict DoAbsolute(const AbsolutePose& measurement) = 0;
   /// Forgets all states.
   virtual void DoClear() = 0;
+  /// A checked reading, on the camera's clock; only with FuserOptions::imu.enabled.
+  virtual void DoImu(const ImuSample& sample) { (void)sample; }
+  /// A state at t_ns > the latest state's stamp from the IMU alone; false if it cannot be made.
+  virtual bool DoInertialState(int64_t t_ns) {
+    (void)t_ns;
+    return false;
+  }
 
   /// Builds an estimate with the body pose, its covariance and the status filled in.
   [[nodiscard]] PoseEstimate MakeEstimate(int64_t t_ns,
@@ -69,7 +78,8 @@ class FuserBase : public Fuser {
   /// Stamp of the last (re)initialisation while no odometry has chained from it yet.
   std::optional<int64_t> awaiting_first_odometry_;
   std::optional<int64_t> last_accepted_t_ns_;
-  int64_t last_odometry_t_ns_ = 0;  ///< t_to of the last odometry seen before initialisation.
+  int64_t last_odometry_t_ns_ = 0;        ///< t_to of the last odometry seen before initialisation.
+  std::optional<int64_t> last_imu_t_ns_;  ///< On the IMU's clock.
   std::deque<RelativePose> preinit_odometry_;
   std::deque<AbsolutePose> deferred_;  ///< Sorted by stamp.
 };

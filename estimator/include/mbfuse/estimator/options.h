@@ -5,9 +5,40 @@
 
 #include <ceres/solver.h>
 
+#include "mbfuse/factors/imu_preintegration.h"
 #include "mbfuse/factors/pose3.h"
 
 namespace mbfuse {
+
+/// An IMU rigidly on the camera (docs/estimator.md, "The IMU"): its noise, where it is, its clock.
+/// Off by default; without it every mode is exactly as without this struct.
+struct ImuOptions {
+  bool enabled = false;
+  ImuNoise noise;
+  /// Kalibr's T_cam_imu: maps points in the IMU's frame into the camera's (p_C = T_C_I p_I).
+  Pose3 T_C_I;
+  /// Kalibr's timeshift_cam_imu [s]: t_imu = t_cam + time_shift_s. AddImu takes the IMU's stamps.
+  double time_shift_s = 0.0;
+  /// Gravity along -z of the model frame (z up) [m/s^2].
+  double gravity_mps2 = 9.81;
+  /// The first state's prior: velocity [m/s], gyroscope [rad/s] and accelerometer [m/s^2] biases,
+  /// each about zero, per axis.
+  double initial_velocity_sigma_mps = 1.0;
+  double initial_gyro_bias_sigma = 0.01;
+  double initial_accel_bias_sigma = 0.2;
+  /// Readings further apart than this (or missing at a step's ends) join no states [s]: such a
+  /// step gets MotionStateChangeFactor's loose link (velocity_change_sigma_mps) instead.
+  double max_gap_s = 0.05;
+  double velocity_change_sigma_mps = 2.0;
+  /// The smoother's solves also stop once an iteration lowers the cost (half the whitened
+  /// chi-squared) by less than this: 1e-3 is a step of 1/20 sigma along one direction. With an IMU
+  /// the first iteration does the work and the next ones creep along what nothing observes (yaw,
+  /// position): at Ceres's relative 1e-6 alone every solve ran its 10 iterations for changes of
+  /// 1e-5 (a relative criterion would loosen with a large window's cost: batch stopped 2 mm short).
+  double min_cost_change = 1e-3;
+
+  [[nodiscard]] bool IsValid(std::string* why) const;
+};
 
 /// Options that every fusion mode shares.
 struct FuserOptions {
@@ -27,6 +58,9 @@ struct FuserOptions {
   /// Keep every estimate for Trajectory(). A long-running navigation stack that only reads
   /// Latest() sets this to false, so memory stays bounded.
   bool keep_trajectory = true;
+  /// An IMU: the smoother (and batch) add velocity and bias states and preintegrated IMU factors.
+  /// The filters and reset do not use it (yet).
+  ImuOptions imu;
 
   [[nodiscard]] bool IsValid(std::string* why) const;
 };

@@ -33,6 +33,12 @@ namespace mbfuse {
 /// (6 for a pose or a closure, 3 for a position, 2 for gravity, 1 for yaw), which for an absolute
 /// pose is e^T (J_e P J_e^T + Sigma)^-1 e. Then one Ceres solve, then the latest covariance from
 /// the window's information matrix. A failed solve restores the window as it was before.
+///
+/// With an IMU (FuserOptions::imu.enabled) every state also has a motion block [v; b_g; b_a]:
+/// the first gets a MotionStatePriorFactor, each step an ImuFactor over the readings between its
+/// states (a MotionStateChangeFactor where they do not cover it), the new state's velocity is
+/// predicted by the IMU, and every step is solved. AddInertialState makes a state from the IMU
+/// alone. Motion blocks are marginalised with their poses.
 class SlidingWindowSmoother final : public FuserBase {
  public:
   /// @throws std::invalid_argument if either options struct is not valid.
@@ -45,6 +51,10 @@ class SlidingWindowSmoother final : public FuserBase {
 
   /// Smoothed marginal covariance of the window state at t_ns; nullopt if there is none.
   [[nodiscard]] std::optional<Matrix6d> Covariance(int64_t t_ns) const;
+  /// With an IMU: the motion block [v (IMU's, in M); b_g; b_a] of the window state at t_ns and
+  /// its smoothed marginal covariance; nullopt without an IMU or such a state.
+  [[nodiscard]] std::optional<Vector9d> Motion(int64_t t_ns) const;
+  [[nodiscard]] std::optional<Matrix9d> MotionCovariance(int64_t t_ns) const;
   /// Adds a whitened user factor on the window state at t_ns (a PositionFactor, a
   /// GravityDirectionFactor, a YawFactor, ...: one Pose3 block), gated with as many degrees of
   /// freedom as it has residuals, and solves. kAccepted, kGated, or kSolveFailed (the factor cannot
@@ -65,11 +75,14 @@ class SlidingWindowSmoother final : public FuserBase {
   struct State {
     int64_t t_ns = 0;
     internal::PoseBlock x{};
+    internal::MotionBlock motion{};  ///< Only with an IMU.
     Matrix6d filtered_covariance = Matrix6d::Zero();
   };
+  /// A cost over the poses at `stamps`, then the motion blocks at `motion_stamps`.
   struct Factor {
     std::unique_ptr<ceres::CostFunction> cost;
     std::vector<int64_t> stamps;
+    std::vector<int64_t> motion_stamps;
     bool robust = false;
   };
 
@@ -77,14 +90,31 @@ class SlidingWindowSmoother final : public FuserBase {
   void DoOdometry(const RelativePose& odometry) override;
   Verdict DoAbsolute(const AbsolutePose& measurement) override;
   void DoClear() override;
+  void DoImu(const ImuSample& sample) override;
+  bool DoInertialState(int64_t t_ns) override;
+
+  [[nodiscard]] bool has_imu() const { return options().imu.enabled; }
+  /// The factor joining `from` to a new state at t_to_ns through the IMU (an ImuFactor, or a
+  /// MotionStateChangeFactor where the readings do not cover the step), with the new state's
+  /// pose and motion as the IMU predicts them (`from`'s where it cannot).
+  Factor MotionLink(const State& from, int64_t t_to_ns, State* next);
+  /// Appends a state and the factors that make it, solves where needed, bounds the window.
+  void AppendState(State next, std::vector<Factor> factors, bool solve);
 
   [[nodiscard]] int StateIndex(int64_t t_ns) const;  ///< -1 if no state has this stamp.
   [[nodiscard]] bool OverWindowBounds() const;
-  /// The terms of the given factors over the poses at `order` (sorted stamps; pose i is order[i]).
-  [[nodiscard]] std::vector<internal::ResidualTerm> Terms(const std::vector<const Factor*>& factors,
-                                                          const std::vector<int64_t>& order) const;
+  /// The terms of the given factors over the poses at `order` (sorted stamps; pose i is order[i])
+  /// and the motion blocks at `motion_order` (likewise).
+  [[nodiscard]] std::vector<internal::ResidualTerm> Terms(
+      const std::vector<const Factor*>& factors,
+      const std::vector<int64_t>& order,
+      const std::vector<int64_t>& motion_order) const;
+  [[nodiscard]] std::vector<internal::MotionBlock> MotionValues(
+      const std::vector<int64_t>& stamps) const;
   [[nodiscard]] std::optional<Eigen::MatrixXd> JointCovariance(
       const std::vector<int64_t>& stamps) const;
+  /// The whole window linearised at its current values (poses, then motion blocks).
+  [[nodiscard]] std::optional<internal::Linearization> LinearizeWindow() const;
   /// Solves the window; on failure restores the states and returns false.
   bool Solve();
   void UpdateLatestCovariance();
@@ -94,14 +124,15 @@ class SlidingWindowSmoother final : public FuserBase {
   Verdict Gate(const Factor& factor);
   /// Gates a factor, adds it and solves; on failure removes it again.
   Verdict GateAddAndSolve(Factor factor);
-  /// A prior on the state after the oldest, for when the oldest cannot be marginalised.
-  Factor FallbackPrior() const;
+  /// Priors on the state after the oldest, for when the oldest cannot be marginalised.
+  std::vector<Factor> FallbackPriors() const;
 
   SmootherOptions smoother_;
   std::unique_ptr<ceres::LossFunction> loss_;
   std::deque<State> states_;
   std::vector<Factor> factors_;
   std::vector<PoseEstimate> history_;  ///< Final estimates of marginalised states.
+  std::vector<ImuSample> imu_;         ///< On the camera's clock, from before the latest state.
   Matrix6d latest_covariance_ = Matrix6d::Zero();
 };
 

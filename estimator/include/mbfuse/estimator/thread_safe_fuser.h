@@ -31,6 +31,14 @@ class ThreadSafeFuser final : public Fuser {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->AddLoopClosure(closure);
   }
+  void AddImu(const ImuSample& sample) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    fuser_->AddImu(sample);
+  }
+  bool AddInertialState(int64_t t_ns) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->AddInertialState(t_ns);
+  }
   void SetPose(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     fuser_->SetPose(t_ns, T_M_C, covariance);

@@ -94,6 +94,8 @@ struct Diagnostics {
   int64_t factors_gated = 0;         ///< Loop closures and user factors rejected by their gate.
   int64_t marginalization_fallbacks = 0;  ///< Marginalisations that kept a fallback prior.
   int64_t partial_accepted = 0;           ///< Partial absolute poses fused.
+  int64_t imu_steps = 0;                  ///< Steps joined by preintegrated IMU readings.
+  int64_t imu_gaps = 0;                   ///< Steps with an IMU whose readings did not cover them.
 };
 
 }  // namespace mbfuse

@@ -11,25 +11,30 @@
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 
+#include "mbfuse/factors/imu_preintegration.h"
 #include "mbfuse/factors/pose3.h"
 
 namespace mbfuse::internal {
 
 using PoseBlock = std::array<double, kPoseSize>;
+using MotionBlock = std::array<double, kMotionSize>;
 
 /// Problem options for a problem that borrows its cost functions, losses and manifolds: the
 /// factors live in the estimator and outlive every problem built over them.
 ceres::Problem::Options NonOwningProblemOptions();
 
-/// A residual block over some of a set of poses, by index into that set. Non-owning.
+/// A residual block over some of a set of poses and motion blocks, by index into those sets; its
+/// cost function takes the poses first, then the motion blocks. Non-owning.
 struct ResidualTerm {
   ceres::CostFunction* cost = nullptr;
   ceres::LossFunction* loss = nullptr;  ///< nullptr: squared loss.
   std::vector<int> poses;
+  std::vector<int> motions;
 };
 
 /// The whitened residuals r and their Jacobian J with respect to the Pose3Manifold tangents of all
-/// poses (6 columns each, in order), at the given values: the cost near them is 0.5 |J d + r|^2.
+/// poses (6 columns each, in order), then the motion blocks (9 columns each, in order), at the
+/// given values: the cost near them is 0.5 |J d + r|^2.
 /// Robust losses are applied the way Ceres applies them (its corrector).
 struct Linearization {
   Eigen::SparseMatrix<double> J;
@@ -38,28 +43,36 @@ struct Linearization {
 
 /// Evaluates the terms at `poses`. nullopt if a cost function fails to evaluate.
 std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
-                                       const std::vector<PoseBlock>& poses);
+                                       const std::vector<PoseBlock>& poses,
+                                       const std::vector<MotionBlock>& motions = {});
 
 /// Joint marginal covariance of the listed poses (6k x 6k), from H = J^T J by sparse Cholesky.
 /// nullopt if H is not positive definite (an unconstrained direction).
 std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& linearization,
                                                   const std::vector<int>& poses);
 
-/// A Gaussian prior in square-root form: cost 0.5 |S d + b|^2 over the tangent d of kept poses.
+/// Marginal covariance of `size` consecutive tangent columns from `first_column` (e.g. a motion
+/// block's 9). nullopt as MarginalCovariance.
+std::optional<Eigen::MatrixXd> MarginalCovarianceOfColumns(const Linearization& linearization,
+                                                           Eigen::Index first_column,
+                                                           Eigen::Index size);
+
+/// A Gaussian prior in square-root form: cost 0.5 |S d + b|^2 over the tangent d of the kept
+/// variables.
 struct SquareRootPrior {
-  Eigen::MatrixXd S;  ///< rank x 6k
+  Eigen::MatrixXd S;  ///< rank x (columns kept)
   Eigen::VectorXd b;  ///< rank
   int rank = 0;
 };
 
-/// Marginalises the first `num_marginalized` poses of a linearised system onto the others.
+/// Marginalises the first `marginalized_columns` columns of a linearised system onto the others.
 /// Square-root form: a column-pivoted QR of the marginalised columns eliminates them (rank
 /// revealing, so an unconstrained marginalised direction is handled), and the remaining rows
 /// are compressed through an eigen-decomposition of their normal matrix, dropping eigenvalues
 /// below rank_tolerance * the largest.
 SquareRootPrior MarginalizeLinearSystem(const Eigen::MatrixXd& J,
                                         const Eigen::VectorXd& r,
-                                        int num_marginalized,
+                                        Eigen::Index marginalized_columns,
                                         double rank_tolerance);
 
 }  // namespace mbfuse::internal
