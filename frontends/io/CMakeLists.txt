@@ -1,8 +1,10 @@
-# Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found).
+# Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found), and an
+# IMU's readings and calibration beside them.
 mbfuse_add_library(io src/frame_source.cc src/tum_sequence.cc src/visp_castle_sequence.cc
   src/visp_rgbd_sequence.cc
   src/read_ahead_source.cc
-  src/depth_registration.cc)
+  src/depth_registration.cc
+  src/imu_file.cc)
 find_package(Threads REQUIRED)  # ReadAheadSource's reader thread.
 target_link_libraries(mbfuse_io PUBLIC mbfuse::geometry mbfuse::common opencv_core
   PRIVATE opencv_imgcodecs opencv_imgproc Threads::Threads)

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/estimator/sliding_window_smoother.h"
-#include "mbfuse/measurement_streams/imu_simulator.h"
+#include "mbfuse/common/imu_simulator.h"
 #include "testing/imu_walk.h"
 
 namespace mbfuse {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/estimator/fuser.h"
-#include "mbfuse/measurement_streams/imu_simulator.h"
+#include "mbfuse/common/imu_simulator.h"
 
 namespace mbfuse::testing {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "mbfuse/measurement_streams/imu_simulator.h"
+#include "mbfuse/common/imu_simulator.h"
 
 #include <cmath>
 #include <stdexcept>
