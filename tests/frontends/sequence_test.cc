@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mbfuse/common/statistics.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/sim/sequence_generator.h"
 #include "testing/edge_profile.h"
@@ -153,6 +154,49 @@ TEST(SequenceTest, GeneratedSequenceReadsBackExactly) {
     EXPECT_LT((uv - clicks[k]).norm(), 1e-4);
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "scenario.json"));
+}
+
+// The simulated IMU's readings, preintegrated between two frames, carry the ground truth of the
+// first to that of the last (an ideal IMU: only the integration's and differentiation's errors).
+TEST(SequenceTest, TheGeneratedImuIntegratesFromOneFramesTruthToAnothers) {
+  TempDir dir;
+  GeneratorOptions options;
+  options.scenario = "fast_turn";
+  options.frames = 12;
+  options.render.noise = false;
+  options.imu_model = "ideal";
+  GenerateSequence(options, dir.str());
+  const std::vector<ImuSample> readings = ReadImuCsv(dir / "imu.txt");
+  const ImuCalibration calibration = ReadImuCalibration(dir / "imu.yaml");
+  EXPECT_LT((calibration.T_C_I.translation() - options.T_C_I.translation()).norm(), 1e-15);
+  EXPECT_EQ(calibration.update_rate_hz, 200.0);
+  EXPECT_TRUE(std::filesystem::exists(dir / "imu_biases.txt"));
+
+  const Scenario scenario = MakeScenario("fast_turn", MakeBuilding(options.building));
+  const auto imu_pose = [&](double t) {
+    return ScenarioPose(scenario, t, options.seed) * calibration.T_C_I;
+  };
+  const double t0 = 1.0 / 30.0;
+  const double t1 = 11.0 / 30.0;
+  const double h = 1e-5;
+  const Eigen::Vector3d v0 =
+      (imu_pose(t0 + h).translation() - imu_pose(t0 - h).translation()) / (2.0 * h);
+  const ImuPreintegration pre = PreintegrateBetween(readings,
+                                                    std::llround(t0 * 1e9),
+                                                    std::llround(t1 * 1e9),
+                                                    Eigen::Vector3d::Zero(),
+                                                    Eigen::Vector3d::Zero(),
+                                                    calibration.noise);
+  Pose3 predicted;
+  Eigen::Vector3d v1;
+  pre.Predict(imu_pose(t0), v0, Eigen::Vector3d(0, 0, -9.81), &predicted, &v1);
+  const Pose3 truth = imu_pose(t1);
+  EXPECT_LT((predicted.translation() - truth.translation()).norm(), 2e-4);
+  EXPECT_LT(predicted.rotation().angularDistance(truth.rotation()), 2e-4);
+
+  options.cut_at_s = 0.2;  // A kidnap has no acceleration to measure.
+  options.resume_at_s = 1.0;
+  EXPECT_THROW(GenerateSequence(options, dir / "cut"), std::invalid_argument);
 }
 
 TEST(SequenceTest, CaoFacesFaceTheCorridor) {

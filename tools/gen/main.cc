@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "mbfuse/common/imu_simulator.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/sim/sequence_generator.h"
 
@@ -59,6 +60,13 @@ int main(int argc, char** argv) try {
   app.add_option("--depth-time-offset",
                  options.depth_time_offset_s,
                  "The depth image taken this many seconds after the colour image");
+  app.add_option("--imu",
+                 options.imu_model,
+                 "An IMU on the camera: " + mbfuse::ImuModelNames() +
+                     " (writes imu.txt, imu.yaml, imu_biases.txt; default none)")
+      ->check(CLI::IsMember({"bmi055", "ideal"}));
+  app.add_option("--imu-rate", options.imu_rate_hz, "--imu: readings per second")
+      ->check(CLI::PositiveNumber);
   app.add_option("--out", out, "Output folder (created)")->required();
   app.add_option("--frames", options.frames, "Frames to render (default: the whole scenario)")
       ->check(CLI::NonNegativeNumber);

@@ -5,13 +5,19 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/common/atomic_file.h"
+#include "mbfuse/common/imu_simulator.h"
 #include "mbfuse/common/random.h"
 #include "mbfuse/common/stopwatch.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/io/tum_sequence.h"
 
 namespace mbfuse {
@@ -246,6 +252,66 @@ nlohmann::json DescribeRun(const GeneratorOptions& o,
 }
 
 /// The colour's gain at time t: a new value every exposure_period_s, drawn from the seed.
+/// Simulates the IMU along the camera's path over [0, duration_s] and writes imu.txt, imu.yaml and
+/// the true biases (imu_biases.txt: t_ns, b_g, b_a); returns scenario.json's "imu" (null: none).
+nlohmann::json WriteImu(const GeneratorOptions& o,
+                        const Scenario& scenario,
+                        double duration_s,
+                        const std::string& folder) {
+  if (o.imu_model.empty()) {
+    return nullptr;
+  }
+  const std::optional<ImuModel> model = ImuModelNamed(o.imu_model);
+  if (!model) {
+    throw std::invalid_argument("unknown IMU model '" + o.imu_model +
+                                "' (known: " + ImuModelNames() + ")");
+  }
+  if (o.cut_at_s > 0.0) {
+    throw std::invalid_argument(
+        "an IMU cannot be simulated across a cut: a kidnapped camera's "
+        "jump has no acceleration an IMU could measure");
+  }
+  if (!(o.imu_rate_hz > 0.0)) {
+    throw std::invalid_argument("imu_rate_hz must be positive");
+  }
+  const Pose3 T_C_I = o.T_C_I;
+  const SimulatedImu imu =
+      SimulateImu([&](double t) { return ScenarioPose(scenario, t, o.seed) * T_C_I; },
+                  0.0,
+                  duration_s,
+                  o.imu_rate_hz,
+                  *model,
+                  MixBits(o.seed * 0x51ED27ULL + 0x1A2B3C));
+  WriteImuCsv((fs::path(folder) / "imu.txt").string(), imu.samples);
+  ImuCalibration calibration;
+  calibration.noise = model->noise;
+  calibration.T_C_I = T_C_I;
+  calibration.update_rate_hz = o.imu_rate_hz;
+  WriteImuCalibration((fs::path(folder) / "imu.yaml").string(), calibration);
+  std::ostringstream biases;
+  biases << "# t_ns b_g_x b_g_y b_g_z [rad/s] b_a_x b_a_y b_a_z [m/s^2]: the simulated biases\n";
+  biases << std::setprecision(9);
+  for (std::size_t k = 0; k < imu.samples.size(); ++k) {
+    biases << imu.samples[k].t_ns << ' ' << imu.gyro_bias[k].transpose() << ' '
+           << imu.accel_bias[k].transpose() << '\n';
+  }
+  WriteFileAtomically((fs::path(folder) / "imu_biases.txt").string(), biases.str());
+  const auto vector = [](const Eigen::Vector3d& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
+  return {{"model", model->name},
+          {"rate_hz", o.imu_rate_hz},
+          {"files",
+           {{"readings", "imu.txt"}, {"calibration", "imu.yaml"}, {"biases", "imu_biases.txt"}}},
+          {"T_cam_imu",
+           {{"translation", vector(T_C_I.translation())},
+            {"quaternion_xyzw",
+             {T_C_I.rotation().x(),
+              T_C_I.rotation().y(),
+              T_C_I.rotation().z(),
+              T_C_I.rotation().w()}}}},
+          {"initial_gyro_bias", vector(imu.gyro_bias.front())},
+          {"initial_accel_bias", vector(imu.accel_bias.front())}};
+}
+
 double ExposureGain(const GeneratorOptions& o, double t_s) {
   if (o.exposure_step <= 0.0)
     return 1.0;
@@ -291,8 +357,14 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
                                               ScenarioPose(scenario, 0.0, o.seed),
                                               o.camera,
                                               (fs::path(folder) / "model").string());
-  std::ofstream(fs::path(folder) / "scenario.json")
-      << DescribeRun(o, scenario, frames, building, clicks, world).dump(2) << '\n';
+  nlohmann::json run = DescribeRun(o, scenario, frames, building, clicks, world);
+  // Readings a little past the last frame, so that the last frame's step is covered.
+  const nlohmann::json imu =
+      WriteImu(o, scenario, FrameStampNs(frames - 1, o.rate_hz) * 1e-9 + 0.05, folder);
+  if (!imu.is_null()) {
+    run["imu"] = imu;
+  }
+  std::ofstream(fs::path(folder) / "scenario.json") << run.dump(2) << '\n';
 
   GenerationReport report;
   std::vector<StampedPose> groundtruth;

@@ -42,6 +42,13 @@ struct GeneratorOptions {
   /// stamps and ground truth are the colour image's.
   double depth_time_offset_s = 0.0;
   WalkOptions walk;
+  /// An IMU on the camera (docs/executables.md, "IMU files"): a model ImuModelNamed knows
+  /// ("bmi055", "ideal"), or "" for none. Writes imu.txt, imu.yaml and imu_biases.txt.
+  std::string imu_model;
+  double imu_rate_hz = 200.0;
+  /// Kalibr's T_cam_imu: the IMU 2 cm beside the colour camera, turned as a D435i's IMU is to it
+  /// (axes along the camera's).
+  Pose3 T_C_I = Pose3(Eigen::Vector3d(-0.02, 0.005, 0.01), Eigen::Quaterniond::Identity());
 };
 
 /// The scenario time a frame at sequence time t shows (t itself unless the sequence cuts).
