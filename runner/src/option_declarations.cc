@@ -75,6 +75,10 @@ void DeclareRun(std::vector<OptionDeclaration>* t) {
       "threads", [](RunOptions& o) -> RunOptions& { return o; }, t)
       .Add("read_ahead_frames", &Run::read_ahead_frames, "frames", 0, 64,
            "frames read and decoded ahead on a reader thread (0: none; the same results)");
+  Group<RunOptions>(
+      "imu", [](RunOptions& o) -> RunOptions& { return o; }, t)
+      .Add("use", &Run::use_imu, "", 0, 1,
+           "fuse imu.txt and imu.yaml beside the sequence, if there (smoothing and batch)");
 }
 
 void DeclareDepthCheck(OptionGroup<DepthCheckOptions> g) {

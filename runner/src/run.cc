@@ -7,6 +7,7 @@
 
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/evaluation/association.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/io/read_ahead_source.h"
 #include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/model/polygon_model.h"
@@ -144,6 +145,40 @@ InitMode ParseInitMode(const std::string& name) {
   throw std::invalid_argument("unknown init '" + name + "' (points, pose, groundtruth, auto)");
 }
 
+namespace {
+
+constexpr int64_t kImuLeadNs = 10'000'000;  // Readings this far past a frame come before it.
+
+struct SequenceImu {
+  std::vector<ImuSample> readings;
+  ImuOptions options;
+  int64_t shift_ns = 0;
+};
+
+// imu.txt and imu.yaml beside the sequence, when there and wanted; none otherwise.
+SequenceImu ReadSequenceImu(const std::string& folder, const RunOptions& options) {
+  SequenceImu imu;
+  const fs::path readings = fs::path(folder) / "imu.txt";
+  if (!options.use_imu || !fs::is_directory(folder) || !fs::exists(readings))
+    return imu;
+  const fs::path calibration = fs::path(folder) / "imu.yaml";
+  if (!fs::exists(calibration))
+    throw std::runtime_error(readings.string() +
+                             " has no imu.yaml beside it (Kalibr's noise "
+                             "densities, random walks and T_cam_imu; or set imu.use 0)");
+  const ImuCalibration read = ReadImuCalibration(calibration.string());
+  imu.readings = ReadImuCsv(readings.string());
+  imu.options = options.pipeline.fuser.imu;
+  imu.options.enabled = true;
+  imu.options.noise = read.noise;
+  imu.options.T_C_I = read.T_C_I;
+  imu.options.time_shift_s = read.time_shift_s;
+  imu.shift_ns = std::llround(read.time_shift_s * 1e9);
+  return imu;
+}
+
+}  // namespace
+
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
   return options.model_path.empty() ? DefaultModelPath(folder) : options.model_path;
 }
@@ -172,7 +207,13 @@ RunOutput RunSequence(const std::string& folder,
     throw std::runtime_error(folder + ": a " + opened.kind + " source has no model: give --model");
   if (!fs::exists(model))
     throw std::runtime_error(model + ": no model (give --model or a model/ folder)");
-  Pipeline pipeline(model, sequence.camera(), options.pipeline);
+  const SequenceImu imu = ReadSequenceImu(folder, options);
+  PipelineOptions pipeline_options = options.pipeline;
+  if (!imu.readings.empty()) {
+    pipeline_options.fuser.imu = imu.options;
+  }
+  Pipeline pipeline(model, sequence.camera(), pipeline_options);
+  std::size_t next_reading = 0;
   std::string init_described;
   bool initialised =
       SetUpInitialization(folder, model, options, sequence, truth, &pipeline, &init_described);
@@ -213,6 +254,10 @@ RunOutput RunSequence(const std::string& folder,
       initialised = true;
     }
     const RgbdFrame* next = feed.Announce(i);
+    // The readings up to a little after this frame (on the camera's clock), before the frame.
+    while (next_reading < imu.readings.size() &&
+           imu.readings[next_reading].t_ns - imu.shift_ns <= read.frame.t_ns + kImuLeadNs)
+      pipeline.AddImu(imu.readings[next_reading++]);
     const Stopwatch process_time;
     const PipelineFrame f = pipeline.Process(read.frame, next);
     const double process_ms = process_time.ElapsedMs();
@@ -246,6 +291,12 @@ RunOutput RunSequence(const std::string& folder,
   out.report["config"] = ConfigAsJson(options);  // Every option: the run can be repeated.
   out.report["threads"]["read_ahead_frames"] = options.read_ahead_frames;
   out.report["threads"]["concurrent"] = options.pipeline.concurrent;
+  out.report["imu"] = imu.readings.empty()
+                          ? nlohmann::json(nullptr)
+                          : nlohmann::json{{"readings", imu.readings.size()},
+                                           {"inertial_states", pipeline.inertial_states()},
+                                           {"steps", pipeline.diagnostics().imu_steps},
+                                           {"gaps", pipeline.diagnostics().imu_gaps}};
   if (interrupted)
     out.report["interrupted"] = true;
   if (out.trajectory.empty())

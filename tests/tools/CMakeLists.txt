@@ -74,6 +74,11 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/castel_against_visp
     -P ${CMAKE_CURRENT_SOURCE_DIR}/castel_against_visp.cmake)
   set_tests_properties(tools.mbfuse_run.castel_against_visp PROPERTIES LABELS unit)
+  add_test(NAME tools.mbfuse_run.blank_wall_imu COMMAND ${CMAKE_COMMAND}
+    -DGEN=$<TARGET_FILE:mbfuse_gen> -DRUN=$<TARGET_FILE:mbfuse_run>
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/blank_wall_imu -DLIMIT=0.1
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/blank_wall_imu.cmake)
+  set_tests_properties(tools.mbfuse_run.blank_wall_imu PROPERTIES LABELS slow)
   add_test(NAME tools.mbfuse_run.castle_simu COMMAND mbfuse_run
     --sequence /usr/share/visp-images-data/ViSP-images/mbt-depth/Castle-simu --init groundtruth
     --out ${CMAKE_CURRENT_BINARY_DIR}/castle_run --quiet)

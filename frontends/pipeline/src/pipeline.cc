@@ -42,6 +42,8 @@ const char* PipelineFrame::HeldBy() const {
     return "tracker";
   if (alignment_verdict && *alignment_verdict == Verdict::kAccepted)
     return "depth";
+  if (inertial && !odometry_ok)
+    return "imu";
   return motion_prior && !odometry_ok ? "motion_prior" : "odometry";
 }
 
@@ -57,13 +59,18 @@ void Pipeline::Impl::SetInitialization(InitMode mode,
     EnsureLocalizer();  // A model the search cannot use fails now, not at the first frame.
 }
 
-bool Pipeline::Impl::CarryOn(int64_t t_ns) {
+void Pipeline::Impl::CarryOn(int64_t t_ns, PipelineFrame* out) {
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (!latest || latest->t_ns >= t_ns)
-    return false;
+    return;
+  if (fuser_->AddInertialState(t_ns)) {  // False without an IMU or its readings.
+    out->inertial = true;
+    ++inertial_states_;
+    return;
+  }
   fuser_->AddOdometry(motion_prior_.Step(*latest, t_ns));
+  out->motion_prior = true;
   ++motion_priors_;
-  return true;
 }
 
 void Pipeline::Impl::AlignDepth(const RgbdFrame& frame, PipelineFrame* out) {
@@ -147,14 +154,14 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
         // estimate: the prior takes it on to this frame too, and the odometry joins the state it
         // starts from to this one, as a loop closure does (the smoother fuses it; modes that
         // keep no past states cannot, and keep the prior's step).
-        out->motion_prior = CarryOn(frame.t_ns);
+        CarryOn(frame.t_ns, out);
         const Verdict bridged = fuser_->AddLoopClosure(step);
         out->odometry_ok = bridged == Verdict::kAccepted;
         if (!out->odometry_ok)
           out->odometry_failure = std::string("odometry across the motion prior's frames: ") +
                                   ToString(bridged) + " as a closure";
       } else {
-        out->motion_prior = CarryOn(step.t_from_ns);
+        CarryOn(step.t_from_ns, out);
         fuser_->AddOdometry(step);
         out->odometry_ok = true;
         if (step.t_from_ns == previous_ns_)
@@ -168,7 +175,7 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
     out->odometry_failure = std::string("fuser refused odometry: ") + e.what();
   }
   if (!out->odometry_ok)
-    out->motion_prior = CarryOn(frame.t_ns);  // No texture: carry the estimate on.
+    CarryOn(frame.t_ns, out);  // No texture: carry the estimate on.
   out->fuser_ms += fuse_time.ElapsedMs();
   return motion;
 }
@@ -293,6 +300,8 @@ std::vector<PoseEstimate> Pipeline::Trajectory() const { return impl_->Trajector
 Diagnostics Pipeline::diagnostics() const { return impl_->fuser().diagnostics(); }
 FusionMode Pipeline::mode() const { return impl_->options().mode; }
 int Pipeline::motion_priors() const { return impl_->motion_priors(); }
+int Pipeline::inertial_states() const { return impl_->inertial_states(); }
+void Pipeline::AddImu(const ImuSample& sample) { impl_->AddImu(sample); }
 int Pipeline::relocalisations() const { return impl_->relocalisations(); }
 int Pipeline::kidnaps() const { return impl_->kidnaps(); }
 

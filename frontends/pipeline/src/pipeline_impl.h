@@ -28,7 +28,9 @@ class Pipeline::Impl {
 
   const PipelineOptions& options() const { return options_; }
   const Fuser& fuser() const { return *fuser_; }
+  void AddImu(const ImuSample& sample) { fuser_->AddImu(sample); }
   int motion_priors() const { return motion_priors_; }
+  int inertial_states() const { return inertial_states_; }
   int relocalisations() const { return relocalisations_; }
   int kidnaps() const { return kidnaps_; }
 
@@ -44,8 +46,9 @@ class Pipeline::Impl {
   std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
                                     const OdometryResult& odometry,
                                     PipelineFrame* out);
-  /// Adds the motion prior from the fuser's latest state to t_ns, if there is a gap; true if added.
-  bool CarryOn(int64_t t_ns);
+  /// Carries the fuser's latest state to t_ns, if there is a gap: with the IMU alone where it can
+  /// (out->inertial), else with the motion prior (out->motion_prior).
+  void CarryOn(int64_t t_ns, PipelineFrame* out);
   // The tracker and the depth.
   /// Runs the tracker from the fuser's prediction for this frame, if it is due.
   void Track(const RgbdFrame& frame, int index, PipelineFrame* out);
@@ -78,6 +81,7 @@ class Pipeline::Impl {
   int64_t previous_ns_ = -1;  // The last frame processed.
   // The odometry and the motion prior.
   int motion_priors_ = 0;
+  int inertial_states_ = 0;
   MotionPrior motion_prior_;
   // The depth alignment: the tracker's surface (.cao models), for the partial fixes.
   const ModelSurface* surface_ = nullptr;

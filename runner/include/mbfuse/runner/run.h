@@ -20,6 +20,9 @@ struct RunOptions {
   /// Frames read and decoded ahead on a reader thread (io/read_ahead_source.h); 0 reads each one
   /// when it is processed. The results are the same either way.
   int read_ahead_frames = 2;
+  /// Fuse the IMU beside the sequence (imu.txt and imu.yaml, docs/executables.md), if there: its
+  /// calibration sets pipeline.fuser.imu. Only the smoother (smoothing, batch) uses it.
+  bool use_imu = true;
   /// Called after every processed frame (overlays, live displays).
   std::function<void(const RgbdFrame&, const PipelineFrame&)> on_frame;
   /// Called at once with a problem the user should hear of during the run (the first failed

@@ -99,6 +99,7 @@ struct PipelineFrame {
   std::optional<Verdict> verdict;  ///< The fuser's verdict on the tracker's pose.
   int loop_closures_accepted = 0;
   bool motion_prior = false;  ///< The motion prior carried the estimate to this frame.
+  bool inertial = false;      ///< The IMU alone carried it (a state from AddInertialState).
   std::optional<DepthAlignment> alignment;   ///< When the depth was aligned to the model.
   std::optional<Verdict> alignment_verdict;  ///< The fuser's verdict on it.
   double odometry_ms = 0.0, tracker_ms = 0.0, fuser_ms = 0.0, alignment_ms = 0.0;
@@ -112,7 +113,7 @@ struct PipelineFrame {
 
   /// Whether the tracker's pose was fused (or taken, in model mode) this frame.
   bool TrackerHeld() const;
-  /// Which measurement held this frame's estimate: "tracker", "depth", "odometry",
+  /// Which measurement held this frame's estimate: "tracker", "depth", "odometry", "imu",
   /// "motion_prior" or "none".
   const char* HeldBy() const;
 };
@@ -146,8 +147,15 @@ class Pipeline {
   std::vector<PoseEstimate> Trajectory() const;
   Diagnostics diagnostics() const;
   FusionMode mode() const;
+  /// Adds an IMU reading (on the IMU's clock; PipelineOptions::fuser.imu says how it relates to
+  /// the frames'). Readings up to a frame's stamp come before the frame's Process(); where
+  /// odometry fails the IMU then carries the estimate (the motion prior only without one).
+  /// @throws std::invalid_argument for a non-finite reading or one not after the previous one.
+  void AddImu(const ImuSample& sample);
   /// How many times the motion prior carried the estimate over a gap in odometry.
   int motion_priors() const;
+  /// How many frames the IMU alone carried the estimate to.
+  int inertial_states() const;
   int relocalisations() const;
   int kidnaps() const;
 
