@@ -100,21 +100,33 @@ std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& lineariza
 }
 
 std::optional<Eigen::MatrixXd> MarginalCovarianceOfColumns(const Linearization& linearization,
-                                                           Eigen::Index first_column,
-                                                           Eigen::Index size) {
+                                                           const std::vector<ColumnRange>& ranges) {
   const Eigen::SparseMatrix<double> H =
       Eigen::SparseMatrix<double>(linearization.J.transpose()) * linearization.J;
   const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
   if (llt.info() != Eigen::Success) {
     return std::nullopt;
   }
+  Eigen::Index size = 0;
+  for (const ColumnRange& range : ranges) {
+    size += range.size;
+  }
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(H.rows(), size);
-  rhs.middleRows(first_column, size).setIdentity();
+  Eigen::Index column = 0;
+  for (const ColumnRange& range : ranges) {
+    rhs.block(range.first, column, range.size, range.size).setIdentity();
+    column += range.size;
+  }
   const Eigen::MatrixXd columns = llt.solve(rhs);
   if (llt.info() != Eigen::Success || !columns.allFinite()) {
     return std::nullopt;
   }
-  const Eigen::MatrixXd covariance = columns.middleRows(first_column, size);
+  Eigen::MatrixXd covariance(size, size);
+  Eigen::Index row = 0;
+  for (const ColumnRange& range : ranges) {
+    covariance.middleRows(row, range.size) = columns.middleRows(range.first, range.size);
+    row += range.size;
+  }
   return Eigen::MatrixXd(0.5 * (covariance + covariance.transpose()));
 }
 

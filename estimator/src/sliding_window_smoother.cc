@@ -8,6 +8,7 @@
 #include <string>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -192,6 +193,18 @@ void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
     factors_.push_back(std::move(motion_prior));
   }
   latest_covariance_ = covariance;
+  if (has_imu()) {
+    const ImuOptions& imu = options().imu;
+    Vector9d motion_variance;
+    motion_variance << Eigen::Vector3d::Constant(std::pow(imu.initial_velocity_sigma_mps, 2)),
+        Eigen::Vector3d::Constant(std::pow(imu.initial_gyro_bias_sigma, 2)),
+        Eigen::Vector3d::Constant(std::pow(imu.initial_accel_bias_sigma, 2));
+    Eigen::MatrixXd state =
+        Eigen::MatrixXd::Zero(kPoseTangentSize + kMotionSize, kPoseTangentSize + kMotionSize);
+    state.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = covariance;
+    state.bottomRightCorner<kMotionSize, kMotionSize>() = motion_variance.asDiagonal();
+    latest_state_covariance_ = state;
+  }
   mutable_diagnostics().window_size = 1;
 }
 
@@ -262,8 +275,11 @@ bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
   std::vector<Factor> factors;
   factors.push_back(MotionLink(states_.back(), t_ns, &next));
   next.t_ns = t_ns;
+  // The IMU factor alone joins the new state, at its prediction: nothing in the window moves, so
+  // no solve; its covariance propagates (the window's, computed again, where that fails).
+  const bool propagated = PropagateLatestCovariance(factors.front(), states_.back(), next);
   next.filtered_covariance = latest_covariance_;
-  AppendState(next, std::move(factors), true);
+  AppendState(next, std::move(factors), !propagated);
   return true;
 }
 
@@ -334,6 +350,7 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
 
 void SlidingWindowSmoother::DoClear() {
   // The IMU's readings stay: they are measurements, not state, and a new start may need them.
+  latest_state_covariance_.reset();
   states_.clear();
   factors_.clear();
   history_.clear();
@@ -442,7 +459,7 @@ std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) co
   const auto first = static_cast<Eigen::Index>(kPoseTangentSize * states_.size() +
                                                kMotionSize * static_cast<std::size_t>(index));
   const std::optional<Eigen::MatrixXd> covariance =
-      internal::MarginalCovarianceOfColumns(*linearization, first, kMotionSize);
+      internal::MarginalCovarianceOfColumns(*linearization, {{first, kMotionSize}});
   if (!covariance) {
     return std::nullopt;
   }
@@ -503,11 +520,65 @@ bool SlidingWindowSmoother::Solve() {
 }
 
 void SlidingWindowSmoother::UpdateLatestCovariance() {
+  if (has_imu()) {
+    // The newest pose with its motion block: what an IMU-only state propagates from.
+    latest_state_covariance_.reset();
+    const std::optional<internal::Linearization> linearization = LinearizeWindow();
+    if (!linearization) {
+      return;
+    }
+    const auto n = static_cast<Eigen::Index>(states_.size());
+    const std::optional<Eigen::MatrixXd> covariance = internal::MarginalCovarianceOfColumns(
+        *linearization,
+        {{kPoseTangentSize * (n - 1), kPoseTangentSize},
+         {kPoseTangentSize * n + kMotionSize * (n - 1), kMotionSize}});
+    if (covariance) {
+      latest_state_covariance_ = *covariance;
+      latest_covariance_ = covariance->topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+      states_.back().filtered_covariance = latest_covariance_;
+    }
+    return;
+  }
   const std::optional<Eigen::MatrixXd> covariance = JointCovariance({states_.back().t_ns});
   if (covariance) {
     latest_covariance_ = *covariance;
     states_.back().filtered_covariance = latest_covariance_;
   }
+}
+
+bool SlidingWindowSmoother::PropagateLatestCovariance(const Factor& link,
+                                                      const State& from,
+                                                      const State& next) {
+  // The link's residual is zero at the prediction and its Jacobian over the new state is square
+  // and invertible: the new state's marginal is the old one's through the linearised link,
+  // P_j = A_j^-1 (A_i P_i A_i^T + I) A_j^-T, exactly what the window's information gives.
+  if (!latest_state_covariance_ || link.stamps.size() != 2) {
+    return false;
+  }
+  internal::ResidualTerm term{link.cost.get(), nullptr, {0, 1}, {0, 1}};
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize({term}, {from.x, next.x}, {from.motion, next.motion});
+  if (!linearization) {
+    return false;
+  }
+  const Eigen::MatrixXd J(linearization->J);  // Columns: pose_i, pose_j, motion_i, motion_j.
+  constexpr int kState = kPoseTangentSize + kMotionSize;
+  Eigen::MatrixXd A_i(J.rows(), kState);
+  Eigen::MatrixXd A_j(J.rows(), kState);
+  A_i << J.middleCols(0, kPoseTangentSize), J.middleCols(2 * kPoseTangentSize, kMotionSize);
+  A_j << J.middleCols(kPoseTangentSize, kPoseTangentSize),
+      J.middleCols(2 * kPoseTangentSize + kMotionSize, kMotionSize);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(A_j);
+  const Eigen::MatrixXd B = lu.solve(A_i);
+  const Eigen::MatrixXd noise = lu.solve(Eigen::MatrixXd::Identity(J.rows(), J.rows()));
+  Eigen::MatrixXd P = B * *latest_state_covariance_ * B.transpose() + noise * noise.transpose();
+  P = 0.5 * (P + P.transpose()).eval();
+  if (!P.allFinite()) {
+    return false;
+  }
+  latest_state_covariance_ = P;
+  latest_covariance_ = P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+  return true;
 }
 
 Verdict SlidingWindowSmoother::Gate(const Factor& factor) {

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mbfuse/estimator/sliding_window_smoother.h"
 #include "mbfuse/common/imu_simulator.h"
+#include "mbfuse/estimator/sliding_window_smoother.h"
 #include "testing/imu_walk.h"
 
 namespace mbfuse {
@@ -68,6 +68,7 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   Drive drive;
   drive.duration_s = 3.0;
   drive.odometry_until_s = 2.0;  // The last second on the IMU alone.
+  drive.absolute_until_s = 2.0;
   SmootherOptions window;
   window.window_size = 20;
   SmootherOptions unbounded;
@@ -79,10 +80,16 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   EXPECT_GT(smoother.diagnostics().marginalization_prior_rank, 0);
   const PoseEstimate a = *smoother.Latest();
   const PoseEstimate b = *batch.Latest();
-  EXPECT_LT((a.T_M_C.translation() - b.T_M_C.translation()).norm(), 1e-4);
+  // Within a tenth of the estimate's sigma (~7 mm): the marginalisation prior stays linearised
+  // where it was made (not first-estimate Jacobians), which batch does not have.
+  EXPECT_LT((a.T_M_C.translation() - b.T_M_C.translation()).norm(), 1e-3);
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(a.covariance(i, i) / b.covariance(i, i), 1.0, 0.05) << i;
   }
+  // The last second's states were made by the IMU alone, their covariance propagated, not taken
+  // from the window again: it is the window's all the same.
+  const Matrix6d from_window = *smoother.Covariance(a.t_ns);
+  EXPECT_LT((from_window - a.covariance).norm(), 1e-6 * a.covariance.norm());
   const Vector9d m_a = *smoother.Motion(a.t_ns);
   const Vector9d m_b = *batch.Motion(b.t_ns);
   EXPECT_LT((m_a - m_b).norm(), 1e-3);

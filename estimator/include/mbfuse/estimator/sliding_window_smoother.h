@@ -118,6 +118,9 @@ class SlidingWindowSmoother final : public FuserBase {
   /// Solves the window; on failure restores the states and returns false.
   bool Solve();
   void UpdateLatestCovariance();
+  /// With an IMU: the newest state's covariance through `link` (an IMU factor from `from` to the
+  /// new state `next`, at its prediction); false, changing nothing, where it cannot.
+  bool PropagateLatestCovariance(const Factor& link, const State& from, const State& next);
   void MarginalizeOldest();
   /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
   /// if the factor or the window's covariance cannot be evaluated.
@@ -134,6 +137,8 @@ class SlidingWindowSmoother final : public FuserBase {
   std::vector<PoseEstimate> history_;  ///< Final estimates of marginalised states.
   std::vector<ImuSample> imu_;         ///< On the camera's clock, from before the latest state.
   Matrix6d latest_covariance_ = Matrix6d::Zero();
+  /// With an IMU: the newest state's joint covariance over [pose; motion] (15 x 15), when known.
+  std::optional<Eigen::MatrixXd> latest_state_covariance_;
 };
 
 }  // namespace mbfuse

@@ -51,11 +51,15 @@ std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
 std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& linearization,
                                                   const std::vector<int>& poses);
 
-/// Marginal covariance of `size` consecutive tangent columns from `first_column` (e.g. a motion
-/// block's 9). nullopt as MarginalCovariance.
+/// A run of tangent columns: [first, first + size).
+struct ColumnRange {
+  Eigen::Index first = 0;
+  Eigen::Index size = 0;
+};
+/// Joint marginal covariance of the listed column ranges, in that order (e.g. a state's pose and
+/// its motion block). nullopt as MarginalCovariance.
 std::optional<Eigen::MatrixXd> MarginalCovarianceOfColumns(const Linearization& linearization,
-                                                           Eigen::Index first_column,
-                                                           Eigen::Index size);
+                                                           const std::vector<ColumnRange>& ranges);
 
 /// A Gaussian prior in square-root form: cost 0.5 |S d + b|^2 over the tangent d of the kept
 /// variables.
