@@ -230,8 +230,12 @@ void SlidingWindowSmoother::DoOdometry(const RelativePose& odometry) {
   }
   next.t_ns = odometry.t_to_ns;
   next.x = BlockOf(T_M_next);
+  // With an IMU, odometry and the IMU both join the new state: it is fused with them alone (an
+  // exact linear update of the newest state; the next solve moves the older ones), not solved.
+  const bool updated =
+      has_imu() && !smoother_.solve_on_odometry && UpdateNewestState(factors, last, &next);
   next.filtered_covariance = latest_covariance_;
-  AppendState(next, std::move(factors), smoother_.solve_on_odometry || has_imu());
+  AppendState(next, std::move(factors), smoother_.solve_on_odometry || (has_imu() && !updated));
 }
 
 void SlidingWindowSmoother::AppendState(State next, std::vector<Factor> factors, bool solve) {
@@ -277,9 +281,9 @@ bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
   next.t_ns = t_ns;
   // The IMU factor alone joins the new state, at its prediction: nothing in the window moves, so
   // no solve; its covariance propagates (the window's, computed again, where that fails).
-  const bool propagated = PropagateLatestCovariance(factors.front(), states_.back(), next);
+  const bool updated = UpdateNewestState(factors, states_.back(), &next);
   next.filtered_covariance = latest_covariance_;
-  AppendState(next, std::move(factors), !propagated);
+  AppendState(next, std::move(factors), !updated);
   return true;
 }
 
@@ -546,18 +550,26 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
   }
 }
 
-bool SlidingWindowSmoother::PropagateLatestCovariance(const Factor& link,
-                                                      const State& from,
-                                                      const State& next) {
-  // The link's residual is zero at the prediction and its Jacobian over the new state is square
-  // and invertible: the new state's marginal is the old one's through the linearised link,
-  // P_j = A_j^-1 (A_i P_i A_i^T + I) A_j^-T, exactly what the window's information gives.
-  if (!latest_state_covariance_ || link.stamps.size() != 2) {
+bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
+                                              const State& from,
+                                              State* next) {
+  // The links touch only `from` and the new state, whose Jacobian A_j over them has full rank:
+  // with r0 their residual at the prediction and the older states summarised by the newest one's
+  // joint covariance P_i, the new state's estimate and marginal in the linearised window are
+  //   W = (A_i P_i A_i^T + I)^-1,  P_j = (A_j^T W A_j)^-1,  dx_j = -P_j A_j^T W r0.
+  // (The older states would move too in a solve; the next solve moves them.)
+  if (!latest_state_covariance_) {
     return false;
   }
-  internal::ResidualTerm term{link.cost.get(), nullptr, {0, 1}, {0, 1}};
+  std::vector<internal::ResidualTerm> terms;
+  for (const Factor& link : links) {
+    internal::ResidualTerm term{link.cost.get(), nullptr, {}, {}};
+    for (const int64_t t_ns : link.stamps) term.poses.push_back(t_ns == from.t_ns ? 0 : 1);
+    for (const int64_t t_ns : link.motion_stamps) term.motions.push_back(t_ns == from.t_ns ? 0 : 1);
+    terms.push_back(term);
+  }
   const std::optional<internal::Linearization> linearization =
-      internal::Linearize({term}, {from.x, next.x}, {from.motion, next.motion});
+      internal::Linearize(terms, {from.x, next->x}, {from.motion, next->motion});
   if (!linearization) {
     return false;
   }
@@ -568,14 +580,24 @@ bool SlidingWindowSmoother::PropagateLatestCovariance(const Factor& link,
   A_i << J.middleCols(0, kPoseTangentSize), J.middleCols(2 * kPoseTangentSize, kMotionSize);
   A_j << J.middleCols(kPoseTangentSize, kPoseTangentSize),
       J.middleCols(2 * kPoseTangentSize + kMotionSize, kMotionSize);
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(A_j);
-  const Eigen::MatrixXd B = lu.solve(A_i);
-  const Eigen::MatrixXd noise = lu.solve(Eigen::MatrixXd::Identity(J.rows(), J.rows()));
-  Eigen::MatrixXd P = B * *latest_state_covariance_ * B.transpose() + noise * noise.transpose();
-  P = 0.5 * (P + P.transpose()).eval();
-  if (!P.allFinite()) {
+  const Eigen::MatrixXd innovation = A_i * *latest_state_covariance_ * A_i.transpose() +
+                                     Eigen::MatrixXd::Identity(J.rows(), J.rows());
+  const Eigen::LLT<Eigen::MatrixXd> W(innovation);
+  const Eigen::MatrixXd information = A_j.transpose() * W.solve(A_j);
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (information + information.transpose()));
+  if (W.info() != Eigen::Success || llt.info() != Eigen::Success) {
     return false;
   }
+  Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(kState, kState));
+  const Eigen::VectorXd dx = -llt.solve(A_j.transpose() * W.solve(linearization->r));
+  P = 0.5 * (P + P.transpose()).eval();
+  if (!P.allFinite() || !dx.allFinite()) {
+    return false;
+  }
+  Pose3 pose = PosePlus(PoseOf(next->x), Vector6d(dx.head<kPoseTangentSize>()));
+  pose.Normalize();
+  next->x = BlockOf(pose);
+  next->motion = BlockOf(Vector9d(VectorOf(next->motion) + dx.tail<kMotionSize>()));
   latest_state_covariance_ = P;
   latest_covariance_ = P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
   return true;

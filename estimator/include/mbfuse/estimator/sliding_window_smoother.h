@@ -118,9 +118,9 @@ class SlidingWindowSmoother final : public FuserBase {
   /// Solves the window; on failure restores the states and returns false.
   bool Solve();
   void UpdateLatestCovariance();
-  /// With an IMU: the newest state's covariance through `link` (an IMU factor from `from` to the
-  /// new state `next`, at its prediction); false, changing nothing, where it cannot.
-  bool PropagateLatestCovariance(const Factor& link, const State& from, const State& next);
+  /// With an IMU: fuses the new state `next` with the `links` that join it to `from` (the newest),
+  /// without a solve, and sets the newest covariance; false, changing nothing, where it cannot.
+  bool UpdateNewestState(const std::vector<Factor>& links, const State& from, State* next);
   void MarginalizeOldest();
   /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
   /// if the factor or the window's covariance cannot be evaluated.
