@@ -75,28 +75,12 @@ std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
 
 std::optional<Eigen::MatrixXd> MarginalCovariance(const Linearization& linearization,
                                                   const std::vector<int>& poses) {
-  const Eigen::SparseMatrix<double> H =
-      Eigen::SparseMatrix<double>(linearization.J.transpose()) * linearization.J;
-  const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(H);
-  if (llt.info() != Eigen::Success) {
-    return std::nullopt;
+  std::vector<ColumnRange> ranges;
+  ranges.reserve(poses.size());
+  for (const int pose : poses) {
+    ranges.push_back({static_cast<Eigen::Index>(kPoseTangentSize) * pose, kPoseTangentSize});
   }
-  const auto k = static_cast<Eigen::Index>(poses.size());
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(H.rows(), kPoseTangentSize * k);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    rhs.block<kPoseTangentSize, kPoseTangentSize>(kPoseTangentSize * poses[i], kPoseTangentSize * i)
-        .setIdentity();
-  }
-  const Eigen::MatrixXd columns = llt.solve(rhs);
-  if (llt.info() != Eigen::Success || !columns.allFinite()) {
-    return std::nullopt;
-  }
-  Eigen::MatrixXd covariance(kPoseTangentSize * k, kPoseTangentSize * k);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    covariance.middleRows(kPoseTangentSize * i, kPoseTangentSize) =
-        columns.middleRows(kPoseTangentSize * poses[i], kPoseTangentSize);
-  }
-  return Eigen::MatrixXd(0.5 * (covariance + covariance.transpose()));
+  return MarginalCovarianceOfColumns(linearization, ranges);
 }
 
 std::optional<Eigen::MatrixXd> MarginalCovarianceOfColumns(const Linearization& linearization,

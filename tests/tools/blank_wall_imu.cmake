@@ -5,12 +5,7 @@
 # LIMIT and under the same run's without it (imu.use=0: the motion prior).
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
-function(run_or_fail what)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "${what} exited ${rc}:\n${out}\n${err}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_or_fail.cmake)
 function(report_value run key result)
   file(READ ${OUT}/${run}/report.json json)
   string(JSON value GET "${json}" ${key})
