@@ -8,6 +8,8 @@ mbfuse_add_library(estimator
   src/model_only_fuser.cc
   src/options.cc
   src/sliding_window_smoother.cc
+  src/sliding_window_smoother_imu.cc
+  src/sliding_window_marginalization.cc
   src/types.cc
   src/validation.cc)
 target_link_libraries(mbfuse_estimator PUBLIC mbfuse::factors)

@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The smoother's IMU (docs/estimator.md, "The IMU"): readings, the link from one state to the
+// next, states made by the IMU alone, the newest state fused without a solve, motion blocks out.
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "mbfuse/estimator/sliding_window_smoother.h"
+#include "mbfuse/factors/imu_factor.h"
+#include "mbfuse/factors/motion_state_factors.h"
+#include "smoother_blocks.h"
+
+namespace mbfuse {
+
+using smoother_blocks::BlockOf;
+using smoother_blocks::MotionSqrtInformation;
+using smoother_blocks::PoseOf;
+using smoother_blocks::VectorOf;
+
+void SlidingWindowSmoother::DoImu(const ImuSample& sample) {
+  // Keep the last reading at or before the latest state (a step starts there) and all after it;
+  // before initialisation, what the replayed odometry may need.
+  const int64_t keep_from = states_.empty()
+                                ? sample.t_ns - static_cast<int64_t>(options().history_s * 1e9)
+                                : states_.back().t_ns;
+  const auto first_after = std::upper_bound(
+      imu_.begin(), imu_.end(), keep_from, [](int64_t t, const ImuSample& reading) {
+        return t < reading.t_ns;
+      });
+  if (first_after - imu_.begin() > 1) {
+    imu_.erase(imu_.begin(), first_after - 1);
+  }
+  imu_.push_back(sample);
+}
+
+bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
+  const auto max_gap_ns = static_cast<int64_t>(options().imu.max_gap_s * 1e9);
+  if (!ImuCovers(imu_, states_.back().t_ns, t_ns, max_gap_ns)) {
+    return false;
+  }
+  State next;
+  std::vector<Factor> factors;
+  factors.push_back(MotionLink(states_.back(), t_ns, &next));
+  next.t_ns = t_ns;
+  // The IMU factor alone joins the new state, at its prediction: nothing in the window moves, so
+  // no solve; its covariance propagates (the window's, computed again, where that fails).
+  const bool updated = UpdateNewestState(factors, states_.back(), &next);
+  next.filtered_covariance = latest_covariance_;
+  AppendState(next, std::move(factors), !updated);
+  return true;
+}
+
+SlidingWindowSmoother::Factor SlidingWindowSmoother::MotionLink(const State& from,
+                                                                int64_t t_to_ns,
+                                                                State* next) {
+  const ImuOptions& imu = options().imu;
+  const Vector9d motion = VectorOf(from.motion);
+  const Eigen::Vector3d gravity(0.0, 0.0, -imu.gravity_mps2);
+  const double dt = static_cast<double>(t_to_ns - from.t_ns) * 1e-9;
+  Factor link;
+  link.motion_stamps = {from.t_ns, t_to_ns};
+  next->x = from.x;
+  next->motion = from.motion;
+  Diagnostics& diagnostics = mutable_diagnostics();
+  if (!ImuCovers(imu_, from.t_ns, t_to_ns, static_cast<int64_t>(imu.max_gap_s * 1e9))) {
+    ++diagnostics.imu_gaps;
+    link.cost = MotionStateChangeFactor::Create(
+        MotionSqrtInformation(imu.velocity_change_sigma_mps,
+                              imu.noise.gyro_random_walk * std::sqrt(dt),
+                              imu.noise.accel_random_walk * std::sqrt(dt)));
+    return link;
+  }
+  ++diagnostics.imu_steps;
+  const ImuPreintegration preintegration = PreintegrateBetween(
+      imu_, from.t_ns, t_to_ns, motion.segment<3>(3), motion.tail<3>(), imu.noise);
+  Pose3 T_M_Ij;
+  Eigen::Vector3d v_j;
+  preintegration.Predict(PoseOf(from.x) * imu.T_C_I, motion.head<3>(), gravity, &T_M_Ij, &v_j);
+  Pose3 T_M_Cj = T_M_Ij * imu.T_C_I.Inverse();
+  T_M_Cj.Normalize();
+  next->x = BlockOf(T_M_Cj);
+  Vector9d predicted = motion;
+  predicted.head<3>() = v_j;
+  next->motion = BlockOf(predicted);
+  link.stamps = {from.t_ns, t_to_ns};
+  link.cost = ImuFactor::Create(preintegration, imu.T_C_I, gravity);
+  return link;
+}
+
+std::optional<Vector9d> SlidingWindowSmoother::Motion(int64_t t_ns) const {
+  const int index = StateIndex(t_ns);
+  if (!has_imu() || index < 0) {
+    return std::nullopt;
+  }
+  return VectorOf(states_[index].motion);
+}
+
+std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) const {
+  const int index = StateIndex(t_ns);
+  if (!has_imu() || index < 0) {
+    return std::nullopt;
+  }
+  const std::optional<internal::Linearization> linearization = LinearizeWindow();
+  if (!linearization) {
+    return std::nullopt;
+  }
+  const auto first = static_cast<Eigen::Index>(kPoseTangentSize * states_.size() +
+                                               kMotionSize * static_cast<std::size_t>(index));
+  const std::optional<Eigen::MatrixXd> covariance =
+      internal::MarginalCovarianceOfColumns(*linearization, {{first, kMotionSize}});
+  if (!covariance) {
+    return std::nullopt;
+  }
+  return Matrix9d(*covariance);
+}
+
+bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
+                                              const State& from,
+                                              State* next) {
+  // The links touch only `from` and the new state, whose Jacobian A_j over them has full rank:
+  // with r0 their residual at the prediction and the older states summarised by the newest one's
+  // joint covariance P_i, the new state's estimate and marginal in the linearised window are
+  //   W = (A_i P_i A_i^T + I)^-1,  P_j = (A_j^T W A_j)^-1,  dx_j = -P_j A_j^T W r0.
+  // (The older states would move too in a solve; the next solve moves them.)
+  if (!latest_state_covariance_) {
+    return false;
+  }
+  std::vector<internal::ResidualTerm> terms;
+  for (const Factor& link : links) {
+    internal::ResidualTerm term{link.cost.get(), nullptr, {}, {}};
+    for (const int64_t t_ns : link.stamps) term.poses.push_back(t_ns == from.t_ns ? 0 : 1);
+    for (const int64_t t_ns : link.motion_stamps) term.motions.push_back(t_ns == from.t_ns ? 0 : 1);
+    terms.push_back(term);
+  }
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize(terms, {from.x, next->x}, {from.motion, next->motion});
+  if (!linearization) {
+    return false;
+  }
+  const Eigen::MatrixXd J(linearization->J);  // Columns: pose_i, pose_j, motion_i, motion_j.
+  constexpr int kState = kPoseTangentSize + kMotionSize;
+  Eigen::MatrixXd A_i(J.rows(), kState);
+  Eigen::MatrixXd A_j(J.rows(), kState);
+  A_i << J.middleCols(0, kPoseTangentSize), J.middleCols(2 * kPoseTangentSize, kMotionSize);
+  A_j << J.middleCols(kPoseTangentSize, kPoseTangentSize),
+      J.middleCols(2 * kPoseTangentSize + kMotionSize, kMotionSize);
+  const Eigen::MatrixXd innovation = A_i * *latest_state_covariance_ * A_i.transpose() +
+                                     Eigen::MatrixXd::Identity(J.rows(), J.rows());
+  const Eigen::LLT<Eigen::MatrixXd> W(innovation);
+  const Eigen::MatrixXd information = A_j.transpose() * W.solve(A_j);
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (information + information.transpose()));
+  if (W.info() != Eigen::Success || llt.info() != Eigen::Success) {
+    return false;
+  }
+  Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(kState, kState));
+  const Eigen::VectorXd dx = -llt.solve(A_j.transpose() * W.solve(linearization->r));
+  P = 0.5 * (P + P.transpose()).eval();
+  if (!P.allFinite() || !dx.allFinite()) {
+    return false;
+  }
+  Pose3 pose = PosePlus(PoseOf(next->x), Vector6d(dx.head<kPoseTangentSize>()));
+  pose.Normalize();
+  next->x = BlockOf(pose);
+  next->motion = BlockOf(Vector9d(VectorOf(next->motion) + dx.tail<kMotionSize>()));
+  latest_state_covariance_ = P;
+  latest_covariance_ = P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+  return true;
+}
+
+}  // namespace mbfuse
