@@ -37,6 +37,7 @@ std::optional<ImuModel> ImuModelNamed(std::string_view name) {
     model.noise.accel_noise_density = 1e-9;
     model.noise.gyro_random_walk = 1e-9;
     model.noise.accel_random_walk = 1e-9;
+    model.noisy = false;
     return model;
   }
   return std::nullopt;
@@ -54,7 +55,7 @@ SimulatedImu SimulateImu(const std::function<Pose3(double t_s)>& T_M_I,
   if (!(rate_hz > 0.0) || !(t1_s >= t0_s)) {
     throw std::invalid_argument("SimulateImu: the rate must be > 0 and t1 >= t0");
   }
-  const bool noisy = model.name != "ideal";
+  const bool noisy = model.noisy;
   SplitMix64 rng(MixBits(seed * 0x9E3779B97F4A7C15ULL + 0x494D55ULL));
   const double dt = 1.0 / rate_hz;
   const Eigen::Vector3d gravity(0.0, 0.0, -gravity_mps2);

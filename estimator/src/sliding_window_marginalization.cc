@@ -6,13 +6,11 @@
 #include "mbfuse/estimator/sliding_window_smoother.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
 #include "mbfuse/factors/marginalization_prior_factor.h"
-#include "mbfuse/factors/motion_state_factors.h"
 #include "mbfuse/factors/sqrt_information.h"
 #include "smoother_blocks.h"
 
 namespace mbfuse {
 
-using smoother_blocks::MotionSqrtInformation;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
 
@@ -23,15 +21,7 @@ std::vector<SlidingWindowSmoother::Factor> SlidingWindowSmoother::FallbackPriors
       PoseOf(next.x), SqrtInformationFromCovariance(next.filtered_covariance));
   priors[0].stamps = {next.t_ns};
   if (has_imu()) {
-    const ImuOptions& imu = options().imu;
-    Factor motion_prior;
-    motion_prior.cost =
-        MotionStatePriorFactor::Create(VectorOf(next.motion),
-                                       MotionSqrtInformation(imu.initial_velocity_sigma_mps,
-                                                             imu.initial_gyro_bias_sigma,
-                                                             imu.initial_accel_bias_sigma));
-    motion_prior.motion_stamps = {next.t_ns};
-    priors.push_back(std::move(motion_prior));
+    priors.push_back(InitialMotionPrior(next.t_ns, VectorOf(next.motion)));
   }
   return priors;
 }

@@ -15,7 +15,6 @@
 #include "mbfuse/estimator/validation.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
 #include "mbfuse/factors/interpolated_absolute_pose_factor.h"
-#include "mbfuse/factors/motion_state_factors.h"
 #include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/pose3_manifold.h"
 #include "mbfuse/factors/relative_pose_factor.h"
@@ -25,7 +24,7 @@
 namespace mbfuse {
 
 using smoother_blocks::BlockOf;
-using smoother_blocks::MotionSqrtInformation;
+using smoother_blocks::InitialMotionSigmas;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
 
@@ -161,24 +160,11 @@ void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
   prior.cost = AbsolutePoseFactor::Create(T_M_C, SqrtInformationFromCovariance(covariance));
   prior.stamps = {t_ns};
   factors_.push_back(std::move(prior));
-  if (has_imu()) {
-    const ImuOptions& imu = options().imu;
-    Factor motion_prior;
-    motion_prior.cost =
-        MotionStatePriorFactor::Create(Vector9d::Zero(),
-                                       MotionSqrtInformation(imu.initial_velocity_sigma_mps,
-                                                             imu.initial_gyro_bias_sigma,
-                                                             imu.initial_accel_bias_sigma));
-    motion_prior.motion_stamps = {t_ns};
-    factors_.push_back(std::move(motion_prior));
-  }
   latest_covariance_ = covariance;
   if (has_imu()) {
-    const ImuOptions& imu = options().imu;
-    Vector9d motion_variance;
-    motion_variance << Eigen::Vector3d::Constant(std::pow(imu.initial_velocity_sigma_mps, 2)),
-        Eigen::Vector3d::Constant(std::pow(imu.initial_gyro_bias_sigma, 2)),
-        Eigen::Vector3d::Constant(std::pow(imu.initial_accel_bias_sigma, 2));
+    // Zero velocity and biases, as sure as ImuOptions's initial sigmas.
+    factors_.push_back(InitialMotionPrior(t_ns, Vector9d::Zero()));
+    const Vector9d motion_variance = InitialMotionSigmas(options().imu).cwiseAbs2();
     Eigen::MatrixXd state =
         Eigen::MatrixXd::Zero(kPoseTangentSize + kMotionSize, kPoseTangentSize + kMotionSize);
     state.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = covariance;

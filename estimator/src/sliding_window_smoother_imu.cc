@@ -14,6 +14,8 @@
 namespace mbfuse {
 
 using smoother_blocks::BlockOf;
+using smoother_blocks::InitialMotionSigmas;
+using smoother_blocks::MotionSigmas;
 using smoother_blocks::MotionSqrtInformation;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
@@ -34,9 +36,21 @@ void SlidingWindowSmoother::DoImu(const ImuSample& sample) {
   imu_.push_back(sample);
 }
 
+bool SlidingWindowSmoother::ImuCoversStep(int64_t t_from_ns, int64_t t_to_ns) const {
+  return ImuCovers(imu_, t_from_ns, t_to_ns, static_cast<int64_t>(options().imu.max_gap_s * 1e9));
+}
+
+SlidingWindowSmoother::Factor SlidingWindowSmoother::InitialMotionPrior(
+    int64_t t_ns, const Vector9d& mean) const {
+  Factor prior;
+  prior.cost = MotionStatePriorFactor::Create(
+      mean, MotionSqrtInformation(InitialMotionSigmas(options().imu)));
+  prior.motion_stamps = {t_ns};
+  return prior;
+}
+
 bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
-  const auto max_gap_ns = static_cast<int64_t>(options().imu.max_gap_s * 1e9);
-  if (!ImuCovers(imu_, states_.back().t_ns, t_ns, max_gap_ns)) {
+  if (!ImuCoversStep(states_.back().t_ns, t_ns)) {
     return false;
   }
   State next;
@@ -63,12 +77,12 @@ SlidingWindowSmoother::Factor SlidingWindowSmoother::MotionLink(const State& fro
   next->x = from.x;
   next->motion = from.motion;
   Diagnostics& diagnostics = mutable_diagnostics();
-  if (!ImuCovers(imu_, from.t_ns, t_to_ns, static_cast<int64_t>(imu.max_gap_s * 1e9))) {
+  if (!ImuCoversStep(from.t_ns, t_to_ns)) {
     ++diagnostics.imu_gaps;
     link.cost = MotionStateChangeFactor::Create(
-        MotionSqrtInformation(imu.velocity_change_sigma_mps,
-                              imu.noise.gyro_random_walk * std::sqrt(dt),
-                              imu.noise.accel_random_walk * std::sqrt(dt)));
+        MotionSqrtInformation(MotionSigmas(imu.velocity_change_sigma_mps,
+                                           imu.noise.gyro_random_walk * std::sqrt(dt),
+                                           imu.noise.accel_random_walk * std::sqrt(dt))));
     return link;
   }
   ++diagnostics.imu_steps;

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include "mbfuse/estimator/internal/linearization.h"
+#include "mbfuse/estimator/options.h"
 #include "mbfuse/factors/imu_preintegration.h"
 #include "mbfuse/factors/pose3.h"
 
@@ -26,12 +27,23 @@ inline internal::MotionBlock BlockOf(const Vector9d& motion) {
   return block;
 }
 
-// Square-root information of independent per-axis sigmas for [v; b_g; b_a].
-inline Matrix9d MotionSqrtInformation(double sigma_v, double sigma_bg, double sigma_ba) {
-  Vector9d inverse;
-  inverse << Eigen::Vector3d::Constant(1.0 / sigma_v), Eigen::Vector3d::Constant(1.0 / sigma_bg),
-      Eigen::Vector3d::Constant(1.0 / sigma_ba);
-  return inverse.asDiagonal();
+// Per-axis sigmas for [v; b_g; b_a].
+inline Vector9d MotionSigmas(double sigma_v, double sigma_bg, double sigma_ba) {
+  Vector9d sigmas;
+  sigmas << Eigen::Vector3d::Constant(sigma_v), Eigen::Vector3d::Constant(sigma_bg),
+      Eigen::Vector3d::Constant(sigma_ba);
+  return sigmas;
+}
+
+// What the first state's motion block is known to: ImuOptions's initial sigmas.
+inline Vector9d InitialMotionSigmas(const ImuOptions& imu) {
+  return MotionSigmas(
+      imu.initial_velocity_sigma_mps, imu.initial_gyro_bias_sigma, imu.initial_accel_bias_sigma);
+}
+
+// Square-root information of independent sigmas.
+inline Matrix9d MotionSqrtInformation(const Vector9d& sigmas) {
+  return sigmas.cwiseInverse().asDiagonal();
 }
 
 }  // namespace mbfuse::smoother_blocks

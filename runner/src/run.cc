@@ -152,7 +152,6 @@ constexpr int64_t kImuLeadNs = 10'000'000;  // Readings this far past a frame co
 struct SequenceImu {
   std::vector<ImuSample> readings;
   ImuOptions options;
-  int64_t shift_ns = 0;
 };
 
 // imu.txt and imu.yaml beside the sequence, when there and wanted; none otherwise.
@@ -173,7 +172,6 @@ SequenceImu ReadSequenceImu(const std::string& folder, const RunOptions& options
   imu.options.noise = read.noise;
   imu.options.T_C_I = read.T_C_I;
   imu.options.time_shift_s = read.time_shift_s;
-  imu.shift_ns = std::llround(read.time_shift_s * 1e9);
   return imu;
 }
 
@@ -214,6 +212,7 @@ RunOutput RunSequence(const std::string& folder,
   }
   Pipeline pipeline(model, sequence.camera(), pipeline_options);
   std::size_t next_reading = 0;
+  const int64_t imu_shift_ns = std::llround(imu.options.time_shift_s * 1e9);
   std::string init_described;
   bool initialised =
       SetUpInitialization(folder, model, options, sequence, truth, &pipeline, &init_described);
@@ -256,7 +255,7 @@ RunOutput RunSequence(const std::string& folder,
     const RgbdFrame* next = feed.Announce(i);
     // The readings up to a little after this frame (on the camera's clock), before the frame.
     while (next_reading < imu.readings.size() &&
-           imu.readings[next_reading].t_ns - imu.shift_ns <= read.frame.t_ns + kImuLeadNs)
+           imu.readings[next_reading].t_ns - imu_shift_ns <= read.frame.t_ns + kImuLeadNs)
       pipeline.AddImu(imu.readings[next_reading++]);
     const Stopwatch process_time;
     const PipelineFrame f = pipeline.Process(read.frame, next);

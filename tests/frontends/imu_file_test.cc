@@ -12,6 +12,18 @@ namespace {
 using testing::TempDir;
 using testing::WriteText;
 
+// What `read` throws once `text` is in `path`, or "no error".
+template <typename Read>
+std::string ErrorReading(const std::string& path, const std::string& text, Read read) {
+  WriteText(path, text);
+  try {
+    read(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 TEST(ImuFile, ReadingsRoundTripExactly) {
   const TempDir dir;
   std::vector<ImuSample> samples(3);
@@ -49,13 +61,7 @@ TEST(ImuFile, ReadsEurocWithSpacesAndComments) {
 TEST(ImuFile, BadReadingsNameTheirLine) {
   const TempDir dir;
   const auto error_of = [&](const std::string& text) {
-    WriteText(dir / "imu.txt", text);
-    try {
-      ReadImuCsv(dir / "imu.txt");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return ErrorReading(dir / "imu.txt", text, ReadImuCsv);
   };
   EXPECT_NE(error_of("10,1,2,3,4,5\n").find("imu.txt:1: expected 7 values"), std::string::npos);
   EXPECT_NE(error_of("# c\n10,1,2,3,4,5,6,7\n").find(":2: more than 7"), std::string::npos);
@@ -107,13 +113,7 @@ TEST(ImuFile, BadCalibrationsSayWhichKey) {
       "accelerometer_noise_density: 0.0028\naccelerometer_random_walk: 0.00086\n"
       "gyroscope_noise_density: 0.00016\n";
   const auto error_of = [&](const std::string& text) {
-    WriteText(dir / "imu.yaml", text);
-    try {
-      ReadImuCalibration(dir / "imu.yaml");
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return ErrorReading(dir / "imu.yaml", text, ReadImuCalibration);
   };
   EXPECT_NE(error_of(noise).find("gyroscope_random_walk must be a number > 0"), std::string::npos);
   EXPECT_NE(error_of(noise + "gyroscope_random_walk: -1\n").find("gyroscope_random_walk"),

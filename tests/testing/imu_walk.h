@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/common/imu_simulator.h"
+#include "mbfuse/estimator/fuser.h"
 
 namespace mbfuse::testing {
 

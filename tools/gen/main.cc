@@ -64,7 +64,10 @@ int main(int argc, char** argv) try {
                  options.imu_model,
                  "An IMU on the camera: " + mbfuse::ImuModelNames() +
                      " (writes imu.txt, imu.yaml, imu_biases.txt; default none)")
-      ->check(CLI::IsMember({"bmi055", "ideal"}));
+      ->check([](const std::string& name) {
+        return mbfuse::ImuModelNamed(name) ? std::string()
+                                           : "known IMU models: " + mbfuse::ImuModelNames();
+      });
   app.add_option("--imu-rate", options.imu_rate_hz, "--imu: readings per second")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", out, "Output folder (created)")->required();

@@ -20,6 +20,9 @@ struct ImuModel {
   ImuNoise noise;
   double initial_gyro_bias_sigma = 0.0;   ///< Per axis [rad/s].
   double initial_accel_bias_sigma = 0.0;  ///< Per axis [m/s^2].
+  /// Whether its readings carry that noise (an ideal IMU reports a noise the estimator can take,
+  /// but its readings are exact).
+  bool noisy = true;
 };
 
 /// "bmi055" (a RealSense D435i's: ImuNoise's defaults, turn-on biases of 0.3 deg/s and 0.05 m/s^2)

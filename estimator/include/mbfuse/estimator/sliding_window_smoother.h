@@ -98,6 +98,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// MotionStateChangeFactor where the readings do not cover the step), with the new state's
   /// pose and motion as the IMU predicts them (`from`'s where it cannot).
   Factor MotionLink(const State& from, int64_t t_to_ns, State* next);
+  /// Whether the IMU's readings cover [t_from_ns, t_to_ns] (no gap over ImuOptions::max_gap_s).
+  [[nodiscard]] bool ImuCoversStep(int64_t t_from_ns, int64_t t_to_ns) const;
+  /// A prior on the motion block at t_ns about `mean`, with ImuOptions's initial sigmas.
+  [[nodiscard]] Factor InitialMotionPrior(int64_t t_ns, const Vector9d& mean) const;
   /// Appends a state and the factors that make it, solves where needed, bounds the window.
   void AppendState(State next, std::vector<Factor> factors, bool solve);
 
