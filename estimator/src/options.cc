@@ -54,15 +54,17 @@ bool ImuOptions::IsValid(std::string* why) const {
   if (!std::isfinite(time_shift_s) || !(gravity_mps2 > 0.0) || !std::isfinite(gravity_mps2)) {
     return Fail(why, "time_shift_s must be finite and gravity_mps2 finite and > 0");
   }
-  for (const double sigma : {initial_velocity_sigma_mps,
+  for (const double value : {initial_velocity_sigma_mps,
                              initial_gyro_bias_sigma,
                              initial_accel_bias_sigma,
                              max_gap_s,
                              velocity_change_sigma_mps,
+                             initial_trust_region_radius,
                              min_cost_change}) {
-    if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
       return Fail(why,
-                  "the initial sigmas, max_gap_s, velocity_change_sigma_mps and min_cost_change "
+                  "the initial sigmas, max_gap_s, velocity_change_sigma_mps, "
+                  "initial_trust_region_radius and min_cost_change "
                   "must be > 0");
     }
   }

@@ -365,11 +365,14 @@ bool SlidingWindowSmoother::Solve() {
   ceres::Solver::Options solver = smoother_.solver;
   StopOnSmallCostChange stop(options().imu.min_cost_change);
   if (has_imu()) {
+    solver.initial_trust_region_radius = options().imu.initial_trust_region_radius;
     solver.callbacks.push_back(&stop);
   }
   ceres::Solve(solver, &problem, &summary);
   Diagnostics& diagnostics = mutable_diagnostics();
   ++diagnostics.solves;
+  diagnostics.solver_iterations += std::max<int64_t>(
+      static_cast<int64_t>(summary.iterations.size()) - 1, 0);
   diagnostics.last_solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   bool usable = summary.IsSolutionUsable();

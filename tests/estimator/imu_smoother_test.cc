@@ -4,6 +4,7 @@
 // (imu_consistency_test.cc: blind stretches and the biases, over seeds.)
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -93,6 +94,38 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   const Vector9d m_a = *smoother.Motion(a.t_ns);
   const Vector9d m_b = *batch.Motion(b.t_ns);
   EXPECT_LT((m_a - m_b).norm(), 1e-3);
+}
+
+// The velocity and bias directions are weak against their diagonal of J^T J: Levenberg-Marquardt
+// from Ceres's default region (1e4) damps them and creeps; from ImuOptions' region a solve is
+// about one Gauss-Newton step, and it ends no farther from the optimum.
+TEST(SmootherWithImu, SolvesTakeAboutOneGaussNewtonStep) {
+  const ImuModel model = *ImuModelNamed("bmi055");
+  const SimulatedImu imu = SimulateWalkImu(model, 4.0, 3);
+  Drive drive;
+  drive.duration_s = 4.0;
+  SmootherOptions window;
+  window.window_size = 30;
+  const auto run = [&](double radius) {
+    FuserOptions options = ImuFuserOptions(model);
+    options.imu.initial_trust_region_radius = radius;
+    auto smoother = std::make_unique<SlidingWindowSmoother>(options, window);
+    RunWalk(*smoother, imu, drive, 4);
+    return smoother;
+  };
+  const auto per_solve = [](const SlidingWindowSmoother& smoother) {
+    const Diagnostics& d = smoother.diagnostics();
+    return static_cast<double>(d.solver_iterations) / static_cast<double>(d.solves);
+  };
+  const auto near_gauss_newton = run(FuserOptions().imu.initial_trust_region_radius);
+  const auto ceres_default = run(ceres::Solver::Options().initial_trust_region_radius);
+  ASSERT_GE(near_gauss_newton->diagnostics().solves, 15);
+  EXPECT_LT(per_solve(*near_gauss_newton), 3.5);  // 2.7 measured.
+  EXPECT_GT(per_solve(*ceres_default), 6.0);  // 9.6 of at most 10.
+  const PoseEstimate a = *near_gauss_newton->Latest();
+  const PoseEstimate b = *ceres_default->Latest();
+  EXPECT_LT((a.T_M_C.translation() - b.T_M_C.translation()).norm(),
+            0.05 * std::sqrt(a.covariance(0, 0)));
 }
 
 double TiltError(const Pose3& estimate, const Pose3& truth) {

@@ -30,11 +30,16 @@ struct ImuOptions {
   /// step gets MotionStateChangeFactor's loose link (velocity_change_sigma_mps) instead.
   double max_gap_s = 0.05;
   double velocity_change_sigma_mps = 2.0;
-  /// The smoother's solves also stop once an iteration lowers the cost (half the whitened
-  /// chi-squared) by less than this: 1e-3 is a step of 1/20 sigma along one direction. With an IMU
-  /// the first iteration does the work and the next ones creep along what nothing observes (yaw,
-  /// position): at Ceres's relative 1e-6 alone every solve ran its 10 iterations for changes of
-  /// 1e-5 (a relative criterion would loosen with a large window's cost: batch stopped 2 mm short).
+  /// The smoother's solves with an IMU start Levenberg-Marquardt from this trust region, i.e.
+  /// almost Gauss-Newton. Ceres's default (1e4) damps each direction by 1e-4 of its diagonal of
+  /// J^T J, and the velocity and bias directions are weak against their diagonal (they are
+  /// strongly correlated): from 1e4 each iteration went half the rest of the way along them, five
+  /// iterations for what one Gauss-Newton step does (hallway: 5.0 iterations per solve, 2.0 here,
+  /// and a lower final cost). LM still shrinks the region when a step fails.
+  double initial_trust_region_radius = 1e8;
+  /// ...and stop once an iteration lowers the cost (half the whitened chi-squared) by less than
+  /// this: 1e-3 is a step of 1/20 sigma along one direction (a criterion relative to the cost
+  /// would loosen with a large window's cost: batch stopped 2 mm short).
   double min_cost_change = 1e-3;
 
   [[nodiscard]] bool IsValid(std::string* why) const;

@@ -86,6 +86,7 @@ struct Diagnostics {
   int64_t absolute_deferred = 0;  ///< Deferred at arrival; their final verdict is counted too.
   int64_t solves = 0;
   int64_t failed_solves = 0;
+  int64_t solver_iterations = 0;  ///< Summed over the solves (steps tried, not the first cost).
   int window_size = 0;  ///< States currently optimised (smoother) or kept (filters).
   int marginalization_prior_rank = 0;
   double last_solve_ms = 0.0;
