@@ -371,8 +371,8 @@ bool SlidingWindowSmoother::Solve() {
   ceres::Solve(solver, &problem, &summary);
   Diagnostics& diagnostics = mutable_diagnostics();
   ++diagnostics.solves;
-  diagnostics.solver_iterations += std::max<int64_t>(
-      static_cast<int64_t>(summary.iterations.size()) - 1, 0);
+  diagnostics.solver_iterations +=
+      std::max<int64_t>(static_cast<int64_t>(summary.iterations.size()) - 1, 0);
   diagnostics.last_solve_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   bool usable = summary.IsSolutionUsable();
@@ -399,6 +399,7 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
   if (has_imu()) {
     // The newest pose with its motion block: what an IMU-only state propagates from.
     latest_state_covariance_.reset();
+    covariance_folds_ = 0;
     const std::optional<internal::Linearization> linearization = LinearizeWindow();
     if (!linearization) {
       return;
@@ -464,7 +465,9 @@ Verdict SlidingWindowSmoother::GateAddAndSolve(Factor factor) {
     factors_.pop_back();
     return Verdict::kSolveFailed;
   }
-  UpdateLatestCovariance();
+  if (!FoldIntoNewestCovariance(factors_.back())) {
+    UpdateLatestCovariance();
+  }
   return Verdict::kAccepted;
 }
 

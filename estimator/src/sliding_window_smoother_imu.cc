@@ -182,4 +182,49 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
   return true;
 }
 
+bool SlidingWindowSmoother::FoldIntoNewestCovariance(const Factor& factor) {
+  // A factor on the newest pose alone adds A^T A (A: its whitened Jacobian) to the window's
+  // information at that state only, so the newest state's marginal becomes (P^-1 + A^T A)^-1,
+  // exactly in the linearised window: a Kalman update of the 15 x 15 P instead of a factorisation
+  // of the window. The solve moves the point the window is linearised at, a second-order change
+  // that the window's own covariance, taken again every kMaxCovarianceFolds folds, bounds.
+  constexpr int kMaxCovarianceFolds = 10;
+  const bool on_newest_pose = factor.stamps.size() == 1 &&
+                              factor.stamps[0] == states_.back().t_ns &&
+                              factor.motion_stamps.empty();
+  if (!has_imu() || !latest_state_covariance_ || !on_newest_pose ||
+      covariance_folds_ >= kMaxCovarianceFolds) {
+    return false;
+  }
+  const internal::ResidualTerm term{
+      factor.cost.get(), factor.robust ? loss_.get() : nullptr, {0}, {}};
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize({term}, {states_.back().x}, {});
+  if (!linearization) {
+    return false;
+  }
+  constexpr int kState = kPoseTangentSize + kMotionSize;
+  const Eigen::Index rows = linearization->J.rows();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, kState);
+  A.leftCols(kPoseTangentSize) = Eigen::MatrixXd(linearization->J);
+  const Eigen::MatrixXd& P = *latest_state_covariance_;
+  const Eigen::LLT<Eigen::MatrixXd> innovation(A * P * A.transpose() +
+                                               Eigen::MatrixXd::Identity(rows, rows));
+  if (innovation.info() != Eigen::Success) {
+    return false;
+  }
+  const Eigen::MatrixXd PAt = P * A.transpose();
+  Eigen::MatrixXd updated = P - PAt * innovation.solve(PAt.transpose());
+  updated = 0.5 * (updated + updated.transpose()).eval();
+  if (!updated.allFinite()) {
+    return false;
+  }
+  latest_state_covariance_ = updated;
+  latest_covariance_ = updated.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+  states_.back().filtered_covariance = latest_covariance_;
+  ++covariance_folds_;
+  ++mutable_diagnostics().covariance_folds;
+  return true;
+}
+
 }  // namespace mbfuse

@@ -7,6 +7,8 @@
 #include <memory>
 #include <random>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "mbfuse/common/imu_simulator.h"
@@ -62,6 +64,16 @@ TEST(SmootherWithImu, RejectsReadingsThatAreNotFiniteOrGoBack) {
   EXPECT_THROW((SlidingWindowSmoother{bad, SmootherOptions()}), std::invalid_argument);
 }
 
+// The most that `other` differs from `reference` in any direction, as a ratio of variances:
+// max |eig(L^-1 other L^-T) - 1| with reference = L L^T.
+double CovarianceRatioError(const Eigen::MatrixXd& reference, const Eigen::MatrixXd& other) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(reference);
+  const Eigen::MatrixXd L_inv =
+      llt.matrixL().solve(Eigen::MatrixXd::Identity(reference.rows(), reference.cols()));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(L_inv * other * L_inv.transpose());
+  return (eigen.eigenvalues().array() - 1.0).abs().maxCoeff();
+}
+
 // The window marginalises motion blocks with their poses: its newest state agrees with batch's.
 TEST(SmootherWithImu, NewestStateMatchesBatch) {
   const ImuModel model = *ImuModelNamed("bmi055");
@@ -87,10 +99,10 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(a.covariance(i, i) / b.covariance(i, i), 1.0, 0.05) << i;
   }
-  // The last second's states were made by the IMU alone, their covariance propagated, not taken
-  // from the window again: it is the window's all the same.
-  const Matrix6d from_window = *smoother.Covariance(a.t_ns);
-  EXPECT_LT((from_window - a.covariance).norm(), 1e-6 * a.covariance.norm());
+  // The last second's states were made by the IMU alone, their covariance propagated (from one
+  // that absolute poses were folded into), not taken from the window again: it is the window's
+  // all the same.
+  EXPECT_LT(CovarianceRatioError(a.covariance, *smoother.Covariance(a.t_ns)), 0.01);
   const Vector9d m_a = *smoother.Motion(a.t_ns);
   const Vector9d m_b = *batch.Motion(b.t_ns);
   EXPECT_LT((m_a - m_b).norm(), 1e-3);
@@ -121,11 +133,31 @@ TEST(SmootherWithImu, SolvesTakeAboutOneGaussNewtonStep) {
   const auto ceres_default = run(ceres::Solver::Options().initial_trust_region_radius);
   ASSERT_GE(near_gauss_newton->diagnostics().solves, 15);
   EXPECT_LT(per_solve(*near_gauss_newton), 3.5);  // 2.7 measured.
-  EXPECT_GT(per_solve(*ceres_default), 6.0);  // 9.6 of at most 10.
+  EXPECT_GT(per_solve(*ceres_default), 6.0);      // 9.6 of at most 10.
   const PoseEstimate a = *near_gauss_newton->Latest();
   const PoseEstimate b = *ceres_default->Latest();
   EXPECT_LT((a.T_M_C.translation() - b.T_M_C.translation()).norm(),
             0.05 * std::sqrt(a.covariance(0, 0)));
+}
+
+// An absolute pose on the newest state is folded into its covariance by a Kalman update instead
+// of factorising the window: exact in the linearised window, so it differs from the window's own
+// only by the solve's move of the linearisation point (0.3-3 % on the generated sequences).
+TEST(SmootherWithImu, FoldsAbsolutePosesIntoTheNewestCovarianceAsTheWindowWould) {
+  const ImuModel model = *ImuModelNamed("bmi055");
+  const SimulatedImu imu = SimulateWalkImu(model, 5.0, 4);
+  SmootherOptions window;
+  window.window_size = 30;
+  for (const double duration_s : {1.0, 2.2, 3.4, 4.6}) {
+    Drive drive;
+    drive.duration_s = duration_s;
+    SlidingWindowSmoother smoother{ImuFuserOptions(model), window};
+    RunWalk(smoother, imu, drive, 5);
+    const PoseEstimate latest = *smoother.Latest();
+    EXPECT_GT(smoother.diagnostics().covariance_folds, 0);
+    EXPECT_LT(CovarianceRatioError(latest.covariance, *smoother.Covariance(latest.t_ns)), 0.01)
+        << duration_s;
+  }
 }
 
 double TiltError(const Pose3& estimate, const Pose3& truth) {

@@ -87,7 +87,7 @@ struct Diagnostics {
   int64_t solves = 0;
   int64_t failed_solves = 0;
   int64_t solver_iterations = 0;  ///< Summed over the solves (steps tried, not the first cost).
-  int window_size = 0;  ///< States currently optimised (smoother) or kept (filters).
+  int window_size = 0;            ///< States currently optimised (smoother) or kept (filters).
   int marginalization_prior_rank = 0;
   double last_solve_ms = 0.0;
   double last_mahalanobis_sq = 0.0;  ///< Of the last measurement tested by a chi-squared gate.
@@ -97,6 +97,8 @@ struct Diagnostics {
   int64_t partial_accepted = 0;           ///< Partial absolute poses fused.
   int64_t imu_steps = 0;                  ///< Steps joined by preintegrated IMU readings.
   int64_t imu_gaps = 0;                   ///< Steps with an IMU whose readings did not cover them.
+  /// With an IMU: newest covariances updated by the factor on that state alone, not the window.
+  int64_t covariance_folds = 0;
 };
 
 }  // namespace mbfuse
