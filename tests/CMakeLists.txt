@@ -42,7 +42,8 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/loop_closure_test.cc
   estimator/partial_absolute_test.cc
   estimator/model_only_fuser_test.cc
-  estimator/imu_smoother_test.cc)
+  estimator/imu_smoother_test.cc
+  estimator/imu_streams_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::measurement_streams)
 
 # Monte Carlo tests: seconds each, labelled slow; CI runs them too.

@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mbfuse/common/imu_simulator.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/common/tum_trajectory.h"
 #include "mbfuse/estimator/fuser.h"
@@ -72,21 +73,42 @@ nlohmann::json ToJson(const ModeSummary& s) {
           {"absolute_gated_per_run", s.gated}};
 }
 
+// One row of the table: a mode, with or without the simulated IMU.
+struct Variant {
+  FusionMode mode;
+  bool with_imu;
+  [[nodiscard]] std::string Label() const {
+    return std::string(mbfuse::ToString(mode)) + (with_imu ? "+imu" : "");
+  }
+};
+
+// Every mode as given; with an IMU, each mode that uses one again with it, after the mode.
+std::vector<Variant> Variants(const std::vector<FusionMode>& modes, bool imu) {
+  std::vector<Variant> variants;
+  for (const FusionMode mode : modes) {
+    variants.push_back({mode, false});
+    if (imu && mbfuse::UsesImu(mode)) {
+      variants.push_back({mode, true});
+    }
+  }
+  return variants;
+}
+
 void PrintTable(const std::string& scenario,
                 int seeds,
-                const std::vector<FusionMode>& modes,
-                const std::map<FusionMode, ModeSummary>& summaries) {
+                const std::vector<Variant>& variants,
+                const std::map<std::string, ModeSummary>& summaries) {
   std::printf("\n## %s (%d seeds)\n\n", scenario.c_str(), seeds);
   std::printf(
       "| mode | ATE rmse [m] | ATE max [m] | online ATE [m] | RPE [m] | RPE [deg] | max jump [m] "
       "| online jump [m] | NEES | update median [ms] | p95 [ms] | accepted | gated |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const FusionMode mode : modes) {
-    const ModeSummary& s = summaries.at(mode);
+  for (const Variant& variant : variants) {
+    const ModeSummary& s = summaries.at(variant.Label());
     std::printf(
         "| %s | %.4f | %.4f | %.4f | %.5f | %.4f | %.4f | %.4f | %.2f | %.4f | %.4f | %.1f | %.1f "
         "|\n",
-        mbfuse::ToString(mode),
+        variant.Label().c_str(),
         s.ate_rmse_m,
         s.ate_max_m,
         s.online_ate_rmse_m,
@@ -137,7 +159,21 @@ int main(int argc, char** argv) try {
                  smoother.window_duration_s,
                  "smoothing: window span [s] (0: no bound)")
       ->capture_default_str();
+  std::string imu_name;
+  app.add_option("--imu",
+                 imu_name,
+                 "an IMU on the camera (" + mbfuse::ImuModelNames() +
+                     "): the modes that use one run again with it (rows MODE+imu)");
   CLI11_PARSE(app, argc, argv);
+  mbfuse::StreamOptions stream_options;
+  if (!imu_name.empty()) {
+    stream_options.imu = mbfuse::ImuModelNamed(imu_name);
+    if (!stream_options.imu) {
+      std::cerr << "mbfuse_sim_bench: unknown IMU '" << imu_name << "' (expected "
+                << mbfuse::ImuModelNames() << ")\n";
+      return 2;
+    }
+  }
 
   const auto parsed_modes =
       ParseList(modes_list, mbfuse::ParseFusionMode, "mode", mbfuse::FusionModeNames());
@@ -146,28 +182,29 @@ int main(int argc, char** argv) try {
   if (!parsed_modes || !parsed_scenarios) {
     return 2;
   }
-  const std::vector<FusionMode>& modes = *parsed_modes;
+  const std::vector<Variant> variants = Variants(*parsed_modes, stream_options.imu.has_value());
 
   nlohmann::json all = nlohmann::json::array();
   try {
     for (const mbfuse::StreamScenario scenario : *parsed_scenarios) {
-      std::map<FusionMode, ModeSummary> summaries;
-      std::map<FusionMode, std::vector<double>> update_ms;
+      std::map<std::string, ModeSummary> summaries;
+      std::map<std::string, std::vector<double>> update_ms;
       for (int i = 0; i < seeds; ++i) {
         const uint32_t seed = first_seed + static_cast<uint32_t>(i);
         std::fprintf(stderr, "\r%s: seed %d/%d", mbfuse::ToString(scenario), i + 1, seeds);
         const mbfuse::SimulatedStreams sequence =
-            mbfuse::SimulateStreams(scenario, mbfuse::StreamOptions(), seed);
+            mbfuse::SimulateStreams(scenario, stream_options, seed);
         const std::vector<mbfuse::StampedPose> groundtruth = mbfuse::Groundtruth(sequence);
         if (i == 0 && !out_dir.empty()) {
           std::filesystem::create_directories(out_dir);
           mbfuse::WriteTumTrajectory(out_dir + "/groundtruth.txt", groundtruth);
         }
-        for (const FusionMode mode : modes) {
-          const mbfuse::ModeRun run = mbfuse::RunMode(mode, smoother, sequence);
+        for (const Variant& variant : variants) {
+          const mbfuse::ModeRun run =
+              mbfuse::RunMode(variant.mode, smoother, sequence, variant.with_imu);
           const auto best = mbfuse::CompareTrajectories(run.trajectory, groundtruth);
           const auto online = mbfuse::CompareTrajectories(run.online, groundtruth);
-          ModeSummary& s = summaries[mode];
+          ModeSummary& s = summaries[variant.Label()];
           s.ate_rmse_m += best.ate_rmse_m / seeds;
           s.ate_max_m = std::max(s.ate_max_m, best.ate_max_m);
           s.online_ate_rmse_m += online.ate_rmse_m / seeds;
@@ -178,11 +215,10 @@ int main(int argc, char** argv) try {
           s.nees_mean += online.nees_mean / seeds;
           s.accepted += static_cast<double>(run.diagnostics.absolute_accepted) / seeds;
           s.gated += static_cast<double>(run.diagnostics.absolute_gated) / seeds;
-          auto& times = update_ms[mode];
+          auto& times = update_ms[variant.Label()];
           times.insert(times.end(), run.update_ms.begin(), run.update_ms.end());
           if (i == 0 && !out_dir.empty()) {
-            mbfuse::WriteTumTrajectory(out_dir + "/" + mbfuse::ToString(mode) + ".txt",
-                                       run.trajectory);
+            mbfuse::WriteTumTrajectory(out_dir + "/" + variant.Label() + ".txt", run.trajectory);
           }
         }
       }
@@ -190,14 +226,15 @@ int main(int argc, char** argv) try {
       nlohmann::json result = {{"scenario", mbfuse::ToString(scenario)},
                                {"seeds", seeds},
                                {"modes", nlohmann::json::object()}};
-      for (const FusionMode mode : modes) {
-        const mbfuse::SampleSummary t = mbfuse::Summarize(update_ms[mode]);
-        summaries[mode].update_ms_median = t.median;
-        summaries[mode].update_ms_p95 = t.p95;
-        summaries[mode].update_ms_max = t.max;
-        result["modes"][mbfuse::ToString(mode)] = ToJson(summaries[mode]);
+      for (const Variant& variant : variants) {
+        ModeSummary& summary = summaries[variant.Label()];
+        const mbfuse::SampleSummary t = mbfuse::Summarize(update_ms[variant.Label()]);
+        summary.update_ms_median = t.median;
+        summary.update_ms_p95 = t.p95;
+        summary.update_ms_max = t.max;
+        result["modes"][variant.Label()] = ToJson(summary);
       }
-      PrintTable(mbfuse::ToString(scenario), seeds, modes, summaries);
+      PrintTable(mbfuse::ToString(scenario), seeds, variants, summaries);
       all.push_back(result);
     }
     if (!json_path.empty()) {

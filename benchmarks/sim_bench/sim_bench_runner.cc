@@ -14,11 +14,23 @@ StampedPose Stamped(const PoseEstimate& estimate) {
 
 ModeRun RunMode(FusionMode mode,
                 const SmootherOptions& smoother,
-                const SimulatedStreams& sequence) {
+                const SimulatedStreams& sequence,
+                bool with_imu) {
   ModeRun run;
-  const auto fuser = MakeFuser(mode, FuserOptions(), smoother);
+  FuserOptions options;
+  if (with_imu) {
+    options.imu = sequence.imu.value();
+  }
+  const auto fuser = MakeFuser(mode, options, smoother);
   run.update_ms.reserve(sequence.events.size());
   for (const StreamEvent& event : sequence.events) {
+    if (event.kind == StreamEvent::Kind::kImu) {
+      // Not timed: a reading is only stored; its cost is in the odometry step that uses it.
+      if (with_imu) {
+        fuser->AddImu(event.imu);
+      }
+      continue;
+    }
     const auto start = std::chrono::steady_clock::now();
     if (event.kind == StreamEvent::Kind::kOdometry) {
       fuser->AddOdometry(event.odometry);

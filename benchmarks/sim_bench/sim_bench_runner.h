@@ -18,7 +18,11 @@ struct ModeRun {
   Diagnostics diagnostics;
 };
 
-ModeRun RunMode(FusionMode mode, const SmootherOptions& smoother, const SimulatedStreams& sequence);
+/// `with_imu`: the sequence's IMU readings too, with its ImuOptions (it must have an IMU).
+ModeRun RunMode(FusionMode mode,
+                const SmootherOptions& smoother,
+                const SimulatedStreams& sequence,
+                bool with_imu = false);
 
 /// Per-mode metrics, averaged over seeds (maxima: the largest over seeds).
 struct ModeSummary {

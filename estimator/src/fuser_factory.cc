@@ -49,6 +49,10 @@ std::string FusionModeNames(const std::string& separator) {
 
 bool UsesOdometry(FusionMode mode) { return mode != FusionMode::kModel; }
 
+bool UsesImu(FusionMode mode) {
+  return mode == FusionMode::kSmoothing || mode == FusionMode::kBatch;
+}
+
 std::optional<FusionMode> ParseFusionMode(std::string_view name) {
   for (const FusionMode mode : AllFusionModes()) {
     if (name == ToString(mode)) {

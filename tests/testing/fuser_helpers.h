@@ -8,8 +8,9 @@
 
 namespace mbfuse::testing {
 
-/// Feeds a simulated sequence to a fuser; returns Latest() after every odometry (the online
-/// estimate a navigation stack sees) and the verdicts of the absolute poses, in event order.
+/// Feeds a simulated sequence (with its IMU readings, if it has any) to a fuser; returns Latest()
+/// after every odometry (the online estimate a navigation stack sees) and the verdicts of the
+/// absolute poses, in event order.
 struct RunResult {
   std::vector<PoseEstimate> online;
   std::vector<Verdict> verdicts;
@@ -19,7 +20,9 @@ struct RunResult {
 inline RunResult RunFuser(Fuser& fuser, const SimulatedStreams& sequence) {
   RunResult result;
   for (const StreamEvent& event : sequence.events) {
-    if (event.kind == StreamEvent::Kind::kOdometry) {
+    if (event.kind == StreamEvent::Kind::kImu) {
+      fuser.AddImu(event.imu);
+    } else if (event.kind == StreamEvent::Kind::kOdometry) {
       fuser.AddOdometry(event.odometry);
       if (const auto latest = fuser.Latest()) {
         result.online.push_back(*latest);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 
@@ -128,6 +129,35 @@ Eigen::Vector3d RandomUnit(SplitMix64& rng) {
   return Eigen::Vector3d(x, y, z).normalized();
 }
 
+// The IMU's readings over the sequence (none without StreamOptions::imu); sets sequence->imu.
+std::vector<ImuSample> SimulateStreamImu(StreamScenario scenario,
+                                         const StreamOptions& options,
+                                         uint32_t seed,
+                                         SimulatedStreams* sequence) {
+  if (!options.imu) {
+    return {};
+  }
+  if (scenario == StreamScenario::kLongLoop) {
+    throw std::invalid_argument(
+        "long_loop has no IMU: its corners turn the velocity in an instant, which no IMU measures");
+  }
+  const double duration_s = static_cast<double>(sequence->stamps_ns.back()) * 1e-9;
+  const Pose3 T_C_I = options.T_C_I;
+  const SimulatedImu imu =
+      SimulateImu([&](double t_s) { return TruthAt(scenario, t_s) * T_C_I; },
+                  0.0,
+                  duration_s + 2.0 / options.imu_rate_hz,  // A reading at or after the last stamp.
+                  options.imu_rate_hz,
+                  *options.imu,
+                  seed);
+  ImuOptions fuser_imu;
+  fuser_imu.enabled = true;
+  fuser_imu.noise = options.imu->noise;
+  fuser_imu.T_C_I = T_C_I;
+  sequence->imu = fuser_imu;
+  return imu.samples;
+}
+
 }  // namespace
 
 const char* ToString(StreamScenario scenario) {
@@ -233,9 +263,19 @@ SimulatedStreams SimulateStreams(StreamScenario scenario,
     return event;
   };
 
+  const std::vector<ImuSample> readings = SimulateStreamImu(scenario, options, seed, &sequence);
+  std::size_t next_reading = 0;
   std::vector<std::pair<std::size_t, StreamEvent>> pending;  // (deliver at step, event)
   sequence.events.push_back(absolute_at(0, false));
   for (std::size_t k = 1; k < sequence.groundtruth.size(); ++k) {
+    // The readings up to the first one at or after this step's end: they cover the step.
+    while (next_reading < readings.size() &&
+           (next_reading == 0 || readings[next_reading - 1].t_ns < sequence.stamps_ns[k])) {
+      StreamEvent reading;
+      reading.kind = StreamEvent::Kind::kImu;
+      reading.imu = readings[next_reading++];
+      sequence.events.push_back(reading);
+    }
     const Pose3 truth_step = sequence.groundtruth[k - 1].Inverse() * sequence.groundtruth[k];
     // Drift: scale error on translation, yaw bias about the model vertical (in the camera frame).
     const Eigen::Vector3d up_C =

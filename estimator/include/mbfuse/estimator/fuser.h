@@ -93,6 +93,9 @@ const std::vector<FusionMode>& AllFusionModes();
 std::string FusionModeNames(const std::string& separator = ", ");
 /// Whether the mode uses relative motion (all but kModel): callers skip computing it otherwise.
 bool UsesOdometry(FusionMode mode);
+/// Whether the mode fuses an IMU when FuserOptions::imu is enabled (smoothing and batch; the
+/// filters, reset and model ignore its readings).
+bool UsesImu(FusionMode mode);
 /// Parses a name from FusionModeNames().
 std::optional<FusionMode> ParseFusionMode(std::string_view name);
 

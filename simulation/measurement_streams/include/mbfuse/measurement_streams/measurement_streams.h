@@ -7,6 +7,8 @@
 #include <string_view>
 #include <vector>
 
+#include "mbfuse/common/imu_simulator.h"
+#include "mbfuse/estimator/options.h"
 #include "mbfuse/estimator/types.h"
 
 namespace mbfuse {
@@ -58,14 +60,22 @@ struct StreamOptions {
   double outlier_probability = 0.1;
   /// Absolute poses are delivered this many odometry steps after their stamp (tracker latency).
   int absolute_latency_steps = 0;
+  /// An IMU rigidly on the camera (none by default): its model's readings at imu_rate_hz from the
+  /// trajectory's derivatives, each delivered before the first odometry step that ends after it.
+  /// Not with long_loop, whose corners turn the velocity in an instant, which no IMU can measure.
+  std::optional<ImuModel> imu;
+  double imu_rate_hz = 200.0;
+  /// Kalibr's T_cam_imu (p_C = T_C_I p_I): 2 cm beside the camera, as mbfuse_gen's.
+  Pose3 T_C_I = Pose3(Eigen::Vector3d(-0.02, 0.005, 0.01), Eigen::Quaterniond::Identity());
 };
 
 /// One measurement arrival, in the order a fuser receives them.
 struct StreamEvent {
-  enum class Kind { kOdometry, kAbsolute };
+  enum class Kind { kOdometry, kAbsolute, kImu };
   Kind kind = Kind::kOdometry;
   RelativePose odometry;
   AbsolutePose absolute;
+  ImuSample imu;
   bool outlier = false;  ///< Ground truth about an absolute pose.
 };
 
@@ -73,10 +83,14 @@ struct SimulatedStreams {
   std::vector<int64_t> stamps_ns;
   std::vector<Pose3> groundtruth;  ///< T_M_C at each stamp.
   std::vector<StreamEvent> events;
+  /// With StreamOptions::imu: the fuser's options for the simulated IMU (its noise, extrinsic).
+  std::optional<ImuOptions> imu;
 };
 
-/// Simulates a scenario; deterministic for a seed. The first event is an inlier absolute pose at
-/// the first stamp, so every fuser initialises at t = 0.
+/// Simulates a scenario; deterministic for a seed (the IMU's noise draws from its own generator:
+/// a seed gives the same odometry and poses with and without it). The first event is an inlier
+/// absolute pose at the first stamp, so every fuser initialises at t = 0.
+/// @throws std::invalid_argument for an IMU on long_loop.
 SimulatedStreams SimulateStreams(StreamScenario scenario,
                                  const StreamOptions& options,
                                  uint32_t seed);
