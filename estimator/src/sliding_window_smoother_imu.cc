@@ -110,6 +110,27 @@ std::optional<Vector9d> SlidingWindowSmoother::Motion(int64_t t_ns) const {
   return VectorOf(states_[index].motion);
 }
 
+std::optional<MotionEstimate> SlidingWindowSmoother::LatestMotion() const {
+  if (!has_imu() || states_.empty()) {
+    return std::nullopt;
+  }
+  const State& newest = states_.back();
+  MotionEstimate motion;
+  motion.t_ns = newest.t_ns;
+  const Vector9d m = VectorOf(newest.motion);
+  motion.velocity_M = m.segment<3>(0);
+  motion.gyro_bias = m.segment<3>(3);
+  motion.accel_bias = m.segment<3>(6);
+  if (latest_state_covariance_) {
+    motion.covariance = latest_state_covariance_->bottomRightCorner<kMotionSize, kMotionSize>();
+  } else if (const std::optional<Matrix9d> covariance = MotionCovariance(newest.t_ns)) {
+    motion.covariance = *covariance;
+  } else {
+    return std::nullopt;
+  }
+  return motion;
+}
+
 std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) const {
   const int index = StateIndex(t_ns);
   if (!has_imu() || index < 0) {

@@ -2,6 +2,7 @@
 #include "mbfuse/runner/run.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -175,6 +176,45 @@ SequenceImu ReadSequenceImu(const std::string& folder, const RunOptions& options
   return imu;
 }
 
+nlohmann::json Vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// report.json's "imu": what was read and fused, the latest velocity and biases, and where the
+// sequence holds the simulator's true biases (imu_biases.txt), the estimate's error in sigmas.
+nlohmann::json ImuReport(const std::string& folder,
+                         const SequenceImu& imu,
+                         const Pipeline& pipeline) {
+  if (imu.readings.empty())
+    return nullptr;
+  nlohmann::json report = {{"readings", imu.readings.size()},
+                           {"inertial_states", pipeline.inertial_states()},
+                           {"steps", pipeline.diagnostics().imu_steps},
+                           {"gaps", pipeline.diagnostics().imu_gaps}};
+  const std::optional<MotionEstimate> motion = pipeline.LatestMotion();
+  if (!motion)
+    return report;
+  const Eigen::Matrix<double, 9, 1> sigma = motion->covariance.diagonal().cwiseSqrt();
+  report["latest_motion"] = {{"t", static_cast<double>(motion->t_ns) * 1e-9},
+                             {"velocity_mps", Vector(motion->velocity_M)},
+                             {"gyro_bias", Vector(motion->gyro_bias)},
+                             {"accel_bias", Vector(motion->accel_bias)},
+                             {"velocity_sigma", Vector(sigma.segment<3>(0))},
+                             {"gyro_bias_sigma", Vector(sigma.segment<3>(3))},
+                             {"accel_bias_sigma", Vector(sigma.segment<3>(6))}};
+  const fs::path truth_path = fs::path(folder) / "imu_biases.txt";
+  if (!fs::exists(truth_path))
+    return report;
+  const std::vector<ImuBiasSample> truth = ReadImuBiases(truth_path.string());
+  const int64_t t_imu_ns = motion->t_ns + std::llround(imu.options.time_shift_s * 1e9);
+  const auto nearest = std::min_element(
+      truth.begin(), truth.end(), [&](const ImuBiasSample& a, const ImuBiasSample& b) {
+        return std::abs(a.t_ns - t_imu_ns) < std::abs(b.t_ns - t_imu_ns);
+      });
+  report["bias_error_sigmas"] = {
+      {"gyro", Vector((motion->gyro_bias - nearest->gyro).cwiseQuotient(sigma.segment<3>(3)))},
+      {"accel", Vector((motion->accel_bias - nearest->accel).cwiseQuotient(sigma.segment<3>(6)))}};
+  return report;
+}
+
 }  // namespace
 
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options) {
@@ -290,12 +330,7 @@ RunOutput RunSequence(const std::string& folder,
   out.report["config"] = ConfigAsJson(options);  // Every option: the run can be repeated.
   out.report["threads"]["read_ahead_frames"] = options.read_ahead_frames;
   out.report["threads"]["concurrent"] = options.pipeline.concurrent;
-  out.report["imu"] = imu.readings.empty()
-                          ? nlohmann::json(nullptr)
-                          : nlohmann::json{{"readings", imu.readings.size()},
-                                           {"inertial_states", pipeline.inertial_states()},
-                                           {"steps", pipeline.diagnostics().imu_steps},
-                                           {"gaps", pipeline.diagnostics().imu_gaps}};
+  out.report["imu"] = ImuReport(folder, imu, pipeline);
   if (interrupted)
     out.report["interrupted"] = true;
   if (out.trajectory.empty())

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "mbfuse/common/imu_simulator.h"
+#include "mbfuse/estimator/fuser.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
 #include "testing/imu_walk.h"
 
@@ -106,6 +107,16 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   const Vector9d m_a = *smoother.Motion(a.t_ns);
   const Vector9d m_b = *batch.Motion(b.t_ns);
   EXPECT_LT((m_a - m_b).norm(), 1e-3);
+  // LatestMotion is the newest state's motion block, with the window's marginal covariance.
+  const MotionEstimate latest = *smoother.LatestMotion();
+  EXPECT_EQ(latest.t_ns, a.t_ns);
+  Vector9d m_latest;
+  m_latest << latest.velocity_M, latest.gyro_bias, latest.accel_bias;
+  EXPECT_EQ(m_latest, m_a);
+  // 2.3 % measured: the folds' second-order error is larger on the biases than on the pose.
+  EXPECT_LT(CovarianceRatioError(latest.covariance, *smoother.MotionCovariance(a.t_ns)), 0.05);
+  EXPECT_FALSE(MakeFuser(FusionMode::kEkf, ImuFuserOptions(model))->LatestMotion());
+  EXPECT_FALSE((SlidingWindowSmoother{FuserOptions(), window}.LatestMotion()));
 }
 
 // The velocity and bias directions are weak against their diagonal of J^T J: Levenberg-Marquardt

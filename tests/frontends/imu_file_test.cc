@@ -58,6 +58,22 @@ TEST(ImuFile, ReadsEurocWithSpacesAndComments) {
   EXPECT_DOUBLE_EQ(read[1].gyro.z(), 0.03);
 }
 
+// mbfuse_gen's imu_biases.txt (space-separated, a comment line first), as the generator writes it.
+TEST(ImuFile, ReadsTheSimulatorsBiases) {
+  const TempDir dir;
+  WriteText(dir / "imu_biases.txt",
+            "# t_ns b_g_x b_g_y b_g_z [rad/s] b_a_x b_a_y b_a_z [m/s^2]: the simulated biases\n"
+            "0 -0.0027 -0.0081 0.0004 -0.068 -0.0147 0.0087\n"
+            "5000000 -0.0026 -0.0080 0.0005 -0.067 -0.0146 0.0088\n");
+  const std::vector<ImuBiasSample> biases = ReadImuBiases(dir / "imu_biases.txt");
+  ASSERT_EQ(biases.size(), 2U);
+  EXPECT_EQ(biases[1].t_ns, 5000000);
+  EXPECT_DOUBLE_EQ(biases[0].gyro.y(), -0.0081);
+  EXPECT_DOUBLE_EQ(biases[1].accel.z(), 0.0088);
+  EXPECT_NE(ErrorReading(dir / "bad.txt", "0 1 2 3\n", ReadImuBiases).find("bad.txt:1:"),
+            std::string::npos);
+}
+
 TEST(ImuFile, BadReadingsNameTheirLine) {
   const TempDir dir;
   const auto error_of = [&](const std::string& text) {

@@ -18,6 +18,9 @@ run_or_fail(mbfuse_run ${RUN} --sequence ${OUT}/seq --init groundtruth --set imu
 report_value(imu "imu;inertial_states" inertial)
 report_value(imu "metrics;ate_rmse_m" with_imu)
 report_value(no_imu "metrics;ate_rmse_m" without_imu)
+report_value(imu "imu;bias_error_sigmas;gyro" gyro_error_sigmas)  # Fails if it is missing.
+report_value(imu "imu;latest_motion;accel_bias_sigma" accel_sigma)
+message("gyroscope bias error ${gyro_error_sigmas} sigma; accelerometer bias sigma ${accel_sigma}")
 message("IMU alone on ${inertial} frames; ATE ${with_imu} m with the IMU, ${without_imu} m without")
 if(inertial LESS 100)
   message(FATAL_ERROR "the IMU carried ${inertial} frames (expected > 100 where odometry fails)")

@@ -115,6 +115,14 @@ std::vector<ImuSample> ReadImuCsv(const std::string& path) {
   return samples;
 }
 
+std::vector<ImuBiasSample> ReadImuBiases(const std::string& path) {
+  std::vector<ImuBiasSample> biases;
+  for (const ImuSample& sample : ReadImuCsv(path)) {  // The same layout: a stamp and 3 + 3.
+    biases.push_back({sample.t_ns, sample.gyro, sample.accel});
+  }
+  return biases;
+}
+
 void WriteImuCsv(const std::string& path, const std::vector<ImuSample>& samples) {
   std::ostringstream out;
   out << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"

@@ -301,6 +301,10 @@ Diagnostics Pipeline::diagnostics() const { return impl_->fuser().diagnostics();
 FusionMode Pipeline::mode() const { return impl_->options().mode; }
 int Pipeline::motion_priors() const { return impl_->motion_priors(); }
 int Pipeline::inertial_states() const { return impl_->inertial_states(); }
+
+std::optional<MotionEstimate> Pipeline::LatestMotion() const {
+  return impl_->fuser().LatestMotion();
+}
 void Pipeline::AddImu(const ImuSample& sample) { impl_->AddImu(sample); }
 int Pipeline::relocalisations() const { return impl_->relocalisations(); }
 int Pipeline::kidnaps() const { return impl_->kidnaps(); }

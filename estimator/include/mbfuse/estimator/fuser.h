@@ -73,6 +73,9 @@ class Fuser {
 
   /// The estimate at the latest odometry stamp; nullopt before initialisation.
   [[nodiscard]] virtual std::optional<PoseEstimate> Latest() const = 0;
+  /// With an IMU: the latest state's velocity and biases with their covariance (what a twist is
+  /// made of); nullopt in modes without one or before initialisation.
+  [[nodiscard]] virtual std::optional<MotionEstimate> LatestMotion() const { return std::nullopt; }
   /// The best estimate of every state so far, in time order.
   [[nodiscard]] virtual std::vector<PoseEstimate> Trajectory() const = 0;
   [[nodiscard]] virtual Diagnostics diagnostics() const = 0;

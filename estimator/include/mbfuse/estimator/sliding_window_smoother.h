@@ -45,6 +45,9 @@ class SlidingWindowSmoother final : public FuserBase {
   SlidingWindowSmoother(const FuserOptions& options, const SmootherOptions& smoother);
 
   [[nodiscard]] std::optional<PoseEstimate> Latest() const override;
+  /// The newest state's motion block with its marginal covariance (the one the newest state
+  /// carries: no factorisation of the window).
+  [[nodiscard]] std::optional<MotionEstimate> LatestMotion() const override;
   /// States that left the window keep the estimate they had then; covariances are those each
   /// state had when it was the newest (filtered), use Covariance() for the smoothed one.
   [[nodiscard]] std::vector<PoseEstimate> Trajectory() const override;

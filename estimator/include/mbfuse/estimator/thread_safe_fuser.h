@@ -51,6 +51,10 @@ class ThreadSafeFuser final : public Fuser {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->Latest();
   }
+  [[nodiscard]] std::optional<MotionEstimate> LatestMotion() const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->LatestMotion();
+  }
   [[nodiscard]] std::vector<PoseEstimate> Trajectory() const override {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->Trajectory();

@@ -53,6 +53,15 @@ struct PoseEstimate {
   EstimateStatus status = EstimateStatus::kDeadReckoning;
 };
 
+/// With an IMU: the newest state's motion, [v; b_g; b_a], and its covariance over those 9.
+struct MotionEstimate {
+  int64_t t_ns = 0;
+  Eigen::Vector3d velocity_M = Eigen::Vector3d::Zero();  ///< The IMU's velocity, in M [m/s].
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   ///< [rad/s]
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  ///< [m/s^2]
+  Eigen::Matrix<double, 9, 9> covariance = Eigen::Matrix<double, 9, 9>::Zero();
+};
+
 /// What became of an absolute pose.
 enum class Verdict {
   kInitialized,  ///< It initialised the estimator.

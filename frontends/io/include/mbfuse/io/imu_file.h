@@ -31,6 +31,17 @@ std::vector<ImuSample> ReadImuCsv(const std::string& path);
 /// @throws std::runtime_error if the file cannot be written.
 void WriteImuCsv(const std::string& path, const std::vector<ImuSample>& samples);
 
+/// A simulated IMU's true biases at one reading (mbfuse_gen's imu_biases.txt).
+struct ImuBiasSample {
+  int64_t t_ns = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< [rad/s]
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< [m/s^2]
+};
+
+/// Reads imu_biases.txt (`t_ns b_g_x b_g_y b_g_z b_a_x b_a_y b_a_z`, the readings' layout).
+/// @throws std::runtime_error as ReadImuCsv.
+std::vector<ImuBiasSample> ReadImuBiases(const std::string& path);
+
 /// Reads accelerometer_noise_density, accelerometer_random_walk, gyroscope_noise_density,
 /// gyroscope_random_walk (required), update_rate, and T_cam_imu (a 4x4 list of rows) and
 /// timeshift_cam_imu, at the top level or under cam0 as Kalibr's camchain-imucam.yaml has them

@@ -152,6 +152,8 @@ class Pipeline {
   /// odometry fails the IMU then carries the estimate (the motion prior only without one).
   /// @throws std::invalid_argument for a non-finite reading or one not after the previous one.
   void AddImu(const ImuSample& sample);
+  /// With an IMU: the latest state's velocity and biases (Fuser::LatestMotion).
+  std::optional<MotionEstimate> LatestMotion() const;
   /// How many times the motion prior carried the estimate over a gap in odometry.
   int motion_priors() const;
   /// How many frames the IMU alone carried the estimate to.
