@@ -25,6 +25,7 @@ namespace mbfuse {
 
 using smoother_blocks::BlockOf;
 using smoother_blocks::InitialMotionSigmas;
+using smoother_blocks::kStateTangentSize;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
 
@@ -165,11 +166,10 @@ void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
     // Zero velocity and biases, as sure as ImuOptions's initial sigmas.
     factors_.push_back(InitialMotionPrior(t_ns, Vector9d::Zero()));
     const Vector9d motion_variance = InitialMotionSigmas(options().imu).cwiseAbs2();
-    Eigen::MatrixXd state =
-        Eigen::MatrixXd::Zero(kPoseTangentSize + kMotionSize, kPoseTangentSize + kMotionSize);
+    Eigen::MatrixXd state = Eigen::MatrixXd::Zero(kStateTangentSize, kStateTangentSize);
     state.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = covariance;
     state.bottomRightCorner<kMotionSize, kMotionSize>() = motion_variance.asDiagonal();
-    latest_state_covariance_ = state;
+    SetNewestStateCovariance(state);
   }
   mutable_diagnostics().window_size = 1;
 }
@@ -410,8 +410,7 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
         {{kPoseTangentSize * (n - 1), kPoseTangentSize},
          {kPoseTangentSize * n + kMotionSize * (n - 1), kMotionSize}});
     if (covariance) {
-      latest_state_covariance_ = *covariance;
-      latest_covariance_ = covariance->topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+      SetNewestStateCovariance(*covariance);
       states_.back().filtered_covariance = latest_covariance_;
     }
     return;
@@ -421,6 +420,11 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
     latest_covariance_ = *covariance;
     states_.back().filtered_covariance = latest_covariance_;
   }
+}
+
+void SlidingWindowSmoother::SetNewestStateCovariance(const Eigen::MatrixXd& covariance) {
+  latest_state_covariance_ = covariance;
+  latest_covariance_ = covariance.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
 }
 
 Verdict SlidingWindowSmoother::Gate(const Factor& factor) {

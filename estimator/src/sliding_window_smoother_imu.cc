@@ -15,6 +15,7 @@ namespace mbfuse {
 
 using smoother_blocks::BlockOf;
 using smoother_blocks::InitialMotionSigmas;
+using smoother_blocks::kStateTangentSize;
 using smoother_blocks::MotionSigmas;
 using smoother_blocks::MotionSqrtInformation;
 using smoother_blocks::PoseOf;
@@ -174,9 +175,8 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
     return false;
   }
   const Eigen::MatrixXd J(linearization->J);  // Columns: pose_i, pose_j, motion_i, motion_j.
-  constexpr int kState = kPoseTangentSize + kMotionSize;
-  Eigen::MatrixXd A_i(J.rows(), kState);
-  Eigen::MatrixXd A_j(J.rows(), kState);
+  Eigen::MatrixXd A_i(J.rows(), kStateTangentSize);
+  Eigen::MatrixXd A_j(J.rows(), kStateTangentSize);
   A_i << J.middleCols(0, kPoseTangentSize), J.middleCols(2 * kPoseTangentSize, kMotionSize);
   A_j << J.middleCols(kPoseTangentSize, kPoseTangentSize),
       J.middleCols(2 * kPoseTangentSize + kMotionSize, kMotionSize);
@@ -188,7 +188,7 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
   if (W.info() != Eigen::Success || llt.info() != Eigen::Success) {
     return false;
   }
-  Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(kState, kState));
+  Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(kStateTangentSize, kStateTangentSize));
   const Eigen::VectorXd dx = -llt.solve(A_j.transpose() * W.solve(linearization->r));
   P = 0.5 * (P + P.transpose()).eval();
   if (!P.allFinite() || !dx.allFinite()) {
@@ -198,8 +198,7 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
   pose.Normalize();
   next->x = BlockOf(pose);
   next->motion = BlockOf(Vector9d(VectorOf(next->motion) + dx.tail<kMotionSize>()));
-  latest_state_covariance_ = P;
-  latest_covariance_ = P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+  SetNewestStateCovariance(P);
   return true;
 }
 
@@ -224,9 +223,8 @@ bool SlidingWindowSmoother::FoldIntoNewestCovariance(const Factor& factor) {
   if (!linearization) {
     return false;
   }
-  constexpr int kState = kPoseTangentSize + kMotionSize;
   const Eigen::Index rows = linearization->J.rows();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, kState);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, kStateTangentSize);
   A.leftCols(kPoseTangentSize) = Eigen::MatrixXd(linearization->J);
   const Eigen::MatrixXd& P = *latest_state_covariance_;
   const Eigen::LLT<Eigen::MatrixXd> innovation(A * P * A.transpose() +
@@ -240,8 +238,7 @@ bool SlidingWindowSmoother::FoldIntoNewestCovariance(const Factor& factor) {
   if (!updated.allFinite()) {
     return false;
   }
-  latest_state_covariance_ = updated;
-  latest_covariance_ = updated.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
+  SetNewestStateCovariance(updated);
   states_.back().filtered_covariance = latest_covariance_;
   ++covariance_folds_;
   ++mutable_diagnostics().covariance_folds;

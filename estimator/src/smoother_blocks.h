@@ -11,6 +11,9 @@
 
 namespace mbfuse::smoother_blocks {
 
+/// A state's tangent with an IMU: its pose, then its motion block.
+constexpr int kStateTangentSize = kPoseTangentSize + kMotionSize;
+
 inline Pose3 PoseOf(const internal::PoseBlock& block) { return Pose3::Map(block.data()); }
 
 inline internal::PoseBlock BlockOf(const Pose3& pose) {

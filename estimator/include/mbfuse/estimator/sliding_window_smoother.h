@@ -125,6 +125,9 @@ class SlidingWindowSmoother final : public FuserBase {
   /// Solves the window; on failure restores the states and returns false.
   bool Solve();
   void UpdateLatestCovariance();
+  /// With an IMU: the newest state's joint [pose; motion] covariance, and its pose block as the
+  /// newest covariance.
+  void SetNewestStateCovariance(const Eigen::MatrixXd& covariance);
   /// With an IMU: fuses the new state `next` with the `links` that join it to `from` (the newest),
   /// without a solve, and sets the newest covariance; false, changing nothing, where it cannot.
   bool UpdateNewestState(const std::vector<Factor>& links, const State& from, State* next);
