@@ -2,6 +2,8 @@ set(MBFUSE_COMPONENT estimator)  # The package component (cmake/mbfuseConfig.cma
 mbfuse_add_library(estimator
   src/chi_squared.cc
   src/filter_fuser.cc
+  src/inertial_filter_fuser.cc
+  src/inertial_link.cc
   src/fuser_base.cc
   src/fuser_factory.cc
   src/linearization.cc

@@ -43,6 +43,7 @@ mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/partial_absolute_test.cc
   estimator/model_only_fuser_test.cc
   estimator/imu_smoother_test.cc
+  estimator/inertial_filter_test.cc
   estimator/imu_streams_test.cc)
 target_link_libraries(estimator_test PRIVATE mbfuse::measurement_streams)
 
@@ -173,7 +174,7 @@ endif()
 # tests are in ros/, labelled ros.
 if(MBFUSE_HAVE_ROS)
   mbfuse_add_test_suite(ros_test LABEL unit SOURCES ros/conversions_test.cc
-    ros/measurement_input_test.cc ros/image_input_test.cc)
+    ros/measurement_input_test.cc ros/image_input_test.cc ros/imu_input_test.cc)
   target_link_libraries(ros_test PRIVATE mbfuse_ros_bridge)
   # Like the other tools: --help, and a clear non-zero exit for a sequence that is not there.
   foreach(tool mbfuse_to_bag mbfuse_ros_latency_bench)
@@ -188,7 +189,8 @@ endif()
 if(MBFUSE_HAVE_ROS)
   # One process for the end-to-end tests, so that they share one ROS master and one
   # generated sequence (a minute to render). .ci/run runs label ros when ROS is installed.
-  add_executable(ros_node_test ros/node_test.cc ros/node_robustness_test.cc ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench/sim_bench_runner.cc)
+  add_executable(ros_node_test ros/node_test.cc ros/node_robustness_test.cc ros/node_imu_test.cc
+    ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench/sim_bench_runner.cc)
   target_include_directories(ros_node_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros
     ${PROJECT_SOURCE_DIR}/benchmarks/sim_bench)
   target_link_libraries(ros_node_test PRIVATE mbfuse_ros_bridge mbfuse::measurement_streams

@@ -3,6 +3,7 @@
 
 #include "mbfuse/estimator/filter_fuser.h"
 #include "mbfuse/estimator/fuser.h"
+#include "mbfuse/estimator/inertial_filter_fuser.h"
 #include "mbfuse/estimator/model_only_fuser.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
 
@@ -50,7 +51,7 @@ std::string FusionModeNames(const std::string& separator) {
 bool UsesOdometry(FusionMode mode) { return mode != FusionMode::kModel; }
 
 bool UsesImu(FusionMode mode) {
-  return mode == FusionMode::kSmoothing || mode == FusionMode::kBatch;
+  return mode == FusionMode::kEkf || mode == FusionMode::kSmoothing || mode == FusionMode::kBatch;
 }
 
 std::optional<FusionMode> ParseFusionMode(std::string_view name) {
@@ -76,6 +77,9 @@ std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
     case FusionMode::kResetGated:
       return std::make_unique<FilterFuser>(FilterFuser::Update::kHardReset, options);
     case FusionMode::kEkf:
+      if (options.imu.enabled) {
+        return std::make_unique<InertialFilterFuser>(options);
+      }
       return std::make_unique<FilterFuser>(FilterFuser::Update::kKalman, options);
     case FusionMode::kSmoothing:
       return std::make_unique<SlidingWindowSmoother>(options, smoother);

@@ -6,8 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "inertial_link.h"
 #include "mbfuse/estimator/sliding_window_smoother.h"
-#include "mbfuse/factors/imu_factor.h"
 #include "mbfuse/factors/motion_state_factors.h"
 #include "smoother_blocks.h"
 
@@ -16,25 +16,16 @@ namespace mbfuse {
 using smoother_blocks::BlockOf;
 using smoother_blocks::InitialMotionSigmas;
 using smoother_blocks::kStateTangentSize;
-using smoother_blocks::MotionSigmas;
 using smoother_blocks::MotionSqrtInformation;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
 
 void SlidingWindowSmoother::DoImu(const ImuSample& sample) {
-  // Keep the last reading at or before the latest state (a step starts there) and all after it;
-  // before initialisation, what the replayed odometry may need.
+  // Before initialisation, keep what the replayed odometry may need.
   const int64_t keep_from = states_.empty()
                                 ? sample.t_ns - static_cast<int64_t>(options().history_s * 1e9)
                                 : states_.back().t_ns;
-  const auto first_after = std::upper_bound(
-      imu_.begin(), imu_.end(), keep_from, [](int64_t t, const ImuSample& reading) {
-        return t < reading.t_ns;
-      });
-  if (first_after - imu_.begin() > 1) {
-    imu_.erase(imu_.begin(), first_after - 1);
-  }
-  imu_.push_back(sample);
+  internal::KeepImuReading(sample, keep_from, &imu_);
 }
 
 bool SlidingWindowSmoother::ImuCoversStep(int64_t t_from_ns, int64_t t_to_ns) const {
@@ -69,37 +60,19 @@ bool SlidingWindowSmoother::DoInertialState(int64_t t_ns) {
 SlidingWindowSmoother::Factor SlidingWindowSmoother::MotionLink(const State& from,
                                                                 int64_t t_to_ns,
                                                                 State* next) {
-  const ImuOptions& imu = options().imu;
-  const Vector9d motion = VectorOf(from.motion);
-  const Eigen::Vector3d gravity(0.0, 0.0, -imu.gravity_mps2);
-  const double dt = static_cast<double>(t_to_ns - from.t_ns) * 1e-9;
+  internal::InertialLink inertial = internal::LinkThroughImu(
+      imu_, options().imu, from.t_ns, PoseOf(from.x), VectorOf(from.motion), t_to_ns);
   Factor link;
   link.motion_stamps = {from.t_ns, t_to_ns};
-  next->x = from.x;
-  next->motion = from.motion;
-  Diagnostics& diagnostics = mutable_diagnostics();
-  if (!ImuCoversStep(from.t_ns, t_to_ns)) {
-    ++diagnostics.imu_gaps;
-    link.cost = MotionStateChangeFactor::Create(
-        MotionSqrtInformation(MotionSigmas(imu.velocity_change_sigma_mps,
-                                           imu.noise.gyro_random_walk * std::sqrt(dt),
-                                           imu.noise.accel_random_walk * std::sqrt(dt))));
-    return link;
+  if (inertial.preintegration) {
+    ++mutable_diagnostics().imu_steps;
+    link.stamps = {from.t_ns, t_to_ns};
+  } else {
+    ++mutable_diagnostics().imu_gaps;
   }
-  ++diagnostics.imu_steps;
-  const ImuPreintegration preintegration = PreintegrateBetween(
-      imu_, from.t_ns, t_to_ns, motion.segment<3>(3), motion.tail<3>(), imu.noise);
-  Pose3 T_M_Ij;
-  Eigen::Vector3d v_j;
-  preintegration.Predict(PoseOf(from.x) * imu.T_C_I, motion.head<3>(), gravity, &T_M_Ij, &v_j);
-  Pose3 T_M_Cj = T_M_Ij * imu.T_C_I.Inverse();
-  T_M_Cj.Normalize();
-  next->x = BlockOf(T_M_Cj);
-  Vector9d predicted = motion;
-  predicted.head<3>() = v_j;
-  next->motion = BlockOf(predicted);
-  link.stamps = {from.t_ns, t_to_ns};
-  link.cost = ImuFactor::Create(preintegration, imu.T_C_I, gravity);
+  link.cost = std::move(inertial.cost);
+  next->x = BlockOf(inertial.T_M_C_to);
+  next->motion = BlockOf(inertial.motion_to);
   return link;
 }
 
@@ -154,11 +127,9 @@ std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) co
 bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
                                               const State& from,
                                               State* next) {
-  // The links touch only `from` and the new state, whose Jacobian A_j over them has full rank:
-  // with r0 their residual at the prediction and the older states summarised by the newest one's
-  // joint covariance P_i, the new state's estimate and marginal in the linearised window are
-  //   W = (A_i P_i A_i^T + I)^-1,  P_j = (A_j^T W A_j)^-1,  dx_j = -P_j A_j^T W r0.
-  // (The older states would move too in a solve; the next solve moves them.)
+  // The links touch only `from` and the new state: with the older states summarised by the
+  // newest one's joint covariance, the new state's estimate and marginal in the linearised window
+  // (the older states would move too in a solve; the next solve moves them).
   if (!latest_state_covariance_) {
     return false;
   }
@@ -169,36 +140,14 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
     for (const int64_t t_ns : link.motion_stamps) term.motions.push_back(t_ns == from.t_ns ? 0 : 1);
     terms.push_back(term);
   }
-  const std::optional<internal::Linearization> linearization =
-      internal::Linearize(terms, {from.x, next->x}, {from.motion, next->motion});
-  if (!linearization) {
+  const std::optional<internal::LinkedState> linked = internal::FuseThroughLinks(
+      terms, from.x, from.motion, *latest_state_covariance_, next->x, next->motion);
+  if (!linked) {
     return false;
   }
-  const Eigen::MatrixXd J(linearization->J);  // Columns: pose_i, pose_j, motion_i, motion_j.
-  Eigen::MatrixXd A_i(J.rows(), kStateTangentSize);
-  Eigen::MatrixXd A_j(J.rows(), kStateTangentSize);
-  A_i << J.middleCols(0, kPoseTangentSize), J.middleCols(2 * kPoseTangentSize, kMotionSize);
-  A_j << J.middleCols(kPoseTangentSize, kPoseTangentSize),
-      J.middleCols(2 * kPoseTangentSize + kMotionSize, kMotionSize);
-  const Eigen::MatrixXd innovation = A_i * *latest_state_covariance_ * A_i.transpose() +
-                                     Eigen::MatrixXd::Identity(J.rows(), J.rows());
-  const Eigen::LLT<Eigen::MatrixXd> W(innovation);
-  const Eigen::MatrixXd information = A_j.transpose() * W.solve(A_j);
-  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (information + information.transpose()));
-  if (W.info() != Eigen::Success || llt.info() != Eigen::Success) {
-    return false;
-  }
-  Eigen::MatrixXd P = llt.solve(Eigen::MatrixXd::Identity(kStateTangentSize, kStateTangentSize));
-  const Eigen::VectorXd dx = -llt.solve(A_j.transpose() * W.solve(linearization->r));
-  P = 0.5 * (P + P.transpose()).eval();
-  if (!P.allFinite() || !dx.allFinite()) {
-    return false;
-  }
-  Pose3 pose = PosePlus(PoseOf(next->x), Vector6d(dx.head<kPoseTangentSize>()));
-  pose.Normalize();
-  next->x = BlockOf(pose);
-  next->motion = BlockOf(Vector9d(VectorOf(next->motion) + dx.tail<kMotionSize>()));
-  SetNewestStateCovariance(P);
+  next->x = BlockOf(linked->T_M_C);
+  next->motion = BlockOf(linked->motion);
+  SetNewestStateCovariance(linked->covariance);
   return true;
 }
 

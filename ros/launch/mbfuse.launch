@@ -11,6 +11,8 @@
   <arg name="camera" default="camera"/>           <!-- openni2_launch's namespace -->
   <arg name="odom0" default="odom0"/>             <!-- measurements: nav_msgs/Odometry topic -->
   <arg name="pose0" default="pose0"/>             <!-- measurements: PoseWithCovarianceStamped topic -->
+  <arg name="imu0" default=""/>                   <!-- measurements: sensor_msgs/Imu topic; empty: no IMU -->
+  <arg name="imu0_calibration" default=""/>       <!-- with imu0: Kalibr's imu.yaml (noise, T_cam_imu, timeshift) -->
 
   <node pkg="mbfuse" type="mbfuse_node" name="mbfuse_node" output="screen">
     <param name="input" value="$(arg input)"/>
@@ -33,6 +35,9 @@
     <param name="odom0" value="$(arg odom0)"/>
     <param name="odom0_differential" value="true"/>    <!-- only true: odometry is relative motion -->
     <param name="pose0" value="$(arg pose0)"/>
+    <param name="imu0" value="$(arg imu0)"/>
+    <param name="imu0_calibration" value="$(arg imu0_calibration)"/>
+    <param name="imu0_frame" value=""/>                <!-- the only frame_id taken from imu0; empty: any -->
     <!-- The camera: its frame (images' frame_id; pose0 in this frame is visp_tracker's map-in-camera pose)
          and its pose in base_link [x y z qx qy qz qw]. -->
     <param name="camera_frame" value="$(arg camera)_rgb_optical_frame"/>

@@ -2,6 +2,7 @@
 #include "fuser_node.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <diagnostic_msgs/DiagnosticStatus.h>
 
@@ -14,6 +15,10 @@ namespace {
 
 constexpr double kLogEveryS = 5.0;
 constexpr uint32_t kInputQueue = 50;  // Measurements are small; images are queued by the worker.
+constexpr uint32_t kImuQueue = 400;   // Two seconds of a 200 Hz IMU.
+// Odometry waits for the IMU's readings while at most this much newer odometry comes (3 frames
+// at 30 Hz): long enough for a reading published after the frame, short for a stalled IMU.
+constexpr int64_t kMaxImuWaitNs = 100'000'000;
 
 const char* InputName(NodeParameters::Input input) {
   return input == NodeParameters::Input::kImages ? "images" : "measurements";
@@ -37,6 +42,10 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
     odometry_sub_ =
         nh_.subscribe(parameters_.odom_topic, kInputQueue, &FuserNode::OnOdometry, this);
     pose_sub_ = nh_.subscribe(parameters_.pose_topic, kInputQueue, &FuserNode::OnPose, this);
+    if (!parameters_.imu_topic.empty()) {
+      odometry_hold_.emplace(kMaxImuWaitNs);
+      imu_sub_ = nh_.subscribe(parameters_.imu_topic, kImuQueue, &FuserNode::OnImu, this);
+    }
   } else {
     color_sub_ =
         std::make_unique<message_filters::Subscriber<Image>>(nh_, "rgb/image_rect_color", 5);
@@ -87,16 +96,61 @@ void FuserNode::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
   }
   if (!result.relative)
     return;
+  if (!odometry_hold_) {
+    FuseOdometry(*result.relative);
+    return;
+  }
+  odometry_hold_->AddOdometry(*result.relative);
+  FuseReleasedOdometry();
+}
+
+void FuserNode::FuseOdometry(const RelativePose& odometry) {
   try {
-    fuser_->AddOdometry(*result.relative);
+    fuser_->AddOdometry(odometry);
     ++counts_["odometry"];
   } catch (const std::invalid_argument& e) {
     Reject("odometry", "fuser_refused");
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s", e.what());
     return;
   }
-  if (const auto latest = fuser_->Latest(); latest && latest->t_ns == result.relative->t_to_ns)
+  if (const auto latest = fuser_->Latest(); latest && latest->t_ns == odometry.t_to_ns)
     PublishEstimate(*latest);
+}
+
+void FuserNode::FuseReleasedOdometry() {
+  int64_t without_readings = 0;
+  for (const RelativePose& odometry : odometry_hold_->Release(&without_readings))
+    FuseOdometry(odometry);
+  if (without_readings > 0) {
+    counts_["odometry_without_imu"] += without_readings;
+    ROS_WARN_THROTTLE(kLogEveryS,
+                      "mbfuse_node: odometry waited for the IMU in vain; fused without readings");
+  }
+}
+
+void FuserNode::OnImu(const sensor_msgs::Imu::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_["imu_received"];
+  const ImuResult result = ToImuSample(*msg, parameters_.imu_frame);
+  if (!result.rejected.empty()) {
+    Reject("imu", result.rejected);
+    return;
+  }
+  try {
+    fuser_->AddImu(*result.sample);
+  } catch (const std::invalid_argument& e) {  // Out of order, or a repeated stamp.
+    Reject("imu", "fuser_refused");
+    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s", e.what());
+    return;
+  }
+  ++counts_["imu"];
+  if (last_reading_ns_ != 0)
+    reading_interval_s_ = static_cast<double>(result.sample->t_ns - last_reading_ns_) * 1e-9;
+  last_reading_ns_ = result.sample->t_ns;
+  last_gyro_ = result.sample->gyro;
+  const double shift_s = parameters_.run.pipeline.fuser.imu.time_shift_s;
+  odometry_hold_->AddReadingStamp(result.sample->t_ns - std::llround(shift_s * 1e9));
+  FuseReleasedOdometry();
 }
 
 void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
@@ -290,7 +344,18 @@ void FuserNode::PublishEstimate(const PoseEstimate& estimate) {
   if (last_status_ == EstimateStatus::kDeadReckoning && estimate.status == EstimateStatus::kFused)
     ++counts_["reacquired"];
   last_status_ = estimate.status;
-  output_.Publish(estimate);
+  const std::optional<MotionEstimate> motion = fuser_ ? fuser_->LatestMotion() : std::nullopt;
+  if (motion && motion->t_ns == estimate.t_ns && reading_interval_s_ > 0.0) {
+    const BodyTwist twist = TwistOfBody(estimate,
+                                        *motion,
+                                        last_gyro_,
+                                        reading_interval_s_,
+                                        parameters_.run.pipeline.fuser.imu,
+                                        parameters_.T_B_C);
+    output_.Publish(estimate, &twist);
+  } else {
+    output_.Publish(estimate);
+  }
   ++counts_["poses_published"];
 }
 
@@ -306,6 +371,8 @@ bool FuserNode::SetPose(const PoseMsg& msg) {
   if (fuser_) {
     fuser_->SetPose(result.pose->t_ns, result.pose->T_M_C, result.pose->covariance);
     differential_->Reset();
+    if (odometry_hold_)
+      odometry_hold_->Clear();
   } else {
     restart_pose_ = result.pose->T_M_C;
     restart_requested_ = true;
@@ -329,6 +396,8 @@ bool FuserNode::OnReset(std_srvs::Empty::Request& /*request*/,
   if (fuser_) {
     fuser_->Reset();
     differential_->Reset();
+    if (odometry_hold_)
+      odometry_hold_->Clear();
   } else {
     // The next frame builds a new pipeline, initialised as at start-up.
     restart_pose_.reset();

@@ -20,6 +20,7 @@
 #include <sensor_msgs/Image.h>
 #include <std_srvs/Empty.h>
 
+#include "imu_input.h"
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/pipeline/pipeline.h"
 #include "mbfuse_ros/SetPose.h"
@@ -36,7 +37,9 @@ namespace mbfuse::ros_bridge {
 ///    oldest waiting frame is dropped and counted, never queued without bound. Frames that come
 ///    before any CameraInfo wait for it in the same queue.
 ///  - Measurements: nav_msgs/Odometry as relative motion and PoseWithCovarianceStamped as
-///    absolute poses, into the fuser alone, in the callback.
+///    absolute poses, into the fuser alone, in the callback; with ~imu0, sensor_msgs/Imu too,
+///    odometry held until the readings pass its stamp (OdometryHold), and the twist published
+///    from the estimate's velocity.
 /// Bad messages are counted by reason (diagnostics) and logged at a throttled rate; none stops
 /// the node.
 class FuserNode {
@@ -55,6 +58,11 @@ class FuserNode {
 
   void OnOdometry(const nav_msgs::Odometry::ConstPtr& msg);
   void OnPose(const PoseMsg::ConstPtr& msg);
+  void OnImu(const sensor_msgs::Imu::ConstPtr& msg);
+  /// Fuses odometry (under the mutex) and publishes its estimate.
+  void FuseOdometry(const RelativePose& odometry);
+  /// Fuses the odometry the IMU's readings have reached (under the mutex).
+  void FuseReleasedOdometry();
   void OnImages(const Image::ConstPtr& color, const Image::ConstPtr& depth);
   void OnCameraInfo(const CameraInfo::ConstPtr& info);
   /// A stamp for which only the colour or only the depth image came (the other was lost or is
@@ -86,6 +94,10 @@ class FuserNode {
   std::mutex mutex_;  // Guards everything below: callbacks, services and the worker share it.
   std::unique_ptr<Fuser> fuser_;  // Measurements input.
   std::optional<DifferentialOdometry> differential_;
+  std::optional<OdometryHold> odometry_hold_;            // With ~imu0.
+  Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();  // The latest reading's, for the twist.
+  double reading_interval_s_ = 0.0;                      // Between the last two readings.
+  int64_t last_reading_ns_ = 0;
   std::unique_ptr<Pipeline> pipeline_;  // Images input; built at the first frame.
   bool restart_requested_ = false;      // Images: reset or set_pose, done at the next frame.
   std::optional<Pose3> restart_pose_;   // The set_pose's pose, if it was one.
@@ -108,7 +120,7 @@ class FuserNode {
   bool stopping_ = false;
   std::thread worker_;
 
-  ros::Subscriber odometry_sub_, pose_sub_, set_pose_sub_;
+  ros::Subscriber odometry_sub_, pose_sub_, imu_sub_, set_pose_sub_;
   std::unique_ptr<message_filters::Subscriber<Image>> color_sub_, depth_sub_;
   ros::Subscriber info_sub_;
   std::unique_ptr<message_filters::Synchronizer<SyncPolicy>> sync_;

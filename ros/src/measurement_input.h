@@ -25,6 +25,7 @@ inline constexpr const char* kNotFinite = "not_finite";
 inline constexpr const char* kBadCovariance = "bad_covariance";
 inline constexpr const char* kStampNotIncreasing = "stamp_not_increasing";
 inline constexpr const char* kUnknownFrame = "unknown_frame";
+inline constexpr const char* kNotProvided = "not_provided";  ///< REP-145's -1 covariance.
 }  // namespace reject
 
 /// Relative motion from a stream of nav_msgs/Odometry, as robot_localization's

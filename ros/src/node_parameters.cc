@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mbfuse/estimator/chi_squared.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/runner/config.h"
 #include "mbfuse/runner/option_table.h"
 
@@ -62,6 +63,27 @@ void SetFromParameter(const ros::NodeHandle& nh,
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error("~" + name + ": " + e.what());
   }
+}
+
+// ~imu0's calibration into the fuser's options; only the measurements input takes an IMU.
+void ReadImuParameters(const ros::NodeHandle& nh, NodeParameters* p) {
+  if (p->input != NodeParameters::Input::kMeasurements)
+    throw std::runtime_error(
+        "~imu0: only ~input measurements takes an IMU (the images input does not yet)");
+  if (!UsesImu(p->run.pipeline.mode))
+    throw std::runtime_error(std::string("~imu0: mode ") + ToString(p->run.pipeline.mode) +
+                             " does not use an IMU (ekf, smoothing and batch do)");
+  const std::string path = nh.param<std::string>("imu0_calibration", "");
+  if (path.empty() || !std::filesystem::exists(path))
+    throw std::runtime_error("~imu0_calibration: '" + path +
+                             "': no such file (Kalibr's imu.yaml: noise densities, random walks, "
+                             "T_cam_imu, timeshift_cam_imu)");
+  const ImuCalibration calibration = ReadImuCalibration(path);
+  ImuOptions& imu = p->run.pipeline.fuser.imu;
+  imu.enabled = true;
+  imu.noise = calibration.noise;
+  imu.T_C_I = calibration.T_C_I;
+  imu.time_shift_s = calibration.time_shift_s;
 }
 
 }  // namespace
@@ -143,6 +165,11 @@ NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
         "~odom0_differential: false is not supported: the fuser takes "
         "odometry as relative motion (robot_localization's differential)");
   }
+
+  p.imu_topic = nh.param<std::string>("imu0", "");
+  p.imu_frame = nh.param<std::string>("imu0_frame", "");
+  if (!p.imu_topic.empty())
+    ReadImuParameters(nh, &p);
 
   if (p.input == NodeParameters::Input::kImages) {
     p.run.model_path = nh.param<std::string>("model", "");

@@ -34,6 +34,11 @@ struct NodeParameters {
   Pose3 initial_pose;                  ///< For init "pose": the camera's pose in the map.
   /// Topic names, relative to the node's namespace (remap them, or set them here).
   std::string odom_topic = "odom0", pose_topic = "pose0";
+  /// ~imu0: sensor_msgs/Imu's topic; empty (the default): no IMU. With it, ~imu0_calibration (a
+  /// Kalibr imu.yaml, as mbfuse_run reads beside a sequence) sets run.pipeline.fuser.imu, and
+  /// ~imu0_frame, when not empty, is the only frame_id taken.
+  std::string imu_topic;
+  std::string imu_frame;
   /// ~print_config: where to write the effective configuration (a config file) at start-up.
   std::string config_out;
 };

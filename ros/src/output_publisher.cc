@@ -32,7 +32,7 @@ OutputPublisher::OutputPublisher(ros::NodeHandle& nh,
   }
 }
 
-void OutputPublisher::Publish(const PoseEstimate& estimate) {
+void OutputPublisher::Publish(const PoseEstimate& estimate, const BodyTwist* twist) {
   const ros::Time stamp = ToRosTime(estimate.t_ns);
   nav_msgs::Odometry odometry;
   odometry.header.stamp = stamp;
@@ -41,7 +41,19 @@ void OutputPublisher::Publish(const PoseEstimate& estimate) {
   odometry.pose.pose = ToPoseMsg(estimate.T_M_B);
   const RosCovariance covariance = ToRosCovariance(estimate.covariance_body, estimate.T_M_B);
   std::copy(covariance.begin(), covariance.end(), odometry.pose.covariance.begin());
-  for (int i = 0; i < 6; ++i) odometry.twist.covariance[7 * i] = kUnknownVariance;
+  if (twist != nullptr) {
+    odometry.twist.twist.linear.x = twist->linear.x();
+    odometry.twist.twist.linear.y = twist->linear.y();
+    odometry.twist.twist.linear.z = twist->linear.z();
+    odometry.twist.twist.angular.x = twist->angular.x();
+    odometry.twist.twist.angular.y = twist->angular.y();
+    odometry.twist.twist.angular.z = twist->angular.z();
+    // ROS's twist covariance is over [v; w], as BodyTwist's; row-major.
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(odometry.twist.covariance.data()) =
+        twist->covariance;
+  } else {
+    for (int i = 0; i < 6; ++i) odometry.twist.covariance[7 * i] = kUnknownVariance;
+  }
   odometry_pub_.publish(odometry);
 
   geometry_msgs::TransformStamped hint;

@@ -10,6 +10,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "imu_input.h"
 #include "mbfuse/estimator/types.h"
 #include "measurement_input.h"
 
@@ -32,7 +33,9 @@ class OutputPublisher {
                   double transform_time_offset_s,
                   double transform_timeout_s);
 
-  void Publish(const PoseEstimate& estimate);
+  /// odometry/filtered (with `twist` in base_link where there is one, else a zero twist of
+  /// unknown, 1e6, variance), object_position_hint and TF.
+  void Publish(const PoseEstimate& estimate, const BodyTwist* twist = nullptr);
   /// `level`: diagnostic_msgs::DiagnosticStatus's OK, WARN or ERROR.
   void PublishDiagnostics(uint8_t level,
                           const std::string& message,

@@ -78,7 +78,7 @@ void DeclareRun(std::vector<OptionDeclaration>* t) {
   Group<RunOptions>(
       "imu", [](RunOptions& o) -> RunOptions& { return o; }, t)
       .Add("use", &Run::use_imu, "", 0, 1,
-           "fuse imu.txt and imu.yaml beside the sequence, if there (smoothing and batch)");
+           "fuse imu.txt and imu.yaml beside the sequence, if there (ekf, smoothing, batch)");
 }
 
 void DeclareDepthCheck(OptionGroup<DepthCheckOptions> g) {

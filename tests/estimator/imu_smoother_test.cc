@@ -115,7 +115,7 @@ TEST(SmootherWithImu, NewestStateMatchesBatch) {
   EXPECT_EQ(m_latest, m_a);
   // 2.3 % measured: the folds' second-order error is larger on the biases than on the pose.
   EXPECT_LT(CovarianceRatioError(latest.covariance, *smoother.MotionCovariance(a.t_ns)), 0.05);
-  EXPECT_FALSE(MakeFuser(FusionMode::kEkf, ImuFuserOptions(model))->LatestMotion());
+  EXPECT_FALSE(MakeFuser(FusionMode::kResetGated, ImuFuserOptions(model))->LatestMotion());
   EXPECT_FALSE((SlidingWindowSmoother{FuserOptions(), window}.LatestMotion()));
 }
 

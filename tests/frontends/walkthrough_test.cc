@@ -145,8 +145,9 @@ TEST(WalkThroughTest, TheClicksOfAWalkAreCornersInViewSpreadOverTheImage) {
       for (int du = -2; du <= 2; ++du) {
         const float z = frame.depth_m.at<float>(static_cast<int>(std::lround(uv.y())) + dv,
                                                 static_cast<int>(std::lround(uv.x())) + du);
-        if (z > 0.0f)
+        if (z > 0.0f) {
           EXPECT_GT(z, p_C.z() - 0.10) << "a surface before the corner at " << uv.transpose();
+        }
       }
     }
   }

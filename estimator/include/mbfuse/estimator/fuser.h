@@ -54,8 +54,8 @@ class Fuser {
   /// Adds an IMU reading, stamped on the IMU's clock (FuserOptions::imu::time_shift_s relates it
   /// to the camera's). Readings come in time order, and those up to a state's stamp before the
   /// odometry (or AddInertialState) that makes the state: a step whose readings came late is
-  /// joined without them. Modes without an IMU (FuserOptions::imu.enabled false, the filters,
-  /// reset, model) ignore readings (all but model after checking them).
+  /// joined without them. Modes without an IMU (FuserOptions::imu.enabled false, or a mode for
+  /// which UsesImu is false) ignore readings (all but model after checking them).
   /// @throws std::invalid_argument for a non-finite reading or one not after the previous one.
   virtual void AddImu(const ImuSample& sample) { (void)sample; }
   /// Adds a state at t_ns joined to the latest by the IMU alone (a frame without odometry).
@@ -96,14 +96,15 @@ const std::vector<FusionMode>& AllFusionModes();
 std::string FusionModeNames(const std::string& separator = ", ");
 /// Whether the mode uses relative motion (all but kModel): callers skip computing it otherwise.
 bool UsesOdometry(FusionMode mode);
-/// Whether the mode fuses an IMU when FuserOptions::imu is enabled (smoothing and batch; the
-/// filters, reset and model ignore its readings).
+/// Whether the mode fuses an IMU when FuserOptions::imu is enabled (ekf, smoothing and batch;
+/// odometry, reset, reset_gated and model ignore its readings).
 bool UsesImu(FusionMode mode);
 /// Parses a name from FusionModeNames().
 std::optional<FusionMode> ParseFusionMode(std::string_view name);
 
-/// Creates a fuser of the given mode. Filters use only `options`; batch uses `smoother` with the
-/// window bounds removed and a sparse linear solver.
+/// Creates a fuser of the given mode. Filters use only `options` (ekf with an IMU is an
+/// InertialFilterFuser); batch uses `smoother` with the window bounds removed and a sparse linear
+/// solver.
 /// @throws std::invalid_argument if the options are not valid.
 std::unique_ptr<Fuser> MakeFuser(FusionMode mode,
                                  const FuserOptions& options = FuserOptions(),

@@ -21,7 +21,7 @@ struct RunOptions {
   /// when it is processed. The results are the same either way.
   int read_ahead_frames = 2;
   /// Fuse the IMU beside the sequence (imu.txt and imu.yaml, docs/executables.md), if there: its
-  /// calibration sets pipeline.fuser.imu. Only the smoother (smoothing, batch) uses it.
+  /// calibration sets pipeline.fuser.imu. ekf, smoothing and batch use it (UsesImu).
   bool use_imu = true;
   /// Called after every processed frame (overlays, live displays).
   std::function<void(const RgbdFrame&, const PipelineFrame&)> on_frame;
