@@ -38,6 +38,7 @@ add_custom_target(mbfuse_ros_services DEPENDS ${generated}/mbfuse_ros/SetPose.h)
 # The ROS side of the node, as a library so that the tests link what the node runs. Not part of
 # the installed package: ROS users run the executables.
 add_library(mbfuse_ros_bridge STATIC src/ros_conversions.cc src/measurement_input.cc src/imu_input.cc
+  src/fuser_node_imu.cc
   src/image_input.cc src/node_parameters.cc src/output_publisher.cc src/fuser_node.cc)
 add_dependencies(mbfuse_ros_bridge mbfuse_ros_services)
 target_include_directories(mbfuse_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${generated}

@@ -14,7 +14,13 @@ bool PositiveFinite(double value) { return std::isfinite(value) && value > 0.0; 
 
 // The reading at t, interpolated linearly between the readings around it (held beyond the ends).
 // `next` is the index of the first reading after t, or samples.size().
-ImuSample InterpolateAt(const std::vector<ImuSample>& samples, std::size_t next, double t_ns) {
+// The readings interpolated linearly to the middle of [t_start_ns, t_end_ns], between
+// samples[next - 1] and samples[next] (held beyond the first and the last). Stamps are taken
+// relative to the earlier reading: a double holds an epoch stamp (~1.7e18 ns) to 256 ns only.
+ImuSample InterpolateAt(const std::vector<ImuSample>& samples,
+                        std::size_t next,
+                        int64_t t_start_ns,
+                        int64_t t_end_ns) {
   if (next == 0) {
     return samples.front();
   }
@@ -23,9 +29,11 @@ ImuSample InterpolateAt(const std::vector<ImuSample>& samples, std::size_t next,
   }
   const ImuSample& a = samples[next - 1];
   const ImuSample& b = samples[next];
-  const double s = (t_ns - static_cast<double>(a.t_ns)) / static_cast<double>(b.t_ns - a.t_ns);
+  const double since_a =
+      static_cast<double>(t_start_ns - a.t_ns) + 0.5 * static_cast<double>(t_end_ns - t_start_ns);
+  const double s = since_a / static_cast<double>(b.t_ns - a.t_ns);
   ImuSample out;
-  out.t_ns = static_cast<int64_t>(t_ns);
+  out.t_ns = t_start_ns + (t_end_ns - t_start_ns) / 2;
   out.gyro = (1.0 - s) * a.gyro + s * b.gyro;
   out.accel = (1.0 - s) * a.accel + s * b.accel;
   return out;
@@ -170,7 +178,7 @@ ImuPreintegration PreintegrateBetween(const std::vector<ImuSample>& samples,
   int64_t t = t_from_ns;
   while (t < t_to_ns) {
     const int64_t t_end = next < samples.size() ? std::min(samples[next].t_ns, t_to_ns) : t_to_ns;
-    const ImuSample mid = InterpolateAt(samples, next, 0.5 * static_cast<double>(t + t_end));
+    const ImuSample mid = InterpolateAt(samples, next, t, t_end);
     preintegration.Integrate(mid.gyro, mid.accel, static_cast<double>(t_end - t) * 1e-9);
     t = t_end;
     while (next < samples.size() && samples[next].t_ns <= t) {

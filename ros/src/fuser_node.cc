@@ -2,7 +2,6 @@
 #include "fuser_node.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include <diagnostic_msgs/DiagnosticStatus.h>
 
@@ -16,8 +15,9 @@ namespace {
 constexpr double kLogEveryS = 5.0;
 constexpr uint32_t kInputQueue = 50;  // Measurements are small; images are queued by the worker.
 constexpr uint32_t kImuQueue = 400;   // Two seconds of a 200 Hz IMU.
-// Odometry waits for the IMU's readings while at most this much newer odometry comes (3 frames
-// at 30 Hz): long enough for a reading published after the frame, short for a stalled IMU.
+// Measurements: odometry waits for the IMU's readings while at most this much newer odometry
+// comes (3 frames at 30 Hz): long enough for a reading published after the frame, short for a
+// stalled IMU.
 constexpr int64_t kMaxImuWaitNs = 100'000'000;
 
 const char* InputName(NodeParameters::Input input) {
@@ -42,10 +42,8 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
     odometry_sub_ =
         nh_.subscribe(parameters_.odom_topic, kInputQueue, &FuserNode::OnOdometry, this);
     pose_sub_ = nh_.subscribe(parameters_.pose_topic, kInputQueue, &FuserNode::OnPose, this);
-    if (!parameters_.imu_topic.empty()) {
+    if (!parameters_.imu_topic.empty())
       odometry_hold_.emplace(kMaxImuWaitNs);
-      imu_sub_ = nh_.subscribe(parameters_.imu_topic, kImuQueue, &FuserNode::OnImu, this);
-    }
   } else {
     color_sub_ =
         std::make_unique<message_filters::Subscriber<Image>>(nh_, "rgb/image_rect_color", 5);
@@ -59,6 +57,8 @@ FuserNode::FuserNode(const ros::NodeHandle& nh, NodeParameters parameters)
     sync_->registerDropCallback(&FuserNode::OnIncompleteFrame, this);
     worker_ = std::thread(&FuserNode::ProcessFrames, this);
   }
+  if (!parameters_.imu_topic.empty())
+    imu_sub_ = nh_.subscribe(parameters_.imu_topic, kImuQueue, &FuserNode::OnImu, this);
   set_pose_sub_ = nh_.subscribe("set_pose", 5, &FuserNode::OnSetPoseTopic, this);
   set_pose_srv_ = nh_.advertiseService("set_pose", &FuserNode::OnSetPoseService, this);
   reset_srv_ = nh_.advertiseService("reset", &FuserNode::OnReset, this);
@@ -115,42 +115,6 @@ void FuserNode::FuseOdometry(const RelativePose& odometry) {
   }
   if (const auto latest = fuser_->Latest(); latest && latest->t_ns == odometry.t_to_ns)
     PublishEstimate(*latest);
-}
-
-void FuserNode::FuseReleasedOdometry() {
-  int64_t without_readings = 0;
-  for (const RelativePose& odometry : odometry_hold_->Release(&without_readings))
-    FuseOdometry(odometry);
-  if (without_readings > 0) {
-    counts_["odometry_without_imu"] += without_readings;
-    ROS_WARN_THROTTLE(kLogEveryS,
-                      "mbfuse_node: odometry waited for the IMU in vain; fused without readings");
-  }
-}
-
-void FuserNode::OnImu(const sensor_msgs::Imu::ConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++counts_["imu_received"];
-  const ImuResult result = ToImuSample(*msg, parameters_.imu_frame);
-  if (!result.rejected.empty()) {
-    Reject("imu", result.rejected);
-    return;
-  }
-  try {
-    fuser_->AddImu(*result.sample);
-  } catch (const std::invalid_argument& e) {  // Out of order, or a repeated stamp.
-    Reject("imu", "fuser_refused");
-    ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: %s", e.what());
-    return;
-  }
-  ++counts_["imu"];
-  if (last_reading_ns_ != 0)
-    reading_interval_s_ = static_cast<double>(result.sample->t_ns - last_reading_ns_) * 1e-9;
-  last_reading_ns_ = result.sample->t_ns;
-  last_gyro_ = result.sample->gyro;
-  const double shift_s = parameters_.run.pipeline.fuser.imu.time_shift_s;
-  odometry_hold_->AddReadingStamp(result.sample->t_ns - std::llround(shift_s * 1e9));
-  FuseReleasedOdometry();
 }
 
 void FuserNode::OnPose(const PoseMsg::ConstPtr& msg) {
@@ -302,6 +266,10 @@ void FuserNode::ProcessFrames() {
       queue_.pop_front();
     }
     const RgbdFrame* next = announced_ ? &*announced_ : nullptr;
+    const std::vector<ImuSample> readings = TakeReadingsFor(frame, lock);
+    if (stopping_)
+      return;
+    GiveReadings(readings, pipeline);
     lock.unlock();
     PipelineFrame result;
     try {
@@ -344,18 +312,7 @@ void FuserNode::PublishEstimate(const PoseEstimate& estimate) {
   if (last_status_ == EstimateStatus::kDeadReckoning && estimate.status == EstimateStatus::kFused)
     ++counts_["reacquired"];
   last_status_ = estimate.status;
-  const std::optional<MotionEstimate> motion = fuser_ ? fuser_->LatestMotion() : std::nullopt;
-  if (motion && motion->t_ns == estimate.t_ns && reading_interval_s_ > 0.0) {
-    const BodyTwist twist = TwistOfBody(estimate,
-                                        *motion,
-                                        last_gyro_,
-                                        reading_interval_s_,
-                                        parameters_.run.pipeline.fuser.imu,
-                                        parameters_.T_B_C);
-    output_.Publish(estimate, &twist);
-  } else {
-    output_.Publish(estimate);
-  }
+  PublishWithTwist(estimate);
   ++counts_["poses_published"];
 }
 

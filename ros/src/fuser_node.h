@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <climits>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -9,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <message_filters/subscriber.h>
@@ -37,9 +39,10 @@ namespace mbfuse::ros_bridge {
 ///    oldest waiting frame is dropped and counted, never queued without bound. Frames that come
 ///    before any CameraInfo wait for it in the same queue.
 ///  - Measurements: nav_msgs/Odometry as relative motion and PoseWithCovarianceStamped as
-///    absolute poses, into the fuser alone, in the callback; with ~imu0, sensor_msgs/Imu too,
-///    odometry held until the readings pass its stamp (OdometryHold), and the twist published
-///    from the estimate's velocity.
+///    absolute poses, into the fuser alone, in the callback.
+/// With ~imu0, sensor_msgs/Imu too (fuser_node_imu.cc): measurements hold odometry until the
+/// readings pass its stamp (OdometryHold); images hold each frame until they pass it (or a
+/// bounded wait); the twist comes from the estimate's velocity.
 /// Bad messages are counted by reason (diagnostics) and logged at a throttled rate; none stops
 /// the node.
 class FuserNode {
@@ -63,6 +66,17 @@ class FuserNode {
   void FuseOdometry(const RelativePose& odometry);
   /// Fuses the odometry the IMU's readings have reached (under the mutex).
   void FuseReleasedOdometry();
+  /// Images: the readings up to a little after the frame (on the camera's clock), once they have
+  /// come or after a bounded wait (the lock released meanwhile), as mbfuse_run gives them.
+  std::vector<ImuSample> TakeReadingsFor(const RgbdFrame& frame,
+                                         std::unique_lock<std::mutex>& lock);
+  /// Images: the readings to the pipeline, before its frame (the worker, under the mutex).
+  void GiveReadings(const std::vector<ImuSample>& readings, Pipeline* pipeline);
+  /// The latest reading, for the twist.
+  void NoteReading(const ImuSample& sample);
+  [[nodiscard]] int64_t OnCameraClock(int64_t imu_t_ns) const;
+  /// odometry/filtered with the twist where the estimate has a motion at its stamp.
+  void PublishWithTwist(const PoseEstimate& estimate);
   void OnImages(const Image::ConstPtr& color, const Image::ConstPtr& depth);
   void OnCameraInfo(const CameraInfo::ConstPtr& info);
   /// A stamp for which only the colour or only the depth image came (the other was lost or is
@@ -98,6 +112,9 @@ class FuserNode {
   Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();  // The latest reading's, for the twist.
   double reading_interval_s_ = 0.0;                      // Between the last two readings.
   int64_t last_reading_ns_ = 0;
+  // Images: readings waiting for their frames (IMU clock), and the latest one's camera stamp.
+  std::deque<ImuSample> readings_for_frames_;
+  int64_t latest_reading_camera_ns_ = INT64_MIN;
   std::unique_ptr<Pipeline> pipeline_;  // Images input; built at the first frame.
   bool restart_requested_ = false;      // Images: reset or set_pose, done at the next frame.
   std::optional<Pose3> restart_pose_;   // The set_pose's pose, if it was one.

@@ -1,18 +1,23 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // mbfuse_to_bag: writes any sequence mbfuse_run reads (a TUM folder, Castle-simu, an .oni file)
 // into a rosbag that mbfuse_node (or anything else) can replay: colour, registered depth and
-// camera info as openni2_launch names them, and the ground truth as TF (docs/ros.md).
+// camera info as openni2_launch names them, the IMU's readings (imu.txt beside the sequence) as
+// sensor_msgs/Imu, and the ground truth as TF (docs/ros.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <rosbag/bag.h>
+#include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include "image_input.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/runner/sequence_source.h"
 #include "ros_conversions.h"
 
@@ -24,6 +29,8 @@ struct BagOptions {
   std::string camera_frame = "camera_rgb_optical_frame";
   std::string map_frame = "map";
   std::string truth_frame = "camera_groundtruth";
+  std::string imu_topic = "/imu/data";
+  std::string imu_frame = "imu_link";
   int max_frames = 0;
   bool quiet = false;
   /// Added to every stamp [s]; negative: automatic (see main's --time-offset).
@@ -34,6 +41,37 @@ struct BagOptions {
 // start at 0, move to this epoch (2001-09-09), far from any real recording's stamps.
 constexpr int64_t kSyntheticEpochNs = 1'000'000'000LL * 1'000'000'000LL;
 constexpr int64_t kNsPerSecond = 1'000'000'000;
+
+// imu.txt's readings from a little before the first frame to a little after the last (the steps
+// at both ends need one), on the IMU's clock moved by the same offset. Returns how many.
+int WriteImu(const BagOptions& options,
+             int64_t first_ns,
+             int64_t last_ns,
+             int64_t offset_ns,
+             rosbag::Bag* bag) {
+  const std::filesystem::path path = std::filesystem::path(options.sequence) / "imu.txt";
+  if (!std::filesystem::is_directory(options.sequence) || !std::filesystem::exists(path))
+    return 0;
+  constexpr int64_t kMarginNs = 100'000'000;
+  int written = 0;
+  for (const mbfuse::ImuSample& reading : mbfuse::ReadImuCsv(path.string())) {
+    if (reading.t_ns < first_ns - kMarginNs || reading.t_ns > last_ns + kMarginNs)
+      continue;
+    sensor_msgs::Imu msg;
+    msg.header.stamp = mbfuse::ros_bridge::ToRosTime(reading.t_ns + offset_ns);
+    msg.header.frame_id = options.imu_frame;
+    msg.orientation_covariance[0] = -1.0;  // REP-145: no orientation.
+    msg.angular_velocity.x = reading.gyro.x();
+    msg.angular_velocity.y = reading.gyro.y();
+    msg.angular_velocity.z = reading.gyro.z();
+    msg.linear_acceleration.x = reading.accel.x();
+    msg.linear_acceleration.y = reading.accel.y();
+    msg.linear_acceleration.z = reading.accel.z();
+    bag->write(options.imu_topic, msg.header.stamp, msg);
+    ++written;
+  }
+  return written;
+}
 
 // Returns the number of frames written.
 int WriteBag(const BagOptions& options) {
@@ -94,14 +132,18 @@ int WriteBag(const BagOptions& options) {
     bag.write("/tf", transform.header.stamp, tf);
     ++truth;
   }
+  const int readings =
+      written > 0 ? WriteImu(options, first_ns, last_ns, std::max<int64_t>(offset_ns, 0), &bag) : 0;
   bag.close();
   offset_ns = std::max<int64_t>(offset_ns, 0);
   std::printf(
-      "%s: %d frames (%d skipped), %d ground-truth poses as %s->%s, stamps + %lld.%09lld s, "
-      "in %s\n",
+      "%s: %d frames (%d skipped), %d IMU readings on %s, %d ground-truth poses as %s->%s, "
+      "stamps + %lld.%09lld s, in %s\n",
       opened.name.c_str(),
       written,
       skipped,
+      readings,
+      options.imu_topic.c_str(),
       truth,
       options.map_frame.c_str(),
       options.truth_frame.c_str(),
@@ -127,6 +169,10 @@ int main(int argc, char** argv) try {
   app.add_option("--map-frame", options.map_frame, "Parent frame of the ground truth")
       ->capture_default_str();
   app.add_option("--truth-frame", options.truth_frame, "Child frame of the ground truth")
+      ->capture_default_str();
+  app.add_option("--imu-topic", options.imu_topic, "Topic of imu.txt's readings, if there")
+      ->capture_default_str();
+  app.add_option("--imu-frame", options.imu_frame, "frame_id of the IMU's readings")
       ->capture_default_str();
   app.add_option("--max-frames", options.max_frames, "Frames to write (0: all)")
       ->check(CLI::NonNegativeNumber);

@@ -65,11 +65,8 @@ void SetFromParameter(const ros::NodeHandle& nh,
   }
 }
 
-// ~imu0's calibration into the fuser's options; only the measurements input takes an IMU.
+// ~imu0's calibration into the fuser's options (both inputs: the pipeline's fuser too).
 void ReadImuParameters(const ros::NodeHandle& nh, NodeParameters* p) {
-  if (p->input != NodeParameters::Input::kMeasurements)
-    throw std::runtime_error(
-        "~imu0: only ~input measurements takes an IMU (the images input does not yet)");
   if (!UsesImu(p->run.pipeline.mode))
     throw std::runtime_error(std::string("~imu0: mode ") + ToString(p->run.pipeline.mode) +
                              " does not use an IMU (ekf, smoothing and batch do)");

@@ -372,6 +372,31 @@ TEST(ImuPreintegration, CoverageNeedsReadingsAroundAndBetween) {
   EXPECT_THROW(ImuPreintegration({0, 0, 0}, {0, 0, 0}, bad), std::invalid_argument);
 }
 
+// ROS stamps are nanoseconds since 1970 (~1.7e18): a double holds them to 256 ns, which is 5e-5
+// of a 200 Hz interval. Interpolating the readings must not go through the absolute stamp.
+TEST(ImuPreintegration, GivesTheSameDeltasAtEpochStamps) {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<ImuSample> samples(12);
+  for (int k = 0; k < 12; ++k) {
+    samples[k].t_ns = k * 5'000'000 + (k % 3) * 1'234;  // A little jitter.
+    samples[k].gyro = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    samples[k].accel = Eigen::Vector3d(unit(rng), unit(rng), 9.81 + unit(rng));
+  }
+  const int64_t epoch = 1'700'000'000'123'456'789LL;
+  std::vector<ImuSample> shifted = samples;
+  for (ImuSample& sample : shifted) sample.t_ns += epoch;
+  const int64_t from = 3'333'333, to = 36'666'667;  // Steps cut between readings.
+  const ImuPreintegration a =
+      PreintegrateBetween(samples, from, to, {0, 0, 0}, {0, 0, 0}, ImuNoise());
+  const ImuPreintegration b =
+      PreintegrateBetween(shifted, from + epoch, to + epoch, {0, 0, 0}, {0, 0, 0}, ImuNoise());
+  EXPECT_EQ(a.dt_s(), b.dt_s());
+  EXPECT_LT((a.delta_velocity() - b.delta_velocity()).norm(), 1e-15);
+  EXPECT_LT((a.delta_position() - b.delta_position()).norm(), 1e-15);
+  EXPECT_LT(a.delta_rotation().angularDistance(b.delta_rotation()), 1e-15);
+}
+
 TEST(MotionStateFactors, WhitenTheirDifferences) {
   const Matrix9d S = 2.0 * Matrix9d::Identity();
   Vector9d mean = Vector9d::LinSpaced(9, 0.0, 1.0);

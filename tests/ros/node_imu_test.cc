@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// mbfuse_node with ~imu0 (ctest label "ros"): the simulated streams with their IMU, as Odometry,
-// PoseWithCovarianceStamped and sensor_msgs/Imu, give mbfuse_sim_bench's smoothing+imu estimates,
-// and the twist is the estimate's velocity in base_link with its covariance.
+// mbfuse_node with ~imu0 (ctest label "ros"):
+//  - images: a generated sequence with its IMU, written by mbfuse_to_bag and played by rosbag,
+//    gives mbfuse_run's online trajectory with the same IMU, and a twist at every frame;
+//  - measurements: the simulated streams with their IMU, as Odometry, PoseWithCovarianceStamped
+//    and sensor_msgs/Imu, give mbfuse_sim_bench's smoothing+imu estimates, and the twist is the
+//    estimate's velocity in base_link with its covariance.
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -15,6 +18,7 @@
 #include "imu_input.h"
 #include "mbfuse/io/imu_file.h"
 #include "mbfuse/measurement_streams/measurement_streams.h"
+#include "mbfuse/runner/run.h"
 #include "ros_conversions.h"
 #include "ros_node_fixture.h"
 #include "sim_bench_runner.h"
@@ -25,6 +29,64 @@ namespace {
 using ros_bridge::FromPoseMsg;
 using ros_bridge::ToNanoseconds;
 using ros_bridge::ToRosTime;
+
+TEST_F(RosNodeTest, ImagesWithAnImuGiveMbfuseRunsTrajectoryAndATwist) {
+  const std::string sequence = (RosEnvironment::work / "hallway_imu").string();
+  const std::string bag = (RosEnvironment::work / "hallway_imu.bag").string();
+  ChildProcess gen({MBFUSE_GEN,
+                    "--scenario",
+                    "hallway",
+                    "--frames",
+                    "150",
+                    "--imu",
+                    "bmi055",
+                    "--out",
+                    sequence,
+                    "--quiet"},
+                   (RosEnvironment::work / "gen_imu.log").string());
+  ASSERT_EQ(gen.Wait(600s), 0) << (RosEnvironment::work / "gen_imu.log");
+  ChildProcess to_bag({MBFUSE_TO_BAG, sequence, bag, "--quiet"},
+                      (RosEnvironment::work / "to_bag_imu.log").string());
+  ASSERT_EQ(to_bag.Wait(300s), 0) << (RosEnvironment::work / "to_bag_imu.log");
+
+  const auto node = StartNode({"_model:=" + sequence + "/model/building.cao",
+                               "rgb/image_rect_color:=/camera/rgb/image_rect_color",
+                               "depth_registered/image_raw:=/camera/depth_registered/image_raw",
+                               "rgb/camera_info:=/camera/rgb/camera_info",
+                               "_queue_size:=400",
+                               "_imu0:=/imu/data",
+                               "_imu0_calibration:=" + sequence + "/imu.yaml"},
+                              "node_images_imu.log");
+  ChildProcess play({"rosbag", "play", "-q", "--wait-for-subscribers", "-r", "0.5", bag},
+                    (RosEnvironment::work / "play_imu.log").string());
+  ASSERT_EQ(play.Wait(600s), 0) << (RosEnvironment::work / "play_imu.log");
+  const Counts counts = WaitUntilDrained(150);
+  EXPECT_EQ(Count(counts, "frames_processed"), 150);
+  EXPECT_EQ(Count(counts, "frames_dropped"), 0);
+  EXPECT_EQ(Count(counts, "frames_without_imu"), 0);
+  EXPECT_GT(Count(counts, "imu"), 150 * 6);
+
+  const RunOutput reference = RunSequence(sequence, RunOptions());  // With its IMU (imu.use).
+  ASSERT_GT(reference.report["imu"]["steps"].get<int>(), 100);
+  const std::vector<nav_msgs::Odometry> received = Received();
+  ASSERT_EQ(received.size(), reference.online.size());
+  double worst_m = 0.0;
+  int with_twist = 0;
+  for (size_t i = 0; i < received.size(); ++i) {
+    ASSERT_EQ(ToNanoseconds(received[i].header.stamp) - kEpochNs, reference.online[i].t_ns);
+    worst_m = std::max(
+        worst_m, PoseMinus(FromPoseMsg(received[i].pose.pose), reference.online[i].T_M_C).norm());
+    with_twist += received[i].twist.covariance[0] < 1.0 ? 1 : 0;  // Not the unknown 1e6.
+  }
+  // Identical but for rounding: the stamps are epoch stamps here (~1e18 ns), which the
+  // preintegration once rounded to 128 ns in a double (4.6e-5 apart, from the second frame on).
+  EXPECT_LE(worst_m, 1e-9);
+  EXPECT_GE(with_twist, static_cast<int>(received.size()) - 1);  // All but the first pose.
+  std::printf("images with an IMU: %zu poses, largest difference to mbfuse_run %.3g, %d twists\n",
+              received.size(),
+              worst_m,
+              with_twist);
+}
 
 TEST_F(RosNodeTest, MeasurementsWithAnImuGiveTheSimBenchsEstimatesAndATwist) {
   StreamOptions options;
