@@ -67,3 +67,19 @@ if(MBFUSE_BUILD_FRONTENDS)
     CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core)
   mbfuse_set_warnings(mbfuse_speed_bench)
 endif()
+
+# PNG decoders against OpenCV's libpng (benchmarks/README.md, "Decoding PNG"); only where both
+# are installed (apt-get install libspng-dev libdeflate-dev): neither is a dependency of mbfuse.
+find_library(MBFUSE_SPNG_LIBRARY spng)
+find_library(MBFUSE_DEFLATE_LIBRARY deflate)
+find_path(MBFUSE_SPNG_INCLUDE spng.h)
+find_path(MBFUSE_DEFLATE_INCLUDE libdeflate.h)
+if(MBFUSE_BUILD_FRONTENDS AND MBFUSE_SPNG_LIBRARY AND MBFUSE_DEFLATE_LIBRARY AND MBFUSE_SPNG_INCLUDE
+   AND MBFUSE_DEFLATE_INCLUDE)
+  add_executable(mbfuse_png_decode_bench png_decode_bench.cc)
+  target_include_directories(mbfuse_png_decode_bench PRIVATE ${MBFUSE_SPNG_INCLUDE}
+    ${MBFUSE_DEFLATE_INCLUDE})
+  target_link_libraries(mbfuse_png_decode_bench PRIVATE ${MBFUSE_SPNG_LIBRARY}
+    ${MBFUSE_DEFLATE_LIBRARY} opencv_core opencv_imgcodecs opencv_imgproc CLI11::CLI11)
+  mbfuse_set_warnings(mbfuse_png_decode_bench)
+endif()
