@@ -24,6 +24,10 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
+  # A bigger building from copies of a model, for the scale measurements.
+  add_executable(mbfuse_tile_model tile_model.cc)
+  target_link_libraries(mbfuse_tile_model PRIVATE mbfuse::model CLI11::CLI11)
+  mbfuse_set_warnings(mbfuse_tile_model)
   add_executable(mbfuse_tracker_bench tracker_bench.cc)
   target_link_libraries(mbfuse_tracker_bench PRIVATE mbfuse::model_tracker mbfuse::model
     mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The .cao reader on sub-models: found in review, before the fuzzers could reach it (they cannot
 // guess the scratch file's name): a model that loads itself recursed until the stack overflowed.
+// And a model's parts: the faces near a point, a building tiled from copies.
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -94,6 +96,51 @@ TEST(CaoReaderTest, ReadsEveryModelOfVispsDataset) {
     }
   }
   EXPECT_GE(read, 10);
+}
+
+// Two unit squares 10 m apart, a free line by each.
+PolygonModel TwoSquares() {
+  PolygonModel model;
+  for (const double x : {0.0, 10.0}) {
+    const int first = static_cast<int>(model.points.size());
+    for (const auto& [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}})
+      model.points.emplace_back(x + u, v, 0.0);
+    model.faces.push_back({{first, first + 1, first + 2, first + 3}, x == 0.0 ? "near" : "far"});
+    model.lines.push_back({first, first + 2});
+  }
+  return model;
+}
+
+TEST(ModelPartTest, KeepsTheFacesWhoseBoxComesWithinTheRadius) {
+  const PolygonModel model = TwoSquares();
+  const PolygonModel part = PartNear(model, Eigen::Vector3d(9.0, 0.5, 0.0), 2.0);
+  ASSERT_EQ(part.faces.size(), 1U);
+  EXPECT_EQ(part.faces[0].name, "far");
+  ASSERT_EQ(part.points.size(), 4U);  // Only the points it uses, re-indexed.
+  EXPECT_EQ(part.points[static_cast<size_t>(part.faces[0].vertices[0])], model.points[4]);
+  ASSERT_EQ(part.lines.size(), 1U);
+  EXPECT_EQ(part.points[static_cast<size_t>(part.lines[0][1])], model.points[6]);
+  // The box, not the corners: 0.5 m above the middle of a face is 0.5 m from it.
+  EXPECT_EQ(PartNear(model, Eigen::Vector3d(0.5, 0.5, 0.5), 0.6).faces.size(), 1U);
+  // From x = 5 the near square is 4 m away, the far one 5 m.
+  EXPECT_EQ(PartNear(model, Eigen::Vector3d(5.0, 0.5, 0.0), 3.9).faces.size(), 0U);
+  EXPECT_EQ(PartNear(model, Eigen::Vector3d(5.0, 0.5, 0.0), 4.1).faces.size(), 1U);
+  EXPECT_EQ(PartNear(model, Eigen::Vector3d(5.0, 0.5, 0.0), 5.1).faces.size(), 2U);
+  ValidatePolygonModel(PartNear(model, Eigen::Vector3d(5.0, 0.5, 0.0), 5.1), "the part");
+}
+
+TEST(ModelPartTest, TilesCopiesBesideAndAboveTheOriginal) {
+  const PolygonModel model = TwoSquares();  // 11 x 1 x 0 m.
+  const PolygonModel building = TiledModel(model, 5, 2, 1.0, 3.0);
+  EXPECT_EQ(building.faces.size(), 2U * 5 * 2);
+  EXPECT_EQ(building.points.size(), 8U * 5 * 2);
+  for (size_t i = 0; i < model.points.size(); ++i) EXPECT_EQ(building.points[i], model.points[i]);
+  // Three columns, 12 m and 2 m apart; the second storey 3 m up.
+  EXPECT_EQ(building.points[8 * 1], model.points[0] + Eigen::Vector3d(12, 0, 0));
+  EXPECT_EQ(building.points[8 * 3], model.points[0] + Eigen::Vector3d(0, 2, 0));
+  EXPECT_EQ(building.points[8 * 5], model.points[0] + Eigen::Vector3d(0, 0, 3));
+  ValidatePolygonModel(building, "the building");
+  EXPECT_THROW(TiledModel(PolygonModel(), 1, 1, 1.0, 0.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -196,6 +196,56 @@ TEST(ModelTrackerTest, ReacquiresTheDoorFromTheHintAfterItWasOutOfView) {
   EXPECT_LT(reacquired_at, 11.0);
 }
 
+// A building of 920 faces (the hallway's model tiled, 20 copies on each of 2 storeys): ViSP
+// holds only the part near the camera, taken again as the camera walks, and tracks as well as
+// with the hallway's model alone (the world rendered is the hallway alone).
+TEST(ModelTrackerTest, TracksABigBuildingByThePartNearTheCamera) {
+  TempDir dir;
+  const Building building = MakeBuilding();
+  WriteCao(dir / "hallway.cao", building.wireframe);
+  const PolygonModel tiled = TiledModel(building.wireframe, 20, 2, 1.0, 0.0);
+  WriteCao(dir / "tiled.cao", tiled);
+  const PinholeCamera camera = KinectCamera();
+  const Renderer renderer(building, camera, RenderOptions{});
+  const Scenario scenario = MakeScenario("hallway", building);
+  ModelTracker alone(dir / "hallway.cao", camera);
+  ModelTracker big(dir / "tiled.cao", camera);
+  const Pose3 start = ScenarioPose(scenario, 0.0, 1);
+  const RgbdFrame first = Render(renderer, start);
+  alone.InitFromPose(first, start);
+  big.InitFromPose(first, start);
+  EXPECT_EQ(alone.tracked_faces(), static_cast<int>(building.wireframe.faces.size()));
+  EXPECT_EQ(alone.parts_taken(), 0);
+  int valid_alone = 0, valid_big = 0, frames = 0;
+  double worst_alone = 0.0, worst_big = 0.0;
+  for (double t = 0.25; t < 14.0; t += 0.25, ++frames) {
+    const Pose3 truth = ScenarioPose(scenario, t, 1);
+    const Pose3 hint =
+        PosePlus(truth, (Vector6d() << 0.01, -0.005, 0.008, 0.003, -0.002, 0.004).finished());
+    const RgbdFrame frame = Render(renderer, truth, static_cast<int64_t>(t * 1e9));
+    const TrackResult a = alone.Track(frame, hint);
+    const TrackResult b = big.Track(frame, hint);
+    valid_alone += a.valid();
+    valid_big += b.valid();
+    if (a.valid())
+      worst_alone =
+          std::max(worst_alone, (a.pose->T_M_C.translation() - truth.translation()).norm());
+    if (b.valid())
+      worst_big = std::max(worst_big, (b.pose->T_M_C.translation() - truth.translation()).norm());
+    EXPECT_LT(big.tracked_faces(), static_cast<int>(tiled.faces.size()) / 2) << "t = " << t;
+  }
+  const double walked =
+      (ScenarioPose(scenario, 14.0, 1).translation() - start.translation()).norm();
+  std::cout << "valid: " << valid_alone << " alone, " << valid_big << " in the big building of "
+            << frames << "; " << big.parts_taken() << " parts over " << walked << " m, "
+            << big.tracked_faces() << " of " << tiled.faces.size()
+            << " faces in the last; worst error " << worst_alone << " m alone, " << worst_big
+            << " m big\n";
+  EXPECT_GE(valid_big, valid_alone - frames / 10);
+  EXPECT_LT(worst_big, std::max(0.05, worst_alone + 0.02));
+  EXPECT_GE(big.parts_taken(), 2);  // The first part, and another after 5 m.
+}
+
 TEST(ModelTrackerTest, NoSiteIsSearchedOnAnEdgeBehindAWall) {
   // Inside a real building (TallBuilding, five storeys of rooms), ViSP's visibility test projects
   // the edges of the rooms behind the walls and of the storeys above, and searches for them in

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -397,6 +398,75 @@ std::vector<Eigen::Vector2d> ReadImagePoints(const std::string& path) {
     points.push_back(p);
   }
   return points;
+}
+
+namespace {
+
+// Distance from p to the box [low, high] (0 inside).
+double DistanceToBox(const Eigen::Vector3d& p,
+                     const Eigen::Vector3d& low,
+                     const Eigen::Vector3d& high) {
+  return (low - p).cwiseMax(p - high).cwiseMax(0.0).norm();
+}
+
+}  // namespace
+
+PolygonModel PartNear(const PolygonModel& model, const Eigen::Vector3d& center, double radius_m) {
+  PolygonModel part;
+  std::vector<int> new_index(model.points.size(), -1);
+  const auto keep = [&](int i) {
+    if (new_index[static_cast<size_t>(i)] < 0) {
+      new_index[static_cast<size_t>(i)] = static_cast<int>(part.points.size());
+      part.points.push_back(model.points[static_cast<size_t>(i)]);
+    }
+    return new_index[static_cast<size_t>(i)];
+  };
+  const auto near = [&](const std::vector<int>& vertices) {
+    Eigen::Vector3d low = model.points[static_cast<size_t>(vertices.front())], high = low;
+    for (const int i : vertices) {
+      low = low.cwiseMin(model.points[static_cast<size_t>(i)]);
+      high = high.cwiseMax(model.points[static_cast<size_t>(i)]);
+    }
+    return DistanceToBox(center, low, high) <= radius_m;
+  };
+  for (const PolygonFace& face : model.faces) {
+    if (face.vertices.empty() || !near(face.vertices))
+      continue;
+    PolygonFace kept = face;
+    for (int& i : kept.vertices) i = keep(i);
+    part.faces.push_back(std::move(kept));
+  }
+  for (const std::array<int, 2>& line : model.lines) {
+    if (near({line[0], line[1]}))
+      part.lines.push_back({keep(line[0]), keep(line[1])});
+  }
+  return part;
+}
+
+PolygonModel TiledModel(
+    const PolygonModel& model, int rooms, int storeys, double gap_m, double storey_height_m) {
+  if (model.points.empty() || rooms < 1 || storeys < 1)
+    throw std::invalid_argument("TiledModel: an empty model, or fewer than one room or storey");
+  Eigen::Vector3d low = model.points.front(), high = low;
+  for (const Eigen::Vector3d& p : model.points) {
+    low = low.cwiseMin(p);
+    high = high.cwiseMax(p);
+  }
+  const Eigen::Vector3d extent = high - low;
+  const double rise = storey_height_m > 0.0 ? storey_height_m : extent.z() + 0.3;
+  const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(rooms))));
+  PolygonModel building;
+  for (int storey = 0; storey < storeys; ++storey) {
+    for (int room = 0; room < rooms; ++room) {
+      const Eigen::Vector3d offset((room % columns) * (extent.x() + gap_m),
+                                   (room / columns) * (extent.y() + gap_m),
+                                   storey * rise);
+      PolygonModel copy = model;
+      for (Eigen::Vector3d& p : copy.points) p += offset;
+      AppendModel(copy, &building);
+    }
+  }
+  return building;
 }
 
 }  // namespace mbfuse

@@ -63,22 +63,35 @@ std::optional<PolygonModel> ReadTrackerModel(const std::string& path) {
   return std::nullopt;
 }
 
-void LoadModelFile(const std::string& path,
-                   const std::optional<PolygonModel>& model,
-                   vpMbGenericTracker* tracker) {
-  std::optional<TemporaryCao> imported;
-  if (model && !IsCaoFile(path))
-    imported.emplace(*model);
+namespace {
+
+void LoadCao(const std::string& cao, const std::string& named, vpMbGenericTracker* tracker) {
   // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
   // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
   // loads and restored on every way out of that scope, exceptions included.
   std::ostringstream parser_chatter;
   const CoutRedirect silence(parser_chatter.rdbuf());
   try {
-    tracker->loadModel(imported ? imported->path() : path);
+    tracker->loadModel(cao);
   } catch (const vpException& e) {
-    throw std::runtime_error(path + ": ViSP cannot load the model: " + e.getStringMessage());
+    throw std::runtime_error(named + ": ViSP cannot load the model: " + e.getStringMessage());
   }
+}
+
+}  // namespace
+
+void LoadModelFile(const std::string& path,
+                   const std::optional<PolygonModel>& model,
+                   vpMbGenericTracker* tracker) {
+  std::optional<TemporaryCao> imported;
+  if (model && !IsCaoFile(path))
+    imported.emplace(*model);
+  LoadCao(imported ? imported->path() : path, path, tracker);
+}
+
+void LoadModel(const PolygonModel& model, vpMbGenericTracker* tracker) {
+  const TemporaryCao part(model);
+  LoadCao(part.path(), "the model near the camera", tracker);
 }
 
 }  // namespace internal

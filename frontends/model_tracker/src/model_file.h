@@ -23,6 +23,8 @@ std::optional<PolygonModel> ReadTrackerModel(const std::string& path);
 void LoadModelFile(const std::string& path,
                    const std::optional<PolygonModel>& model,
                    vpMbGenericTracker* tracker);
+/// Loads `model` into ViSP's tracker through a temporary .cao (a part of a file's model).
+void LoadModel(const PolygonModel& model, vpMbGenericTracker* tracker);
 
 }  // namespace internal
 }  // namespace mbfuse

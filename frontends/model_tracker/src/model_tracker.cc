@@ -89,6 +89,27 @@ struct ModelTracker::Impl {
   std::optional<PolygonModel> model;  // Our own copy (not of a .wrl) for visibility at any pose.
   std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
   std::unique_ptr<ModelSurface> surface;             // Of `model`'s faces, for the depth check.
+  // A building with more than kPartMinFaces faces: ViSP, the visible length and the covariance
+  // see only the part within far_clip_m + kPartMarginM of where it was taken, taken again once
+  // the start pose is kPartMarginM from there; so every face within far_clip_m of the camera is
+  // in it. ViSP walks every face it holds each frame (2.5 ms for 23 faces, 48 ms for 2,300:
+  // benchmarks/README.md, "A bigger building"). The depth check and the hidden sites cast rays
+  // into the whole model (`surface`: an index, no cost per face).
+  struct Part {
+    Eigen::Vector3d center;
+    PolygonModel model;
+    internal::FaceOcclusion occlusion;
+  };
+  std::optional<Part> part;
+  int parts_taken = 0;
+
+  const PolygonModel& Tracked() const { return part ? part->model : *model; }
+  const internal::FaceOcclusion& TrackedOcclusion() const {
+    return part ? part->occlusion : *occlusion;
+  }
+  /// Takes the part around T_M_C when it is due; true when ViSP's tracker was made again (start
+  /// it with initFromPose).
+  bool UpdatePart(const Pose3& T_M_C);
 
   void SetImage(const RgbdFrame& frame) {
     cv::Mat gray;
@@ -159,7 +180,7 @@ struct ModelTracker::Impl {
       for (const auto& segment : Project(T_M_C)) length += (segment[1] - segment[0]).norm();
       return length;
     }
-    return internal::VisibleEdgeLength(*model, camera, options.near_clip_m, T_M_C);
+    return internal::VisibleEdgeLength(Tracked(), camera, options.near_clip_m, T_M_C);
   }
 
   std::vector<std::array<Eigen::Vector2d, 2>> Project(const Pose3& T_M_C) {
@@ -222,7 +243,7 @@ struct ModelTracker::Impl {
   /// reason when even so a direction stays unconstrained.
   std::optional<Matrix6d> Covariance(const Pose3& T_M_C, TrackResult* result, std::string* why) {
     const internal::SiteInformation information =
-        internal::EdgeInformation(*model, *occlusion, camera, options, Sites(), T_M_C);
+        internal::EdgeInformation(Tracked(), TrackedOcclusion(), camera, options, Sites(), T_M_C);
     result->information_sites = information.kept;
     result->hidden_sites = information.hidden;
     result->site_sigma_px = information.sigma_px;
@@ -235,12 +256,13 @@ ModelTracker::~ModelTracker() = default;
 namespace {
 
 /// ViSP's tracker as the options set it up, the model file loaded into it (`model`: our copy of
-/// it, from ReadTrackerModel).
+/// it, from ReadTrackerModel), or only `part` of it.
 void MakeVispTracker(const std::string& model_path,
                      const std::optional<PolygonModel>& model,
                      const ModelTrackerOptions& options,
                      const vpCameraParameters& cam,
-                     std::unique_ptr<vpMbGenericTracker>* made) {
+                     std::unique_ptr<vpMbGenericTracker>* made,
+                     const PolygonModel* part = nullptr) {
   int color_type = vpMbGenericTracker::EDGE_TRACKER;
   if (options.use_klt)
     color_type |= vpMbGenericTracker::KLT_TRACKER;
@@ -275,7 +297,10 @@ void MakeVispTracker(const std::string& model_path,
   t.setProjectionErrorComputation(true);
   t.setDisplayFeatures(
       true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
-  internal::LoadModelFile(model_path, model, &t);
+  if (part != nullptr)
+    internal::LoadModel(*part, &t);
+  else
+    internal::LoadModelFile(model_path, model, &t);
   if (t.getNbPolygon() == 0)
     throw std::runtime_error(model_path + ": the model has no faces");
   // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
@@ -294,7 +319,27 @@ double ModelSize(const PolygonModel& model) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
+constexpr int kPartMinFaces = 200;
+constexpr double kPartMarginM = 5.0;
+
 }  // namespace
+
+bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
+  if (!model || static_cast<int>(model->faces.size()) <= kPartMinFaces)
+    return false;
+  const Eigen::Vector3d center = T_M_C.translation();
+  if (part && (center - part->center).norm() <= kPartMarginM)
+    return false;
+  PolygonModel near = PartNear(*model, center, options.far_clip_m + kPartMarginM);
+  if (near.faces.empty())
+    return false;  // Nothing to track here; what it holds projects nothing either.
+  internal::FaceOcclusion near_occlusion(near);
+  part.emplace(Part{center, std::move(near), std::move(near_occlusion)});
+  MakeVispTracker(model_path, model, options, cam, &tracker, &part->model);
+  color_name = tracker->getReferenceCameraName();
+  ++parts_taken;
+  return true;
+}
 
 ModelTracker::ModelTracker(const std::string& model_path,
                            const PinholeCamera& camera,
@@ -316,8 +361,14 @@ ModelTracker::ModelTracker(const std::string& model_path,
     s.options.use_depth = true;
     s.depth_for_object = true;
   }
-  MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
-  s.color_name = s.tracker->getReferenceCameraName();
+  // A big building goes to ViSP a part at a time from the start: its loader takes a minute for
+  // 5,750 faces. The first part is around a corner of the model, and InitFromPose takes the one
+  // around the camera.
+  const bool by_parts = s.model && static_cast<int>(s.model->faces.size()) > kPartMinFaces;
+  if (!by_parts || !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
+    MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
+    s.color_name = s.tracker->getReferenceCameraName();
+  }
   if (s.model) {
     try {
       s.occlusion.emplace(*s.model);
@@ -342,6 +393,7 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
     s.color_name = s.tracker->getReferenceCameraName();
     s.depth_for_object = false;
   }
+  s.UpdatePart(T_M_C);
   s.SetImage(frame);
   s.tracker->initFromPose(s.image, ToVisp(T_M_C.Inverse()));
   s.last_T_M_C = T_M_C;
@@ -368,6 +420,14 @@ std::vector<Eigen::Vector2d> ModelTracker::MovingEdgeSites() const { return impl
 const ModelSurface* ModelTracker::surface() const { return impl_->surface.get(); }
 
 const PolygonModel* ModelTracker::model() const { return impl_->model ? &*impl_->model : nullptr; }
+
+int ModelTracker::tracked_faces() const {
+  const Impl& s = *impl_;
+  return s.model ? static_cast<int>(s.Tracked().faces.size())
+                 : static_cast<int>(s.tracker->getNbPolygon());
+}
+
+int ModelTracker::parts_taken() const { return impl_->parts_taken; }
 
 TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose3>& hint_T_M_C) {
   Impl& s = *impl_;
@@ -400,6 +460,8 @@ TrackResult ModelTracker::Track(const RgbdFrame& frame, const std::optional<Pose
   }
   try {
     s.SetImage(frame);
+    if (s.UpdatePart(start))
+      s.need_reinit = true;
     if (s.VisibleModelLength(start) < o.min_visible_model_px) {
       return finish(TrackStatus::kModelNotInView,
                     "too little of the model projects into the image");

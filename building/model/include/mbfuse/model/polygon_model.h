@@ -44,6 +44,14 @@ void ValidatePolygonModel(const PolygonModel& model, const std::string& where);
 void WriteCao(const std::string& path, const PolygonModel& model);
 /// Appends `other` to `model`, re-indexing its faces and lines.
 void AppendModel(const PolygonModel& other, PolygonModel* model);
+/// The faces (and free lines) of `model` whose bounding box comes within radius_m of `center`,
+/// with the points they use (re-indexed, in their order).
+PolygonModel PartNear(const PolygonModel& model, const Eigen::Vector3d& center, double radius_m);
+/// A bigger building from copies of `model`: `rooms` copies per storey on a grid (the original
+/// first, where it is; the others beside it, `gap_m` apart) and `storeys` storeys, each the first
+/// `storey_height_m` higher (0: the model's height plus 0.3 m). For scale measurements and tests.
+PolygonModel TiledModel(
+    const PolygonModel& model, int rooms, int storeys, double gap_m, double storey_height_m);
 /// Reads `.cao` V1: points, lines, faces from lines, faces from points, and load("part.cao")
 /// sub-models (relative to the file, flattened). Cylinders and circles are rejected with an error
 /// naming the file and line, as is anything malformed.

@@ -198,6 +198,11 @@ class ModelTracker {
   const ModelSurface* surface() const;
   /// The model as read from its file (the one the localizer uses), or nullptr for a .wrl.
   const PolygonModel* model() const;
+  /// The faces ViSP tracks: the model's, or in a building of more than 200 faces the part within
+  /// far_clip_m + 5 m of the camera (docs/model_tracker.md, "A big building").
+  int tracked_faces() const;
+  /// How many times that part was taken (0 for a model small enough to track whole).
+  int parts_taken() const;
 
  private:
   struct Impl;
