@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "filter_history.h"
+
 namespace mbfuse {
 namespace {
 
@@ -115,14 +117,7 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
   if (measurement.t_ns < recent_.front().t_ns) {
     return Verdict::kTooOld;
   }
-  // The stored step nearest the measurement's stamp (steps are sorted by time).
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < recent_.size(); ++i) {
-    if (std::abs(recent_[i].t_ns - measurement.t_ns) <
-        std::abs(recent_[k].t_ns - measurement.t_ns)) {
-      k = i;
-    }
-  }
+  const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   if (gate_ == Gate::kChiSquared) {
     const AbsoluteInnovation innovation = Innovation(measurement, step.x, step.P);
@@ -132,13 +127,7 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
       return Verdict::kGated;
     }
   }
-  // Stamp order; among equal stamps, arrival order.
-  const auto position =
-      std::upper_bound(step.applied.begin(),
-                       step.applied.end(),
-                       measurement.t_ns,
-                       [](int64_t t_ns, const AbsolutePose& other) { return t_ns < other.t_ns; });
-  step.applied.insert(position, measurement);
+  filter_history::InsertByStamp(measurement, &step.applied);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;

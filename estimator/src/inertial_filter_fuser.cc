@@ -8,6 +8,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "filter_history.h"
 #include "inertial_link.h"
 #include "mbfuse/factors/relative_pose_factor.h"
 #include "mbfuse/factors/sqrt_information.h"
@@ -16,7 +17,6 @@
 namespace mbfuse {
 
 using smoother_blocks::BlockOf;
-using smoother_blocks::InitialMotionSigmas;
 using smoother_blocks::kStateTangentSize;
 
 namespace {
@@ -78,9 +78,7 @@ void InertialFilterFuser::DoInitialize(int64_t t_ns,
   Step first;
   first.t_ns = t_ns;
   first.linked.T_M_C = T_M_C;
-  first.linked.P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = covariance;
-  first.linked.P.bottomRightCorner<kMotionSize, kMotionSize>() =
-      InitialMotionSigmas(options().imu).cwiseAbs2().asDiagonal();
+  first.linked.P = smoother_blocks::InitialStateCovariance(covariance, options().imu);
   first.fused = first.linked;
   Append(std::move(first));
 }
@@ -251,13 +249,7 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
   if (measurement.t_ns < recent_.front().t_ns) {
     return Verdict::kTooOld;
   }
-  std::size_t k = 0;  // The stored step nearest the stamp.
-  for (std::size_t i = 1; i < recent_.size(); ++i) {
-    if (std::abs(recent_[i].t_ns - measurement.t_ns) <
-        std::abs(recent_[k].t_ns - measurement.t_ns)) {
-      k = i;
-    }
-  }
+  const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   const Vector6d e = PoseMinus(step.fused.T_M_C, measurement.T_M_C);
   Matrix6d H = Matrix6d::Identity();
@@ -268,12 +260,7 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
   if (S_llt.info() != Eigen::Success || !PassesGate(mahalanobis_sq, kPoseTangentSize)) {
     return Verdict::kGated;
   }
-  const auto position =
-      std::upper_bound(step.applied.begin(),
-                       step.applied.end(),
-                       measurement.t_ns,
-                       [](int64_t t_ns, const AbsolutePose& other) { return t_ns < other.t_ns; });
-  step.applied.insert(position, measurement);
+  filter_history::InsertByStamp(measurement, &step.applied);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;

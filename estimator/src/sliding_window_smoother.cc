@@ -24,8 +24,6 @@
 namespace mbfuse {
 
 using smoother_blocks::BlockOf;
-using smoother_blocks::InitialMotionSigmas;
-using smoother_blocks::kStateTangentSize;
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
 
@@ -165,11 +163,7 @@ void SlidingWindowSmoother::DoInitialize(int64_t t_ns,
   if (has_imu()) {
     // Zero velocity and biases, as sure as ImuOptions's initial sigmas.
     factors_.push_back(InitialMotionPrior(t_ns, Vector9d::Zero()));
-    const Vector9d motion_variance = InitialMotionSigmas(options().imu).cwiseAbs2();
-    Eigen::MatrixXd state = Eigen::MatrixXd::Zero(kStateTangentSize, kStateTangentSize);
-    state.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = covariance;
-    state.bottomRightCorner<kMotionSize, kMotionSize>() = motion_variance.asDiagonal();
-    SetNewestStateCovariance(state);
+    SetNewestStateCovariance(smoother_blocks::InitialStateCovariance(covariance, options().imu));
   }
   mutable_diagnostics().window_size = 1;
 }

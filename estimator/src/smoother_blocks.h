@@ -44,6 +44,17 @@ inline Vector9d InitialMotionSigmas(const ImuOptions& imu) {
       imu.initial_velocity_sigma_mps, imu.initial_gyro_bias_sigma, imu.initial_accel_bias_sigma);
 }
 
+// The first state's joint covariance with an IMU: the initial pose's, and the motion block's from
+// ImuOptions's initial sigmas, uncorrelated.
+inline Eigen::MatrixXd InitialStateCovariance(const Matrix6d& pose_covariance,
+                                              const ImuOptions& imu) {
+  Eigen::MatrixXd state = Eigen::MatrixXd::Zero(kStateTangentSize, kStateTangentSize);
+  state.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() = pose_covariance;
+  state.bottomRightCorner<kMotionSize, kMotionSize>() =
+      InitialMotionSigmas(imu).cwiseAbs2().asDiagonal();
+  return state;
+}
+
 // Square-root information of independent sigmas.
 inline Matrix9d MotionSqrtInformation(const Vector9d& sigmas) {
   return sigmas.cwiseInverse().asDiagonal();
