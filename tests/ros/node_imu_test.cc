@@ -150,71 +150,8 @@ TEST_F(RosNodeTest, MeasurementsWithAnImuGiveTheSimBenchsEstimatesAndATwist) {
                imu_pub.getNumSubscribers() > 0;
       },
       20s));
-  const auto wait_for = [&](size_t count) {
-    return WaitFor([&] { return ReceivedCount() >= count; }, 120s);
-  };
-  int64_t poses_sent = 0;
-  size_t expected = 0, absolute_index = 0;
-  Pose3 T_O_B;
-  bool first_odometry = true;
-  for (const StreamEvent& event : streams.events) {
-    if (event.kind == StreamEvent::Kind::kImu) {
-      sensor_msgs::Imu msg;
-      msg.header.stamp = ToRosTime(kEpochNs + event.imu.t_ns);
-      msg.header.frame_id = "imu_link";
-      msg.angular_velocity.x = event.imu.gyro.x();
-      msg.angular_velocity.y = event.imu.gyro.y();
-      msg.angular_velocity.z = event.imu.gyro.z();
-      msg.linear_acceleration.x = event.imu.accel.x();
-      msg.linear_acceleration.y = event.imu.accel.y();
-      msg.linear_acceleration.z = event.imu.accel.z();
-      msg.orientation_covariance[0] = -1.0;
-      imu_pub.publish(msg);
-    } else if (event.kind == StreamEvent::Kind::kOdometry) {
-      const RelativePose& step = event.odometry;
-      nav_msgs::Odometry msg;
-      msg.header.frame_id = "odom";
-      msg.child_frame_id = "base_link";
-      if (first_odometry) {
-        msg.header.stamp = ToRosTime(kEpochNs + step.t_from_ns);
-        msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
-        msg.twist.covariance[0] = 1.0;
-        odometry_pub.publish(msg);
-        first_odometry = false;
-      }
-      T_O_B = T_O_B * step.T_from_to;
-      const double dt = (step.t_to_ns - step.t_from_ns) * 1e-9;
-      msg.header.stamp = ToRosTime(kEpochNs + step.t_to_ns);
-      msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
-      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.twist.covariance.data()) =
-          step.covariance / (dt * dt);
-      odometry_pub.publish(msg);
-      // Published once the readings after its stamp have come (they were sent before it).
-      ASSERT_TRUE(wait_for(++expected)) << "no estimate for odometry to " << step.t_to_ns;
-    } else {
-      geometry_msgs::PoseWithCovarianceStamped msg;
-      msg.header.stamp = ToRosTime(kEpochNs + event.absolute.t_ns);
-      msg.header.frame_id = "map";
-      msg.pose.pose = ros_bridge::ToPoseMsg(event.absolute.T_M_C);
-      const auto ros = ros_bridge::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
-      std::copy(ros.begin(), ros.end(), msg.pose.covariance.begin());
-      pose_pub.publish(msg);
-      ++poses_sent;
-      const Verdict verdict = verdicts.at(absolute_index++);
-      if (verdict == Verdict::kAccepted || verdict == Verdict::kInitialized) {
-        ASSERT_TRUE(wait_for(++expected)) << "no estimate after an accepted pose";
-      } else {
-        WaitForCounts("the gated pose taken", [&](const Counts& c, size_t) {
-          return Count(c, "pose_received") >= poses_sent;
-        });
-      }
-    }
-  }
-  std::vector<nav_msgs::Odometry> online;
-  for (const nav_msgs::Odometry& msg : Received()) {
-    if (online.empty() || msg.header.stamp > online.back().header.stamp)
-      online.push_back(msg);
-  }
+  PublishStreams(streams.events, verdicts, odometry_pub, pose_pub, &imu_pub);
+  const std::vector<nav_msgs::Odometry> online = OnlineEstimates();
   ASSERT_EQ(online.size(), reference.online.size());
   double worst_m = 0.0, worst_twist = 0.0, worst_twist_covariance = 0.0;
   std::vector<double> velocity_errors;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -12,11 +13,14 @@
 #include <vector>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
 
 #include "mbfuse/common/child_process.h"
+#include "mbfuse/measurement_streams/measurement_streams.h"
 #include "ros_conversions.h"
 
 namespace mbfuse::testing {
@@ -181,6 +185,95 @@ class RosNodeTest : public ::testing::Test {
                                   Count(c, "frames_pending") == 0 &&
                                   static_cast<int64_t>(poses) == Count(c, "poses_published");
                          });
+  }
+
+  // Publishes simulated streams as the node's measurements input takes them, one event at a
+  // time, and waits for the node's answer to each: an estimate after each odometry step and each
+  // pose the reference accepted (`verdicts`, one per absolute pose), the pose taken for the
+  // others. Odometry is base_link in odom (the chain's start first), its covariance as the twist's;
+  // poses are base_link in map; readings go to `imu` (imu_link), when given.
+  void PublishStreams(const std::vector<StreamEvent>& events,
+                      const std::vector<Verdict>& verdicts,
+                      ros::Publisher& odometry,
+                      ros::Publisher& poses,
+                      ros::Publisher* imu = nullptr) {
+    const auto estimates = [&](size_t count) {
+      return WaitFor([&] { return ReceivedCount() >= count; }, 120s);
+    };
+    int64_t poses_sent = 0;
+    size_t expected = 0, absolute_index = 0;
+    Pose3 T_O_B;
+    bool first_odometry = true;
+    for (const StreamEvent& event : events) {
+      if (event.kind == StreamEvent::Kind::kImu) {
+        ASSERT_NE(imu, nullptr) << "the streams have an IMU";
+        imu->publish(ImuMessage(event.imu));
+      } else if (event.kind == StreamEvent::Kind::kOdometry) {
+        const RelativePose& step = event.odometry;
+        nav_msgs::Odometry msg;
+        msg.header.frame_id = "odom";
+        msg.child_frame_id = "base_link";
+        if (first_odometry) {  // The chain's start: the odometry frame's origin.
+          msg.header.stamp = ros_bridge::ToRosTime(kEpochNs + step.t_from_ns);
+          msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
+          msg.twist.covariance[0] = 1.0;
+          odometry.publish(msg);
+          first_odometry = false;
+        }
+        T_O_B = T_O_B * step.T_from_to;
+        const double dt = (step.t_to_ns - step.t_from_ns) * 1e-9;
+        msg.header.stamp = ros_bridge::ToRosTime(kEpochNs + step.t_to_ns);
+        msg.pose.pose = ros_bridge::ToPoseMsg(T_O_B);
+        Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(msg.twist.covariance.data()) =
+            step.covariance / (dt * dt);
+        odometry.publish(msg);
+        ASSERT_TRUE(estimates(++expected)) << "no estimate for odometry to " << step.t_to_ns;
+      } else {
+        geometry_msgs::PoseWithCovarianceStamped msg;
+        msg.header.stamp = ros_bridge::ToRosTime(kEpochNs + event.absolute.t_ns);
+        msg.header.frame_id = "map";
+        msg.pose.pose = ros_bridge::ToPoseMsg(event.absolute.T_M_C);
+        const auto ros =
+            ros_bridge::ToRosCovariance(event.absolute.covariance, event.absolute.T_M_C);
+        std::copy(ros.begin(), ros.end(), msg.pose.covariance.begin());
+        poses.publish(msg);
+        ++poses_sent;
+        const Verdict verdict = verdicts.at(absolute_index++);
+        if (verdict == Verdict::kAccepted || verdict == Verdict::kInitialized) {
+          ASSERT_TRUE(estimates(++expected)) << "no estimate after an accepted pose";
+        } else {
+          // Nothing is published for a gated pose: the node must have taken it before the next
+          // odometry comes, as the reference did.
+          WaitForCounts("the gated pose taken", [&](const Counts& c, size_t) {
+            return Count(c, "pose_received") >= poses_sent;
+          });
+        }
+      }
+    }
+  }
+
+  static sensor_msgs::Imu ImuMessage(const ImuSample& reading) {
+    sensor_msgs::Imu msg;
+    msg.header.stamp = ros_bridge::ToRosTime(kEpochNs + reading.t_ns);
+    msg.header.frame_id = "imu_link";
+    msg.angular_velocity.x = reading.gyro.x();
+    msg.angular_velocity.y = reading.gyro.y();
+    msg.angular_velocity.z = reading.gyro.z();
+    msg.linear_acceleration.x = reading.accel.x();
+    msg.linear_acceleration.y = reading.accel.y();
+    msg.linear_acceleration.z = reading.accel.z();
+    msg.orientation_covariance[0] = -1.0;  // REP-145: no orientation.
+    return msg;
+  }
+
+  // The first estimate at each stamp: the one the sim bench records as online.
+  std::vector<nav_msgs::Odometry> OnlineEstimates() {
+    std::vector<nav_msgs::Odometry> online;
+    for (const nav_msgs::Odometry& msg : Received()) {
+      if (online.empty() || msg.header.stamp > online.back().header.stamp)
+        online.push_back(msg);
+    }
+    return online;
   }
 
   std::vector<std::string> ImageRemaps() const {
