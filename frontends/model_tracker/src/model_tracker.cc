@@ -22,15 +22,12 @@
 #include "model_edges.h"
 #include "model_file.h"
 #include "visp_pose.h"
+#include "visp_setup.h"
 
 namespace mbfuse {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
-
-// ViSP names a one-camera tracker "Camera" and an n-camera one "Camera1".."Cameran"; the
-// alphabetically first is the reference (colour) camera.
-const char* const kDepthCamera = "Camera2";
 
 double AngleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b) / kDegToRad;
@@ -146,7 +143,7 @@ struct ModelTracker::Impl {
   std::map<std::string, const vpImage<unsigned char>*> Images() {
     std::map<std::string, const vpImage<unsigned char>*> images{{color_name, &image}};
     if (options.use_depth)
-      images[kDepthCamera] = &image;  // ViSP dereferences every entry.
+      images[internal::kDepthCamera] = &image;  // ViSP dereferences every entry.
     return images;
   }
 
@@ -157,7 +154,7 @@ struct ModelTracker::Impl {
     } else {
       std::map<std::string, vpHomogeneousMatrix> poses{{color_name, cMo}};
       if (options.use_depth)
-        poses[kDepthCamera] = cMo;  // Depth is registered to colour.
+        poses[internal::kDepthCamera] = cMo;  // Depth is registered to colour.
       tracker->setPose(Images(), poses);
     }
   }
@@ -168,9 +165,9 @@ struct ModelTracker::Impl {
       return;
     }
     std::map<std::string, const vpImage<unsigned char>*> images{{color_name, &image}};
-    std::map<std::string, const std::vector<vpColVector>*> clouds{{kDepthCamera, &cloud}};
-    std::map<std::string, unsigned int> widths{{kDepthCamera, image.getWidth()}};
-    std::map<std::string, unsigned int> heights{{kDepthCamera, image.getHeight()}};
+    std::map<std::string, const std::vector<vpColVector>*> clouds{{internal::kDepthCamera, &cloud}};
+    std::map<std::string, unsigned int> widths{{internal::kDepthCamera, image.getWidth()}};
+    std::map<std::string, unsigned int> heights{{internal::kDepthCamera, image.getHeight()}};
     tracker->track(images, clouds, widths, heights);
   }
 
@@ -255,63 +252,6 @@ ModelTracker::~ModelTracker() = default;
 
 namespace {
 
-/// ViSP's tracker as the options set it up, the model file loaded into it (`model`: our copy of
-/// it, from ReadTrackerModel), or only `part` of it.
-void MakeVispTracker(const std::string& model_path,
-                     const std::optional<PolygonModel>& model,
-                     const ModelTrackerOptions& options,
-                     const vpCameraParameters& cam,
-                     std::unique_ptr<vpMbGenericTracker>* made,
-                     const PolygonModel* part = nullptr) {
-  int color_type = vpMbGenericTracker::EDGE_TRACKER;
-  if (options.use_klt)
-    color_type |= vpMbGenericTracker::KLT_TRACKER;
-  if (options.use_depth) {
-    *made = std::make_unique<vpMbGenericTracker>(
-        std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER});
-  } else {
-    *made = std::make_unique<vpMbGenericTracker>(1, color_type);
-  }
-  vpMbGenericTracker& t = **made;
-  if (options.use_depth) {
-    t.setCameraParameters(cam, cam);
-    t.setCameraTransformationMatrix(kDepthCamera, vpHomogeneousMatrix());  // Registered depth.
-    t.setDepthDenseSamplingStep(static_cast<unsigned>(options.depth_sampling_step_px),
-                                static_cast<unsigned>(options.depth_sampling_step_px));
-  } else {
-    t.setCameraParameters(cam);
-  }
-  vpMe me;
-  me.setMaskSize(static_cast<unsigned>(options.me_mask_size));
-  me.setMaskNumber(static_cast<unsigned>(options.me_mask_number));
-  me.setRange(static_cast<unsigned>(options.me_range_px));
-  me.setThreshold(options.me_threshold);
-  me.setMu1(options.me_mu1);
-  me.setMu2(options.me_mu2);
-  me.setSampleStep(options.me_sample_step_px);
-  t.setMovingEdge(me);
-  t.setAngleAppear(options.angle_appear_deg * kDegToRad);
-  t.setAngleDisappear(options.angle_disappear_deg * kDegToRad);
-  t.setGoodMovingEdgesRatioThreshold(options.good_moving_edges_ratio);
-  t.setScanLineVisibilityTest(options.scanline_visibility);
-  t.setProjectionErrorComputation(true);
-  t.setDisplayFeatures(
-      true);  // Keeps the moving-edge sites for MovingEdgeSites() and the depth lookup.
-  if (part != nullptr)
-    internal::LoadModel(*part, &t);
-  else
-    internal::LoadModelFile(model_path, model, &t);
-  if (t.getNbPolygon() == 0)
-    throw std::runtime_error(model_path + ": the model has no faces");
-  // setClipping overwrites the flags that the near/far setters OR in, so it comes last.
-  if (options.clipping) {
-    t.setNearClippingDistance(options.near_clip_m);
-    t.setFarClippingDistance(options.far_clip_m);
-    if (options.fov_clipping)
-      t.setClipping(t.getClipping() | vpPolygon3D::FOV_CLIPPING);
-  }
-}
-
 /// The diagonal of the model's bounding box, metres.
 double ModelSize(const PolygonModel& model) {
   Eigen::AlignedBox3d box;
@@ -335,7 +275,7 @@ bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
     return false;  // Nothing to track here; what it holds projects nothing either.
   internal::FaceOcclusion near_occlusion(near);
   part.emplace(Part{center, std::move(near), std::move(near_occlusion)});
-  MakeVispTracker(model_path, model, options, cam, &tracker, &part->model);
+  internal::MakeVispTracker(model_path, model, options, cam, &tracker, &part->model);
   color_name = tracker->getReferenceCameraName();
   ++parts_taken;
   return true;
@@ -366,7 +306,7 @@ ModelTracker::ModelTracker(const std::string& model_path,
   // around the camera.
   const bool by_parts = s.model && static_cast<int>(s.model->faces.size()) > kPartMinFaces;
   if (!by_parts || !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
-    MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
+    internal::MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
     s.color_name = s.tracker->getReferenceCameraName();
   }
   if (s.model) {
@@ -389,7 +329,7 @@ void ModelTracker::InitFromPose(const RgbdFrame& frame, const Pose3& T_M_C) {
     // A recording without depth (ViSP's grey sequences, read as all holes): edges alone, not a
     // cloud of holes that ViSP would still walk every frame.
     s.options.use_depth = false;
-    MakeVispTracker(s.model_path, s.model, s.options, s.cam, &s.tracker);
+    internal::MakeVispTracker(s.model_path, s.model, s.options, s.cam, &s.tracker);
     s.color_name = s.tracker->getReferenceCameraName();
     s.depth_for_object = false;
   }
