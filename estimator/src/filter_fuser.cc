@@ -9,28 +9,8 @@
 #include "filter_history.h"
 
 namespace mbfuse {
-namespace {
-
-// The residual of an absolute pose and its Jacobian with respect to the state's tangent:
-// e = x [-] z = [t - t_z; Log(R_z^T R)], and with R = R Exp(d_theta) the rotation part moves by
-// J_r^-1(e_theta) d_theta (RightJacobianInverseSO3).
-struct AbsoluteInnovation {
-  Vector6d e;
-  Matrix6d H;
-  Matrix6d S;  ///< H P H^T + Sigma_z.
-};
-
-AbsoluteInnovation Innovation(const AbsolutePose& measurement, const Pose3& x, const Matrix6d& P) {
-  AbsoluteInnovation innovation;
-  innovation.e = PoseMinus(x, measurement.T_M_C);
-  innovation.H.setIdentity();
-  innovation.H.bottomRightCorner<3, 3>() = RightJacobianInverseSO3(innovation.e.tail<3>());
-  innovation.S = innovation.H * P * innovation.H.transpose() + measurement.covariance;
-  innovation.S = 0.5 * (innovation.S + innovation.S.transpose()).eval();
-  return innovation;
-}
-
-}  // namespace
+using filter_history::AbsoluteInnovation;
+using filter_history::Innovation;
 
 FilterFuser::FilterFuser(Update update, const FuserOptions& options, Gate gate)
     : FuserBase(options), update_(update), gate_(gate) {}
@@ -39,18 +19,18 @@ std::optional<PoseEstimate> FilterFuser::Latest() const {
   if (recent_.empty()) {
     return std::nullopt;
   }
-  return MakeEstimate(recent_.back().t_ns, recent_.back().x, recent_.back().P);
+  return EstimateOf(recent_.back());
+}
+
+PoseEstimate FilterFuser::EstimateOf(const Step& step) const {
+  return MakeEstimate(step.t_ns, step.x, step.P);
 }
 
 std::vector<PoseEstimate> FilterFuser::Trajectory() const {
   if (options().keep_trajectory) {
     return trajectory_;
   }
-  std::vector<PoseEstimate> tail;
-  for (const Step& step : recent_) {
-    tail.push_back(MakeEstimate(step.t_ns, step.x, step.P));
-  }
-  return tail;
+  return filter_history::Estimates(recent_, [this](const Step& step) { return EstimateOf(step); });
 }
 
 void FilterFuser::DoInitialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& covariance) {
@@ -81,10 +61,7 @@ void FilterFuser::DoOdometry(const RelativePose& odometry) {
   next.x = next.predicted_x;
   next.P = next.predicted_P;
   recent_.push_back(next);
-  const auto history_ns = static_cast<int64_t>(options().history_s * 1e9);
-  while (recent_.size() > 1 && recent_.front().t_ns < next.t_ns - history_ns) {
-    recent_.pop_front();
-  }
+  filter_history::KeepHistory(options().history_s, &recent_);
   RecordTail(recent_.size() - 1);
   mutable_diagnostics().window_size = static_cast<int>(recent_.size());
 }
@@ -153,16 +130,12 @@ void FilterFuser::DoClear() {
 }
 
 void FilterFuser::RecordTail(std::size_t first_changed_step) {
-  if (!options().keep_trajectory) {
-    return;
-  }
-  // trajectory_ ends with the stored steps: rewrite those from first_changed_step on.
-  const int64_t first_changed_t_ns = recent_[first_changed_step].t_ns;
-  while (!trajectory_.empty() && trajectory_.back().t_ns >= first_changed_t_ns) {
-    trajectory_.pop_back();
-  }
-  for (std::size_t i = first_changed_step; i < recent_.size(); ++i) {
-    trajectory_.push_back(MakeEstimate(recent_[i].t_ns, recent_[i].x, recent_[i].P));
+  if (options().keep_trajectory) {
+    filter_history::RewriteTail(
+        recent_,
+        first_changed_step,
+        [this](const Step& step) { return EstimateOf(step); },
+        &trajectory_);
   }
 }
 

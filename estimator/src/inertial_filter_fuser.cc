@@ -51,24 +51,15 @@ std::optional<MotionEstimate> InertialFilterFuser::LatestMotion() const {
     return std::nullopt;
   }
   const State& newest = recent_.back().fused;
-  MotionEstimate motion;
-  motion.t_ns = recent_.back().t_ns;
-  motion.velocity_M = newest.motion.segment<3>(0);
-  motion.gyro_bias = newest.motion.segment<3>(3);
-  motion.accel_bias = newest.motion.segment<3>(6);
-  motion.covariance = newest.P.bottomRightCorner<kMotionSize, kMotionSize>();
-  return motion;
+  return smoother_blocks::MotionEstimateOf(
+      recent_.back().t_ns, newest.motion, newest.P.bottomRightCorner<kMotionSize, kMotionSize>());
 }
 
 std::vector<PoseEstimate> InertialFilterFuser::Trajectory() const {
   if (options().keep_trajectory) {
     return trajectory_;
   }
-  std::vector<PoseEstimate> tail;
-  for (const Step& step : recent_) {
-    tail.push_back(EstimateOf(step));
-  }
-  return tail;
+  return filter_history::Estimates(recent_, [this](const Step& step) { return EstimateOf(step); });
 }
 
 void InertialFilterFuser::DoInitialize(int64_t t_ns,
@@ -148,41 +139,26 @@ bool InertialFilterFuser::Link(const State& from, Step* step) const {
 
 void InertialFilterFuser::Propagate(const Step& from, Step* step) const {
   // Only where the linear solve fails (a non-finite Jacobian): conservative, without cross terms.
-  // The pose moves by odometry, or else by the IMU with a translation as loose as the velocity.
+  // The pose moves by odometry, the motion block by its random walk.
   const ImuOptions& imu = options().imu;
+  const RelativePose& odometry = step->links.relative;
   const double dt = static_cast<double>(step->t_ns - from.t_ns) * 1e-9;
-  RelativePose relative = step->links.relative;
-  if (!step->links.odometry) {
-    relative.T_from_to = from.fused.T_M_C.Inverse() * from.fused.T_M_C;
-    if (step->links.preintegration) {
-      Pose3 T_M_C;
-      Vector9d motion;
-      internal::PredictThroughImu(
-          *step->links.preintegration, imu, from.fused.T_M_C, from.fused.motion, &T_M_C, &motion);
-      relative.T_from_to = from.fused.T_M_C.Inverse() * T_M_C;
-    }
-    const double sigma_t = imu.velocity_change_sigma_mps * dt;
-    const double sigma_r = imu.noise.gyro_noise_density * std::sqrt(dt);
-    Vector6d sigmas;
-    sigmas << Eigen::Vector3d::Constant(sigma_t), Eigen::Vector3d::Constant(sigma_r);
-    relative.covariance = sigmas.cwiseAbs2().asDiagonal();
-  }
-  const Matrix6d F = ComposeJacobianLeft(from.fused.T_M_C, relative.T_from_to);
-  const Matrix6d G = ComposeJacobianRight(from.fused.T_M_C, relative.T_from_to);
+  const Matrix6d F = ComposeJacobianLeft(from.fused.T_M_C, odometry.T_from_to);
+  const Matrix6d G = ComposeJacobianRight(from.fused.T_M_C, odometry.T_from_to);
   const Matrix6d P_pose = from.fused.P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
   step->linked = from.fused;
-  step->linked.T_M_C = from.fused.T_M_C * relative.T_from_to;
+  step->linked.T_M_C = from.fused.T_M_C * odometry.T_from_to;
   step->linked.T_M_C.Normalize();
   step->linked.P.setZero();
   step->linked.P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>() =
-      F * P_pose * F.transpose() + G * relative.covariance * G.transpose();
-  Vector9d random_walk;
-  random_walk << Eigen::Vector3d::Constant(imu.velocity_change_sigma_mps),
-      Eigen::Vector3d::Constant(imu.noise.gyro_random_walk * std::sqrt(dt)),
-      Eigen::Vector3d::Constant(imu.noise.accel_random_walk * std::sqrt(dt));
+      F * P_pose * F.transpose() + G * odometry.covariance * G.transpose();
   step->linked.P.bottomRightCorner<kMotionSize, kMotionSize>() =
       from.fused.P.bottomRightCorner<kMotionSize, kMotionSize>() +
-      Matrix9d(random_walk.cwiseAbs2().asDiagonal());
+      Matrix9d(smoother_blocks::MotionSigmas(imu.velocity_change_sigma_mps,
+                                             imu.noise.gyro_random_walk * std::sqrt(dt),
+                                             imu.noise.accel_random_walk * std::sqrt(dt))
+                   .cwiseAbs2()
+                   .asDiagonal());
 }
 
 void InertialFilterFuser::DoOdometry(const RelativePose& odometry) {
@@ -196,13 +172,9 @@ void InertialFilterFuser::DoOdometry(const RelativePose& odometry) {
 }
 
 bool InertialFilterFuser::DoInertialState(int64_t t_ns) {
-  if (!ImuCovers(
-          imu_, recent_.back().t_ns, t_ns, static_cast<int64_t>(options().imu.max_gap_s * 1e9))) {
-    return false;
-  }
   Step step = MakeStep(t_ns, nullptr);
-  if (!Link(recent_.back().fused, &step)) {
-    return false;
+  if (!step.links.preintegration || !Link(recent_.back().fused, &step)) {
+    return false;  // The readings do not cover the step (or the fusion failed).
   }
   ++mutable_diagnostics().imu_steps;
   step.fused = step.linked;
@@ -212,27 +184,22 @@ bool InertialFilterFuser::DoInertialState(int64_t t_ns) {
 
 void InertialFilterFuser::Append(Step step) {
   recent_.push_back(std::move(step));
-  const auto history_ns = static_cast<int64_t>(options().history_s * 1e9);
-  while (recent_.size() > 1 && recent_.front().t_ns < recent_.back().t_ns - history_ns) {
-    recent_.pop_front();
-  }
+  filter_history::KeepHistory(options().history_s, &recent_);
   RecordTail(recent_.size() - 1);
   mutable_diagnostics().window_size = static_cast<int>(recent_.size());
 }
 
 void InertialFilterFuser::Correct(const AbsolutePose& measurement, State* state) const {
-  // FilterFuser's kKalman update (filter_fuser.h) over the 15 directions; the pose is observed,
-  // the motion block through P's cross terms.
+  // FilterFuser's kKalman update (filter_fuser.h) over the 15 directions, H = [H_pose, 0]: the
+  // pose is observed, the motion block moves through P's cross terms.
   using ObservationMatrix = Eigen::Matrix<double, kPoseTangentSize, kStateTangentSize>;
-  const Vector6d e = PoseMinus(state->T_M_C, measurement.T_M_C);
+  const filter_history::AbsoluteInnovation innovation = filter_history::Innovation(
+      measurement, state->T_M_C, state->P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>());
   ObservationMatrix H = ObservationMatrix::Zero();
-  H.leftCols<kPoseTangentSize>().setIdentity();
-  H.block<3, 3>(3, 3) = RightJacobianInverseSO3(e.tail<3>());
-  Matrix6d S = H * state->P * H.transpose() + measurement.covariance;
-  S = 0.5 * (S + S.transpose()).eval();
+  H.leftCols<kPoseTangentSize>() = innovation.H;
   const Eigen::Matrix<double, kStateTangentSize, kPoseTangentSize> K =
-      S.llt().solve(H * state->P).transpose();
-  const Eigen::Matrix<double, kStateTangentSize, 1> delta = -K * e;
+      innovation.S.llt().solve(H * state->P).transpose();
+  const Eigen::Matrix<double, kStateTangentSize, 1> delta = -K * innovation.e;
   const StateCovariance I_minus_KH = StateCovariance::Identity() - K * H;
   const StateCovariance P_delta =
       I_minus_KH * state->P * I_minus_KH.transpose() + K * measurement.covariance * K.transpose();
@@ -251,12 +218,12 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
   }
   const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
-  const Vector6d e = PoseMinus(step.fused.T_M_C, measurement.T_M_C);
-  Matrix6d H = Matrix6d::Identity();
-  H.bottomRightCorner<3, 3>() = RightJacobianInverseSO3(e.tail<3>());
-  const Matrix6d P_pose = step.fused.P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
-  const Eigen::LLT<Matrix6d> S_llt(H * P_pose * H.transpose() + measurement.covariance);
-  const double mahalanobis_sq = e.dot(S_llt.solve(e));
+  const filter_history::AbsoluteInnovation innovation =
+      filter_history::Innovation(measurement,
+                                 step.fused.T_M_C,
+                                 step.fused.P.topLeftCorner<kPoseTangentSize, kPoseTangentSize>());
+  const Eigen::LLT<Matrix6d> S_llt(innovation.S);
+  const double mahalanobis_sq = innovation.e.dot(S_llt.solve(innovation.e));
   if (S_llt.info() != Eigen::Success || !PassesGate(mahalanobis_sq, kPoseTangentSize)) {
     return Verdict::kGated;
   }
@@ -269,8 +236,9 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
 void InertialFilterFuser::Rebuild(std::size_t k) {
   for (std::size_t i = k; i < recent_.size(); ++i) {
     Step& step = recent_[i];
-    if (i > k && !Link(recent_[i - 1].fused, &step)) {
-      Propagate(recent_[i - 1], &step);
+    // Where linking again fails, the step keeps the link it had (a stale but finite state).
+    if (i > k) {
+      (void)Link(recent_[i - 1].fused, &step);
     }
     step.fused = step.linked;
     for (const AbsolutePose& measurement : step.applied) {
@@ -286,15 +254,12 @@ void InertialFilterFuser::DoClear() {
 }
 
 void InertialFilterFuser::RecordTail(std::size_t first_changed_step) {
-  if (!options().keep_trajectory) {
-    return;
-  }
-  const int64_t first_changed_t_ns = recent_[first_changed_step].t_ns;
-  while (!trajectory_.empty() && trajectory_.back().t_ns >= first_changed_t_ns) {
-    trajectory_.pop_back();
-  }
-  for (std::size_t i = first_changed_step; i < recent_.size(); ++i) {
-    trajectory_.push_back(EstimateOf(recent_[i]));
+  if (options().keep_trajectory) {
+    filter_history::RewriteTail(
+        recent_,
+        first_changed_step,
+        [this](const Step& step) { return EstimateOf(step); },
+        &trajectory_);
   }
 }
 

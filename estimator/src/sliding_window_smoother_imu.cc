@@ -89,20 +89,16 @@ std::optional<MotionEstimate> SlidingWindowSmoother::LatestMotion() const {
     return std::nullopt;
   }
   const State& newest = states_.back();
-  MotionEstimate motion;
-  motion.t_ns = newest.t_ns;
-  const Vector9d m = VectorOf(newest.motion);
-  motion.velocity_M = m.segment<3>(0);
-  motion.gyro_bias = m.segment<3>(3);
-  motion.accel_bias = m.segment<3>(6);
+  std::optional<Matrix9d> covariance;
   if (latest_state_covariance_) {
-    motion.covariance = latest_state_covariance_->bottomRightCorner<kMotionSize, kMotionSize>();
-  } else if (const std::optional<Matrix9d> covariance = MotionCovariance(newest.t_ns)) {
-    motion.covariance = *covariance;
+    covariance = latest_state_covariance_->bottomRightCorner<kMotionSize, kMotionSize>();
   } else {
+    covariance = MotionCovariance(newest.t_ns);
+  }
+  if (!covariance) {
     return std::nullopt;
   }
-  return motion;
+  return smoother_blocks::MotionEstimateOf(newest.t_ns, VectorOf(newest.motion), *covariance);
 }
 
 std::optional<Matrix9d> SlidingWindowSmoother::MotionCovariance(int64_t t_ns) const {

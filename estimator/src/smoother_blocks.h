@@ -6,6 +6,7 @@
 
 #include "mbfuse/estimator/internal/linearization.h"
 #include "mbfuse/estimator/options.h"
+#include "mbfuse/estimator/types.h"
 #include "mbfuse/factors/imu_preintegration.h"
 #include "mbfuse/factors/pose3.h"
 
@@ -53,6 +54,19 @@ inline Eigen::MatrixXd InitialStateCovariance(const Matrix6d& pose_covariance,
   state.bottomRightCorner<kMotionSize, kMotionSize>() =
       InitialMotionSigmas(imu).cwiseAbs2().asDiagonal();
   return state;
+}
+
+// A state's motion block [v; b_g; b_a] and its covariance as what LatestMotion() gives.
+inline MotionEstimate MotionEstimateOf(int64_t t_ns,
+                                       const Vector9d& motion,
+                                       const Matrix9d& covariance) {
+  MotionEstimate estimate;
+  estimate.t_ns = t_ns;
+  estimate.velocity_M = motion.segment<3>(0);
+  estimate.gyro_bias = motion.segment<3>(3);
+  estimate.accel_bias = motion.segment<3>(6);
+  estimate.covariance = covariance;
+  return estimate;
 }
 
 // Square-root information of independent sigmas.

@@ -58,6 +58,7 @@ class FilterFuser final : public FuserBase {
   /// Sets step k from its prediction and stored poses, and propagates to the end.
   void Rebuild(std::size_t k);
   void RecordTail(std::size_t first_changed_step);
+  [[nodiscard]] PoseEstimate EstimateOf(const Step& step) const;
 
   Update update_;
   Gate gate_;

@@ -71,10 +71,10 @@ class InertialFilterFuser final : public FuserBase {
 
   /// A new step at t_ns after the latest, joined by the IMU and, if given, odometry.
   [[nodiscard]] Step MakeStep(int64_t t_ns, const RelativePose* odometry);
-  /// Sets step.linked from the step before; false where the fusion fails (it stays unset).
-  [[nodiscard]] bool Link(const State& from, Step* step) const;
-  /// Where Link fails: the pose propagated by odometry (or the IMU), the motion block by its
-  /// random walk.
+  /// Sets step.linked from the step before; false where the fusion fails (it stays as it was).
+  bool Link(const State& from, Step* step) const;
+  /// Where Link fails for new odometry: the pose propagated by it, the motion block by its random
+  /// walk.
   void Propagate(const Step& from, Step* step) const;
   void Correct(const AbsolutePose& measurement, State* state) const;
   void Append(Step step);
