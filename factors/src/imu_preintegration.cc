@@ -12,11 +12,10 @@ constexpr double kIntegrationVariance = 1e-8;  // [m^2/s]
 
 bool PositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
-// The reading at t, interpolated linearly between the readings around it (held beyond the ends).
-// `next` is the index of the first reading after t, or samples.size().
-// The readings interpolated linearly to the middle of [t_start_ns, t_end_ns], between
-// samples[next - 1] and samples[next] (held beyond the first and the last). Stamps are taken
-// relative to the earlier reading: a double holds an epoch stamp (~1.7e18 ns) to 256 ns only.
+// The reading at the middle of [t_start_ns, t_end_ns], interpolated linearly between
+// samples[next - 1] and samples[next] (`next`: the first reading after t_start_ns, or
+// samples.size(); held beyond the first and the last). Stamps are taken relative to the earlier
+// reading: a double holds an epoch stamp (~1.7e18 ns) to 256 ns only.
 ImuSample InterpolateAt(const std::vector<ImuSample>& samples,
                         std::size_t next,
                         int64_t t_start_ns,

@@ -32,6 +32,20 @@ ImuResult ToImuSample(const sensor_msgs::Imu& msg, const std::string& imu_frame)
   return result;
 }
 
+sensor_msgs::Imu ToImuMsg(const ImuSample& sample, const std::string& frame_id) {
+  sensor_msgs::Imu msg;
+  msg.header.stamp = ToRosTime(sample.t_ns);
+  msg.header.frame_id = frame_id;
+  msg.orientation_covariance[0] = -1.0;
+  msg.angular_velocity.x = sample.gyro.x();
+  msg.angular_velocity.y = sample.gyro.y();
+  msg.angular_velocity.z = sample.gyro.z();
+  msg.linear_acceleration.x = sample.accel.x();
+  msg.linear_acceleration.y = sample.accel.y();
+  msg.linear_acceleration.z = sample.accel.z();
+  return msg;
+}
+
 BodyTwist TwistOfBody(const PoseEstimate& estimate,
                       const MotionEstimate& motion,
                       const Eigen::Vector3d& gyro,

@@ -27,6 +27,9 @@ struct ImuResult {
   std::string rejected;  ///< A reject:: reason, or empty.
 };
 ImuResult ToImuSample(const sensor_msgs::Imu& msg, const std::string& imu_frame);
+/// The message of a reading, as ToImuSample reads it back (stamp, rates, specific force), with
+/// no orientation (REP-145's -1) and unknown covariances (zeros): mbfuse_to_bag's and the tests'.
+sensor_msgs::Imu ToImuMsg(const ImuSample& sample, const std::string& frame_id);
 
 /// The body's twist from the IMU's motion (REP-105: nav_msgs/Odometry's twist is in the child
 /// frame, base_link), for the estimate at the motion's stamp:

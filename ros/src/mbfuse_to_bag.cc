@@ -13,10 +13,10 @@
 
 #include <CLI/CLI.hpp>
 #include <rosbag/bag.h>
-#include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include "image_input.h"
+#include "imu_input.h"
 #include "mbfuse/io/imu_file.h"
 #include "mbfuse/runner/sequence_source.h"
 #include "ros_conversions.h"
@@ -57,16 +57,9 @@ int WriteImu(const BagOptions& options,
   for (const mbfuse::ImuSample& reading : mbfuse::ReadImuCsv(path.string())) {
     if (reading.t_ns < first_ns - kMarginNs || reading.t_ns > last_ns + kMarginNs)
       continue;
-    sensor_msgs::Imu msg;
-    msg.header.stamp = mbfuse::ros_bridge::ToRosTime(reading.t_ns + offset_ns);
-    msg.header.frame_id = options.imu_frame;
-    msg.orientation_covariance[0] = -1.0;  // REP-145: no orientation.
-    msg.angular_velocity.x = reading.gyro.x();
-    msg.angular_velocity.y = reading.gyro.y();
-    msg.angular_velocity.z = reading.gyro.z();
-    msg.linear_acceleration.x = reading.accel.x();
-    msg.linear_acceleration.y = reading.accel.y();
-    msg.linear_acceleration.z = reading.accel.z();
+    mbfuse::ImuSample moved = reading;
+    moved.t_ns += offset_ns;
+    const sensor_msgs::Imu msg = mbfuse::ros_bridge::ToImuMsg(moved, options.imu_frame);
     bag->write(options.imu_topic, msg.header.stamp, msg);
     ++written;
   }

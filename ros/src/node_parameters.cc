@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "mbfuse/estimator/chi_squared.h"
-#include "mbfuse/io/imu_file.h"
 #include "mbfuse/runner/config.h"
 #include "mbfuse/runner/option_table.h"
 
@@ -75,12 +74,8 @@ void ReadImuParameters(const ros::NodeHandle& nh, NodeParameters* p) {
     throw std::runtime_error("~imu0_calibration: '" + path +
                              "': no such file (Kalibr's imu.yaml: noise densities, random walks, "
                              "T_cam_imu, timeshift_cam_imu)");
-  const ImuCalibration calibration = ReadImuCalibration(path);
-  ImuOptions& imu = p->run.pipeline.fuser.imu;
-  imu.enabled = true;
-  imu.noise = calibration.noise;
-  imu.T_C_I = calibration.T_C_I;
-  imu.time_shift_s = calibration.time_shift_s;
+  p->run.pipeline.fuser.imu =
+      WithImuCalibration(p->run.pipeline.fuser.imu, ReadImuCalibration(path));
 }
 
 }  // namespace

@@ -146,6 +146,14 @@ InitMode ParseInitMode(const std::string& name) {
   throw std::invalid_argument("unknown init '" + name + "' (points, pose, groundtruth, auto)");
 }
 
+ImuOptions WithImuCalibration(ImuOptions options, const ImuCalibration& calibration) {
+  options.enabled = true;
+  options.noise = calibration.noise;
+  options.T_C_I = calibration.T_C_I;
+  options.time_shift_s = calibration.time_shift_s;
+  return options;
+}
+
 namespace {
 
 constexpr int64_t kImuLeadNs = 10'000'000;  // Readings this far past a frame come before it.
@@ -166,13 +174,9 @@ SequenceImu ReadSequenceImu(const std::string& folder, const RunOptions& options
     throw std::runtime_error(readings.string() +
                              " has no imu.yaml beside it (Kalibr's noise "
                              "densities, random walks and T_cam_imu; or set imu.use 0)");
-  const ImuCalibration read = ReadImuCalibration(calibration.string());
+  imu.options =
+      WithImuCalibration(options.pipeline.fuser.imu, ReadImuCalibration(calibration.string()));
   imu.readings = ReadImuCsv(readings.string());
-  imu.options = options.pipeline.fuser.imu;
-  imu.options.enabled = true;
-  imu.options.noise = read.noise;
-  imu.options.T_C_I = read.T_C_I;
-  imu.options.time_shift_s = read.time_shift_s;
   return imu;
 }
 

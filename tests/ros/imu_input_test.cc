@@ -17,15 +17,11 @@ namespace {
 using testing::RandomPose;
 
 sensor_msgs::Imu ImuMsg(int64_t t_ns, const std::string& frame = "imu_link") {
-  sensor_msgs::Imu msg;
-  msg.header.stamp = ToRosTime(t_ns);
-  msg.header.frame_id = frame;
-  msg.angular_velocity.x = 0.1;
-  msg.angular_velocity.y = -0.2;
-  msg.angular_velocity.z = 0.3;
-  msg.linear_acceleration.z = 9.81;
-  msg.orientation_covariance[0] = -1.0;  // No orientation: REP-145 allows it, nothing needs it.
-  return msg;
+  ImuSample sample;
+  sample.t_ns = t_ns;
+  sample.gyro = Eigen::Vector3d(0.1, -0.2, 0.3);
+  sample.accel = Eigen::Vector3d(0.0, 0.0, 9.81);
+  return ToImuMsg(sample, frame);  // No orientation: REP-145 allows it, nothing needs it.
 }
 
 TEST(ImuInput, TakesRatesAndSpecificForceAndRefusesWhatItCannotUse) {
@@ -35,6 +31,7 @@ TEST(ImuInput, TakesRatesAndSpecificForceAndRefusesWhatItCannotUse) {
   EXPECT_EQ(ok.sample->t_ns, t);
   EXPECT_EQ(ok.sample->gyro, Eigen::Vector3d(0.1, -0.2, 0.3));
   EXPECT_EQ(ok.sample->accel, Eigen::Vector3d(0.0, 0.0, 9.81));
+  EXPECT_EQ(ImuMsg(t).orientation_covariance[0], -1.0);
   EXPECT_TRUE(ToImuSample(ImuMsg(t, "camera_imu_optical_frame"), "").sample);  // Any frame.
   EXPECT_EQ(ToImuSample(ImuMsg(t, "base_link"), "imu_link").rejected, reject::kUnknownFrame);
   sensor_msgs::Imu no_gyro = ImuMsg(t);

@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <sensor_msgs/Imu.h>
 
+#include "imu_input.h"
 #include "mbfuse/common/child_process.h"
 #include "mbfuse/measurement_streams/measurement_streams.h"
 #include "ros_conversions.h"
@@ -207,7 +207,9 @@ class RosNodeTest : public ::testing::Test {
     for (const StreamEvent& event : events) {
       if (event.kind == StreamEvent::Kind::kImu) {
         ASSERT_NE(imu, nullptr) << "the streams have an IMU";
-        imu->publish(ImuMessage(event.imu));
+        ImuSample reading = event.imu;
+        reading.t_ns += kEpochNs;
+        imu->publish(ros_bridge::ToImuMsg(reading, "imu_link"));
       } else if (event.kind == StreamEvent::Kind::kOdometry) {
         const RelativePose& step = event.odometry;
         nav_msgs::Odometry msg;
@@ -250,20 +252,6 @@ class RosNodeTest : public ::testing::Test {
         }
       }
     }
-  }
-
-  static sensor_msgs::Imu ImuMessage(const ImuSample& reading) {
-    sensor_msgs::Imu msg;
-    msg.header.stamp = ros_bridge::ToRosTime(kEpochNs + reading.t_ns);
-    msg.header.frame_id = "imu_link";
-    msg.angular_velocity.x = reading.gyro.x();
-    msg.angular_velocity.y = reading.gyro.y();
-    msg.angular_velocity.z = reading.gyro.z();
-    msg.linear_acceleration.x = reading.accel.x();
-    msg.linear_acceleration.y = reading.accel.y();
-    msg.linear_acceleration.z = reading.accel.z();
-    msg.orientation_covariance[0] = -1.0;  // REP-145: no orientation.
-    return msg;
   }
 
   // The first estimate at each stamp: the one the sim bench records as online.

@@ -104,6 +104,8 @@ struct ModelTracker::Impl {
   const internal::FaceOcclusion& TrackedOcclusion() const {
     return part ? part->occlusion : *occlusion;
   }
+  /// Whether the model is big enough to go to ViSP a part at a time.
+  bool ByParts() const;
   /// Takes the part around T_M_C when it is due; true when ViSP's tracker was made again (start
   /// it with initFromPose).
   bool UpdatePart(const Pose3& T_M_C);
@@ -264,8 +266,12 @@ constexpr double kPartMarginM = 5.0;
 
 }  // namespace
 
+bool ModelTracker::Impl::ByParts() const {
+  return model && static_cast<int>(model->faces.size()) > kPartMinFaces;
+}
+
 bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
-  if (!model || static_cast<int>(model->faces.size()) <= kPartMinFaces)
+  if (!ByParts())
     return false;
   const Eigen::Vector3d center = T_M_C.translation();
   if (part && (center - part->center).norm() <= kPartMarginM)
@@ -304,8 +310,8 @@ ModelTracker::ModelTracker(const std::string& model_path,
   // A big building goes to ViSP a part at a time from the start: its loader takes a minute for
   // 5,750 faces. The first part is around a corner of the model, and InitFromPose takes the one
   // around the camera.
-  const bool by_parts = s.model && static_cast<int>(s.model->faces.size()) > kPartMinFaces;
-  if (!by_parts || !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
+  if (!s.ByParts() ||
+      !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
     internal::MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
     s.color_name = s.tracker->getReferenceCameraName();
   }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mbfuse/common/stamped_pose.h"
+#include "mbfuse/io/imu_file.h"
 #include "mbfuse/pipeline/pipeline.h"
 
 namespace mbfuse {
@@ -52,6 +53,10 @@ struct RunOutput {
 /// std::runtime_error with one clear message when the sequence, its model or its initialisation
 /// files are unusable (clicks that no pose fits included, before the first frame); single bad
 /// frames are skipped and counted. `progress(done, total)` is called after every frame.
+/// The fuser's IMU options with a Kalibr calibration's noise, T_cam_imu and time shift, enabled
+/// (the rest of `options` kept): how mbfuse_run and the ROS node's ~imu0_calibration take one.
+ImuOptions WithImuCalibration(ImuOptions options, const ImuCalibration& calibration);
+
 RunOutput RunSequence(const std::string& folder,
                       const RunOptions& options,
                       const std::function<void(int, int)>& progress = {});
