@@ -2,7 +2,7 @@
 # reader for a path, the config file, the loop over frames with its report, and a run's files.
 # The pipeline itself knows frames only.
 set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cmake.in).
-mbfuse_add_library(runner src/run.cc src/report_recorder.cc src/config.cc src/sequence_source.cc
+mbfuse_add_library(runner src/run.cc src/report_recorder.cc src/consistency.cc src/config.cc src/sequence_source.cc
   src/run_files.cc src/option_table.cc src/option_declarations.cc src/option_declarations_frontends.cc)
 target_link_libraries(mbfuse_runner PUBLIC mbfuse::pipeline mbfuse::io mbfuse::common nlohmann_json::nlohmann_json
   PRIVATE mbfuse::evaluation mbfuse::model mbfuse::geometry opencv_core)

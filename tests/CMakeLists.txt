@@ -73,6 +73,7 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/sequence_test.cc
     frontends/pipeline_config_test.cc
     frontends/option_table_test.cc
+    frontends/consistency_test.cc
     frontends/tin_to_polygon_test.cc
     frontends/model_projection_test.cc
     frontends/motion_prior_test.cc

@@ -18,13 +18,16 @@ double Rms(double sum_sq, int n) { return n > 0 ? std::sqrt(sum_sq / n) : 0.0; }
 
 }  // namespace
 
-double Nees(const Pose3& truth, const Pose3& estimate, const Matrix6d& covariance) {
+double Nees(const Vector6d& error, const Matrix6d& covariance) {
   const Eigen::LLT<Matrix6d> llt(covariance);
   if (llt.info() != Eigen::Success) {
     return -1.0;
   }
-  const Vector6d e = PoseMinus(truth, estimate);
-  return e.dot(llt.solve(e));
+  return error.dot(llt.solve(error));
+}
+
+double Nees(const Pose3& truth, const Pose3& estimate, const Matrix6d& covariance) {
+  return Nees(PoseMinus(truth, estimate), covariance);
 }
 
 TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,

@@ -94,6 +94,7 @@ void ReportRecorder::Add(const PipelineFrame& f,
   per_frame_.push_back(Row(f, mode_));
   AddTracking(f);
   if (f.estimate) {
+    held_estimates_.push_back({ToStamped(*f.estimate), ConsistencyClass(f)});
     ++with_pose_;
     const int64_t since = last_pose_t_ < 0 ? f.t_ns - first_t_ : f.t_ns - last_pose_t_;
     longest_gap_s_ = std::max(longest_gap_s_, since * 1e-9);
@@ -133,8 +134,10 @@ void ReportRecorder::AddTracking(const PipelineFrame& f) {
     lost_ = false;
   }
   was_valid_ = f.track.valid();
-  if (f.track.valid())
+  if (f.track.valid()) {
     tracker_valid_poses_.push_back({f.t_ns, f.track.pose->T_M_C, Matrix6d::Zero()});
+    tracked_poses_.push_back({frames_, {f.t_ns, f.track.pose->T_M_C, f.track.pose->covariance}});
+  }
 }
 
 std::vector<int64_t> ReportRecorder::tracker_valid_ns() const {
@@ -208,6 +211,13 @@ nlohmann::json ReportRecorder::Localization(const std::vector<StampedPose>& trut
   return out;
 }
 
+nlohmann::json ReportRecorder::Consistency(const std::vector<StampedPose>& truth) const {
+  nlohmann::json out = ConsistencyReport(held_estimates_, truth, kTruthMatchNs);
+  if (!out.empty())
+    out["tracker"] = TrackerErrorReport(tracked_poses_, truth, kTruthMatchNs);
+  return out;
+}
+
 nlohmann::json ReportRecorder::Report(const Pipeline& pipeline,
                                       const std::vector<StampedPose>& trajectory,
                                       const std::vector<StampedPose>& online,
@@ -237,6 +247,7 @@ nlohmann::json ReportRecorder::Report(const Pipeline& pipeline,
         {"gated", alignment_gated_},
         {"ranks", alignment_ranks_}}},
       {"held_by", held_by_},
+      {"consistency", Consistency(truth)},
       {"localization", Localization(truth)},
       {"per_frame", per_frame_},
       {"timing_ms",

@@ -49,7 +49,15 @@ TEST(MotionPriorTest, TheVelocityIsTheMotionBeforeTheGapInTheCameraFrame) {
 // true velocity for a gap of 2 s (60 steps): the smoother's covariance at the end of the gap must
 // cover the error, over 400 trials. A random-walk covariance (the same one-step variance on every
 // step) would be 60 times too small in variance and fail by far.
-double GapNees(double sigma_rad_per_s, int trials, uint32_t seed, bool position_only) {
+// With `fix_at_step` >= 0 the truth is fused there (a 1 mm tracker pose inside the gap), and with
+// `restart` the prior restarts its growth after it, as the pipeline does.
+struct GapFix {
+  int at_step = -1;
+  bool restart = true;
+};
+
+double GapNees(
+    double sigma_rad_per_s, int trials, uint32_t seed, bool position_only, GapFix fix = {}) {
   MotionPriorOptions options;
   options.sigma_m_per_s = 0.3;
   options.sigma_rad_per_s = sigma_rad_per_s;
@@ -79,6 +87,12 @@ double GapNees(double sigma_rad_per_s, int trials, uint32_t seed, bool position_
       fuser->AddOdometry(prior.Step(*fuser->Latest(), t + kFrameNs));
       t += kFrameNs;
       camera = camera * PosePlus(Pose3::Identity(), Vector6d(truth * kFrameNs * 1e-9));
+      if (k == fix.at_step) {
+        AbsolutePose pose{t, camera, 1e-6 * Matrix6d::Identity()};
+        EXPECT_EQ(fuser->AddAbsolute(pose), Verdict::kAccepted);
+        if (fix.restart)
+          prior.RestartGap();
+      }
     }
     const PoseEstimate end = *fuser->Latest();
     const Vector6d e = PoseMinus(end.T_M_C, camera);
@@ -108,6 +122,21 @@ TEST(MotionPriorTest, ItsCovarianceCoversAWrongVelocityThroughAGap) {
       "motion prior NEES over a 2 s gap: %.2f (velocity error only), %.2f (and turn rate)\n",
       translation_only,
       with_rotation);
+}
+
+// A tracker pose 1 s into a 2 s gap corrects what the held velocity did before it; the second
+// second's error is again one second of the wrong velocity. The growth restarted there gives the
+// position's NEES its chi2(3) mean; carried on, the steps after the fix would hold 60^2 - 30^2 =
+// 3 times the variance of 30 steps (mean 1: a gate that wide lets a wrong fix in).
+TEST(MotionPriorTest, AFixInsideTheGapRestartsItsGrowth) {
+  const double restarted = GapNees(1e-6, 400, 13, true, {29, true});
+  EXPECT_GT(restarted, 2.5);
+  EXPECT_LT(restarted, 3.5);
+  const double carried_on = GapNees(1e-6, 400, 13, true, {29, false});
+  EXPECT_LT(carried_on, 1.5);
+  std::printf("position NEES 1 s after a fix in a gap: %.2f restarted, %.2f carried on\n",
+              restarted,
+              carried_on);
 }
 
 }  // namespace

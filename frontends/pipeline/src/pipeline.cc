@@ -263,6 +263,10 @@ PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* n
     // before (estimates carried by the prior itself would feed its own errors back into it).
     if (out.odometry_ok)
       motion_prior_.Observe(*latest);
+    else if (out.TrackerHeld() ||
+             (out.alignment_verdict == Verdict::kAccepted && out.alignment->rank == 6))
+      motion_prior_.RestartGap();  // Not after a partial fix: along what it does not observe,
+                                   // the held velocity's error goes on adding up.
   }
   // 5. Lost for too long: look for the pose again.
   if (Relocalizes())

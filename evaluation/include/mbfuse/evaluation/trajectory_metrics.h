@@ -44,5 +44,8 @@ TrajectoryErrors CompareTrajectories(const std::vector<StampedPose>& estimate,
 
 /// e^T P^-1 e for e = truth [-] estimate; negative if P is not positive definite.
 double Nees(const Pose3& truth, const Pose3& estimate, const Matrix6d& covariance);
+/// e^T P^-1 e for an error already in the estimate's tangent space; negative if P is not
+/// positive definite.
+double Nees(const Vector6d& error, const Matrix6d& covariance);
 
 }  // namespace mbfuse

@@ -10,6 +10,7 @@
 
 #include "mbfuse/common/stamped_pose.h"
 #include "mbfuse/pipeline/pipeline.h"
+#include "mbfuse/runner/consistency.h"
 
 namespace mbfuse {
 
@@ -58,6 +59,7 @@ class ReportRecorder {
                          const std::vector<StampedPose>& online,
                          const std::vector<StampedPose>& truth) const;
   nlohmann::json Localization(const std::vector<StampedPose>& truth) const;
+  nlohmann::json Consistency(const std::vector<StampedPose>& truth) const;
 
   FusionMode mode_;
   int frames_ = 0, skipped_ = 0, with_pose_ = 0;
@@ -76,6 +78,8 @@ class ReportRecorder {
   // The depth alignment and what held each frame.
   int aligned_ = 0, alignment_accepted_ = 0, alignment_gated_ = 0;
   std::map<std::string, int> alignment_ranks_, held_by_;
+  std::vector<HeldEstimate> held_estimates_;  // For the NEES by what held each frame.
+  std::vector<TrackedPose> tracked_poses_;    // The tracker's calibration in the pipeline.
   // The localizer.
   std::map<std::string, int> localization_states_;
   std::vector<double> search_ms_;

@@ -21,7 +21,8 @@ struct MotionPriorOptions {
 /// camera's velocity before the gap, held constant in the camera frame through it (zero for a
 /// camera that was still). A wrong velocity errs the same way on every step of a gap, so the error
 /// grows linearly with its length, not as a random walk: step k of a gap gets (2k - 1) times the
-/// one-step variance, and n steps sum to (sigma n dt)^2.
+/// one-step variance, and n steps sum to (sigma n dt)^2. k counts from the gap's start or from
+/// its latest fix (RestartGap).
 class MotionPrior {
  public:
   explicit MotionPrior(const MotionPriorOptions& options = {});
@@ -30,6 +31,14 @@ class MotionPrior {
   void Observe(const PoseEstimate& estimate);
   /// The relative pose from `from` (the fuser's latest state) to t_to_ns, the next step of a gap.
   RelativePose Step(const PoseEstimate& from, int64_t t_to_ns);
+  /// A fix of the whole pose (a tracker pose, a rank-6 depth fix) was fused at the latest state
+  /// inside a gap: the error the held velocity made before it is corrected, so the next step's
+  /// variance starts again from one step (the velocity is kept: nothing measured it). Without
+  /// this the steps after a fix would carry the whole gap's growth, and a wrong fix there would
+  /// pass the fuser's gate. Not after a partial fix: along what that does not observe (a
+  /// corridor's axis), the error goes on growing with the gap (measured: restarting there made
+  /// the loop's ATE 3 times worse).
+  void RestartGap() { gap_steps_ = 0; }
   /// The velocity held: tangent of T_from_to per second (dp in the camera frame, dtheta).
   Vector6d Velocity() const;
   /// Forgets the velocity (the fuser restarted).
