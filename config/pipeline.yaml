@@ -6,7 +6,6 @@
 mode: "smoothing"             # model | odometry | reset | reset_gated | ekf | smoothing | batch
 init: "points"                # points (model/door.init + door.2d.txt) | groundtruth | auto (found from the frames)
 tracker_every_n_frames: 1     # run the model tracker on every n-th frame
-absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
 motion_prior:                 # where odometry fails: constant velocity
   sigma_m_per_s: 0.3          # position sigma growing this much per second
   sigma_rad_per_s: 1.0
@@ -30,6 +29,7 @@ relocalization:               # the search for the pose after a loss (always on 
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
+  absolute_correlation_time_s: 0.19  # the tracker's errors of frames dt apart correlate at exp(-dt / this)
 smoother:
   window_size: 90             # states in the fixed-lag window (3 s at 30 Hz)
   window_duration_s: 0.0      # 0: no bound by time

@@ -30,7 +30,8 @@ mbfuse_add_test_suite(factors_test LABEL unit SOURCES
   factors/partial_factors_test.cc
   factors/partial_absolute_pose_factor_test.cc
   factors/marginalization_prior_factor_test.cc
-  factors/imu_factor_test.cc)
+  factors/imu_factor_test.cc
+  factors/correlated_absolute_pose_factor_test.cc)
 
 mbfuse_add_test_suite(estimator_test LABEL unit SOURCES
   estimator/chi_squared_test.cc
@@ -51,7 +52,8 @@ target_link_libraries(estimator_test PRIVATE mbfuse::measurement_streams)
 mbfuse_add_test_suite(estimator_slow_test LABEL slow SOURCES
   estimator/consistency_test.cc
   estimator/gating_test.cc
-  estimator/imu_consistency_test.cc)
+  estimator/imu_consistency_test.cc
+  estimator/correlated_absolute_test.cc)
 target_link_libraries(estimator_slow_test PRIVATE mbfuse::measurement_streams mbfuse::evaluation)
 
 mbfuse_add_test_suite(evaluation_test LABEL unit SOURCES

@@ -87,13 +87,18 @@ void FilterFuser::Correct(const AbsolutePose& measurement, Pose3* x, Matrix6d* P
   *P = 0.5 * (*P + P->transpose()).eval();
 }
 
-Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
+Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
   if (update_ == Update::kNone) {
     return Verdict::kIgnored;
   }
-  if (measurement.t_ns < recent_.front().t_ns) {
+  if (measurement_in.t_ns < recent_.front().t_ns) {
     return Verdict::kTooOld;
   }
+  // The Kalman update takes each pose as independent: a correlated one holds less. A reset
+  // takes each pose as it comes.
+  const AbsolutePose measurement = update_ == Update::kKalman
+                                       ? AsIndependent(measurement_in, last_absolute_ns_)
+                                       : measurement_in;
   const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   if (gate_ == Gate::kChiSquared) {
@@ -105,6 +110,7 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement) {
     }
   }
   filter_history::InsertByStamp(measurement, &step.applied);
+  last_absolute_ns_ = std::max(last_absolute_ns_.value_or(measurement.t_ns), measurement.t_ns);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;
@@ -125,6 +131,7 @@ void FilterFuser::Rebuild(std::size_t k) {
 }
 
 void FilterFuser::DoClear() {
+  last_absolute_ns_.reset();
   recent_.clear();
   trajectory_.clear();
 }

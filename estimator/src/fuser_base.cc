@@ -219,6 +219,28 @@ void FuserBase::ProcessDeferred() {
   }
 }
 
+double FuserBase::AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const {
+  constexpr double kIndependent = 1e-3;
+  if (options_.absolute_correlation_time_s <= 0.0) {
+    return 0.0;
+  }
+  const double rho = std::exp(-std::abs(static_cast<double>(t_ns - from_ns)) * 1e-9 /
+                              options_.absolute_correlation_time_s);
+  // Two poses at one stamp would be one error twice: the second then holds almost nothing.
+  constexpr double kAlmostTheSame = 0.99;
+  return rho < kIndependent ? 0.0 : std::min(rho, kAlmostTheSame);
+}
+
+AbsolutePose FuserBase::AsIndependent(const AbsolutePose& measurement,
+                                      std::optional<int64_t> last_ns) const {
+  AbsolutePose independent = measurement;
+  if (last_ns && *last_ns < measurement.t_ns) {
+    const double rho = AbsoluteErrorCorrelation(*last_ns, measurement.t_ns);
+    independent.covariance *= (1.0 + rho) / (1.0 - rho);
+  }
+  return independent;
+}
+
 bool FuserBase::PassesGate(double mahalanobis_sq, int dof) {
   if (dof < 1) {
     throw std::logic_error("PassesGate: dof must be >= 1");

@@ -212,10 +212,12 @@ void InertialFilterFuser::Correct(const AbsolutePose& measurement, State* state)
   state->P = 0.5 * (state->P + state->P.transpose()).eval();
 }
 
-Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
-  if (measurement.t_ns < recent_.front().t_ns) {
+Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
+  if (measurement_in.t_ns < recent_.front().t_ns) {
     return Verdict::kTooOld;
   }
+  // The update takes each pose as independent: a correlated one holds less.
+  const AbsolutePose measurement = AsIndependent(measurement_in, last_absolute_ns_);
   const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   const filter_history::AbsoluteInnovation innovation =
@@ -228,6 +230,7 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement) {
     return Verdict::kGated;
   }
   filter_history::InsertByStamp(measurement, &step.applied);
+  last_absolute_ns_ = std::max(last_absolute_ns_.value_or(measurement.t_ns), measurement.t_ns);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;
@@ -249,6 +252,7 @@ void InertialFilterFuser::Rebuild(std::size_t k) {
 
 void InertialFilterFuser::DoClear() {
   // The readings stay: they are measurements, not state, and a new start may need them.
+  last_absolute_ns_.reset();
   recent_.clear();
   trajectory_.clear();
 }

@@ -32,6 +32,9 @@ bool FuserOptions::IsValid(std::string* why) const {
   if (!(history_s >= 0.0)) {
     return Fail(why, "history_s must be >= 0");
   }
+  if (!(absolute_correlation_time_s >= 0.0) || !std::isfinite(absolute_correlation_time_s)) {
+    return Fail(why, "absolute_correlation_time_s must be finite and >= 0");
+  }
   std::string imu_why;
   if (!imu.IsValid(&imu_why)) {
     return Fail(why, "imu: " + imu_why);

@@ -14,6 +14,7 @@
 
 #include "mbfuse/estimator/validation.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
+#include "mbfuse/factors/correlated_absolute_pose_factor.h"
 #include "mbfuse/factors/interpolated_absolute_pose_factor.h"
 #include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/pose3_manifold.h"
@@ -226,10 +227,8 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
                                       [](const State& state, int64_t t) { return state.t_ns < t; });
   const Matrix6d S = SqrtInformationFromCovariance(measurement.covariance);
   Factor factor;
-  if (after != states_.end() && std::abs(after->t_ns - measurement.t_ns) <= tolerance) {
-    factor.stamps = {after->t_ns};
-    factor.cost = AbsolutePoseFactor::Create(measurement.T_M_C, S);
-  } else {
+  factor.robust = loss_ != nullptr;
+  if (after == states_.end() || std::abs(after->t_ns - measurement.t_ns) > tolerance) {
     // Between two states (the base class guarantees t <= the latest stamp).
     const State& a = *(after - 1);
     const State& b = *after;
@@ -237,13 +236,44 @@ Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
         static_cast<double>(measurement.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
     factor.stamps = {a.t_ns, b.t_ns};
     factor.cost = InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, S, alpha);
+    return GateAddAndSolve(std::move(factor));
   }
+  AbsolutePose on_state = measurement;
+  on_state.t_ns = after->t_ns;
+  factor.stamps = {on_state.t_ns};
+  factor.cost = AbsolutePoseFactor::Create(on_state.T_M_C, S);
+  // A correlated pose is gated by its own error, and fused with what the last one's error does
+  // not explain.
+  std::optional<Factor> correlated = CorrelatedFactor(on_state, S);
+  const Verdict verdict = correlated ? GateByAddAndSolve(factor, std::move(*correlated))
+                                     : GateAddAndSolve(std::move(factor));
+  if (verdict == Verdict::kAccepted && (!last_absolute_ || last_absolute_->t_ns < on_state.t_ns)) {
+    last_absolute_ = on_state;
+  }
+  return verdict;
+}
+
+std::optional<SlidingWindowSmoother::Factor> SlidingWindowSmoother::CorrelatedFactor(
+    const AbsolutePose& measurement, const Matrix6d& S) const {
+  if (!last_absolute_ || last_absolute_->t_ns >= measurement.t_ns ||
+      StateIndex(last_absolute_->t_ns) < 0) {
+    return std::nullopt;
+  }
+  const double rho = AbsoluteErrorCorrelation(last_absolute_->t_ns, measurement.t_ns);
+  if (rho <= 0.0) {
+    return std::nullopt;
+  }
+  Factor factor;
+  factor.stamps = {last_absolute_->t_ns, measurement.t_ns};
+  factor.cost =
+      CorrelatedAbsolutePoseFactor::Create(last_absolute_->T_M_C, measurement.T_M_C, rho, S);
   factor.robust = loss_ != nullptr;
-  return GateAddAndSolve(std::move(factor));
+  return factor;
 }
 
 void SlidingWindowSmoother::DoClear() {
   // The IMU's readings stay: they are measurements, not state, and a new start may need them.
+  last_absolute_.reset();
   latest_state_covariance_.reset();
   states_.clear();
   factors_.clear();
@@ -458,6 +488,18 @@ Verdict SlidingWindowSmoother::GateAddAndSolve(Factor factor) {
   if (verdict != Verdict::kAccepted) {
     return verdict;
   }
+  return AddAndSolve(std::move(factor));
+}
+
+Verdict SlidingWindowSmoother::GateByAddAndSolve(const Factor& gated, Factor fused) {
+  const Verdict verdict = Gate(gated);
+  if (verdict != Verdict::kAccepted) {
+    return verdict;
+  }
+  return AddAndSolve(std::move(fused));
+}
+
+Verdict SlidingWindowSmoother::AddAndSolve(Factor factor) {
   factors_.push_back(std::move(factor));
   if (!Solve()) {
     factors_.pop_back();

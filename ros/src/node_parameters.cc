@@ -90,6 +90,12 @@ NodeParameters ReadNodeParameters(const ros::NodeHandle& nh) {
   else
     throw std::runtime_error("~input: '" + input + "' (images, measurements)");
 
+  // ~pose0 comes from a source the node does not know: its errors are independent, as
+  // robot_localization takes them, unless the config or ~fuser/absolute_correlation_time_s says
+  // otherwise (the node's own tracker keeps the pipeline's measured correlation).
+  if (p.input == NodeParameters::Input::kMeasurements)
+    p.run.pipeline.fuser.absolute_correlation_time_s = 0.0;
+
   // The pipeline.yaml first, the parameters over it.
   const std::string config = nh.param<std::string>("config", "");
   if (!config.empty())

@@ -17,7 +17,10 @@ const char* MovedTo(const std::string& key) {
       {"motion_prior_sigma_rad_per_s", "motion_prior.sigma_rad_per_s"},
       {"motion_prior_baseline_s", "motion_prior.baseline_s"},
       {"tracker.depth_min_agreement", "tracker.depth_check.min_agreement"},
-      {"tracker.depth_check", "tracker.depth_check.enabled"}};
+      {"tracker.depth_check", "tracker.depth_check.enabled"},
+      {"absolute_covariance_scale",
+       "fuser.absolute_correlation_time_s, a model of the tracker's "
+       "correlated errors instead of a scale"}};
   const auto it = moved.find(key);
   return it == moved.end() ? nullptr : it->second;
 }

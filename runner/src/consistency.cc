@@ -74,30 +74,48 @@ nlohmann::json TrackerErrorReport(const std::vector<TrackedPose>& tracked,
   if (truth.empty())
     return nlohmann::json::object();
   ClassErrors errors;
-  double lagged = 0.0, now_sq = 0.0, before_sq = 0.0;
-  int pairs = 0;
-  Vector6d previous = Vector6d::Zero();  // The whitened error at previous_frame.
-  int previous_frame = -2;               // The last frame with an error (-2: none yet).
+  std::map<int, Vector6d> whitened;  // By frame.
+  Vector6d sum = Vector6d::Zero();
   for (const TrackedPose& t : tracked) {
     const std::optional<PoseError> error = ErrorAgainstTruth(t.pose, truth, max_difference_ns);
     const Eigen::LLT<Matrix6d> llt(t.pose.covariance);
     if (!error || llt.info() != Eigen::Success)
       continue;
-    const Vector6d whitened = llt.matrixL().solve(error->tangent);
-    errors.Add(whitened.squaredNorm(), error->position_m);
-    if (previous_frame == t.frame - 1) {
-      lagged += whitened.dot(previous);
-      now_sq += whitened.squaredNorm();
-      before_sq += previous.squaredNorm();
-      ++pairs;
-    }
-    previous = whitened;
-    previous_frame = t.frame;
+    const Vector6d w = llt.matrixL().solve(error->tangent);
+    errors.Add(w.squaredNorm(), error->position_m);
+    whitened[t.frame] = w;
+    sum += w;
   }
   nlohmann::json out = errors.Json();
-  out["consecutive_pairs"] = pairs;
-  if (pairs > 0 && now_sq > 0.0 && before_sq > 0.0)
-    out["lag1_correlation"] = lagged / std::sqrt(now_sq * before_sq);
+  if (whitened.empty())
+    return out;
+  // The whitened errors' mean, per axis of the tangent (position, rotation): a bias the tracker
+  // keeps over the run shows here and in correlations that do not fall off with the lag.
+  const Vector6d mean = sum / static_cast<double>(whitened.size());
+  out["whitened_mean"] = std::vector<double>(mean.data(), mean.data() + 6);
+  nlohmann::json by_lag = nlohmann::json::object();
+  for (const int lag : {1, 2, 5, 10, 30}) {
+    double lagged = 0.0, now_sq = 0.0, before_sq = 0.0;
+    int pairs = 0;
+    for (const auto& [frame, w] : whitened) {
+      const auto before = whitened.find(frame - lag);
+      if (before == whitened.end())
+        continue;
+      lagged += w.dot(before->second);
+      now_sq += w.squaredNorm();
+      before_sq += before->second.squaredNorm();
+      ++pairs;
+    }
+    if (lag == 1)
+      out["consecutive_pairs"] = pairs;
+    if (pairs == 0 || now_sq <= 0.0 || before_sq <= 0.0)
+      continue;
+    const double correlation = lagged / std::sqrt(now_sq * before_sq);
+    by_lag[std::to_string(lag)] = correlation;
+    if (lag == 1)
+      out["lag1_correlation"] = correlation;
+  }
+  out["correlation_by_lag"] = by_lag;
   return out;
 }
 

@@ -56,9 +56,7 @@ void DeclareRun(std::vector<OptionDeclaration>* t) {
           [](const FusionMode& m) { return std::string(ToString(m)); },
           "the fusion mode (docs/estimator.md)")
       .Add("tracker_every_n_frames", &Pipe::tracker_every_n_frames, "frames", 1, kIntMax,
-           "the model tracker on every n-th frame only")
-      .Add("absolute_covariance_scale", &Pipe::absolute_covariance_scale, "", 1, kInf,
-           "the fuser takes the tracker's covariance times this (frame-to-frame correlation)");
+           "the model tracker on every n-th frame only");
   Group<MotionPriorOptions>(
       "motion_prior", [](RunOptions & o) -> auto& { return o.pipeline.motion_prior; }, t)
       .Add("sigma_m_per_s", &Prior::sigma_m_per_s, "m/s", 0, kInf,
@@ -140,6 +138,8 @@ void DeclareFusion(std::vector<OptionDeclaration>* t) {
            "absolute poses held until odometry reaches them")
       .Add("history_s", &FuserOpts::history_s, "s", 0, kInf,
            "odometry kept to replay a late absolute pose")
+      .Add("absolute_correlation_time_s", &FuserOpts::absolute_correlation_time_s, "s", 0, kInf,
+           "the tracker's errors of frames dt apart correlate at exp(-dt / this); 0: independent")
       .Add("keep_trajectory", &FuserOpts::keep_trajectory, "", 0, 1,
            "keep every estimate for the trajectory (0: memory stays bounded)");
   Group<SmootherOptions>(

@@ -84,11 +84,15 @@ nlohmann::json TrackerErrors(double rho, int frames, uint32_t seed) {
 TEST(ConsistencyTest, TheTrackersLagOneCorrelationIsMeasuredOverConsecutiveFrames) {
   const nlohmann::json correlated = TrackerErrors(0.8, 6000, 5);
   EXPECT_NEAR(correlated["lag1_correlation"].get<double>(), 0.8, 0.03);
+  // AR(1): rho^lag at every lag.
+  EXPECT_NEAR(correlated["correlation_by_lag"]["5"].get<double>(), std::pow(0.8, 5), 0.05);
+  EXPECT_NEAR(correlated["correlation_by_lag"]["10"].get<double>(), std::pow(0.8, 10), 0.05);
   EXPECT_NEAR(correlated["nees_mean"].get<double>(), 6.0, 0.5);
   EXPECT_EQ(correlated["frames"], 6000 - 120);
   EXPECT_EQ(correlated["consecutive_pairs"], 6000 - 120 - 120);  // After each gap, one less.
   const nlohmann::json independent = TrackerErrors(0.0, 6000, 6);
   EXPECT_NEAR(independent["lag1_correlation"].get<double>(), 0.0, 0.03);
+  for (const auto& mean : independent["whitened_mean"]) EXPECT_NEAR(mean.get<double>(), 0.0, 0.05);
 }
 
 TEST(ConsistencyTest, NoTruthGivesNoSection) {

@@ -22,9 +22,6 @@ Pipeline::Impl::Impl(const std::string& model_path,
     odometry_ = std::make_unique<OdometryAhead>(MakeFeatureOdometry(camera, options.odometry));
   if (options.tracker_every_n_frames < 1)
     throw std::invalid_argument("tracker_every_n_frames must be >= 1");
-  if (!(options.absolute_covariance_scale >= 1.0) ||
-      !std::isfinite(options.absolute_covariance_scale))
-    throw std::invalid_argument("absolute_covariance_scale must be finite and >= 1");
   tracker_ = std::make_unique<ModelTracker>(model_path, camera, options.tracker);
   if (UsesOdometry(options.mode) && options.depth_alignment.enabled)
     surface_ = tracker_->surface();  // The tracker's: the model is read and indexed once.
@@ -185,12 +182,7 @@ void Pipeline::Impl::FuseTrack(PipelineFrame* out) {
     return;
   const Stopwatch absolute_time;
   try {
-    AbsolutePose pose = *out->track.pose;
-    // The inflation makes up for the tracker's frame-to-frame correlation when fusing; the
-    // tracker alone reports its own covariance.
-    if (UsesOdometry(options_.mode))
-      pose.covariance *= options_.absolute_covariance_scale;
-    out->verdict = fuser_->AddAbsolute(pose);
+    out->verdict = fuser_->AddAbsolute(*out->track.pose);
   } catch (const std::invalid_argument& e) {
     out->track.status = TrackStatus::kBadInput;
     out->track.reason = std::string("fuser refused the pose: ") + e.what();

@@ -7,7 +7,6 @@ tracker_every_n_frames: 1     # run the model tracker on every n-th frame
 motion_prior_sigma_m_per_s: 0.3    # where odometry fails: constant velocity, sigma growing this much per second
 motion_prior_sigma_rad_per_s: 1.0
 motion_prior_baseline_s: 0.5       # the velocity is the estimate's over this long before the gap
-absolute_covariance_scale: 2.5  # the fuser takes the tracker's covariance x this (frame-to-frame correlation)
 depth_alignment:              # depth aligned to the model's planes, fused along the directions they observe
   enabled: 1
   with_tracker: 0             # also on frames the tracker's pose was accepted
@@ -18,6 +17,7 @@ depth_alignment:              # depth aligned to the model's planes, fused along
 fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
+  absolute_correlation_time_s: 0.19  # the tracker's errors of frames dt apart correlate at exp(-dt / this)
 smoother:
   window_size: 90             # states in the fixed-lag window (3 s at 30 Hz)
   window_duration_s: 0.0      # 0: no bound by time

@@ -56,6 +56,15 @@ class FuserBase : public Fuser {
   /// whether it passes the chi-squared gate.
   bool PassesGate(double mahalanobis_sq, int dof);
   Diagnostics& mutable_diagnostics() { return diagnostics_; }
+  /// How much the error of an absolute pose at t_ns is correlated with that of one at from_ns:
+  /// exp(-|t - from| / absolute_correlation_time_s), 0 for independent errors. Below 1e-3 it is 0
+  /// (the poses are independent for all a fuser can tell), and at most 0.99.
+  [[nodiscard]] double AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const;
+  /// For fusers that keep no past state: `measurement` as an independent pose, given the last
+  /// absolute pose accepted at last_ns (if any, and older): its covariance times
+  /// (1 + rho) / (1 - rho), what a run of poses correlated at rho holds per pose.
+  [[nodiscard]] AbsolutePose AsIndependent(const AbsolutePose& measurement,
+                                           std::optional<int64_t> last_ns) const;
   /// A measurement other than an absolute pose (a partial fix) was accepted at t_ns: estimates
   /// stay kFused for fused_timeout_s after it, as after an absolute pose.
   void NoteAccepted(int64_t t_ns) {

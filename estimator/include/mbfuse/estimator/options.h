@@ -60,6 +60,14 @@ struct FuserOptions {
   /// Odometry kept before initialisation, so that a late first absolute pose can be replayed
   /// forward [s]. Filters also replay late absolute poses up to this age.
   double history_s = 5.0;
+  /// Absolute poses whose errors are correlated in time, as a first-order Gauss-Markov process:
+  /// the errors of two accepted poses dt apart correlate at rho = exp(-dt / this) [s]. 0: the
+  /// errors are independent. A model-based tracker started from the last estimate makes similar
+  /// errors on similar views (the pipeline sets its measured value, pipeline.h). The smoother
+  /// (and batch) fuses each pose with the previous one's error (CorrelatedAbsolutePoseFactor);
+  /// the ekf, which keeps no past state, as an independent pose of (1 + rho) / (1 - rho) times
+  /// the variance (what a run of them holds); reset takes each pose as it comes.
+  double absolute_correlation_time_s = 0.0;
   /// Keep every estimate for Trajectory(). A long-running navigation stack that only reads
   /// Latest() sets this to false, so memory stays bounded.
   bool keep_trajectory = true;

@@ -141,6 +141,16 @@ class SlidingWindowSmoother final : public FuserBase {
   Verdict Gate(const Factor& factor);
   /// Gates a factor, adds it and solves; on failure removes it again.
   Verdict GateAddAndSolve(Factor factor);
+  /// Gates `gated`, then adds `fused` in its place and solves (a correlated pose is gated by its
+  /// own error, and fused with what the previous pose's error does not explain).
+  Verdict GateByAddAndSolve(const Factor& gated, Factor fused);
+  /// Adds a gated factor and solves; on failure removes it again.
+  Verdict AddAndSolve(Factor factor);
+  /// With correlated absolute errors (FuserOptions::absolute_correlation_time_s): the factor of
+  /// a pose at the state at its stamp given the last accepted absolute pose, where that is on a
+  /// state of the window; nullopt where the pose stands alone.
+  [[nodiscard]] std::optional<Factor> CorrelatedFactor(const AbsolutePose& measurement,
+                                                       const Matrix6d& S) const;
   /// Priors on the state after the oldest, for when the oldest cannot be marginalised.
   std::vector<Factor> FallbackPriors() const;
 
@@ -154,6 +164,8 @@ class SlidingWindowSmoother final : public FuserBase {
   /// With an IMU: the newest state's joint covariance over [pose; motion] (15 x 15), when known.
   std::optional<Eigen::MatrixXd> latest_state_covariance_;
   int covariance_folds_ = 0;  ///< Solves folded into it since it was last taken from the window.
+  /// The last accepted absolute pose that fell on a state (for correlated errors).
+  std::optional<AbsolutePose> last_absolute_;
 };
 
 }  // namespace mbfuse

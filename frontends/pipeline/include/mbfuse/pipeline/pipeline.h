@@ -50,10 +50,24 @@ enum class LocalizationStatus {
 };
 const char* ToString(LocalizationStatus status);
 
+/// The model tracker's error correlation time in the pipeline [s] (docs/model_tracker.md).
+inline constexpr double kTrackerErrorCorrelationTimeS = 0.19;
+
+/// FuserOptions' defaults with the tracker's error correlation.
+inline FuserOptions FuserOptionsForTracker() {
+  FuserOptions options;
+  options.absolute_correlation_time_s = kTrackerErrorCorrelationTimeS;
+  return options;
+}
+
 struct PipelineOptions {
   /// kModel is the tracker alone (docs/estimator.md lists the modes).
   FusionMode mode = FusionMode::kSmoothing;
-  FuserOptions fuser;
+  /// The tracker's errors are correlated from frame to frame: it starts from the fuser's
+  /// prediction and makes similar errors on similar views. Their lag-1 correlation in the
+  /// pipeline is 0.81-0.86 at 30 Hz (report.json's consistency.tracker on hallway, door_sweep and
+  /// loop), a correlation time of 0.19 s, which the fuser models (FuserOptions).
+  FuserOptions fuser = FuserOptionsForTracker();
   SmootherOptions smoother;
   OdometryOptions odometry;
   ModelTrackerOptions tracker;
@@ -69,12 +83,6 @@ struct PipelineOptions {
   /// Also on frames where the tracker's pose was accepted (off: measured worse, see
   /// benchmarks/README.md).
   bool depth_alignment_with_tracker = false;
-  /// The fuser gets the tracker's covariance times this. The tracker's covariance is right frame by
-  /// frame, but its errors are correlated from one frame to the next (similar views give similar
-  /// errors), and a fuser that takes them as independent trusts a run of them too much. For errors
-  /// with lag-1 correlation rho (AR(1)) the independent-equivalent variance is (1 + rho) / (1 -
-  /// rho) times larger (benchmarks/README.md measures rho and the ATE against this scale). >= 1.
-  double absolute_covariance_scale = 2.5;
   /// When Process() is given the next frame too, run that frame's odometry on a second thread
   /// while this frame's tracker and fuser run. Odometry needs nothing but the frames, so every
   /// component gets the same calls in the same order as without it: the results are the same bit
