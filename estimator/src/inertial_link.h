@@ -61,6 +61,8 @@ struct LinkedState {
   Pose3 T_M_C;
   Vector9d motion = Vector9d::Zero();
   Eigen::MatrixXd covariance;  ///< 15 x 15.
+  /// 30 x 30 over [from; to] (each state's pose, then its motion): the pair's joint marginal.
+  Eigen::MatrixXd joint_covariance;
 };
 std::optional<LinkedState> FuseThroughLinks(const std::vector<ResidualTerm>& terms,
                                             const PoseBlock& x_from,

@@ -275,6 +275,7 @@ void SlidingWindowSmoother::DoClear() {
   // The IMU's readings stay: they are measurements, not state, and a new start may need them.
   last_absolute_.reset();
   latest_state_covariance_.reset();
+  newest_pair_covariance_.reset();
   states_.clear();
   factors_.clear();
   history_.clear();
@@ -423,6 +424,7 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
   if (has_imu()) {
     // The newest pose with its motion block: what an IMU-only state propagates from.
     latest_state_covariance_.reset();
+    newest_pair_covariance_.reset();
     covariance_folds_ = 0;
     const std::optional<internal::Linearization> linearization = LinearizeWindow();
     if (!linearization) {
@@ -447,6 +449,7 @@ void SlidingWindowSmoother::UpdateLatestCovariance() {
 }
 
 void SlidingWindowSmoother::SetNewestStateCovariance(const Eigen::MatrixXd& covariance) {
+  newest_pair_covariance_.reset();  // Known again only where the caller sets it.
   latest_state_covariance_ = covariance;
   latest_covariance_ = covariance.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
 }

@@ -144,46 +144,80 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
   next->x = BlockOf(linked->T_M_C);
   next->motion = BlockOf(linked->motion);
   SetNewestStateCovariance(linked->covariance);
+  newest_pair_covariance_ = linked->joint_covariance;
   return true;
 }
 
-bool SlidingWindowSmoother::FoldIntoNewestCovariance(const Factor& factor) {
-  // A factor on the newest pose alone adds A^T A (A: its whitened Jacobian) to the window's
-  // information at that state only, so the newest state's marginal becomes (P^-1 + A^T A)^-1,
-  // exactly in the linearised window: a Kalman update of the 15 x 15 P instead of a factorisation
-  // of the window. The solve moves the point the window is linearised at, a second-order change
-  // that the window's own covariance, taken again every kMaxCovarianceFolds folds, bounds.
-  constexpr int kMaxCovarianceFolds = 10;
-  const bool on_newest_pose = factor.stamps.size() == 1 &&
-                              factor.stamps[0] == states_.back().t_ns &&
-                              factor.motion_stamps.empty();
-  if (!has_imu() || !latest_state_covariance_ || !on_newest_pose ||
-      covariance_folds_ >= kMaxCovarianceFolds) {
-    return false;
-  }
-  const internal::ResidualTerm term{
-      factor.cost.get(), factor.robust ? loss_.get() : nullptr, {0}, {}};
-  const std::optional<internal::Linearization> linearization =
-      internal::Linearize({term}, {states_.back().x}, {});
-  if (!linearization) {
-    return false;
-  }
-  const Eigen::Index rows = linearization->J.rows();
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, kStateTangentSize);
-  A.leftCols(kPoseTangentSize) = Eigen::MatrixXd(linearization->J);
-  const Eigen::MatrixXd& P = *latest_state_covariance_;
+namespace {
+
+/// P - P A^T (A P A^T + I)^-1 A P: the Kalman update of P by a whitened factor with Jacobian A;
+/// nullopt where it cannot be made.
+std::optional<Eigen::MatrixXd> FoldedCovariance(const Eigen::MatrixXd& P,
+                                                const Eigen::MatrixXd& A) {
   const Eigen::LLT<Eigen::MatrixXd> innovation(A * P * A.transpose() +
-                                               Eigen::MatrixXd::Identity(rows, rows));
+                                               Eigen::MatrixXd::Identity(A.rows(), A.rows()));
   if (innovation.info() != Eigen::Success) {
-    return false;
+    return std::nullopt;
   }
   const Eigen::MatrixXd PAt = P * A.transpose();
   Eigen::MatrixXd updated = P - PAt * innovation.solve(PAt.transpose());
   updated = 0.5 * (updated + updated.transpose()).eval();
   if (!updated.allFinite()) {
+    return std::nullopt;
+  }
+  return updated;
+}
+
+}  // namespace
+
+bool SlidingWindowSmoother::FoldIntoNewestCovariance(const Factor& factor) {
+  // A factor on the newest pose alone adds A^T A (A: its whitened Jacobian) to the window's
+  // information at that state only, so the newest state's marginal becomes (P^-1 + A^T A)^-1,
+  // exactly in the linearised window: a Kalman update of the 15 x 15 P instead of a factorisation
+  // of the window. A factor on the two newest poses (a correlated absolute pose) updates their
+  // joint marginal, known since the newest was linked to the one before, in the same way. The
+  // solve moves the point the window is linearised at, a second-order change that the window's
+  // own covariance, taken again every kMaxCovarianceFolds folds, bounds.
+  constexpr int kMaxCovarianceFolds = 10;
+  if (!has_imu() || !latest_state_covariance_ || !factor.motion_stamps.empty() ||
+      covariance_folds_ >= kMaxCovarianceFolds) {
     return false;
   }
-  SetNewestStateCovariance(updated);
+  const bool on_newest_pose = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
+  const bool on_newest_pair = factor.stamps.size() == 2 && states_.size() >= 2 &&
+                              newest_pair_covariance_ &&
+                              factor.stamps[0] == states_[states_.size() - 2].t_ns &&
+                              factor.stamps[1] == states_.back().t_ns;
+  if (!on_newest_pose && !on_newest_pair) {
+    return false;
+  }
+  internal::ResidualTerm term{factor.cost.get(), factor.robust ? loss_.get() : nullptr, {}, {}};
+  std::vector<internal::PoseBlock> values;
+  for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
+    term.poses.push_back(static_cast<int>(i));
+    values.push_back(states_[StateIndex(factor.stamps[i])].x);
+  }
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize({term}, values, {});
+  if (!linearization) {
+    return false;
+  }
+  // Columns over the states' tangents (pose, then motion, per state): the factor's are poses'.
+  const Eigen::MatrixXd J(linearization->J);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(J.rows(), kStateTangentSize * values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    A.middleCols(kStateTangentSize * i, kPoseTangentSize) =
+        J.middleCols(kPoseTangentSize * i, kPoseTangentSize);
+  }
+  const std::optional<Eigen::MatrixXd> updated =
+      FoldedCovariance(on_newest_pose ? *latest_state_covariance_ : *newest_pair_covariance_, A);
+  if (!updated) {
+    return false;
+  }
+  SetNewestStateCovariance(updated->bottomRightCorner(kStateTangentSize, kStateTangentSize));
+  if (on_newest_pair) {
+    newest_pair_covariance_ = *updated;
+  }
   states_.back().filtered_covariance = latest_covariance_;
   ++covariance_folds_;
   ++mutable_diagnostics().covariance_folds;

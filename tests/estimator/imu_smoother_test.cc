@@ -154,15 +154,23 @@ TEST(SmootherWithImu, SolvesTakeAboutOneGaussNewtonStep) {
 // An absolute pose on the newest state is folded into its covariance by a Kalman update instead
 // of factorising the window: exact in the linearised window, so it differs from the window's own
 // only by the solve's move of the linearisation point (0.3-3 % on the generated sequences).
-TEST(SmootherWithImu, FoldsAbsolutePosesIntoTheNewestCovarianceAsTheWindowWould) {
+// Correlated poses (FuserOptions::absolute_correlation_time_s) are on the two newest poses: they
+// update the pair's joint marginal, known from the newest state's link, just as exactly.
+class FoldTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(FoldTest, FoldsAbsolutePosesIntoTheNewestCovarianceAsTheWindowWould) {
   const ImuModel model = *ImuModelNamed("bmi055");
   const SimulatedImu imu = SimulateWalkImu(model, 5.0, 4);
   SmootherOptions window;
   window.window_size = 30;
+  FuserOptions options = ImuFuserOptions(model);
+  options.absolute_correlation_time_s = GetParam();
   for (const double duration_s : {1.0, 2.2, 3.4, 4.6}) {
     Drive drive;
     drive.duration_s = duration_s;
-    SlidingWindowSmoother smoother{ImuFuserOptions(model), window};
+    // Correlated poses on every frame: each on the newest pair.
+    drive.absolute_every_n_frames = GetParam() > 0.0 ? 1 : 6;
+    SlidingWindowSmoother smoother{options, window};
     RunWalk(smoother, imu, drive, 5);
     const PoseEstimate latest = *smoother.Latest();
     EXPECT_GT(smoother.diagnostics().covariance_folds, 0);
@@ -170,6 +178,8 @@ TEST(SmootherWithImu, FoldsAbsolutePosesIntoTheNewestCovarianceAsTheWindowWould)
         << duration_s;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(CorrelationTimes, FoldTest, ::testing::Values(0.0, 0.19));
 
 double TiltError(const Pose3& estimate, const Pose3& truth) {
   // The angle between the two frames' idea of "down".

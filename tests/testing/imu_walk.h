@@ -71,6 +71,7 @@ struct Drive {
   double duration_s = 10.0;
   double odometry_until_s = 1e9;
   double absolute_until_s = 1e9;
+  int absolute_every_n_frames = 6;
   bool feed_imu = true;
 };
 
@@ -108,7 +109,7 @@ inline void RunWalk(Fuser& fuser, const SimulatedImu& imu, const Drive& drive, u
         ASSERT_TRUE(fuser.AddInertialState(Ns(t))) << "t " << t;
       }
     }
-    if (k % 6 == 0 && t <= drive.absolute_until_s) {
+    if (k % drive.absolute_every_n_frames == 0 && t <= drive.absolute_until_s) {
       AbsolutePose absolute;
       absolute.t_ns = Ns(t);
       Vector6d d;

@@ -131,9 +131,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// With an IMU: fuses the new state `next` with the `links` that join it to `from` (the newest),
   /// without a solve, and sets the newest covariance; false, changing nothing, where it cannot.
   bool UpdateNewestState(const std::vector<Factor>& links, const State& from, State* next);
-  /// With an IMU, after a solve that added `factor`: where it is on the newest pose alone, folds
-  /// it into the newest state's covariance without the window (see the definition); false,
-  /// changing nothing, where it is not or the covariance is due to be taken from the window.
+  /// With an IMU, after a solve that added `factor`: where it is on the newest pose alone, or on
+  /// the two newest poses with their joint covariance known, folds it into the newest state's
+  /// covariance without the window (see the definition); false, changing nothing, where it is
+  /// not or the covariance is due to be taken from the window.
   bool FoldIntoNewestCovariance(const Factor& factor);
   void MarginalizeOldest();
   /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
@@ -163,6 +164,9 @@ class SlidingWindowSmoother final : public FuserBase {
   Matrix6d latest_covariance_ = Matrix6d::Zero();
   /// With an IMU: the newest state's joint covariance over [pose; motion] (15 x 15), when known.
   std::optional<Eigen::MatrixXd> latest_state_covariance_;
+  /// With an IMU: the joint covariance of the two newest states (30 x 30), when known (from
+  /// linking the newest to the one before, until anything else sets the newest covariance).
+  std::optional<Eigen::MatrixXd> newest_pair_covariance_;
   int covariance_folds_ = 0;  ///< Solves folded into it since it was last taken from the window.
   /// The last accepted absolute pose that fell on a state (for correlated errors).
   std::optional<AbsolutePose> last_absolute_;
