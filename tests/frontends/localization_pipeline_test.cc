@@ -105,5 +105,48 @@ TEST(AutoInitTest, AKidnappedCameraIsFoundAgainAndTheEstimateBeforeTheCutIsNotBe
   std::printf("largest change of an estimate before the cut: %.2e m\n", bend.max_position_m);
 }
 
+// A jump along a corridor: 3 m ahead in the south corridor of the loop, the same view a little
+// further on. The winner's covariance for the fuser is 1 m along the axis (the depth does not see
+// it), so against that one the jump looked consistent, was fused as a correction, and the
+// estimate ended 17 m off. Against where the search placed the winner, it is a kidnap.
+TEST(RelocalizationTest, AJumpAlongACorridorIsAKidnapAndIsRecovered) {
+  GeneratorOptions gen;
+  gen.scenario = "loop";
+  gen.cut_at_s = 3.0;
+  gen.resume_at_s = 5.07;  // 3.0 m further along the corridor.
+  gen.frames = 210;
+  const std::string folder = Generate(gen, "along");
+  RunOptions options;
+  options.init = InitMode::kGroundTruth;
+  options.pipeline.relocalization.enabled = true;
+  const RunOutput run = RunSequence(folder, options);
+  std::filesystem::remove_all(folder);
+
+  const int64_t cut_ns = 3'000'000'000;
+  const nlohmann::json& loc = run.report["localization"];
+  ASSERT_GE(loc["recoveries"].size(), 1u) << loc.dump();
+  const nlohmann::json& recovery = loc["recoveries"][0];
+  const auto t_ns = static_cast<int64_t>(std::llround(recovery["t"].get<double>() * 1e9));
+  EXPECT_GT(t_ns, cut_ns);
+  EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
+  EXPECT_TRUE(recovery["kidnap"].get<bool>()) << loc.dump();
+  // Recovered, and held: a second after the recovery the estimate is where the camera is.
+  const int64_t later_ns = t_ns + 1'000'000'000;
+  int64_t checked_ns = -1;
+  for (const StampedPose& p : run.online) {
+    if (p.t_ns >= later_ns) {
+      checked_ns = p.t_ns;
+      break;
+    }
+  }
+  ASSERT_GE(checked_ns, 0);
+  const PoseError error = ErrorAt(run, checked_ns);
+  EXPECT_LE(error.position_m, 0.05);
+  EXPECT_LE(error.rotation_deg, 2.0);
+  std::printf("kidnap along the corridor found %.2f s after the cut; 1 s later %.1f mm off\n",
+              (t_ns - cut_ns) * 1e-9,
+              1e3 * error.position_m);
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -376,8 +376,10 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame,
   if (reference_.frames > 0)
     step.reference_score = reference_.mean();
   Decide(&step);
-  if (step.winner)
+  if (step.winner) {
     step.winner_covariance = WinnerCovariance(frame, *step.winner);
+    step.winner_search_covariance = ResolutionCovariance();
+  }
   step.time_ms = timer.ElapsedMs();
   return step;
 }

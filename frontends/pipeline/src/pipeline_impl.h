@@ -67,6 +67,8 @@ class Pipeline::Impl {
                const Matrix6d& found_covariance,
                bool kidnap,
                PipelineFrame* out);
+  /// Starts the tracker at T_M_C after a recovery; false, with the reason in `out`, if it cannot.
+  bool StartTracker(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out);
 
   PipelineOptions options_;
   PinholeCamera camera_;

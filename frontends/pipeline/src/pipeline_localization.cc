@@ -151,10 +151,13 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
   Describe(step, out);
   if (!step.winner)
     return;
+  // Against where the search placed the winner, not the fuser's covariance of it: that one is
+  // 1 m along a corridor's axis (the depth does not see it), and a jump of 4.5 m along it would
+  // pass as consistent and be fused as a 4.5 cm correction.
   const bool contradicts = Contradicts(out->estimate->T_M_C,
                                        out->estimate->covariance,
                                        *step.winner,
-                                       step.winner_covariance,
+                                       step.winner_search_covariance,
                                        o.kidnap_quantile);
   // A kidnap needs the frames to say that the estimate is wrong, not only that another pose fits
   // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
@@ -177,20 +180,18 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
                              PipelineFrame* out) {
   relocalizing_ = false;
   last_held_ns_ = frame.t_ns;
-  try {
-    tracker_->InitFromPose(frame, T_M_C);
-  } catch (const std::exception& e) {
-    out->track.reason = std::string("re-initialisation failed: ") + e.what();
-    out->localization = LocalizationStatus::kTracking;
-    return;  // The estimate stands; a search starts again after after_lost_s.
-  }
-  ++relocalisations_;
   const Stopwatch time;
+  bool started = false;
   if (!kidnap) {
-    // Consistent with the estimate: one more absolute pose.
+    // Consistent with the estimate: one more absolute pose, and the tracker starts from the fused
+    // pose (along what the depth does not observe, the estimate knows better than the winner). If
+    // the tracker cannot start, the pose stays fused: it agreed with the estimate.
     fuser_->AddAbsolute(FoundPose(frame.t_ns, T_M_C, found_covariance, 1.0));
-  } else {
-    // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose.
+    const std::optional<PoseEstimate> fused = fuser_->Latest();
+    started = StartTracker(frame, fused && fused->t_ns == frame.t_ns ? fused->T_M_C : T_M_C, out);
+  } else if ((started = StartTracker(frame, T_M_C, out))) {
+    // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose,
+    // with no velocity from before the jump.
     out->kidnapped = true;
     ++kidnaps_;
     for (const PoseEstimate& e : fuser_->Trajectory()) {
@@ -198,11 +199,24 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
         before_kidnaps_.push_back(e);
     }
     fuser_->SetPose(frame.t_ns, T_M_C, found_covariance);
+    motion_prior_.Reset();
   }
   out->fuser_ms += time.ElapsedMs();
+  relocalisations_ += started;
   const std::optional<PoseEstimate> latest = fuser_->Latest();
   if (latest && latest->t_ns == frame.t_ns)
     out->estimate = latest;
+}
+
+bool Pipeline::Impl::StartTracker(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out) {
+  try {
+    tracker_->InitFromPose(frame, T_M_C);
+    return true;
+  } catch (const std::exception& e) {
+    out->track.reason = std::string("re-initialisation failed: ") + e.what();
+    out->localization = LocalizationStatus::kTracking;
+    return false;  // A search starts again after after_lost_s.
+  }
 }
 
 }  // namespace mbfuse

@@ -99,6 +99,11 @@ struct LocalizationStep {
   /// better than the search's resolution, and `unobserved_sigma_*` along what it does not (a blank
   /// corridor's axis).
   Matrix6d winner_covariance = Matrix6d::Identity();
+  /// How well the search itself placed the winner: its resolution in every direction. The
+  /// winner beat every other hypothesis, those along a corridor's axis too, by the edges' and the
+  /// depth's scores, so it is placed along what the depth alone does not observe as well. What a
+  /// kidnap test compares the estimate with; winner_covariance is what the fuser gets.
+  Matrix6d winner_search_covariance = Matrix6d::Identity();
   double best_score = 0.0, second_score = 0.0;
   /// The mean score of the reference pose (the estimate a relocalisation started from) over the
   /// frames since Start(); NaN without one.
