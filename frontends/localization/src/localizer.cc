@@ -240,11 +240,15 @@ void Localizer::RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& e
   }
 }
 
-Matrix6d Localizer::WinnerCovariance(const RgbdFrame& frame, const Pose3& T_M_C) const {
+Matrix6d Localizer::WeakCovariance() const {
   Vector6d weak;
   weak << Eigen::Vector3d::Constant(options_.unobserved_sigma_position_m),
       Eigen::Vector3d::Constant(options_.unobserved_sigma_rotation_rad);
-  Matrix6d information = weak.cwiseAbs2().cwiseInverse().asDiagonal();
+  return weak.cwiseAbs2().asDiagonal();
+}
+
+Matrix6d Localizer::WinnerCovariance(const RgbdFrame& frame, const Pose3& T_M_C) const {
+  Matrix6d information = WeakCovariance().inverse();
   // What the depth observes at the winner. The pose stays as it was followed: aligned again on a
   // finer grid it came out worse on door_sweep (first-pose errors 0.6 -> 1.5 cm, measured).
   try {
@@ -379,6 +383,7 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame,
   if (step.winner) {
     step.winner_covariance = WinnerCovariance(frame, *step.winner);
     step.winner_search_covariance = ResolutionCovariance();
+    step.winner_covariance_without_depth = WeakCovariance() + ResolutionCovariance();
   }
   step.time_ms = timer.ElapsedMs();
   return step;

@@ -63,8 +63,7 @@ class Pipeline::Impl {
   /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
   void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
   void Recover(const RgbdFrame& frame,
-               const Pose3& T_M_C,
-               const Matrix6d& found_covariance,
+               const LocalizationStep& step,
                bool kidnap,
                PipelineFrame* out);
   /// Starts the tracker at T_M_C after a recovery; false, with the reason in `out`, if it cannot.

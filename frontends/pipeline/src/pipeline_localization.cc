@@ -170,14 +170,14 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
     out->localization = LocalizationStatus::kTracking;
     return;
   }
-  Recover(frame, *step.winner, step.winner_covariance, contradicts, out);
+  Recover(frame, step, contradicts, out);
 }
 
 void Pipeline::Impl::Recover(const RgbdFrame& frame,
-                             const Pose3& T_M_C,
-                             const Matrix6d& found_covariance,
+                             const LocalizationStep& step,
                              bool kidnap,
                              PipelineFrame* out) {
+  const Pose3& T_M_C = *step.winner;
   relocalizing_ = false;
   last_held_ns_ = frame.t_ns;
   const Stopwatch time;
@@ -186,7 +186,13 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
     // Consistent with the estimate: one more absolute pose, and the tracker starts from the fused
     // pose (along what the depth does not observe, the estimate knows better than the winner). If
     // the tracker cannot start, the pose stays fused: it agreed with the estimate.
-    fuser_->AddAbsolute(FoundPose(frame.t_ns, T_M_C, found_covariance, 1.0));
+    // This frame's depth fix, when accepted, holds the depth the winner's covariance counts.
+    const bool depth_fused = out->alignment_verdict == Verdict::kAccepted;
+    fuser_->AddAbsolute(
+        FoundPose(frame.t_ns,
+                  T_M_C,
+                  depth_fused ? step.winner_covariance_without_depth : step.winner_covariance,
+                  1.0));
     const std::optional<PoseEstimate> fused = fuser_->Latest();
     started = StartTracker(frame, fused && fused->t_ns == frame.t_ns ? fused->T_M_C : T_M_C, out);
   } else if ((started = StartTracker(frame, T_M_C, out))) {
@@ -198,7 +204,7 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
       if (e.t_ns < frame.t_ns)
         before_kidnaps_.push_back(e);
     }
-    fuser_->SetPose(frame.t_ns, T_M_C, found_covariance);
+    fuser_->SetPose(frame.t_ns, T_M_C, step.winner_covariance);  // The depth fix went with it.
     motion_prior_.Reset();
   }
   out->fuser_ms += time.ElapsedMs();

@@ -104,6 +104,9 @@ struct LocalizationStep {
   /// depth's scores, so it is placed along what the depth alone does not observe as well. What a
   /// kidnap test compares the estimate with; winner_covariance is what the fuser gets.
   Matrix6d winner_search_covariance = Matrix6d::Identity();
+  /// winner_covariance without this frame's depth (the weak priors and the resolution): what the
+  /// winner adds where the same depth was already fused as a depth fix, so it counts once.
+  Matrix6d winner_covariance_without_depth = Matrix6d::Identity();
   double best_score = 0.0, second_score = 0.0;
   /// The mean score of the reference pose (the estimate a relocalisation started from) over the
   /// frames since Start(); NaN without one.
@@ -145,6 +148,8 @@ class Localizer {
   const std::optional<SearchRegion>& region() const { return region_; }
   /// The resolution part of a winner's covariance (sigma_position_m, sigma_rotation_rad).
   Matrix6d ResolutionCovariance() const;
+  /// The unobserved_sigma_* priors: the winner's covariance where nothing observes it.
+  Matrix6d WeakCovariance() const;
 
  private:
   /// Candidates from this frame's planes, cut down and refined into new hypotheses. Returns how
