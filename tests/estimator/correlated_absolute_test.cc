@@ -60,43 +60,40 @@ StillCameraResult StillCamera(FusionMode mode, double modelled_time_s, int frame
 constexpr int kFrames = 40;  // 1.3 s, about 5 independent poses' worth.
 constexpr int kTrials = 80;
 
-// chi2(6): mean 6, and over 80 trials a standard error of 0.39.
-TEST(CorrelatedAbsoluteTest, TheSmootherIsConsistentWithCorrelatedPoses) {
-  const StillCameraResult modelled =
-      StillCamera(FusionMode::kSmoothing, kCorrelationTimeS, kFrames, kTrials);
-  EXPECT_GT(modelled.nees, 4.8);
+// chi2(6): mean 6, and over 80 trials a standard error of 0.39. The smoother fuses each pose with
+// what the last one's error does not explain; the ekf takes each as independent with (1 + rho) /
+// (1 - rho) times the variance: right for a long run, cautious for the first few poses.
+struct ModeBand {
+  FusionMode mode;
+  double lowest_nees;
+};
+
+class CorrelatedModes : public ::testing::TestWithParam<ModeBand> {};
+
+TEST_P(CorrelatedModes, TheEstimateIsConsistentWithCorrelatedPoses) {
+  const FusionMode mode = GetParam().mode;
+  const StillCameraResult modelled = StillCamera(mode, kCorrelationTimeS, kFrames, kTrials);
+  EXPECT_GT(modelled.nees, GetParam().lowest_nees);
   EXPECT_LT(modelled.nees, 7.2);
   EXPECT_LT(modelled.gated, 0.01);
   // Taken as independent, 40 poses correlated at 0.84 count as 40 instead of about 5.
-  const StillCameraResult independent = StillCamera(FusionMode::kSmoothing, 0.0, kFrames, kTrials);
+  const StillCameraResult independent = StillCamera(mode, 0.0, kFrames, kTrials);
   EXPECT_GT(independent.nees, 25.0);
   std::printf(
-      "smoothing NEES, 40 poses correlated at 0.84: %.2f modelled (%.1f %% gated), %.2f "
-      "independent (%.1f %% gated)\n",
+      "%s NEES, 40 poses correlated at 0.84: %.2f modelled (%.1f %% gated), %.2f independent "
+      "(%.1f %% gated)\n",
+      ToString(mode),
       modelled.nees,
       100 * modelled.gated,
       independent.nees,
       100 * independent.gated);
 }
 
-// The ekf takes each pose as independent with (1 + rho) / (1 - rho) times the variance: right
-// for a long run, cautious for the first few poses.
-TEST(CorrelatedAbsoluteTest, TheEkfIsConsistentWithCorrelatedPoses) {
-  const StillCameraResult modelled =
-      StillCamera(FusionMode::kEkf, kCorrelationTimeS, kFrames, kTrials);
-  EXPECT_GT(modelled.nees, 3.5);
-  EXPECT_LT(modelled.nees, 7.2);
-  EXPECT_LT(modelled.gated, 0.01);
-  const StillCameraResult independent = StillCamera(FusionMode::kEkf, 0.0, kFrames, kTrials);
-  EXPECT_GT(independent.nees, 25.0);
-  std::printf(
-      "ekf NEES, 40 poses correlated at 0.84: %.2f modelled (%.1f %% gated), %.2f "
-      "independent (%.1f %% gated)\n",
-      modelled.nees,
-      100 * modelled.gated,
-      independent.nees,
-      100 * independent.gated);
-}
+INSTANTIATE_TEST_SUITE_P(Modes,
+                         CorrelatedModes,
+                         ::testing::Values(ModeBand{FusionMode::kSmoothing, 4.8},
+                                           ModeBand{FusionMode::kEkf, 3.5}),
+                         [](const auto& info) { return std::string(ToString(info.param.mode)); });
 
 TEST(CorrelatedAbsoluteTest, ANegativeOrInfiniteCorrelationTimeIsRefused) {
   FuserOptions options;

@@ -69,6 +69,20 @@ TEST(AutoInitTest, FindsTheFirstPoseWithoutClicksAndTracksAsWellAsFromThem) {
   EXPECT_FALSE(points.report["per_frame"].front().contains("hypotheses"));
 }
 
+// The run's first recovery: a kidnap found after the cut and within 3 s of it. Its stamp.
+int64_t KidnapFoundAfter(const RunOutput& run, int64_t cut_ns) {
+  const nlohmann::json& loc = run.report["localization"];
+  EXPECT_GE(loc["recoveries"].size(), 1u) << loc.dump();
+  if (loc["recoveries"].empty())
+    return -1;
+  const nlohmann::json& recovery = loc["recoveries"][0];
+  const auto t_ns = static_cast<int64_t>(std::llround(recovery["t"].get<double>() * 1e9));
+  EXPECT_GT(t_ns, cut_ns);
+  EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
+  EXPECT_TRUE(recovery["kidnap"].get<bool>()) << loc.dump();
+  return t_ns;
+}
+
 TEST(AutoInitTest, AKidnappedCameraIsFoundAgainAndTheEstimateBeforeTheCutIsNotBent) {
   // loop, cut at 1.5 s from the south corridor to the north one (22 s into the scenario).
   GeneratorOptions gen;
@@ -85,13 +99,8 @@ TEST(AutoInitTest, AKidnappedCameraIsFoundAgainAndTheEstimateBeforeTheCutIsNotBe
   std::filesystem::remove_all(folder);
 
   const int64_t cut_ns = 1'500'000'000;
-  const nlohmann::json& loc = with.report["localization"];
-  ASSERT_GE(loc["recoveries"].size(), 1u) << loc.dump();
-  const nlohmann::json& recovery = loc["recoveries"][0];
-  const auto t_ns = static_cast<int64_t>(std::llround(recovery["t"].get<double>() * 1e9));
-  EXPECT_GT(t_ns, cut_ns);
-  EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
-  EXPECT_TRUE(recovery["kidnap"].get<bool>());
+  const int64_t t_ns = KidnapFoundAfter(with, cut_ns);
+  ASSERT_GE(t_ns, 0);
   const PoseError error = ErrorAt(with, t_ns);
   EXPECT_LE(error.position_m, 0.05);
   EXPECT_LE(error.rotation_deg, 2.0);
@@ -123,13 +132,8 @@ TEST(RelocalizationTest, AJumpAlongACorridorIsAKidnapAndIsRecovered) {
   std::filesystem::remove_all(folder);
 
   const int64_t cut_ns = 3'000'000'000;
-  const nlohmann::json& loc = run.report["localization"];
-  ASSERT_GE(loc["recoveries"].size(), 1u) << loc.dump();
-  const nlohmann::json& recovery = loc["recoveries"][0];
-  const auto t_ns = static_cast<int64_t>(std::llround(recovery["t"].get<double>() * 1e9));
-  EXPECT_GT(t_ns, cut_ns);
-  EXPECT_LE((t_ns - cut_ns) * 1e-9, 3.0);
-  EXPECT_TRUE(recovery["kidnap"].get<bool>()) << loc.dump();
+  const int64_t t_ns = KidnapFoundAfter(run, cut_ns);
+  ASSERT_GE(t_ns, 0);
   // Recovered, and held: a second after the recovery the estimate is where the camera is.
   const int64_t later_ns = t_ns + 1'000'000'000;
   int64_t checked_ns = -1;
