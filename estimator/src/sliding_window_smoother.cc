@@ -14,9 +14,6 @@
 
 #include "mbfuse/estimator/validation.h"
 #include "mbfuse/factors/absolute_pose_factor.h"
-#include "mbfuse/factors/correlated_absolute_pose_factor.h"
-#include "mbfuse/factors/interpolated_absolute_pose_factor.h"
-#include "mbfuse/factors/partial_absolute_pose_factor.h"
 #include "mbfuse/factors/pose3_manifold.h"
 #include "mbfuse/factors/relative_pose_factor.h"
 #include "mbfuse/factors/sqrt_information.h"
@@ -107,25 +104,6 @@ Verdict SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::Co
   return verdict;
 }
 
-Verdict SlidingWindowSmoother::AddPartialAbsolute(const PartialAbsolutePose& measurement) {
-  const Eigen::Matrix<double, Eigen::Dynamic, 6> S =
-      SqrtOfSingularInformation(measurement.information);  // Throws for malformed information.
-  if (!measurement.T_M_C.translation().allFinite() ||
-      !measurement.T_M_C.rotation().coeffs().allFinite())
-    throw std::invalid_argument("AddPartialAbsolute: the pose is not finite");
-  if (S.rows() == 0 || !initialized())
-    return Verdict::kIgnored;
-  if (StateIndex(measurement.t_ns) < 0)
-    return Verdict::kTooOld;
-  const Verdict verdict =
-      AddFactor(measurement.t_ns, PartialAbsolutePoseFactor::Create(measurement.T_M_C, S));
-  if (verdict == Verdict::kAccepted) {
-    ++mutable_diagnostics().partial_accepted;
-    NoteAccepted(measurement.t_ns);
-  }
-  return verdict;
-}
-
 Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
   const RelativePose valid = ValidatedRelativePose(closure);
   if (StateIndex(valid.t_from_ns) < 0 || StateIndex(valid.t_to_ns) < 0)
@@ -213,62 +191,6 @@ void SlidingWindowSmoother::AppendState(State next, std::vector<Factor> factors,
     MarginalizeOldest();
   }
   mutable_diagnostics().window_size = static_cast<int>(states_.size());
-}
-
-Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {
-  const int64_t tolerance = smoother_.stamp_tolerance_ns;
-  if (measurement.t_ns < states_.front().t_ns - tolerance) {
-    return Verdict::kTooOld;
-  }
-  // First state not earlier than the measurement (less the tolerance).
-  const auto after = std::lower_bound(states_.begin(),
-                                      states_.end(),
-                                      measurement.t_ns - tolerance,
-                                      [](const State& state, int64_t t) { return state.t_ns < t; });
-  const Matrix6d S = SqrtInformationFromCovariance(measurement.covariance);
-  Factor factor;
-  factor.robust = loss_ != nullptr;
-  if (after == states_.end() || std::abs(after->t_ns - measurement.t_ns) > tolerance) {
-    // Between two states (the base class guarantees t <= the latest stamp).
-    const State& a = *(after - 1);
-    const State& b = *after;
-    const double alpha =
-        static_cast<double>(measurement.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
-    factor.stamps = {a.t_ns, b.t_ns};
-    factor.cost = InterpolatedAbsolutePoseFactor::Create(measurement.T_M_C, S, alpha);
-    return GateAddAndSolve(std::move(factor));
-  }
-  AbsolutePose on_state = measurement;
-  on_state.t_ns = after->t_ns;
-  factor.stamps = {on_state.t_ns};
-  factor.cost = AbsolutePoseFactor::Create(on_state.T_M_C, S);
-  // A correlated pose is gated by its own error, and fused with what the last one's error does
-  // not explain.
-  std::optional<Factor> correlated = CorrelatedFactor(on_state, S);
-  const Verdict verdict = correlated ? GateByAddAndSolve(factor, std::move(*correlated))
-                                     : GateAddAndSolve(std::move(factor));
-  if (verdict == Verdict::kAccepted && (!last_absolute_ || last_absolute_->t_ns < on_state.t_ns)) {
-    last_absolute_ = on_state;
-  }
-  return verdict;
-}
-
-std::optional<SlidingWindowSmoother::Factor> SlidingWindowSmoother::CorrelatedFactor(
-    const AbsolutePose& measurement, const Matrix6d& S) const {
-  if (!last_absolute_ || last_absolute_->t_ns >= measurement.t_ns ||
-      StateIndex(last_absolute_->t_ns) < 0) {
-    return std::nullopt;
-  }
-  const double rho = AbsoluteErrorCorrelation(last_absolute_->t_ns, measurement.t_ns);
-  if (rho <= 0.0) {
-    return std::nullopt;
-  }
-  Factor factor;
-  factor.stamps = {last_absolute_->t_ns, measurement.t_ns};
-  factor.cost =
-      CorrelatedAbsolutePoseFactor::Create(last_absolute_->T_M_C, measurement.T_M_C, rho, S);
-  factor.robust = loss_ != nullptr;
-  return factor;
 }
 
 void SlidingWindowSmoother::DoClear() {
