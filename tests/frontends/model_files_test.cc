@@ -129,6 +129,22 @@ TEST(ModelPartTest, KeepsTheFacesWhoseBoxComesWithinTheRadius) {
   ValidatePolygonModel(PartNear(model, Eigen::Vector3d(5.0, 0.5, 0.0), 5.1), "the part");
 }
 
+TEST(ModelPartTest, KeepsOnlyTheFacesThatOverlapTheBandInHeight) {
+  PolygonModel model = TwoSquares();
+  for (int i = 4; i < 8; ++i) model.points[static_cast<size_t>(i)] += Eigen::Vector3d(-10, 0, 3);
+  // The "far" square now lies 3 m above the near one.
+  const Eigen::Vector3d center(0.5, 0.5, 1.5);
+  EXPECT_EQ(PartNear(model, center, 5.0).faces.size(), 2U);
+  const PolygonModel below = PartNear(model, center, 5.0, VerticalBand{-0.05, 2.8});
+  ASSERT_EQ(below.faces.size(), 1U);
+  EXPECT_EQ(below.faces[0].name, "near");
+  EXPECT_EQ(below.lines.size(), 1U);
+  // A face on the band's edge overlaps it.
+  EXPECT_EQ(PartNear(model, center, 5.0, VerticalBand{0.0, 3.0}).faces.size(), 2U);
+  EXPECT_TRUE(VerticalBand{}.Contains(1e9));
+  EXPECT_FALSE((VerticalBand{0.0, 3.0}.Contains(3.1)));
+}
+
 TEST(ModelPartTest, TilesCopiesBesideAndAboveTheOriginal) {
   const PolygonModel model = TwoSquares();  // 11 x 1 x 0 m.
   const PolygonModel building = TiledModel(model, 5, 2, 1.0, 3.0);

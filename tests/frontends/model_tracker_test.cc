@@ -232,7 +232,8 @@ TEST(ModelTrackerTest, TracksABigBuildingByThePartNearTheCamera) {
           std::max(worst_alone, (a.pose->T_M_C.translation() - truth.translation()).norm());
     if (b.valid())
       worst_big = std::max(worst_big, (b.pose->T_M_C.translation() - truth.translation()).norm());
-    EXPECT_LT(big.tracked_faces(), static_cast<int>(tiled.faces.size()) / 2) << "t = " << t;
+    // Of one storey only: the ceiling above the camera hides the storey over it.
+    EXPECT_LE(big.tracked_faces(), static_cast<int>(tiled.faces.size()) / 6) << "t = " << t;
   }
   const double walked =
       (ScenarioPose(scenario, 14.0, 1).translation() - start.translation()).norm();

@@ -411,7 +411,10 @@ double DistanceToBox(const Eigen::Vector3d& p,
 
 }  // namespace
 
-PolygonModel PartNear(const PolygonModel& model, const Eigen::Vector3d& center, double radius_m) {
+PolygonModel PartNear(const PolygonModel& model,
+                      const Eigen::Vector3d& center,
+                      double radius_m,
+                      const VerticalBand& band) {
   PolygonModel part;
   std::vector<int> new_index(model.points.size(), -1);
   const auto keep = [&](int i) {
@@ -427,7 +430,8 @@ PolygonModel PartNear(const PolygonModel& model, const Eigen::Vector3d& center, 
       low = low.cwiseMin(model.points[static_cast<size_t>(i)]);
       high = high.cwiseMax(model.points[static_cast<size_t>(i)]);
     }
-    return DistanceToBox(center, low, high) <= radius_m;
+    return DistanceToBox(center, low, high) <= radius_m && high.z() >= band.z_low &&
+           low.z() <= band.z_high;
   };
   for (const PolygonFace& face : model.faces) {
     if (face.vertices.empty() || !near(face.vertices))

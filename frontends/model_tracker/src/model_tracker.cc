@@ -94,6 +94,7 @@ struct ModelTracker::Impl {
   // into the whole model (`surface`: an index, no cost per face).
   struct Part {
     Eigen::Vector3d center;
+    VerticalBand storey;  ///< Taken again when the camera leaves it (stairs).
     PolygonModel model;
     internal::FaceOcclusion occlusion;
   };
@@ -106,6 +107,8 @@ struct ModelTracker::Impl {
   }
   /// Whether the model is big enough to go to ViSP a part at a time.
   bool ByParts() const;
+  /// The heights between the slabs above and below `center`.
+  VerticalBand StoreyAround(const Eigen::Vector3d& center) const;
   /// Takes the part around T_M_C when it is due; true when ViSP's tracker was made again (start
   /// it with initFromPose).
   bool UpdatePart(const Pose3& T_M_C);
@@ -270,17 +273,35 @@ bool ModelTracker::Impl::ByParts() const {
   return model && static_cast<int>(model->faces.size()) > kPartMinFaces;
 }
 
+VerticalBand ModelTracker::Impl::StoreyAround(const Eigen::Vector3d& center) const {
+  // The slabs straight above and below the camera hide every face beyond them: the part keeps
+  // what lies between (and the slabs themselves). Under an open stairwell the ray meets the next
+  // slab it reaches, so the part keeps as much. No slab (an object, a roofless model): no band.
+  constexpr double kSlabMarginM = 0.05;
+  VerticalBand band;
+  if (!surface)
+    return band;
+  const RayHit up = surface->index().Intersect(center, Eigen::Vector3d::UnitZ());
+  const RayHit down = surface->index().Intersect(center, -Eigen::Vector3d::UnitZ());
+  if (up.hit)
+    band.z_high = center.z() + up.distance + kSlabMarginM;
+  if (down.hit)
+    band.z_low = center.z() - down.distance - kSlabMarginM;
+  return band;
+}
+
 bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
   if (!ByParts())
     return false;
   const Eigen::Vector3d center = T_M_C.translation();
-  if (part && (center - part->center).norm() <= kPartMarginM)
+  if (part && (center - part->center).norm() <= kPartMarginM && part->storey.Contains(center.z()))
     return false;
-  PolygonModel near = PartNear(*model, center, options.far_clip_m + kPartMarginM);
+  const VerticalBand storey = StoreyAround(center);
+  PolygonModel near = PartNear(*model, center, options.far_clip_m + kPartMarginM, storey);
   if (near.faces.empty())
     return false;  // Nothing to track here; what it holds projects nothing either.
   internal::FaceOcclusion near_occlusion(near);
-  part.emplace(Part{center, std::move(near), std::move(near_occlusion)});
+  part.emplace(Part{center, storey, std::move(near), std::move(near_occlusion)});
   internal::MakeVispTracker(model_path, model, options, cam, &tracker, &part->model);
   color_name = tracker->getReferenceCameraName();
   ++parts_taken;
@@ -307,14 +328,6 @@ ModelTracker::ModelTracker(const std::string& model_path,
     s.options.use_depth = true;
     s.depth_for_object = true;
   }
-  // A big building goes to ViSP a part at a time from the start: its loader takes a minute for
-  // 5,750 faces. The first part is around a corner of the model, and InitFromPose takes the one
-  // around the camera.
-  if (!s.ByParts() ||
-      !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
-    internal::MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
-    s.color_name = s.tracker->getReferenceCameraName();
-  }
   if (s.model) {
     try {
       s.occlusion.emplace(*s.model);
@@ -322,6 +335,14 @@ ModelTracker::ModelTracker(const std::string& model_path,
     } catch (const std::invalid_argument& e) {  // E.g. no face with an area (found by fuzzing).
       throw std::runtime_error(model_path + ": " + e.what());
     }
+  }
+  // A big building goes to ViSP a part at a time from the start: its loader takes a minute for
+  // 5,750 faces. The first part is around a corner of the model, and InitFromPose takes the one
+  // around the camera.
+  if (!s.ByParts() ||
+      !s.UpdatePart(Pose3(s.model->points.front(), Eigen::Quaterniond::Identity()))) {
+    internal::MakeVispTracker(model_path, s.model, s.options, s.cam, &s.tracker);
+    s.color_name = s.tracker->getReferenceCameraName();
   }
 }
 

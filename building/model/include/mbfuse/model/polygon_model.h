@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,18 @@ void ValidatePolygonModel(const PolygonModel& model, const std::string& where);
 void WriteCao(const std::string& path, const PolygonModel& model);
 /// Appends `other` to `model`, re-indexing its faces and lines.
 void AppendModel(const PolygonModel& other, PolygonModel* model);
-/// The faces (and free lines) of `model` whose bounding box comes within radius_m of `center`,
-/// with the points they use (re-indexed, in their order).
-PolygonModel PartNear(const PolygonModel& model, const Eigen::Vector3d& center, double radius_m);
+/// A range of heights (model frame, z up); unbounded by default.
+struct VerticalBand {
+  double z_low = -std::numeric_limits<double>::infinity();
+  double z_high = std::numeric_limits<double>::infinity();
+  [[nodiscard]] bool Contains(double z) const { return z >= z_low && z <= z_high; }
+};
+/// The faces (and free lines) of `model` whose bounding box comes within radius_m of `center` and
+/// overlaps `band` in height, with the points they use (re-indexed, in their order).
+PolygonModel PartNear(const PolygonModel& model,
+                      const Eigen::Vector3d& center,
+                      double radius_m,
+                      const VerticalBand& band = {});
 /// A bigger building from copies of `model`: `rooms` copies per storey on a grid (the original
 /// first, where it is; the others beside it, `gap_m` apart) and `storeys` storeys, each the first
 /// `storey_height_m` higher (0: the model's height plus 0.3 m). For scale measurements and tests.
