@@ -96,9 +96,8 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
   }
   // The Kalman update takes each pose as independent: a correlated one holds less. A reset
   // takes each pose as it comes.
-  const AbsolutePose measurement = update_ == Update::kKalman
-                                       ? AsIndependent(measurement_in, last_absolute_ns_)
-                                       : measurement_in;
+  const AbsolutePose measurement =
+      update_ == Update::kKalman ? AsIndependent(measurement_in) : measurement_in;
   const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   if (gate_ == Gate::kChiSquared) {
@@ -110,7 +109,6 @@ Verdict FilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
     }
   }
   filter_history::InsertByStamp(measurement, &step.applied);
-  last_absolute_ns_ = std::max(last_absolute_ns_.value_or(measurement.t_ns), measurement.t_ns);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;
@@ -131,7 +129,6 @@ void FilterFuser::Rebuild(std::size_t k) {
 }
 
 void FilterFuser::DoClear() {
-  last_absolute_ns_.reset();
   recent_.clear();
   trajectory_.clear();
 }

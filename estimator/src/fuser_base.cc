@@ -167,6 +167,7 @@ void FuserBase::Reset() {
   latest_t_ns_.reset();
   awaiting_first_odometry_.reset();
   last_accepted_t_ns_.reset();
+  last_absolute_t_ns_.reset();
   preinit_odometry_.clear();
   deferred_.clear();
 }
@@ -191,6 +192,8 @@ void FuserBase::Initialize(int64_t t_ns, const Pose3& T_M_C, const Matrix6d& cov
 Verdict FuserBase::Count(Verdict verdict, int64_t t_ns) {
   switch (verdict) {
     case Verdict::kAccepted:
+      last_absolute_t_ns_ = std::max(last_absolute_t_ns_.value_or(t_ns), t_ns);
+      [[fallthrough]];
     case Verdict::kInitialized:
       ++diagnostics_.absolute_accepted;
       last_accepted_t_ns_ = std::max(last_accepted_t_ns_.value_or(t_ns), t_ns);
@@ -231,11 +234,10 @@ double FuserBase::AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const 
   return rho < kIndependent ? 0.0 : std::min(rho, kAlmostTheSame);
 }
 
-AbsolutePose FuserBase::AsIndependent(const AbsolutePose& measurement,
-                                      std::optional<int64_t> last_ns) const {
+AbsolutePose FuserBase::AsIndependent(const AbsolutePose& measurement) const {
   AbsolutePose independent = measurement;
-  if (last_ns && *last_ns < measurement.t_ns) {
-    const double rho = AbsoluteErrorCorrelation(*last_ns, measurement.t_ns);
+  if (last_absolute_t_ns_ && *last_absolute_t_ns_ < measurement.t_ns) {
+    const double rho = AbsoluteErrorCorrelation(*last_absolute_t_ns_, measurement.t_ns);
     independent.covariance *= (1.0 + rho) / (1.0 - rho);
   }
   return independent;

@@ -217,7 +217,7 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
     return Verdict::kTooOld;
   }
   // The update takes each pose as independent: a correlated one holds less.
-  const AbsolutePose measurement = AsIndependent(measurement_in, last_absolute_ns_);
+  const AbsolutePose measurement = AsIndependent(measurement_in);
   const std::size_t k = filter_history::NearestStep(recent_, measurement.t_ns);
   Step& step = recent_[k];
   const filter_history::AbsoluteInnovation innovation =
@@ -230,7 +230,6 @@ Verdict InertialFilterFuser::DoAbsolute(const AbsolutePose& measurement_in) {
     return Verdict::kGated;
   }
   filter_history::InsertByStamp(measurement, &step.applied);
-  last_absolute_ns_ = std::max(last_absolute_ns_.value_or(measurement.t_ns), measurement.t_ns);
   Rebuild(k);
   RecordTail(k);
   return Verdict::kAccepted;
@@ -252,7 +251,6 @@ void InertialFilterFuser::Rebuild(std::size_t k) {
 
 void InertialFilterFuser::DoClear() {
   // The readings stay: they are measurements, not state, and a new start may need them.
-  last_absolute_ns_.reset();
   recent_.clear();
   trajectory_.clear();
 }

@@ -79,7 +79,8 @@ std::optional<LinkedState> FuseThroughLinks(const std::vector<ResidualTerm>& ter
                                             const MotionBlock& motion_from,
                                             const Eigen::MatrixXd& P_from,
                                             const PoseBlock& x_to,
-                                            const MotionBlock& motion_to) {
+                                            const MotionBlock& motion_to,
+                                            bool with_pair_covariance) {
   const std::optional<Linearization> linearization =
       Linearize(terms, {x_from, x_to}, {motion_from, motion_to});
   if (!linearization) {
@@ -106,19 +107,20 @@ std::optional<LinkedState> FuseThroughLinks(const std::vector<ResidualTerm>& ter
   if (!linked.covariance.allFinite() || !dx.allFinite()) {
     return std::nullopt;
   }
-  // The pair's joint: given the new state, `from` is its prior updated by the links (gain K), so
-  // Cov(from, to) = -K A_j C and Cov(from) = P - K A_i P + K A_j C A_j^T K^T, C the new marginal.
-  const Eigen::MatrixXd K = W.solve(A_i * P_from).transpose();  // P A_i^T W, W symmetric.
-  const Eigen::MatrixXd KAj = K * A_j;
-  const Eigen::MatrixXd KAjC = KAj * linked.covariance;
-  linked.joint_covariance.resize(2 * kStateTangentSize, 2 * kStateTangentSize);
-  linked.joint_covariance.topLeftCorner(kStateTangentSize, kStateTangentSize) =
-      P_from - K * A_i * P_from + KAjC * KAj.transpose();
-  linked.joint_covariance.topRightCorner(kStateTangentSize, kStateTangentSize) = -KAjC;
-  linked.joint_covariance.bottomLeftCorner(kStateTangentSize, kStateTangentSize) =
-      -KAjC.transpose();
-  linked.joint_covariance.bottomRightCorner(kStateTangentSize, kStateTangentSize) =
-      linked.covariance;
+  if (with_pair_covariance) {
+    // Given the new state, `from` is its prior updated by the links (gain K), so
+    // Cov(from, to) = -K A_j C and Cov(from) = P - K A_i P + K A_j C A_j^T K^T, C the new marginal.
+    const Eigen::MatrixXd K = W.solve(A_i * P_from).transpose();  // P A_i^T W, W symmetric.
+    const Eigen::MatrixXd KAj = K * A_j;
+    const Eigen::MatrixXd KAjC = KAj * linked.covariance;
+    Eigen::MatrixXd& pair =
+        linked.pair_covariance.emplace(2 * kStateTangentSize, 2 * kStateTangentSize);
+    pair.topLeftCorner(kStateTangentSize, kStateTangentSize) =
+        P_from - K * A_i * P_from + KAjC * KAj.transpose();
+    pair.topRightCorner(kStateTangentSize, kStateTangentSize) = -KAjC;
+    pair.bottomLeftCorner(kStateTangentSize, kStateTangentSize) = -KAjC.transpose();
+    pair.bottomRightCorner(kStateTangentSize, kStateTangentSize) = linked.covariance;
+  }
   linked.T_M_C = PosePlus(PoseOf(x_to), Vector6d(dx.head<kPoseTangentSize>()));
   linked.T_M_C.Normalize();
   linked.motion = VectorOf(motion_to) + dx.tail<kMotionSize>();

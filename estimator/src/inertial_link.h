@@ -61,14 +61,16 @@ struct LinkedState {
   Pose3 T_M_C;
   Vector9d motion = Vector9d::Zero();
   Eigen::MatrixXd covariance;  ///< 15 x 15.
-  /// 30 x 30 over [from; to] (each state's pose, then its motion): the pair's joint marginal.
-  Eigen::MatrixXd joint_covariance;
+  /// 30 x 30 over [from; to] (each state's pose, then its motion): the pair's joint marginal,
+  /// where asked for (the smoother folds correlated poses into it; the ekf keeps no pair).
+  std::optional<Eigen::MatrixXd> pair_covariance;
 };
 std::optional<LinkedState> FuseThroughLinks(const std::vector<ResidualTerm>& terms,
                                             const PoseBlock& x_from,
                                             const MotionBlock& motion_from,
                                             const Eigen::MatrixXd& P_from,
                                             const PoseBlock& x_to,
-                                            const MotionBlock& motion_to);
+                                            const MotionBlock& motion_to,
+                                            bool with_pair_covariance = false);
 
 }  // namespace mbfuse::internal

@@ -137,14 +137,14 @@ bool SlidingWindowSmoother::UpdateNewestState(const std::vector<Factor>& links,
     terms.push_back(term);
   }
   const std::optional<internal::LinkedState> linked = internal::FuseThroughLinks(
-      terms, from.x, from.motion, *latest_state_covariance_, next->x, next->motion);
+      terms, from.x, from.motion, *latest_state_covariance_, next->x, next->motion, true);
   if (!linked) {
     return false;
   }
   next->x = BlockOf(linked->T_M_C);
   next->motion = BlockOf(linked->motion);
   SetNewestStateCovariance(linked->covariance);
-  newest_pair_covariance_ = linked->joint_covariance;
+  newest_pair_covariance_ = linked->pair_covariance;
   return true;
 }
 

@@ -134,25 +134,23 @@ void ReportRecorder::AddTracking(const PipelineFrame& f) {
     lost_ = false;
   }
   was_valid_ = f.track.valid();
-  if (f.track.valid()) {
-    tracker_valid_poses_.push_back({f.t_ns, f.track.pose->T_M_C, Matrix6d::Zero()});
+  if (f.track.valid())
     tracked_poses_.push_back({frames_, {f.t_ns, f.track.pose->T_M_C, f.track.pose->covariance}});
-  }
 }
 
 std::vector<int64_t> ReportRecorder::tracker_valid_ns() const {
   std::vector<int64_t> stamps;
-  for (const StampedPose& pose : tracker_valid_poses_) stamps.push_back(pose.t_ns);
+  for (const TrackedPose& tracked : tracked_poses_) stamps.push_back(tracked.pose.t_ns);
   return stamps;
 }
 
 namespace {
 
 /// Poses the tracker called valid that are wrong (IsFalseValid) against the truth.
-int FalseValid(const std::vector<StampedPose>& valid, const std::vector<StampedPose>& truth) {
+int FalseValid(const std::vector<TrackedPose>& valid, const std::vector<StampedPose>& truth) {
   int wrong = 0;
-  for (const StampedPose& pose : valid) {
-    const std::optional<PoseError> e = ErrorAgainstTruth(pose, truth, kTruthMatchNs);
+  for (const TrackedPose& tracked : valid) {
+    const std::optional<PoseError> e = ErrorAgainstTruth(tracked.pose, truth, kTruthMatchNs);
     wrong += e && IsFalseValid(e->position_m, e->rotation_deg);
   }
   return wrong;
@@ -187,7 +185,7 @@ nlohmann::json ReportRecorder::Metrics(const std::vector<StampedPose>& trajector
                   {"online_max_jump_m", now.max_jump_m},
                   {"nees_mean", now.nees_mean},
                   {"confidently_wrong_frames", now.confidently_wrong},
-                  {"tracker_false_valid_frames", FalseValid(tracker_valid_poses_, truth)},
+                  {"tracker_false_valid_frames", FalseValid(tracked_poses_, truth)},
                   {"matched", best.matched}});
   return metrics;
 }

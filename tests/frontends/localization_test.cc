@@ -119,12 +119,14 @@ TEST_F(LocalizationTest, RanksTheTruePoseFirstAndFindsItWhereTheViewIsUnambiguou
       EXPECT_LT(PositionError(*step.winner, place.T_M_C), 0.05);
       // Without the frame's depth, the winner holds the weak priors and the resolution only; the
       // depth makes it surer in what it observes, never less sure anywhere.
-      const Matrix6d without_depth = localizer.WeakCovariance() + localizer.ResolutionCovariance();
-      EXPECT_LT((step.winner_covariance_without_depth - without_depth).norm(), 1e-12);
+      const Matrix6d without_depth = localizer.WinnerCovarianceWithoutDepth();
+      Vector6d variances;  // LocalizerOptions' 1 m and 0.2 rad, plus 3 cm and 0.015 rad.
+      variances << Eigen::Vector3d::Constant(1.0 + 0.03 * 0.03),
+          Eigen::Vector3d::Constant(0.04 + 0.015 * 0.015);
+      EXPECT_LT((without_depth - Matrix6d(variances.asDiagonal())).norm(), 1e-12);
       const Eigen::SelfAdjointEigenSolver<Matrix6d> gained(without_depth - step.winner_covariance);
       EXPECT_GT(gained.eigenvalues().minCoeff(), -1e-12);
       EXPECT_GT(gained.eigenvalues().maxCoeff(), 0.5);  // Some direction from 1 m to centimetres.
-      EXPECT_LT((step.winner_search_covariance - localizer.ResolutionCovariance()).norm(), 1e-12);
     }
   }
   // Three of the four views decide within 14 frames of a camera standing still (measured); the
@@ -240,7 +242,7 @@ TEST(KidnapTest, AJumpBeyondTheCovarianceIsAKidnapAndASmallCorrectionIsNot) {
   Vector6d sigmas;
   sigmas << 0.1, 0.1, 0.05, 0.02, 0.02, 0.02;  // Metres, radians.
   const Matrix6d covariance = sigmas.cwiseAbs2().asDiagonal();
-  // What the pipeline compares with: the search's resolution (winner_search_covariance).
+  // What the pipeline compares with: the search's resolution (Localizer::ResolutionCovariance).
   const Matrix6d found_covariance =
       (Vector6d() << Eigen::Vector3d::Constant(0.03), Eigen::Vector3d::Constant(0.015))
           .finished()

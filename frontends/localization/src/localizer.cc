@@ -380,11 +380,8 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame,
   if (reference_.frames > 0)
     step.reference_score = reference_.mean();
   Decide(&step);
-  if (step.winner) {
+  if (step.winner)
     step.winner_covariance = WinnerCovariance(frame, *step.winner);
-    step.winner_search_covariance = ResolutionCovariance();
-    step.winner_covariance_without_depth = WeakCovariance() + ResolutionCovariance();
-  }
   step.time_ms = timer.ElapsedMs();
   return step;
 }

@@ -157,7 +157,7 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
   const bool contradicts = Contradicts(out->estimate->T_M_C,
                                        out->estimate->covariance,
                                        *step.winner,
-                                       step.winner_search_covariance,
+                                       localizer_->ResolutionCovariance(),
                                        o.kidnap_quantile);
   // A kidnap needs the frames to say that the estimate is wrong, not only that another pose fits
   // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
@@ -191,7 +191,7 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
     fuser_->AddAbsolute(
         FoundPose(frame.t_ns,
                   T_M_C,
-                  depth_fused ? step.winner_covariance_without_depth : step.winner_covariance,
+                  depth_fused ? localizer_->WinnerCovarianceWithoutDepth() : step.winner_covariance,
                   1.0));
     const std::optional<PoseEstimate> fused = fuser_->Latest();
     started = StartTracker(frame, fused && fused->t_ns == frame.t_ns ? fused->T_M_C : T_M_C, out);

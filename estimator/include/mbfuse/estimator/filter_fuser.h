@@ -64,7 +64,6 @@ class FilterFuser final : public FuserBase {
   Gate gate_;
   std::deque<Step> recent_;  ///< Steps within history_s of the latest, oldest first.
   std::vector<PoseEstimate> trajectory_;
-  std::optional<int64_t> last_absolute_ns_;  ///< The newest accepted absolute pose's stamp.
 };
 
 }  // namespace mbfuse

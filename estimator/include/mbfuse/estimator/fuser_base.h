@@ -60,11 +60,10 @@ class FuserBase : public Fuser {
   /// exp(-|t - from| / absolute_correlation_time_s), 0 for independent errors. Below 1e-3 it is 0
   /// (the poses are independent for all a fuser can tell), and at most 0.99.
   [[nodiscard]] double AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const;
-  /// For fusers that keep no past state: `measurement` as an independent pose, given the last
-  /// absolute pose accepted at last_ns (if any, and older): its covariance times
-  /// (1 + rho) / (1 - rho), what a run of poses correlated at rho holds per pose.
-  [[nodiscard]] AbsolutePose AsIndependent(const AbsolutePose& measurement,
-                                           std::optional<int64_t> last_ns) const;
+  /// For fusers that keep no past state: `measurement` as an independent pose, given the newest
+  /// absolute pose accepted so far (if older): its covariance times (1 + rho) / (1 - rho), what a
+  /// run of poses correlated at rho holds per pose.
+  [[nodiscard]] AbsolutePose AsIndependent(const AbsolutePose& measurement) const;
   /// A measurement other than an absolute pose (a partial fix) was accepted at t_ns: estimates
   /// stay kFused for fused_timeout_s after it, as after an absolute pose.
   void NoteAccepted(int64_t t_ns) {
@@ -87,6 +86,7 @@ class FuserBase : public Fuser {
   /// Stamp of the last (re)initialisation while no odometry has chained from it yet.
   std::optional<int64_t> awaiting_first_odometry_;
   std::optional<int64_t> last_accepted_t_ns_;
+  std::optional<int64_t> last_absolute_t_ns_;  ///< The newest absolute pose kAccepted (not init).
   int64_t last_odometry_t_ns_ = 0;        ///< t_to of the last odometry seen before initialisation.
   std::optional<int64_t> last_imu_t_ns_;  ///< On the IMU's clock.
   std::deque<RelativePose> preinit_odometry_;

@@ -84,7 +84,6 @@ class InertialFilterFuser final : public FuserBase {
 
   std::deque<Step> recent_;  ///< Steps within history_s of the latest, oldest first.
   std::vector<PoseEstimate> trajectory_;
-  std::optional<int64_t> last_absolute_ns_;  ///< The newest accepted absolute pose's stamp.
   std::vector<ImuSample> imu_;  ///< On the camera's clock, from before the latest state.
 };
 

@@ -71,7 +71,6 @@ class ReportRecorder {
   bool was_valid_ = false, lost_ = false;
   std::map<std::string, int> track_statuses_;
   std::string first_init_failure_;
-  std::vector<StampedPose> tracker_valid_poses_;  // For the false-valid count against the truth.
   // Gaps between poses.
   double longest_gap_s_ = 0.0;
   int64_t last_pose_t_ = -1, first_t_ = -1, last_t_ = -1;
@@ -79,7 +78,8 @@ class ReportRecorder {
   int aligned_ = 0, alignment_accepted_ = 0, alignment_gated_ = 0;
   std::map<std::string, int> alignment_ranks_, held_by_;
   std::vector<HeldEstimate> held_estimates_;  // For the NEES by what held each frame.
-  std::vector<TrackedPose> tracked_poses_;    // The tracker's calibration in the pipeline.
+  // The tracker's valid poses: its false-valid count and its calibration in the pipeline.
+  std::vector<TrackedPose> tracked_poses_;
   // The localizer.
   std::map<std::string, int> localization_states_;
   std::vector<double> search_ms_;

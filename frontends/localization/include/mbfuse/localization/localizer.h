@@ -99,14 +99,6 @@ struct LocalizationStep {
   /// better than the search's resolution, and `unobserved_sigma_*` along what it does not (a blank
   /// corridor's axis).
   Matrix6d winner_covariance = Matrix6d::Identity();
-  /// How well the search itself placed the winner: its resolution in every direction. The
-  /// winner beat every other hypothesis, those along a corridor's axis too, by the edges' and the
-  /// depth's scores, so it is placed along what the depth alone does not observe as well. What a
-  /// kidnap test compares the estimate with; winner_covariance is what the fuser gets.
-  Matrix6d winner_search_covariance = Matrix6d::Identity();
-  /// winner_covariance without this frame's depth (the weak priors and the resolution): what the
-  /// winner adds where the same depth was already fused as a depth fix, so it counts once.
-  Matrix6d winner_covariance_without_depth = Matrix6d::Identity();
   double best_score = 0.0, second_score = 0.0;
   /// The mean score of the reference pose (the estimate a relocalisation started from) over the
   /// frames since Start(); NaN without one.
@@ -146,10 +138,18 @@ class Localizer {
   const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
   const ModelLayout& layout() const { return layout_; }
   const std::optional<SearchRegion>& region() const { return region_; }
-  /// The resolution part of a winner's covariance (sigma_position_m, sigma_rotation_rad).
+  /// The resolution part of a winner's covariance (sigma_position_m, sigma_rotation_rad). Also how
+  /// well the search itself placed the winner, in every direction: it beat every other
+  /// hypothesis, those along a corridor's axis too, by the edges' and the depth's scores. What a
+  /// kidnap test compares the estimate with; winner_covariance is what the fuser gets.
   Matrix6d ResolutionCovariance() const;
   /// The unobserved_sigma_* priors: the winner's covariance where nothing observes it.
   Matrix6d WeakCovariance() const;
+  /// A winner's covariance without its frame's depth (the weak priors and the resolution): what
+  /// the winner adds where the same depth was already fused as a depth fix, so it counts once.
+  Matrix6d WinnerCovarianceWithoutDepth() const {
+    return WeakCovariance() + ResolutionCovariance();
+  }
 
  private:
   /// Candidates from this frame's planes, cut down and refined into new hypotheses. Returns how
