@@ -2,6 +2,7 @@
 #include "mbfuse/estimator/internal/linearization.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -58,7 +59,8 @@ std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
   Linearization result;
   result.r = Eigen::Map<const Eigen::VectorXd>(residuals.data(),
                                                static_cast<Eigen::Index>(residuals.size()));
-  if (!result.r.allFinite()) {
+  const auto finite = [](double v) { return std::isfinite(v); };
+  if (!result.r.allFinite() || !std::all_of(crs.values.begin(), crs.values.end(), finite)) {
     return std::nullopt;
   }
   std::vector<Eigen::Triplet<double>> triplets;

@@ -4,27 +4,13 @@
 #include <algorithm>
 
 #include "mbfuse/estimator/sliding_window_smoother.h"
-#include "mbfuse/factors/absolute_pose_factor.h"
 #include "mbfuse/factors/marginalization_prior_factor.h"
-#include "mbfuse/factors/sqrt_information.h"
 #include "smoother_blocks.h"
 
 namespace mbfuse {
 
 using smoother_blocks::PoseOf;
 using smoother_blocks::VectorOf;
-
-std::vector<SlidingWindowSmoother::Factor> SlidingWindowSmoother::FallbackPriors() const {
-  const State& next = states_[1];
-  std::vector<Factor> priors(1);
-  priors[0].cost = AbsolutePoseFactor::Create(
-      PoseOf(next.x), SqrtInformationFromCovariance(next.filtered_covariance));
-  priors[0].stamps = {next.t_ns};
-  if (has_imu()) {
-    priors.push_back(InitialMotionPrior(next.t_ns, VectorOf(next.motion)));
-  }
-  return priors;
-}
 
 namespace {
 
@@ -64,67 +50,104 @@ Eigen::MatrixXd OldestColumnsFirst(const Eigen::MatrixXd& J, Eigen::Index pose_c
 
 }  // namespace
 
-void SlidingWindowSmoother::MarginalizeOldest() {
-  const State oldest = states_.front();
-  std::vector<const Factor*> touching;
+bool SlidingWindowSmoother::Evaluates(const Factor& factor) const {
+  std::vector<int64_t> order = factor.stamps;
+  std::sort(order.begin(), order.end());
+  order.erase(std::unique(order.begin(), order.end()), order.end());
+  std::vector<int64_t> motion_order = factor.motion_stamps;
+  std::sort(motion_order.begin(), motion_order.end());
+  motion_order.erase(std::unique(motion_order.begin(), motion_order.end()), motion_order.end());
+  std::vector<internal::PoseBlock> values;
+  for (const int64_t t_ns : order) {
+    values.push_back(states_[StateIndex(t_ns)].x);
+  }
+  return internal::Linearize(
+             Terms({&factor}, order, motion_order), values, MotionValues(motion_order))
+      .has_value();
+}
+
+std::optional<std::vector<SlidingWindowSmoother::Factor>> SlidingWindowSmoother::MarginalPriors(
+    const std::vector<const Factor*>& touching) {
+  const int64_t oldest = states_.front().t_ns;
   std::vector<const std::vector<int64_t>*> pose_lists;
   std::vector<const std::vector<int64_t>*> motion_lists;
-  for (const Factor& factor : factors_) {
-    if (Touches(factor.stamps, oldest.t_ns) || Touches(factor.motion_stamps, oldest.t_ns)) {
-      touching.push_back(&factor);
-      pose_lists.push_back(&factor.stamps);
-      motion_lists.push_back(&factor.motion_stamps);
-    }
+  for (const Factor* factor : touching) {
+    pose_lists.push_back(&factor->stamps);
+    motion_lists.push_back(&factor->motion_stamps);
   }
-  std::vector<int64_t> order = EliminationOrder(oldest.t_ns, pose_lists);
+  std::vector<int64_t> order = EliminationOrder(oldest, pose_lists);
   if (order.empty()) {
-    order = {oldest.t_ns};
+    order = {oldest};
   }
   const std::vector<int64_t> motion_order =
-      has_imu() ? EliminationOrder(oldest.t_ns, motion_lists) : std::vector<int64_t>();
+      has_imu() ? EliminationOrder(oldest, motion_lists) : std::vector<int64_t>();
+  std::vector<Factor> priors;
+  if (order.size() + motion_order.size() <= (has_imu() ? 2U : 1U)) {
+    return priors;  // The factors name the leaving state only: nothing to pass on.
+  }
   std::vector<internal::PoseBlock> values;
   values.reserve(order.size());
   for (const int64_t t_ns : order) {
     values.push_back(states_[StateIndex(t_ns)].x);
   }
   const std::vector<internal::MotionBlock> motion_values = MotionValues(motion_order);
-  std::vector<Factor> priors;
-  if (order.size() + motion_order.size() > (has_imu() ? 2U : 1U)) {
-    const std::optional<internal::Linearization> linearization =
-        internal::Linearize(Terms(touching, order, motion_order), values, motion_values);
-    if (!linearization) {
-      // Dropping the factors without a prior would leave the window without an anchor: keep what
-      // the next state knew when it was the newest instead (it ignores what the leaving factors
-      // said since, so it errs on the cautious side).
-      ++mutable_diagnostics().marginalization_fallbacks;
-      priors = FallbackPriors();
-    } else {
-      const auto pose_columns = static_cast<Eigen::Index>(kPoseTangentSize * order.size());
-      const internal::SquareRootPrior marginal = internal::MarginalizeLinearSystem(
-          OldestColumnsFirst(Eigen::MatrixXd(linearization->J), pose_columns),
-          linearization->r,
-          kPoseTangentSize + (motion_order.empty() ? 0 : kMotionSize),
-          smoother_.marginalization_rank_tolerance);
-      mutable_diagnostics().marginalization_prior_rank = marginal.rank;
-      if (marginal.rank > 0) {
-        std::vector<Pose3> linearization_points;
-        for (std::size_t i = 1; i < order.size(); ++i) {
-          linearization_points.push_back(PoseOf(values[i]));
-        }
-        std::vector<Vector9d> motion_points;
-        for (std::size_t i = 1; i < motion_order.size(); ++i) {
-          motion_points.push_back(VectorOf(motion_values[i]));
-        }
-        Factor prior;
-        prior.cost = MarginalizationPriorFactor::Create(
-            std::move(linearization_points), marginal.S, marginal.b, std::move(motion_points));
-        prior.stamps.assign(order.begin() + 1, order.end());
-        if (!motion_order.empty()) {
-          prior.motion_stamps.assign(motion_order.begin() + 1, motion_order.end());
-        }
-        priors.push_back(std::move(prior));
+  const std::optional<internal::Linearization> linearization =
+      internal::Linearize(Terms(touching, order, motion_order), values, motion_values);
+  if (!linearization) {
+    return std::nullopt;
+  }
+  const auto pose_columns = static_cast<Eigen::Index>(kPoseTangentSize * order.size());
+  const internal::SquareRootPrior marginal = internal::MarginalizeLinearSystem(
+      OldestColumnsFirst(Eigen::MatrixXd(linearization->J), pose_columns),
+      linearization->r,
+      kPoseTangentSize + (motion_order.empty() ? 0 : kMotionSize),
+      smoother_.marginalization_rank_tolerance);
+  mutable_diagnostics().marginalization_prior_rank = marginal.rank;
+  if (marginal.rank == 0) {
+    return priors;
+  }
+  std::vector<Pose3> linearization_points;
+  for (std::size_t i = 1; i < order.size(); ++i) {
+    linearization_points.push_back(PoseOf(values[i]));
+  }
+  std::vector<Vector9d> motion_points;
+  for (std::size_t i = 1; i < motion_order.size(); ++i) {
+    motion_points.push_back(VectorOf(motion_values[i]));
+  }
+  Factor prior;
+  prior.cost = MarginalizationPriorFactor::Create(
+      std::move(linearization_points), marginal.S, marginal.b, std::move(motion_points));
+  prior.stamps.assign(order.begin() + 1, order.end());
+  if (!motion_order.empty()) {
+    prior.motion_stamps.assign(motion_order.begin() + 1, motion_order.end());
+  }
+  priors.push_back(std::move(prior));
+  return priors;
+}
+
+void SlidingWindowSmoother::MarginalizeOldest() {
+  const State oldest = states_.front();
+  std::vector<const Factor*> touching;
+  for (const Factor& factor : factors_) {
+    if (Touches(factor.stamps, oldest.t_ns) || Touches(factor.motion_stamps, oldest.t_ns)) {
+      touching.push_back(&factor);
+    }
+  }
+  std::optional<std::vector<Factor>> priors = MarginalPriors(touching);
+  if (!priors) {
+    // A factor that cannot be evaluated here says nothing: marginalise the others, so that what
+    // they knew (the earlier prior among them) is passed on, and counted once. (Keeping the next
+    // state's filtered covariance instead would drop the earlier prior and count twice what the
+    // window still holds.)
+    std::vector<const Factor*> evaluable;
+    for (const Factor* factor : touching) {
+      if (Evaluates(*factor)) {
+        evaluable.push_back(factor);
+      } else {
+        ++mutable_diagnostics().marginalization_dropped_factors;
       }
     }
+    priors = MarginalPriors(evaluable);
   }
   std::vector<Factor> kept;
   for (Factor& factor : factors_) {
@@ -132,8 +155,10 @@ void SlidingWindowSmoother::MarginalizeOldest() {
       kept.push_back(std::move(factor));
     }
   }
-  for (Factor& prior : priors) {
-    kept.push_back(std::move(prior));
+  if (priors) {
+    for (Factor& prior : *priors) {
+      kept.push_back(std::move(prior));
+    }
   }
   factors_ = std::move(kept);
   if (options().keep_trajectory) {

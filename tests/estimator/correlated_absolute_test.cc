@@ -93,7 +93,7 @@ INSTANTIATE_TEST_SUITE_P(Modes,
                          CorrelatedModes,
                          ::testing::Values(ModeBand{FusionMode::kSmoothing, 4.8},
                                            ModeBand{FusionMode::kEkf, 3.5}),
-                         [](const auto& info) { return std::string(ToString(info.param.mode)); });
+                         [](const auto& test) { return std::string(ToString(test.param.mode)); });
 
 TEST(CorrelatedAbsoluteTest, ANegativeOrInfiniteCorrelationTimeIsRefused) {
   FuserOptions options;

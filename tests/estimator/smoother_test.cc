@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -86,8 +88,8 @@ class SwitchableCost final : public ceres::SizedCostFunction<1, kPoseSize> {
   const bool* fail_;
 };
 
-// If the leaving state's factors cannot be linearised, the window keeps a prior (the next state's
-// filtered estimate) instead of losing its anchor: every window covariance stays defined.
+// If a factor on the leaving state cannot be linearised, the others are marginalised: the window
+// keeps its anchor and every window covariance stays defined.
 TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) {
   SmootherOptions options;
   options.window_size = 10;
@@ -107,7 +109,7 @@ TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) 
       fail = true;
     }
   }
-  EXPECT_EQ(smoother.diagnostics().marginalization_fallbacks, 1);
+  EXPECT_EQ(smoother.diagnostics().marginalization_dropped_factors, 1);
   for (const int64_t t_ns : smoother.WindowStamps()) {
     const std::optional<Matrix6d> covariance = smoother.Covariance(t_ns);
     ASSERT_TRUE(covariance.has_value()) << t_ns;
@@ -115,6 +117,57 @@ TEST(SlidingWindowSmoother, KeepsAnAnchorWhenTheLeavingStateCannotBeLinearised) 
   }
   EXPECT_LT(smoother.Covariance(smoother.WindowStamps().front())->trace(),
             smoother.Latest()->covariance.trace());
+}
+
+// The window a failing factor leaves, with absolute poses on the states after it, against the
+// window that never failed: the factor has no information (zero Jacobian), so the two must agree
+// to rounding. Keeping the next state's filtered covariance instead (the fallback before
+// 2026-12) dropped the earlier prior and counted that state's own absolute pose twice: measured
+// 3 % apart in covariance (the bound is 1e-6).
+TEST(SlidingWindowSmoother, MarginalisesTheOthersWhenALeavingFactorCannotBeEvaluated) {
+  const SimulatedStreams sequence = SmallNoiseChain(2.0, 12);
+  SmootherOptions options;
+  options.window_size = 10;
+  const auto run = [&](bool fail_when_leaving, bool* fail) {
+    auto smoother = std::make_unique<SlidingWindowSmoother>(FuserOptions(), options);
+    std::size_t odometry = 0;
+    int64_t failing_stamp = -1;
+    for (const StreamEvent& event : sequence.events) {
+      if (event.kind == StreamEvent::Kind::kAbsolute) {
+        smoother->AddAbsolute(event.absolute);
+        continue;
+      }
+      if (event.kind != StreamEvent::Kind::kOdometry) {
+        continue;
+      }
+      // Odometry does not solve: the factor fails only where the oldest state leaves.
+      *fail = fail_when_leaving && smoother->WindowStamps().front() == failing_stamp;
+      smoother->AddOdometry(event.odometry);
+      *fail = false;
+      if (++odometry == 5) {
+        failing_stamp = event.odometry.t_to_ns;
+        EXPECT_EQ(smoother->AddFactor(failing_stamp, std::make_unique<SwitchableCost>(fail)),
+                  Verdict::kAccepted);
+      }
+    }
+    return smoother;
+  };
+  bool fail_a = false;
+  bool fail_b = false;
+  const std::unique_ptr<SlidingWindowSmoother> failed = run(true, &fail_a);
+  const std::unique_ptr<SlidingWindowSmoother> reference = run(false, &fail_b);
+  EXPECT_EQ(failed->diagnostics().marginalization_dropped_factors, 1);
+  EXPECT_EQ(reference->diagnostics().marginalization_dropped_factors, 0);
+  ASSERT_EQ(failed->WindowStamps(), reference->WindowStamps());
+  double largest = 0.0;
+  for (const int64_t t_ns : failed->WindowStamps()) {
+    const Matrix6d Pa = *failed->Covariance(t_ns);
+    const Matrix6d Pb = *reference->Covariance(t_ns);
+    EXPECT_LT((Pa - Pb).norm(), 1e-6 * Pb.norm()) << t_ns;
+    largest = std::max(largest, (Pa - Pb).norm() / Pb.norm());
+  }
+  std::printf("window covariances apart by at most %.1e (relative)\n", largest);
+  EXPECT_LT(PoseMinus(failed->Latest()->T_M_C, reference->Latest()->T_M_C).norm(), 1e-9);
 }
 
 TEST(SlidingWindowSmoother, WindowIsBoundedByCountAndByDuration) {

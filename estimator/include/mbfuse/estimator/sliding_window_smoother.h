@@ -23,9 +23,9 @@ namespace mbfuse {
 /// Per odometry: the new state is predicted by composition and its covariance propagated; odometry
 /// alone never moves the optimum of the older states, so no solve is needed. States beyond the
 /// window bounds are marginalised (square-root, rank-revealing; the prior's linearisation point is
-/// stored and never moves). If the leaving state's factors cannot be linearised, the next state
-/// gets a fallback prior instead (its current pose with its filtered covariance), counted in
-/// Diagnostics::marginalization_fallbacks, so the window never loses its anchor.
+/// stored and never moves). A leaving factor that cannot be linearised is dropped (counted in
+/// Diagnostics::marginalization_dropped_factors) and the others are marginalised, so what the
+/// earlier prior knew stays in the window, counted once.
 /// Every other factor (absolute pose, loop closure, user factor) passes one chi-squared gate before
 /// it is added: with r its whitened residual and J its Jacobian at the current estimate, and P the
 /// joint marginal covariance of the states it touches,
@@ -152,8 +152,12 @@ class SlidingWindowSmoother final : public FuserBase {
   /// state of the window; nullopt where the pose stands alone.
   [[nodiscard]] std::optional<Factor> CorrelatedFactor(const AbsolutePose& measurement,
                                                        const Matrix6d& S) const;
-  /// Priors on the state after the oldest, for when the oldest cannot be marginalised.
-  std::vector<Factor> FallbackPriors() const;
+  /// Whether the factor can be linearised at the current states.
+  [[nodiscard]] bool Evaluates(const Factor& factor) const;
+  /// The prior that the factors `touching` the oldest state leave on the states they link it to
+  /// (none where they name it alone or say nothing of the others); nullopt if they cannot be
+  /// linearised.
+  std::optional<std::vector<Factor>> MarginalPriors(const std::vector<const Factor*>& touching);
 
   SmootherOptions smoother_;
   std::unique_ptr<ceres::LossFunction> loss_;

@@ -102,10 +102,11 @@ struct Diagnostics {
   double last_mahalanobis_sq = 0.0;  ///< Of the last measurement tested by a chi-squared gate.
   int last_gate_dof = 0;             ///< Its degrees of freedom.
   int64_t factors_gated = 0;         ///< Loop closures and user factors rejected by their gate.
-  int64_t marginalization_fallbacks = 0;  ///< Marginalisations that kept a fallback prior.
-  int64_t partial_accepted = 0;           ///< Partial absolute poses fused.
-  int64_t imu_steps = 0;                  ///< Steps joined by preintegrated IMU readings.
-  int64_t imu_gaps = 0;                   ///< Steps with an IMU whose readings did not cover them.
+  /// Factors on a leaving state that could not be linearised, dropped instead of marginalised.
+  int64_t marginalization_dropped_factors = 0;
+  int64_t partial_accepted = 0;  ///< Partial absolute poses fused.
+  int64_t imu_steps = 0;         ///< Steps joined by preintegrated IMU readings.
+  int64_t imu_gaps = 0;          ///< Steps with an IMU whose readings did not cover them.
   /// With an IMU: newest covariances updated by the factor on that state alone, not the window.
   int64_t covariance_folds = 0;
 };
