@@ -15,8 +15,9 @@ namespace {
 
 // The covariance's calibration over many frames: one NEES sample says little (a covariance 100
 // times too large passes "below 22.5"), the distribution does. For chi-squared(6) the mean is 6
-// and the median 5.35; the band allows for correlated feature errors the model ignores, and
-// fails for a covariance 10 times too large (NEES / 10) or too small (NEES x 10).
+// and the median 5.35. Measured: mean 3.10, median 2.54 (a little cautious). The band holds
+// chi-squared(6)'s own values and fails a covariance 2.5 times too small (mean 7.8, median 6.4)
+// or too large (mean 1.24, median 1.02).
 TEST(OdometryCalibration, CovarianceIsCalibratedOverManyFrames) {
   const testing::RenderedScene scene;
   auto odometry = MakeFeatureOdometry(KinectCamera());
@@ -36,9 +37,9 @@ TEST(OdometryCalibration, CovarianceIsCalibratedOverManyFrames) {
   ASSERT_GE(nees.size(), 35u);
   const SampleSummary summary = Summarize(nees);
   EXPECT_GT(summary.mean, 1.5);
-  EXPECT_LT(summary.mean, 15.0);
-  EXPECT_GT(summary.median, 1.0);
-  EXPECT_LT(summary.median, 12.0);
+  EXPECT_LT(summary.mean, 7.0);
+  EXPECT_GT(summary.median, 1.1);
+  EXPECT_LT(summary.median, 6.0);
   std::printf("odometry NEES over %zu frames: mean %.2f median %.2f\n",
               nees.size(),
               summary.mean,
