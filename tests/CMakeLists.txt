@@ -153,6 +153,9 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc)
   target_link_libraries(odometry_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
   mbfuse_add_test_suite(odometry_slow_test LABEL slow SOURCES frontends/odometry_calibration_test.cc)
+  mbfuse_add_test_suite(depth_alignment_slow_test LABEL slow SOURCES
+    frontends/depth_alignment_calibration_test.cc)
+  target_link_libraries(depth_alignment_slow_test PRIVATE mbfuse::depth_model mbfuse::sim)
   target_link_libraries(odometry_slow_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
 endif()
 

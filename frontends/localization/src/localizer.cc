@@ -35,9 +35,6 @@ DepthAlignmentOptions CoarseDepthAlignment() {
   DepthAlignmentOptions options;
   options.grid_step_px = 20;
   options.min_points = 60;
-  // Tighter than the pipeline's 0.12 m: the points on a door leaf 0.12 m behind its flush model
-  // face would pull a pose near the door towards it.
-  options.max_residual_m = 0.06;
   return options;
 }
 

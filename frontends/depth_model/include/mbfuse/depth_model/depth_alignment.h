@@ -16,8 +16,10 @@ struct DepthAlignmentOptions {
   bool enabled = true;
   int grid_step_px = 10;  ///< Depth pixels on a grid this coarse: ~3,000 at 640 x 480.
   int iterations = 6;     ///< Gauss-Newton steps from the prediction.
-  /// A point farther than this from the face its ray hits is not on it (clutter, wrong face)...
-  double max_residual_m = 0.12;
+  /// A point farther than this from the face its ray hits is not on it (clutter, wrong face; a
+  /// door leaf 0.12 m behind the model's flush door face, which pulled fixes near doors 20 cm
+  /// across a corridor at 0.12)...
+  double max_residual_m = 0.06;
   /// ...after the first steps, which search as far as the prediction may be off
   /// (AlignDepthToModel's search_m), halving each step, at most this far.
   double max_search_m = 1.0;
