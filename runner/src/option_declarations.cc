@@ -118,7 +118,9 @@ void DeclareDepthAlignment(OptionGroup<DepthAlignmentOptions> g) {
       .Add("sigma_rotation_floor_rad", &Align::sigma_rotation_floor_rad, "rad", 0, kInf,
            "rotation sigma added to every fix")
       .Add("min_points", &Align::min_points, "", 0, kIntMax,
-           "fewer: no fix");
+           "fewer: no fix")
+      .Add("max_rms_sigmas", &Align::max_rms_sigmas, "sigma", 0, kInf,
+           "a fit whose residuals' rms is more sensor sigmas than this: no fix (0: not checked)");
 }
 
 void DeclareFusion(std::vector<OptionDeclaration>* t) {

@@ -68,40 +68,44 @@ FixErrors FixesAroundTheLoop(const DepthAlignmentOptions& options,
   return out;
 }
 
-// No fix is confidently wrong where the prediction is a few centimetres off, as where the tracker
-// or odometry held the frame before. Until 2026-12 the points were taken up to 12 cm off their
-// face, and the door leaves, 12 cm behind the model's flush door faces, pulled 3 fixes of 38 in
-// the south and north corridors 17-21 cm across the corridor and 4 degrees in yaw, with a few
-// mm of sigma (NEES / rank 66-160). With predictions 5 cm off, one of them (t = 2.9 s) still
-// locks 20 cm across (it was 3 of 38): the first steps search 15 cm and take the door leaves in.
-// The information is far too cautious where the fix is right (NEES / rank median 0.0015: the
-// pixels' information is scaled down, not modelled), which this test prints and does not bound
-// from below.
+// No fix is confidently wrong, from predictions as far off as the tracker's or odometry's and
+// farther. Until 2026-12 the points were taken up to 12 cm off their face, and the door leaves,
+// 12 cm behind the model's flush door faces, pulled 3 fixes of 38 in the south and north
+// corridors 17-21 cm across the corridor and 4 degrees in yaw, with a few mm of sigma (NEES /
+// rank 66-160); from predictions 5-10 cm off, 1-4 of 38 still locked there with a 6 cm gate.
+// Those locks fit their faces at 2.8-4.6 sensor sigmas (rms), the right fixes at 0.9-2.0: a fit
+// above max_rms_sigmas (2.5) is no fix. The information is far too cautious where the fix is right
+// (NEES / rank median 0.0015: the pixels' information is scaled down, not modelled), which this
+// test prints and does not bound from below.
 TEST(DepthAlignmentCalibration, NoFixAroundTheLoopIsConfidentlyWrong) {
   const DepthAlignmentOptions options;
   struct Case {
     double sigma_m, sigma_rad;
-    int most_wrong;
+    uint32_t seed;
   };
-  for (const Case c : {Case{0.02, 0.01, 0}, Case{0.05, 0.03, 1}}) {
-    const FixErrors errors = FixesAroundTheLoop(options, c.sigma_m, c.sigma_rad, 5);
+  for (const Case c :
+       {Case{0.02, 0.01, 5}, Case{0.05, 0.03, 5}, Case{0.05, 0.03, 6}, Case{0.1, 0.05, 5}}) {
+    const FixErrors errors = FixesAroundTheLoop(options, c.sigma_m, c.sigma_rad, c.seed);
     SCOPED_TRACE(c.sigma_m);
     const SampleSummary summary = Summarize(errors.nees_per_rank);
     std::printf(
-        "predictions %.0f cm / %.1f deg off: %d fixes, %d outside their 99.9 %% ellipsoid, "
-        "largest observed position error %.1f mm; NEES / rank mean %.4f median %.4f\n",
+        "predictions %.0f cm / %.1f deg off (seed %u): %d fixes of 38, %d outside their 99.9 %% "
+        "ellipsoid, largest observed position error %.1f mm; NEES / rank mean %.4f median "
+        "%.4f\n",
         100 * c.sigma_m,
         c.sigma_rad / (M_PI / 180),
+        c.seed,
         errors.fixes,
         errors.wrong,
         1e3 * errors.largest_m,
         summary.mean,
         summary.median);
-    EXPECT_GE(errors.fixes, 36);
-    EXPECT_LE(errors.wrong, c.most_wrong);
-    if (c.most_wrong == 0) {
+    EXPECT_GE(errors.fixes, 32);
+    EXPECT_EQ(errors.wrong, 0);
+    EXPECT_LT(summary.mean, 1.0);
+    if (c.sigma_m < 0.03) {
+      EXPECT_GE(errors.fixes, 37);
       EXPECT_LT(errors.largest_m, 0.02);
-      EXPECT_LT(summary.mean, 1.0);
     }
   }
 }

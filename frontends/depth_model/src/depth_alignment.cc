@@ -22,6 +22,7 @@ struct Normal {
   Vector6d g = Vector6d::Zero();  ///< Sum of w J^T r.
   int points = 0;
   double squared = 0.0;
+  double whitened_squared = 0.0;  ///< Sum of (r / sigma)^2.
 };
 
 // Point-to-plane terms at pose T: r = n . (R p_C + t) - d, J = n^T [I, -R Hat(p_C)] over the
@@ -60,6 +61,7 @@ Normal Linearize(const ModelSurface& surface,
       out.H += w * J.transpose() * J;
       out.g += w * J.transpose() * r;
       out.squared += r * r;
+      out.whitened_squared += whitened * whitened;
       ++out.points;
     }
   }
@@ -148,9 +150,16 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                   ")");
   const Observed observed =
       ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
-  out.T_M_C = T;
   out.points = final_normal.points;
   out.rms_m = std::sqrt(final_normal.squared / final_normal.points);
+  out.rms_sigmas = std::sqrt(final_normal.whitened_squared / final_normal.points);
+  // A lock onto the wrong surfaces (door leaves behind their flush model faces pulled fixes 20 cm
+  // across a corridor from predictions 5 cm off) is no measurement: what it aligned does not fit
+  // the model as the sensor's noise would.
+  if (options.max_rms_sigmas > 0.0 && out.rms_sigmas > options.max_rms_sigmas)
+    return finish("the aligned depth does not fit the model (rms " +
+                  std::to_string(out.rms_sigmas) + " sigma)");
+  out.T_M_C = T;
   out.rank = static_cast<int>(observed.values.size());
   // Covariance in the observed subspace: the scaled-down pixel information, plus the floors.
   Vector6d floor;

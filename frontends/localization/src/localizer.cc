@@ -35,6 +35,8 @@ DepthAlignmentOptions CoarseDepthAlignment() {
   DepthAlignmentOptions options;
   options.grid_step_px = 20;
   options.min_points = 60;
+  // The search scores its hypotheses by how well they fit: a misfit is a low score, not no fix.
+  options.max_rms_sigmas = 0.0;  // Not checked.
   return options;
 }
 

@@ -28,6 +28,8 @@ std::optional<std::string> DepthMismatch(const ModelSurface& surface,
     return std::nullopt;
   DepthAlignmentOptions alignment;
   alignment.noise = options.noise;
+  // This alignment measures how far the depth moves the pose, however well it fits.
+  alignment.max_rms_sigmas = 0.0;  // Not checked.
   const DepthAlignment aligned = AlignDepthToModel(
       surface, frame.depth_m, camera, T_M_C, alignment, 2.0 * options.unhinted_max_correction_m);
   if (!aligned.ok)

@@ -33,6 +33,10 @@ struct DepthAlignmentOptions {
   double sigma_position_floor_m = 0.003;
   double sigma_rotation_floor_rad = 0.002;
   int min_points = 100;
+  /// A fit whose residuals, each in its own sensor sigma, have a larger rms than this has locked
+  /// onto the wrong surfaces: no fix. Around the loop (DepthAlignmentCalibration) the right fixes
+  /// had 0.9-2.0 and the locks onto door leaves 2.8-4.6. 0: not checked.
+  double max_rms_sigmas = 2.5;
   DepthNoiseModel noise;
 };
 
@@ -46,8 +50,9 @@ struct DepthAlignment {
   /// corridor gives 5: nothing along its axis.
   Matrix6d information = Matrix6d::Zero();
   int rank = 0;
-  int points = 0;      ///< Depth points on a model face within max_residual_m at the end.
-  double rms_m = 0.0;  ///< Their point-to-plane residuals' root mean square.
+  int points = 0;           ///< Depth points on a model face within max_residual_m at the end.
+  double rms_m = 0.0;       ///< Their point-to-plane residuals' root mean square.
+  double rms_sigmas = 0.0;  ///< The same, each residual in its own sigma.
   double time_ms = 0.0;
 };
 
