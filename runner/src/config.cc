@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/runner/config.h"
 
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 
@@ -71,6 +72,15 @@ void Apply(const std::string& path,
 
 void ReadPipelineConfig(const std::string& path, RunOptions* options) {
   Apply(path, "", ReadYamlFile(path, "pipeline config"), options);
+}
+
+std::string ReadSensorConfig(const std::string& sequence, RunOptions* options) {
+  std::error_code error;
+  const std::filesystem::path path = std::filesystem::path(sequence) / "sensor.yaml";
+  if (sequence.empty() || !std::filesystem::is_regular_file(path, error))
+    return "";
+  ReadPipelineConfig(path.string(), options);
+  return path.string();
 }
 
 void ApplyConfig(const std::string& path,

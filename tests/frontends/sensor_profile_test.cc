@@ -5,12 +5,15 @@
 // renders the depth from later on, and the defaults render what they rendered before.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "mbfuse/io/frame_source.h"
+#include "mbfuse/runner/config.h"
 #include "mbfuse/sim/renderer.h"
 #include "mbfuse/sim/scenario.h"
 #include "mbfuse/sim/sequence_generator.h"
@@ -190,6 +193,36 @@ TEST(SensorProfileTest, AnExposureStepScalesTheColourOnly) {
                      cv::imread(dir / "stepped/depth/0.000000.png", cv::IMREAD_UNCHANGED),
                      cv::NORM_INF),
             0.0);
+}
+
+// A generated sequence carries its sensor's depth noise (sensor.yaml) as a pipeline config: read
+// back, the odometry's covariance models the profile the frames were rendered with (the D435's
+// 4e-3, not the Kinect's default), and the command line still wins over it.
+TEST(SensorProfileTest, TheSequenceCarriesItsDepthNoiseForThePipeline) {
+  for (const std::string profile : {"kinect", "d435"}) {
+    SCOPED_TRACE(profile);
+    GeneratorOptions options;
+    options.scenario = "hallway";
+    options.frames = 1;
+    options.render = SensorProfile(profile);
+    testing::TempDir dir;
+    GenerateSequence(options, dir.str());
+    RunOptions run;
+    EXPECT_EQ(ReadSensorConfig(dir.str(), &run),
+              (std::filesystem::path(dir.str()) / "sensor.yaml").string());
+    EXPECT_EQ(run.pipeline.odometry.depth_sigma_coefficient,
+              options.render.depth.axial_sigma_coefficient);
+    ApplyConfig("", {"odometry.depth_sigma_coefficient=0.003"}, &run);
+    EXPECT_EQ(run.pipeline.odometry.depth_sigma_coefficient, 0.003);
+  }
+  EXPECT_EQ(SensorProfile("d435").depth.axial_sigma_coefficient, 4.0e-3);
+  // The Kinect's file sets what the default already is: earlier sequences run as they did.
+  EXPECT_EQ(RunOptions().pipeline.odometry.depth_sigma_coefficient,
+            SensorProfile("kinect").depth.axial_sigma_coefficient);
+  RunOptions untouched;
+  testing::TempDir empty;
+  EXPECT_EQ(ReadSensorConfig(empty.str(), &untouched), "");
+  EXPECT_EQ(ReadSensorConfig("", &untouched), "");
 }
 
 }  // namespace

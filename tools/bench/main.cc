@@ -193,7 +193,9 @@ int main(int argc, char** argv) try {
   cv::setNumThreads(1);
   mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
-    // The file first, then whatever the command line set explicitly.
+    // Each sequence's own sensor file first (below), then the file, then whatever the command
+    // line set explicitly.
+    const mbfuse::RunOptions defaults = options;
     mbfuse::ApplyCommandLine(app, config, &options);
     if (mbfuse::PrintIfAsked(config, options))
       return 0;
@@ -211,7 +213,12 @@ int main(int argc, char** argv) try {
       if (interrupt.Requested())
         break;
       const std::string dir = out + "/" + mbfuse::OpenSequence(sequence).name;
-      SequenceRuns runs = RunModes(sequence, dir, parsed_modes, options, interrupt);
+      mbfuse::RunOptions for_sequence = defaults;
+      mbfuse::ReadSensorConfig(sequence, &for_sequence);
+      mbfuse::ApplyCommandLine(app, config, &for_sequence);
+      for_sequence.on_problem = options.on_problem;
+      for_sequence.stop_requested = options.stop_requested;
+      SequenceRuns runs = RunModes(sequence, dir, parsed_modes, for_sequence, interrupt);
       for (const auto& summary : runs.summaries) results.push_back(summary);
       failures.insert(failures.end(), runs.failures.begin(), runs.failures.end());
       const std::vector<std::string> written =

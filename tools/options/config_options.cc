@@ -30,7 +30,7 @@ void AddConfigOptions(CLI::App* app, ConfigCommandLine* c, bool with_mode) {
   app->add_option("--config",
                   c->config,
                   "Pipeline config (YAML; config/pipeline.yaml shows the common keys, "
-                  "--list-options every one)");
+                  "--list-options every one), over the sequence's own sensor.yaml");
   app->add_option("--set",
                   c->settings,
                   "KEY=VALUE: any option of --list-options, over the config file (repeatable)");

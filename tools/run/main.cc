@@ -236,7 +236,8 @@ int main(int argc, char** argv) try {
   cv::setNumThreads(1);
   mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   try {
-    // The file first, then whatever the command line set explicitly.
+    // The recording's sensor file, then the config file, then whatever the command line set.
+    mbfuse::ReadSensorConfig(cl.sequence, &options);
     mbfuse::ApplyCommandLine(app, cl.config, &options);
     if (cl.single_thread) {
       options.read_ahead_frames = 0;

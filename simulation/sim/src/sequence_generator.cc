@@ -2,6 +2,7 @@
 #include "mbfuse/sim/sequence_generator.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -135,6 +136,23 @@ std::string WriteModelFolder(const Building& building,
 }
 
 namespace {
+
+/// The shortest decimal that reads back as `value` exactly.
+std::string ShortestDecimal(double value) {
+  char text[32];
+  const std::to_chars_result end = std::to_chars(text, text + sizeof(text), value);
+  return std::string(text, end.ptr);
+}
+
+/// The sensor's depth noise as the pipeline config mbfuse_run reads beside a recording
+/// (sensor.yaml): the odometry's covariance then models the sensor the frames were rendered with.
+void WriteSensorFile(const RenderOptions& render, const std::string& folder) {
+  std::ofstream out(fs::path(folder) / "sensor.yaml");
+  out << "# The depth noise these frames were rendered with (mbfuse_gen, scenario.json's render).\n"
+         "# mbfuse_run and mbfuse_bench read this file before --config and --set.\n"
+         "odometry:\n  depth_sigma_coefficient: "
+      << ShortestDecimal(render.depth.axial_sigma_coefficient) << '\n';
+}
 
 /// What WorldChanges did; null when nothing was asked (the earlier sequences' scenario.json).
 nlohmann::json DescribeWorld(const WorldChanges& w, const WorldChangeReport& done) {
@@ -365,6 +383,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
     run["imu"] = imu;
   }
   std::ofstream(fs::path(folder) / "scenario.json") << run.dump(2) << '\n';
+  WriteSensorFile(o.render, folder);
 
   GenerationReport report;
   std::vector<StampedPose> groundtruth;
