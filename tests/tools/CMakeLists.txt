@@ -52,6 +52,23 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     PASS_REGULAR_EXPRESSION "regions")
 endif()
 
+# A generated sequence's sensor.yaml reaches mbfuse_run: a D435 sequence's odometry models the
+# D435's depth noise (docs/executables.md, "The sensor beside a recording"), and --set wins.
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  set(d435 ${CMAKE_CURRENT_BINARY_DIR}/d435_sequence)
+  add_test(NAME tools.sensor_file.generate COMMAND mbfuse_gen --scenario hallway --sensor d435
+    --frames 2 --out ${d435} --quiet)
+  add_test(NAME tools.sensor_file.read COMMAND mbfuse_run --sequence ${d435} --print-config)
+  add_test(NAME tools.sensor_file.set_wins COMMAND mbfuse_run --sequence ${d435}
+    --set odometry.depth_sigma_coefficient=0.003 --print-config)
+  set_tests_properties(tools.sensor_file.generate PROPERTIES FIXTURES_SETUP d435_sequence
+    LABELS slow)
+  set_tests_properties(tools.sensor_file.read PROPERTIES FIXTURES_REQUIRED d435_sequence
+    LABELS slow PASS_REGULAR_EXPRESSION "depth_sigma_coefficient: 0.004")
+  set_tests_properties(tools.sensor_file.set_wins PROPERTIES FIXTURES_REQUIRED d435_sequence
+    LABELS slow PASS_REGULAR_EXPRESSION "depth_sigma_coefficient: 0.003")
+endif()
+
 # A run that cannot start, or in which no frame got a pose, exits non-zero with the reason on
 # stderr: clicks one line short of ViSP's tea-box .init, and a tea box the images do not show
 # (before, the first gave "availability 0.000, ATE 0.0000 m" and exit 0).
