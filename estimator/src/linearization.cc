@@ -2,7 +2,6 @@
 #include "mbfuse/estimator/internal/linearization.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -59,8 +58,9 @@ std::optional<Linearization> Linearize(const std::vector<ResidualTerm>& terms,
   Linearization result;
   result.r = Eigen::Map<const Eigen::VectorXd>(residuals.data(),
                                                static_cast<Eigen::Index>(residuals.size()));
-  const auto finite = [](double v) { return std::isfinite(v); };
-  if (!result.r.allFinite() || !std::all_of(crs.values.begin(), crs.values.end(), finite)) {
+  const Eigen::Map<const Eigen::VectorXd> jacobian_values(
+      crs.values.data(), static_cast<Eigen::Index>(crs.values.size()));
+  if (!result.r.allFinite() || !jacobian_values.allFinite()) {
     return std::nullopt;
   }
   std::vector<Eigen::Triplet<double>> triplets;

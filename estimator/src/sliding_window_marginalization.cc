@@ -50,22 +50,6 @@ Eigen::MatrixXd OldestColumnsFirst(const Eigen::MatrixXd& J, Eigen::Index pose_c
 
 }  // namespace
 
-bool SlidingWindowSmoother::Evaluates(const Factor& factor) const {
-  std::vector<int64_t> order = factor.stamps;
-  std::sort(order.begin(), order.end());
-  order.erase(std::unique(order.begin(), order.end()), order.end());
-  std::vector<int64_t> motion_order = factor.motion_stamps;
-  std::sort(motion_order.begin(), motion_order.end());
-  motion_order.erase(std::unique(motion_order.begin(), motion_order.end()), motion_order.end());
-  std::vector<internal::PoseBlock> values;
-  for (const int64_t t_ns : order) {
-    values.push_back(states_[StateIndex(t_ns)].x);
-  }
-  return internal::Linearize(
-             Terms({&factor}, order, motion_order), values, MotionValues(motion_order))
-      .has_value();
-}
-
 std::optional<std::vector<SlidingWindowSmoother::Factor>> SlidingWindowSmoother::MarginalPriors(
     const std::vector<const Factor*>& touching) {
   const int64_t oldest = states_.front().t_ns;
@@ -141,7 +125,7 @@ void SlidingWindowSmoother::MarginalizeOldest() {
     // window still holds.)
     std::vector<const Factor*> evaluable;
     for (const Factor* factor : touching) {
-      if (Evaluates(*factor)) {
+      if (LinearizeAlone(*factor)) {
         evaluable.push_back(factor);
       } else {
         ++mutable_diagnostics().marginalization_dropped_factors;

@@ -376,8 +376,8 @@ void SlidingWindowSmoother::SetNewestStateCovariance(const Eigen::MatrixXd& cova
   latest_covariance_ = covariance.topLeftCorner<kPoseTangentSize, kPoseTangentSize>();
 }
 
-Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
-  // The factor alone, unrobustified, at the current estimate of its states.
+std::optional<internal::Linearization> SlidingWindowSmoother::LinearizeAlone(
+    const Factor& factor) const {
   std::vector<internal::PoseBlock> values;
   internal::ResidualTerm term{factor.cost.get(), nullptr, {}, {}};
   for (std::size_t i = 0; i < factor.stamps.size(); ++i) {
@@ -387,8 +387,11 @@ Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
   for (std::size_t i = 0; i < factor.motion_stamps.size(); ++i) {
     term.motions.push_back(static_cast<int>(i));
   }
-  const std::optional<internal::Linearization> linearization =
-      internal::Linearize({term}, values, MotionValues(factor.motion_stamps));
+  return internal::Linearize({term}, values, MotionValues(factor.motion_stamps));
+}
+
+Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
+  const std::optional<internal::Linearization> linearization = LinearizeAlone(factor);
   const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
   const std::optional<Eigen::MatrixXd> P = at_latest
                                                ? std::optional<Eigen::MatrixXd>(latest_covariance_)

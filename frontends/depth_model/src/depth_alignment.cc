@@ -148,8 +148,6 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   if (final_normal.points < options.min_points)
     return finish("too few depth points on the model (" + std::to_string(final_normal.points) +
                   ")");
-  const Observed observed =
-      ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
   out.points = final_normal.points;
   out.rms_m = std::sqrt(final_normal.squared / final_normal.points);
   out.rms_sigmas = std::sqrt(final_normal.whitened_squared / final_normal.points);
@@ -159,6 +157,8 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   if (options.max_rms_sigmas > 0.0 && out.rms_sigmas > options.max_rms_sigmas)
     return finish("the aligned depth does not fit the model (rms " +
                   std::to_string(out.rms_sigmas) + " sigma)");
+  const Observed observed =
+      ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
   out.T_M_C = T;
   out.rank = static_cast<int>(observed.values.size());
   // Covariance in the observed subspace: the scaled-down pixel information, plus the floors.

@@ -137,6 +137,9 @@ class SlidingWindowSmoother final : public FuserBase {
   /// not or the covariance is due to be taken from the window.
   bool FoldIntoNewestCovariance(const Factor& factor);
   void MarginalizeOldest();
+  /// The factor alone, unrobustified, at the current estimate of its states; nullopt if it cannot
+  /// be evaluated there.
+  [[nodiscard]] std::optional<internal::Linearization> LinearizeAlone(const Factor& factor) const;
   /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
   /// if the factor or the window's covariance cannot be evaluated.
   Verdict Gate(const Factor& factor);
@@ -152,8 +155,6 @@ class SlidingWindowSmoother final : public FuserBase {
   /// state of the window; nullopt where the pose stands alone.
   [[nodiscard]] std::optional<Factor> CorrelatedFactor(const AbsolutePose& measurement,
                                                        const Matrix6d& S) const;
-  /// Whether the factor can be linearised at the current states.
-  [[nodiscard]] bool Evaluates(const Factor& factor) const;
   /// The prior that the factors `touching` the oldest state leave on the states they link it to
   /// (none where they name it alone or say nothing of the others); nullopt if they cannot be
   /// linearised.
