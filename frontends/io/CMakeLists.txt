@@ -1,13 +1,14 @@
 # Sequence readers and writers: TUM RGB-D folders, ViSP's Castle-simu, OpenNI2 (when found), and an
-# IMU's readings and calibration beside them.
+# IMU's readings and calibration beside them; lens distortion taken out of frames as they are read.
 mbfuse_add_library(io src/frame_source.cc src/tum_sequence.cc src/visp_castle_sequence.cc
   src/visp_rgbd_sequence.cc
   src/read_ahead_source.cc
   src/depth_registration.cc
+  src/lens_undistortion.cc
   src/imu_file.cc)
 find_package(Threads REQUIRED)  # ReadAheadSource's reader thread.
 target_link_libraries(mbfuse_io PUBLIC mbfuse::geometry mbfuse::common opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc Threads::Threads)
+  PRIVATE opencv_imgcodecs opencv_imgproc opencv_calib3d Threads::Threads)
 
 # OpenNI2 (live sensors and .oni playback) when the library is installed.
 find_package(PkgConfig QUIET)

@@ -168,6 +168,11 @@ void FuserNode::OnCameraInfo(const CameraInfo::ConstPtr& info) {
     ROS_WARN_THROTTLE(kLogEveryS, "mbfuse_node: camera_info: %s", why.c_str());
     return;
   }
+  if (!camera_ || !SameCamera(*camera_, *camera)) {
+    undistortion_.reset();
+    if (camera->HasDistortion())
+      undistortion_.emplace(*camera);
+  }
   camera_ = camera;
   QueueWaitingPairs();
 }
@@ -175,7 +180,8 @@ void FuserNode::OnCameraInfo(const CameraInfo::ConstPtr& info) {
 void FuserNode::QueueWaitingPairs() {
   for (; !waiting_for_camera_.empty(); waiting_for_camera_.pop_front()) {
     const auto& [color, depth] = waiting_for_camera_.front();
-    FrameResultOrReason converted = ToRgbdFrame(*color, *depth, *camera_);
+    FrameResultOrReason converted =
+        ToRgbdFrame(*color, *depth, *camera_, undistortion_ ? &*undistortion_ : nullptr);
     if (!converted.frame) {
       Reject("image", converted.rejected);
       continue;

@@ -24,6 +24,7 @@
 
 #include "imu_input.h"
 #include "mbfuse/estimator/fuser.h"
+#include "mbfuse/io/lens_undistortion.h"
 #include "mbfuse/pipeline/pipeline.h"
 #include "mbfuse_ros/SetPose.h"
 #include "measurement_input.h"
@@ -125,6 +126,8 @@ class FuserNode {
   std::optional<EstimateStatus> last_status_;
 
   std::optional<PinholeCamera> camera_;  // From the latest usable CameraInfo.
+  // Its lens distortion taken out of every frame (made when the camera changes: ~10 ms).
+  std::optional<LensUndistortion> undistortion_;
   // Colour and depth pairs that came before any usable CameraInfo (at most queue_size).
   std::deque<std::pair<Image::ConstPtr, Image::ConstPtr>> waiting_for_camera_;
   std::deque<RgbdFrame> queue_;  // Frames waiting for the pipeline.

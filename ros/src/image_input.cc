@@ -83,9 +83,16 @@ sensor_msgs::CameraInfo ToCameraInfo(const PinholeCamera& camera) {
   return info;
 }
 
+bool SameCamera(const PinholeCamera& a, const PinholeCamera& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion &&
+         a.depth_scale == b.depth_scale;
+}
+
 FrameResultOrReason ToRgbdFrame(const sensor_msgs::Image& color,
                                 const sensor_msgs::Image& depth,
-                                const PinholeCamera& camera) {
+                                const PinholeCamera& camera,
+                                const LensUndistortion* undistortion) {
   FrameResultOrReason out;
   const auto size_matches = [&](const sensor_msgs::Image& image) {
     return static_cast<int>(image.width) == camera.width &&
@@ -147,6 +154,10 @@ FrameResultOrReason ToRgbdFrame(const sensor_msgs::Image& color,
     frame.depth_m = DepthToMetres(view, 1000.0);
   } else {
     out.rejected = reject::kEncoding;
+    return out;
+  }
+  if (undistortion != nullptr && !undistortion->Apply(&frame)) {
+    out.rejected = reject::kSizeMismatch;  // The undistortion was made for another camera.
     return out;
   }
   out.frame = std::move(frame);

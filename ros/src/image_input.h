@@ -9,6 +9,7 @@
 
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/io/frame_source.h"
+#include "mbfuse/io/lens_undistortion.h"
 
 namespace mbfuse::ros_bridge {
 
@@ -28,14 +29,19 @@ inline constexpr const char* kTruncated = "truncated_image";
 
 /// A colour image (bgr8, rgb8 or mono8) and a depth image registered to it (32FC1 in metres, or
 /// 16UC1 in millimetres as REP 118 says), both of the camera's size, as one RgbdFrame stamped
-/// with the colour image's stamp. The pixels are copied.
+/// with the colour image's stamp. The pixels are copied. With `undistortion` (a camera with lens
+/// distortion), the frame comes out undistorted, with the pinhole camera the pipeline assumes.
 struct FrameResultOrReason {
   std::optional<RgbdFrame> frame;
   std::string rejected;
 };
 FrameResultOrReason ToRgbdFrame(const sensor_msgs::Image& color,
                                 const sensor_msgs::Image& depth,
-                                const PinholeCamera& camera);
+                                const PinholeCamera& camera,
+                                const LensUndistortion* undistortion = nullptr);
+
+/// Whether two CameraInfos describe the same camera (size, intrinsics, distortion).
+bool SameCamera(const PinholeCamera& a, const PinholeCamera& b);
 
 /// The images of a frame, for mbfuse_to_bag: bgr8 colour and 32FC1 depth in metres (exact: what
 /// the sequence's reader gave, so a replay sees the same frames as mbfuse_run).

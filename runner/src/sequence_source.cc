@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "mbfuse/io/lens_undistortion.h"
 #include "mbfuse/io/tum_sequence.h"
 #include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/io/visp_rgbd_sequence.h"
@@ -78,7 +79,9 @@ std::string DefaultModelPath(const std::string& path) {
   return (p / "model/building.cao").string();
 }
 
-OpenedSequence OpenSequence(const std::string& path) {
+namespace {
+
+OpenedSequence OpenSequenceAsRecorded(const std::string& path) {
   OpenedSequence out;
   if (path.rfind(kDevicePrefix, 0) == 0) {
     out.kind = "openni2";
@@ -123,6 +126,14 @@ OpenedSequence OpenSequence(const std::string& path) {
     return out;
   }
   throw std::runtime_error(path + ": not a sequence: expected " + std::string(SequenceKinds()));
+}
+
+}  // namespace
+
+OpenedSequence OpenSequence(const std::string& path) {
+  OpenedSequence out = OpenSequenceAsRecorded(path);
+  out.source = WithoutLensDistortion(std::move(out.source));
+  return out;
 }
 
 }  // namespace mbfuse

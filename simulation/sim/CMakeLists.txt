@@ -3,4 +3,4 @@ set(MBFUSE_COMPONENT frontends)  # The package component (cmake/mbfuseConfig.cma
 mbfuse_add_library(sim src/building.cc src/texture.cc src/renderer.cc src/scenario.cc
   src/sequence_generator.cc src/walkthrough.cc src/floor_plan.cc src/world_changes.cc)
 target_link_libraries(mbfuse_sim PUBLIC mbfuse::geometry mbfuse::model mbfuse::model_import mbfuse::factors opencv_core
-  PRIVATE mbfuse::io nlohmann_json::nlohmann_json)
+  PRIVATE mbfuse::io nlohmann_json::nlohmann_json opencv_calib3d)

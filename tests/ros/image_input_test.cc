@@ -78,6 +78,23 @@ TEST(ImageInput, BagImagesReadBackExactly) {
   EXPECT_TRUE(Identical(back.frame->depth_m, frame.depth_m));
 }
 
+// A camera with lens distortion: its frames come out undistorted, with the pinhole camera.
+TEST(ImageInput, ADistortedCamerasFramesComeOutUndistorted) {
+  const RgbdFrame frame = TestFrame();
+  const LensUndistortion undistortion(SmallCamera());
+  const auto back =
+      ToRgbdFrame(ToColorImage(frame), ToDepthImage(frame), SmallCamera(), &undistortion);
+  ASSERT_TRUE(back.frame) << back.rejected;
+  EXPECT_FALSE(back.frame->camera.HasDistortion());
+  RgbdFrame expected = frame;
+  ASSERT_TRUE(undistortion.Apply(&expected));
+  EXPECT_TRUE(Identical(back.frame->bgr, expected.bgr));
+  EXPECT_TRUE(Identical(back.frame->depth_m, expected.depth_m));
+  EXPECT_FALSE(Identical(back.frame->bgr, frame.bgr));  // The lens moved something.
+  EXPECT_TRUE(SameCamera(SmallCamera(), SmallCamera()));
+  EXPECT_FALSE(SameCamera(SmallCamera(), back.frame->camera));
+}
+
 TEST(ImageInput, ReadsRgbMonoMillimetresAndNanDepth) {
   const RgbdFrame frame = TestFrame();
   sensor_msgs::Image rgb = ToColorImage(frame);

@@ -69,6 +69,21 @@ if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
     LABELS slow PASS_REGULAR_EXPRESSION "depth_sigma_coefficient: 0.003")
 endif()
 
+# A camera with lens distortion (TUM freiburg1's Kinect), rendered through its lens: the tracker
+# alone holds it within a centimetre because the frames are undistorted as they are read (before,
+# read as a pinhole camera: 5.1 cm over these 60 frames, 16 cm over the whole hallway in smoothing).
+if(MBFUSE_BUILD_TOOLS AND MBFUSE_BUILD_FRONTENDS)
+  set(lens ${CMAKE_CURRENT_BINARY_DIR}/lens_sequence)
+  add_test(NAME tools.lens_distortion.generate COMMAND mbfuse_gen --scenario hallway --frames 60
+    --lens-distortion 0.262383,-0.953104,-0.005358,0.002628,1.163314 --out ${lens} --quiet)
+  add_test(NAME tools.lens_distortion.track COMMAND mbfuse_run --sequence ${lens} --mode model
+    --out ${CMAKE_CURRENT_BINARY_DIR}/lens_run --quiet)
+  set_tests_properties(tools.lens_distortion.generate PROPERTIES FIXTURES_SETUP lens_sequence
+    LABELS slow)
+  set_tests_properties(tools.lens_distortion.track PROPERTIES FIXTURES_REQUIRED lens_sequence
+    LABELS slow PASS_REGULAR_EXPRESSION "availability 1\\.000, ATE 0\\.00[0-9]+ m")
+endif()
+
 # A run that cannot start, or in which no frame got a pose, exits non-zero with the reason on
 # stderr: clicks one line short of ViSP's tea-box .init, and a tea box the images do not show
 # (before, the first gave "availability 0.000, ATE 0.0000 m" and exit 0).

@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -60,6 +61,14 @@ int main(int argc, char** argv) try {
   app.add_option("--depth-time-offset",
                  options.depth_time_offset_s,
                  "The depth image taken this many seconds after the colour image");
+  std::vector<double> lens;
+  app.add_option("--lens-distortion",
+                 lens,
+                 "The colour camera's lens distortion, Brown-Conrady k1[,k2,p1,p2,k3] as OpenCV "
+                 "orders it (TUM freiburg1's Kinect: 0.2624,-0.9531,-0.0054,0.0026,1.1633); the "
+                 "images are rendered through it and camera.yaml carries it")
+      ->expected(1, 5)
+      ->delimiter(',');
   app.add_option("--imu",
                  options.imu_model,
                  "An IMU on the camera: " + mbfuse::ImuModelNames() +
@@ -98,6 +107,7 @@ int main(int argc, char** argv) try {
   options.render = mbfuse::SensorProfile(options.sensor);
   options.render.motion_blur_samples = blur;
   options.render.noise = !no_noise;
+  for (size_t i = 0; i < lens.size(); ++i) options.camera.distortion[i] = lens[i];
   try {
     const mbfuse::GenerationReport report =
         mbfuse::GenerateSequence(options, out, [&](int done, int total) {

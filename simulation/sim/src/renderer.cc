@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "mbfuse/common/random.h"
@@ -24,6 +25,57 @@ Renderer::Renderer(const Building& building,
     normals_.push_back(building.mesh.Normal(i));
     materials_.push_back(static_cast<Material>(building.mesh.labels[i]));
   }
+  if (camera.HasDistortion())
+    distorted_rays_ = DistortedRays(camera);
+}
+
+std::vector<Eigen::Vector2d> Renderer::DistortedRays(const PinholeCamera& camera) {
+  std::vector<cv::Point2d> pixels;
+  pixels.reserve(static_cast<size_t>(camera.width) * camera.height);
+  for (int v = 0; v < camera.height; ++v) {
+    for (int u = 0; u < camera.width; ++u) pixels.emplace_back(u, v);
+  }
+  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  const cv::Mat coefficients(
+      camera.distortion.size(), 1, CV_64F, const_cast<double*>(camera.distortion.data()));
+  // OpenCV's default five fixed-point iterations leave pixels of error in a Kinect's corners;
+  // iterate until the ray reprojects to its pixel.
+  std::vector<cv::Point2d> normalised;
+  cv::undistortPoints(
+      pixels,
+      normalised,
+      K,
+      coefficients,
+      cv::noArray(),
+      cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+  // A lens that folds the image over (a distortion no real lens has over this field of view)
+  // has pixels no ray reaches: refused rather than rendered wrong.
+  std::vector<cv::Point3d> points;
+  points.reserve(normalised.size());
+  for (const cv::Point2d& p : normalised) points.emplace_back(p.x, p.y, 1.0);
+  std::vector<cv::Point2d> reprojected;
+  cv::projectPoints(points, cv::Vec3d::all(0), cv::Vec3d::all(0), K, coefficients, reprojected);
+  constexpr double kMaxReprojectionPx = 1e-3;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    if (!(cv::norm(reprojected[i] - pixels[i]) < kMaxReprojectionPx)) {
+      throw std::invalid_argument(
+          "Renderer: the lens distortion cannot be inverted at pixel (" +
+          std::to_string(pixels[i].x) + ", " + std::to_string(pixels[i].y) +
+          "): no ray reaches it (coefficients too strong for this field of view)");
+    }
+  }
+  std::vector<Eigen::Vector2d> rays;
+  rays.reserve(normalised.size());
+  for (const cv::Point2d& p : normalised) rays.emplace_back(p.x, p.y);
+  return rays;
+}
+
+Eigen::Vector3d Renderer::Ray(int u, int v) const {
+  if (distorted_rays_.empty())
+    return camera_.Ray(u, v);
+  const Eigen::Vector2d& xy = distorted_rays_[static_cast<size_t>(v) * camera_.width + u];
+  return {xy.x(), xy.y(), 1.0};
 }
 
 void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
@@ -46,7 +98,7 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
     for (int u0 = 0; u0 < width; u0 += 8) {
       const int count = std::min(8, width - u0);
       // Camera rays have z = 1, so the hit distance along them is the depth z.
-      for (int k = 0; k < count; ++k) directions.col(k) = R_M_C * camera_.Ray(u0 + k, v);
+      for (int k = 0; k < count; ++k) directions.col(k) = R_M_C * Ray(u0 + k, v);
       index_->Intersect8(origin, directions, count, kMaxDistance, hits);
       for (int k = 0; k < count; ++k) {
         const int u = u0 + k;

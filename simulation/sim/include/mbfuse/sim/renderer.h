@@ -72,7 +72,9 @@ struct RenderedFrame {
 };
 
 /// CPU ray caster over the building's mesh (Embree BVH, packets of 8 rays along image rows).
-/// Single-threaded and deterministic for a seed.
+/// Single-threaded and deterministic for a seed. A camera with lens distortion is rendered through
+/// its lens: pixel (u, v) sees along the ray the camera's distortion maps to (u, v), so the images
+/// are what that camera records (camera.yaml then carries the distortion).
 class Renderer {
  public:
   Renderer(const Building& building, const PinholeCamera& camera, const RenderOptions& options);
@@ -98,6 +100,10 @@ class Renderer {
     cv::Mat ids;
     cv::Mat cos_incidence;
   };
+  /// The rays (z = 1) that a distorted camera's pixels see, row by row.
+  static std::vector<Eigen::Vector2d> DistortedRays(const PinholeCamera& camera);
+  /// The ray (z = 1) pixel (u, v) sees, through the lens.
+  Eigen::Vector3d Ray(int u, int v) const;
   void TraceView(const Pose3& T_M_C, Trace* trace) const;
   void AddDepthNoise(const cv::Mat& cos_incidence,
                      const cv::Mat& color,
@@ -105,6 +111,7 @@ class Renderer {
                      cv::Mat* depth) const;
 
   PinholeCamera camera_;
+  std::vector<Eigen::Vector2d> distorted_rays_;  // Empty without distortion.
   RenderOptions options_;
   std::unique_ptr<TriangleIndex> index_;
   std::vector<Eigen::Vector3d> normals_;
