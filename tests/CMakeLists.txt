@@ -84,7 +84,8 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/world_changes_test.cc
     frontends/sensor_profile_test.cc
     frontends/imu_file_test.cc
-    frontends/lens_distortion_test.cc)
+    frontends/lens_distortion_test.cc
+    frontends/people_test.cc)
   target_link_libraries(frontends_test PRIVATE mbfuse::sim mbfuse::io mbfuse::model mbfuse::runner
     opencv_imgcodecs opencv_imgproc)
   target_compile_definitions(frontends_test PRIVATE MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

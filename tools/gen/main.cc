@@ -45,6 +45,11 @@ int main(int argc, char** argv) try {
                  options.world.clutter_boxes,
                  "Furniture-sized boxes along the corridors' walls, in the images, not the model")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--people",
+                 options.world.people,
+                 "People crossing the camera's view, spread over the sequence: person-sized boxes "
+                 "walking across the free space ahead, in the images, not the model")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--model-wall-offset",
                  options.world.model_wall_offset_m,
                  "The model's --model-error-wall moved this far (m) along its normal; the images "

@@ -78,7 +78,7 @@ Eigen::Vector3d Renderer::Ray(int u, int v) const {
   return {xy.x(), xy.y(), 1.0};
 }
 
-void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
+void Renderer::TraceView(const Pose3& T_M_C, const MovingSurfaces* moving, Trace* trace) const {
   const int width = camera_.width;
   const int height = camera_.height;
   trace->color.create(height, width, CV_32FC3);
@@ -90,6 +90,8 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
   constexpr double kMaxDistance = 1e3;
   Eigen::Matrix<double, 3, 8> directions;
   RayHit hits[8];
+  RayHit moving_hits[8];
+  const bool with_moving = moving != nullptr && moving->index != nullptr;
   for (int v = 0; v < height; ++v) {
     auto* color_row = trace->color.ptr<cv::Vec3f>(v);
     auto* depth_row = trace->depth.ptr<float>(v);
@@ -100,9 +102,13 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
       // Camera rays have z = 1, so the hit distance along them is the depth z.
       for (int k = 0; k < count; ++k) directions.col(k) = R_M_C * Ray(u0 + k, v);
       index_->Intersect8(origin, directions, count, kMaxDistance, hits);
+      if (with_moving)
+        moving->index->Intersect8(origin, directions, count, kMaxDistance, moving_hits);
       for (int k = 0; k < count; ++k) {
         const int u = u0 + k;
-        const RayHit& hit = hits[k];
+        const bool on_moving = with_moving && moving_hits[k].hit &&
+                               (!hits[k].hit || moving_hits[k].distance < hits[k].distance);
+        const RayHit& hit = on_moving ? moving_hits[k] : hits[k];
         if (!hit.hit) {
           color_row[u] = cv::Vec3f(0.0f, 0.0f, 0.0f);
           depth_row[u] = 0.0f;
@@ -110,7 +116,8 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
           cos_row[u] = 0.0f;
           continue;
         }
-        const Eigen::Vector3d& n = normals_[hit.triangle];
+        const auto t = static_cast<size_t>(hit.triangle);
+        const Eigen::Vector3d& n = on_moving ? moving->normals[t] : normals_[t];
         const Eigen::Vector3d d = directions.col(k);
         const double range_per_depth = d.norm();
         const double cos_incidence = std::abs(n.dot(d)) / range_per_depth;
@@ -118,11 +125,15 @@ void Renderer::TraceView(const Pose3& T_M_C, Trace* trace) const {
         const double footprint =
             hit.distance * range_per_depth / camera_.fx / std::max(cos_incidence, 0.1);
         const Eigen::Vector3d p = origin + hit.distance * d;
+        // A moving surface's texture is drawn where the surface was when it set off.
         const Eigen::Vector3f rgb =
-            texture_.Albedo(materials_[hit.triangle], p, n, footprint) * Shade(n);
+            on_moving ? texture_.Albedo(
+                            moving->materials[t], p - moving->texture_offsets[t], n, footprint) *
+                            Shade(n)
+                      : texture_.Albedo(materials_[t], p, n, footprint) * Shade(n);
         color_row[u] = cv::Vec3f(rgb.z(), rgb.y(), rgb.x());  // OpenCV's BGR order.
         depth_row[u] = static_cast<float>(hit.distance);
-        id_row[u] = hit.triangle;
+        id_row[u] = on_moving ? -2 : hit.triangle;
         cos_row[u] = static_cast<float>(cos_incidence);
       }
     }
@@ -234,16 +245,17 @@ RenderedFrame Renderer::Render(const Pose3& T_M_C,
                                uint64_t seed,
                                bool with_triangle_ids,
                                const std::vector<Pose3>& exposure_poses,
-                               double gain) const {
+                               double gain,
+                               const MovingSurfaces* moving) const {
   Trace trace;
-  TraceView(T_M_C, &trace);
+  TraceView(T_M_C, moving, &trace);
   cv::Mat color = trace.color;
   if (!exposure_poses.empty()) {
     // Motion blur: average the views over the exposure (the depth sensor is not blurred).
     color = cv::Mat::zeros(trace.color.size(), CV_32FC3);
     Trace sub;
     for (const Pose3& pose : exposure_poses) {
-      TraceView(pose, &sub);
+      TraceView(pose, moving, &sub);
       color += sub.color;
     }
     color /= static_cast<double>(exposure_poses.size());

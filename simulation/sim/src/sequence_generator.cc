@@ -162,7 +162,15 @@ nlohmann::json DescribeWorld(const WorldChanges& w, const WorldChangeReport& don
   for (const ClutterBox& box : done.boxes)
     boxes.push_back({{"corner_m", {box.corner.x(), box.corner.y(), box.corner.z()}},
                      {"size_m", {box.size.x(), box.size.y(), box.size.z()}}});
+  nlohmann::json people = nlohmann::json::array();
+  for (const Person& p : done.people)
+    people.push_back({{"from_m", {p.from.x(), p.from.y(), p.from.z()}},
+                      {"to_m", {p.to.x(), p.to.y(), p.to.z()}},
+                      {"start_s", p.start_s},
+                      {"end_s", p.end_s},
+                      {"size_m", {p.size.x(), p.size.y(), p.size.z()}}});
   return {
+      {"people_in_images_not_in_model", people},
       {"plain_wall_fraction", w.plain_wall_fraction},
       {"plain_wall_planes", done.plain_wall_planes},
       {"wall_planes", done.wall_planes},
@@ -355,7 +363,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
   const bool imported = !o.building_file.empty();
   Building building =
       imported ? BuildingFromImport(o.building_file, o.furniture) : MakeBuilding(o.building);
-  const WorldChangeReport world = ApplyWorldChanges(o.world, o.seed, &building);
+  WorldChangeReport world = ApplyWorldChanges(o.world, o.seed, &building);
   const Scenario scenario =
       imported ? MakeWalkThrough(building, o.walk) : MakeScenario(o.scenario, building);
   if (o.cut_at_s < 0.0 ||
@@ -370,6 +378,7 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
   const int frames = o.frames > 0 ? std::min(o.frames, whole) : whole;
 
   const Renderer renderer(building, o.camera, o.render);
+  world.people = PlacePeople(o.world.people, scenario, o.seed, renderer.index());
   TumSequenceWriter writer(folder, o.camera);
   const std::string clicks = WriteModelFolder(building,
                                               scenario,
@@ -399,10 +408,17 @@ GenerationReport GenerateSequence(const GeneratorOptions& o,
       exposure.push_back(ScenarioPose(scenario, t + offset, o.seed));
     }
     const uint64_t frame_seed = MixBits(o.seed * 1000003 + static_cast<uint64_t>(i));
-    RenderedFrame frame = renderer.Render(T_M_C, frame_seed, false, exposure, ExposureGain(o, t));
+    const MovingSurfaces people = PeopleAt(world.people, t);
+    RenderedFrame frame =
+        renderer.Render(T_M_C, frame_seed, false, exposure, ExposureGain(o, t), &people);
     if (o.depth_time_offset_s != 0.0) {
       const double t_depth = std::max(0.0, t + o.depth_time_offset_s);
-      frame.depth_m = renderer.Render(ScenarioPose(scenario, t_depth, o.seed), frame_seed).depth_m;
+      const MovingSurfaces people_then = PeopleAt(world.people, t_depth);
+      frame.depth_m =
+          renderer
+              .Render(
+                  ScenarioPose(scenario, t_depth, o.seed), frame_seed, false, {}, 1.0, &people_then)
+              .depth_m;
     }
     report.render_ms.push_back(frame_time.ElapsedMs());
     writer.Write(t_ns, frame.bgr, frame.depth_m);

@@ -63,6 +63,8 @@ Look LookOf(Material material) {
       return {{0.90f, 0.90f, 0.90f}, 0.03f, 0.0f, 0.5, 2};
     case Material::kClutter:
       return {{0.35f, 0.45f, 0.55f}, 0.6f, 0.3f, 3.0, 6};
+    case Material::kPerson:  // Clothes: darker than the walls, patterned.
+      return {{0.30f, 0.24f, 0.34f}, 0.7f, 0.35f, 4.0, 6};
   }
   return {{0.5f, 0.5f, 0.5f}, 0.0f, 0.0f, 1.0, 1};
 }

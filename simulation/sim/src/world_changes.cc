@@ -139,6 +139,8 @@ WorldChangeReport ApplyWorldChanges(const WorldChanges& changes,
     throw std::invalid_argument("plain_wall_fraction must be in [0, 1]");
   if (changes.clutter_boxes < 0)
     throw std::invalid_argument("clutter_boxes must not be negative");
+  if (changes.people < 0)
+    throw std::invalid_argument("people must not be negative");
   if (!std::isfinite(changes.model_wall_offset_m))
     throw std::invalid_argument("model_wall_offset_m must be finite");
   if (changes.clutter_boxes > 0 && !building->storeys.empty())

@@ -25,6 +25,7 @@ enum class Material : int {
   kPlainFloor = 7,
   kPlainCeiling = 8,
   kClutter = 9,  ///< Furniture the model does not hold (WorldChanges).
+  kPerson = 10,  ///< People walking through the view (mbfuse/sim/people.h).
 };
 
 /// A door: its opening in the wall plane, corners counter-clockwise seen from the corridor

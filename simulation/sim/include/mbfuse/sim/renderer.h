@@ -12,6 +12,7 @@
 #include "mbfuse/geometry/pinhole_camera.h"
 #include "mbfuse/geometry/triangle_index.h"
 #include "mbfuse/sim/building.h"
+#include "mbfuse/sim/people.h"
 #include "mbfuse/sim/texture.h"
 
 namespace mbfuse {
@@ -81,12 +82,14 @@ class Renderer {
 
   /// Renders the view from T_M_C. `exposure_poses` (optional) are poses spread over the exposure
   /// for motion blur; depth always comes from T_M_C. `seed` drives every noise draw of this frame.
-  /// `gain` scales the colour before noise (an auto-exposure step).
+  /// `gain` scales the colour before noise (an auto-exposure step). `moving` (optional) are
+  /// surfaces that are there at this instant only (people walking); their triangle id is -2.
   RenderedFrame Render(const Pose3& T_M_C,
                        uint64_t seed,
                        bool with_triangle_ids = false,
                        const std::vector<Pose3>& exposure_poses = {},
-                       double gain = 1.0) const;
+                       double gain = 1.0,
+                       const MovingSurfaces* moving = nullptr) const;
 
   const PinholeCamera& camera() const { return camera_; }
   const TriangleIndex& index() const { return *index_; }
@@ -104,7 +107,7 @@ class Renderer {
   static std::vector<Eigen::Vector2d> DistortedRays(const PinholeCamera& camera);
   /// The ray (z = 1) pixel (u, v) sees, through the lens.
   Eigen::Vector3d Ray(int u, int v) const;
-  void TraceView(const Pose3& T_M_C, Trace* trace) const;
+  void TraceView(const Pose3& T_M_C, const MovingSurfaces* moving, Trace* trace) const;
   void AddDepthNoise(const cv::Mat& cos_incidence,
                      const cv::Mat& color,
                      uint64_t seed,

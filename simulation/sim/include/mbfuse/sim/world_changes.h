@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "mbfuse/sim/building.h"
+#include "mbfuse/sim/people.h"
 
 namespace mbfuse {
 
@@ -24,9 +25,12 @@ struct WorldChanges {
   /// into the corridor for a positive offset; the images keep the building as built.
   double model_wall_offset_m = 0.0;
   std::string model_error_wall = "south_inner";
+  /// People crossing the camera's view (PlacePeople), in the images and not in the model.
+  int people = 0;
 
   bool Any() const {
-    return plain_wall_fraction > 0.0 || clutter_boxes > 0 || model_wall_offset_m != 0.0;
+    return plain_wall_fraction > 0.0 || clutter_boxes > 0 || model_wall_offset_m != 0.0 ||
+           people > 0;
   }
 };
 
@@ -41,12 +45,14 @@ struct WorldChangeReport {
   int plain_wall_planes = 0;
   int wall_planes = 0;
   std::vector<ClutterBox> boxes;
-  int moved_faces = 0;  ///< Of the model: the wall and the doors in its plane.
+  int moved_faces = 0;         ///< Of the model: the wall and the doors in its plane.
+  std::vector<Person> people;  ///< Placed by the generator once the camera's path is known.
 };
 
-/// Changes `building` as `changes` asks, drawing from `seed`. Throws std::invalid_argument for a
-/// fraction outside [0, 1], a negative box count, clutter in an imported building, or a wall name
-/// the model does not hold.
+/// Changes `building` as `changes` asks, drawing from `seed`, but for the people, who move (the
+/// generator places them along the camera's path). Throws std::invalid_argument for a fraction
+/// outside [0, 1], a negative box or people count, clutter in an imported building, or a wall
+/// name the model does not hold.
 WorldChangeReport ApplyWorldChanges(const WorldChanges& changes, uint64_t seed, Building* building);
 
 }  // namespace mbfuse
