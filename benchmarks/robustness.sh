@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The robustness benchmark: each condition of a world that is not its model alone (plain walls,
-# clutter, a wall of the model 5 cm off, four people crossing the view, TUM freiburg1's lens
-# distortion, a D435-class sensor with exposure steps and a 5 ms depth-colour offset), the
-# world's three together, then the world and the sensor together, on the scenarios and seeds
-# given, every mode through mbfuse_bench (results.md: ATE, max error, availability, NEES,
-# confidently wrong frames, tracker false-valid frames).
+# clutter, a wall of the model 5 cm off, a door the model lacks, a wall the building lacks, four
+# people crossing the view, TUM freiburg1's lens distortion, a D435-class sensor with exposure
+# steps and a 5 ms depth-colour offset), the world's three together, then the world and the
+# sensor together, on the scenarios and seeds given, every mode through mbfuse_bench
+# (results.md: ATE, max error, availability, NEES, confidently wrong frames, tracker false-valid
+# frames).
 #   benchmarks/robustness.sh OUT [SCENARIOS] [SEEDS] [MODES]
 #   e.g. benchmarks/robustness.sh runs/robust "hallway door_sweep loop" "1 2 3"
 # CONDITIONS="sensor all" runs only those; sequences already rendered in OUT are reused.
@@ -21,13 +22,15 @@ declare -A conditions=(
   [plain_walls]="--plain-walls 0.5"
   [clutter]="--clutter 8"
   [model_5cm]="--model-wall-offset 0.05"
+  [missing_door]="--model-missing-door door_2"
+  [extra_wall]="--model-extra-wall"
   [people]="--people 4"
   [lens]="--lens-distortion 0.262383,-0.953104,-0.005358,0.002628,1.163314"
   [sensor]="$sensor"
   [world]="$world"
   [all]="$world $sensor"
 )
-only=${CONDITIONS:-clean plain_walls clutter model_5cm people lens sensor world all}
+only=${CONDITIONS:-clean plain_walls clutter model_5cm missing_door extra_wall people lens sensor world all}
 mkdir -p "$out"
 for condition in $only; do
   sequences=()

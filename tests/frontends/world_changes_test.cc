@@ -2,7 +2,8 @@
 // A world that is not its model: each change does what it says and nothing else. Plain walls
 // relabel wall planes only; clutter adds boxes to the images (not the model), off the camera's
 // path, and changes the render only where a box is seen; the model error moves the named wall
-// and the doors in its plane, by exactly the offset, and nothing of the images.
+// and the doors in its plane, by exactly the offset, and nothing of the images; a missing door
+// closes its wall over the opening in the model only; an extra wall is in the model only.
 #include "mbfuse/sim/world_changes.h"
 
 #include <gtest/gtest.h>
@@ -133,6 +134,77 @@ TEST(WorldChangesTest, TheModelErrorMovesTheNamedWallAndItsDoorsOnly) {
   EXPECT_GT(moved, 8);
 }
 
+TEST(WorldChangesTest, AMissingDoorLeavesItsWallWholeInTheModelAndTheImagesAsBuilt) {
+  const Building clean = MakeBuilding();
+  Building wrong = clean;
+  WorldChanges missing;
+  missing.model_missing_door = "door_2";
+  ApplyWorldChanges(missing, 1, &wrong);
+  EXPECT_EQ(wrong.mesh.vertices, clean.mesh.vertices);  // The images keep the door.
+  EXPECT_EQ(wrong.mesh.labels, clean.mesh.labels);
+  ASSERT_EQ(wrong.wireframe.faces.size(), clean.wireframe.faces.size() - 1);
+  const auto named = [](const PolygonModel& m, const std::string& name) -> const PolygonFace* {
+    for (const PolygonFace& f : m.faces) {
+      if (f.name == name)
+        return &f;
+    }
+    return nullptr;
+  };
+  ASSERT_NE(named(clean.wireframe, "door_2"), nullptr);
+  EXPECT_EQ(named(wrong.wireframe, "door_2"), nullptr);
+  // Its wall (the one face that changed) now covers the opening: its area grows by the door's.
+  const BuildingOptions& o = clean.options;
+  int changed = 0;
+  for (size_t f = 0, g = 0; f < clean.wireframe.faces.size(); ++f) {
+    if (clean.wireframe.faces[f].name == "door_2")
+      continue;
+    const PolygonFace& before = clean.wireframe.faces[f];
+    const PolygonFace& after = wrong.wireframe.faces[g];
+    ASSERT_EQ(after.name, before.name);
+    if (after.vertices != before.vertices) {
+      ++changed;
+      EXPECT_EQ(after.vertices.size(), before.vertices.size() - 2) << after.name;
+      EXPECT_NEAR(
+          wrong.wireframe.Area(g) - clean.wireframe.Area(f), o.door_width_m * o.door_height_m, 1e-9)
+          << after.name;
+      EXPECT_TRUE(wrong.wireframe.Normal(g).isApprox(clean.wireframe.Normal(f), 1e-12));
+    }
+    ++g;
+  }
+  EXPECT_EQ(changed, 1);
+}
+
+TEST(WorldChangesTest, AnExtraWallIsInTheModelOnlyAndOffThePath) {
+  const Building clean = MakeBuilding();
+  Building wrong = clean;
+  WorldChanges extra;
+  extra.model_extra_wall = true;
+  const WorldChangeReport report = ApplyWorldChanges(extra, 1, &wrong);
+  EXPECT_EQ(report.extra_wall_faces, 3);
+  EXPECT_EQ(wrong.mesh.vertices, clean.mesh.vertices);  // Not in the images.
+  ASSERT_EQ(wrong.wireframe.faces.size(), clean.wireframe.faces.size() + 3);
+  for (size_t f = 0; f < clean.wireframe.faces.size(); ++f)
+    EXPECT_EQ(wrong.wireframe.faces[f].vertices, clean.wireframe.faces[f].vertices);
+  // Where the building is free space: in the south corridor, clear of every scenario's camera.
+  std::vector<Eigen::Vector3d> stub;
+  for (size_t f = clean.wireframe.faces.size(); f < wrong.wireframe.faces.size(); ++f) {
+    for (int v : wrong.wireframe.faces[f].vertices)
+      stub.push_back(wrong.wireframe.points[static_cast<size_t>(v)]);
+  }
+  for (const Eigen::Vector3d& p : stub) {
+    EXPECT_GE(p.y(), 0.0);
+    EXPECT_LE(p.y(), kExtraWallDepthM + 1e-12);
+  }
+  for (const std::string& name : ScenarioNames()) {
+    const Scenario scenario = MakeScenario(name, clean);
+    for (double t = 0; t <= scenario.duration_s(); t += 0.1) {
+      const Eigen::Vector3d c = ScenarioPose(scenario, t, 1).translation();
+      const bool beside = c.x() > 11.7 - 0.3 && c.x() < 11.8 + 0.3;
+      EXPECT_FALSE(beside && c.y() < kExtraWallDepthM + 0.3) << name << " at " << t << " s";
+    }
+  }
+}
+
 TEST(WorldChangesTest, BadRequestsAreRefusedByName) {
   Building b = MakeBuilding();
   WorldChanges bad;
@@ -142,6 +214,20 @@ TEST(WorldChangesTest, BadRequestsAreRefusedByName) {
   bad.model_wall_offset_m = 0.05;
   bad.model_error_wall = "no_such_wall";
   MBFUSE_EXPECT_THROW_WITH(ApplyWorldChanges(bad, 1, &b), std::invalid_argument, "no_such_wall");
+  bad = {};
+  bad.model_missing_door = "door_99";
+  MBFUSE_EXPECT_THROW_WITH(ApplyWorldChanges(bad, 1, &b), std::invalid_argument, "door_99");
+  bad.model_missing_door = "floor";  // A face, but no door.
+  MBFUSE_EXPECT_THROW_WITH(ApplyWorldChanges(bad, 1, &b), std::invalid_argument, "floor");
+  bad = {};
+  bad.people = -1;
+  MBFUSE_EXPECT_THROW_WITH(ApplyWorldChanges(bad, 1, &b), std::invalid_argument, "people");
+  bad = {};
+  bad.model_extra_wall = true;
+  Building imported = MakeBuilding();
+  imported.storeys.push_back({});
+  MBFUSE_EXPECT_THROW_WITH(
+      ApplyWorldChanges(bad, 1, &imported), std::invalid_argument, "synthetic building");
   bad = {};
   bad.clutter_boxes = 2;
   b.storeys.push_back({});  // As an imported building has.

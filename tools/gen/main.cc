@@ -57,6 +57,14 @@ int main(int argc, char** argv) try {
   app.add_option("--model-error-wall",
                  options.world.model_error_wall,
                  "The wall --model-wall-offset moves (a face name of model/building.cao)");
+  app.add_option("--model-missing-door",
+                 options.world.model_missing_door,
+                 "A door the model lacks (door_0 ... door_9): its face goes and its wall closes "
+                 "over it in model/building.cao; the images keep the door");
+  app.add_flag("--model-extra-wall",
+               options.world.model_extra_wall,
+               "A wall the model has and the building does not: a 0.5 m partition stub in the "
+               "south corridor, in model/building.cao only");
   app.add_option("--sensor", options.sensor, "Sensor profile: kinect (default) or d435")
       ->check(CLI::IsMember({"kinect", "d435"}));
   app.add_option("--exposure-steps",

@@ -31,9 +31,6 @@ void AddRectangle(const Vector3d& corner,
   mesh->labels.push_back(static_cast<int>(material));
 }
 
-namespace {
-
-/// Adds a planar polygon face to the wireframe, oriented so its normal is `normal`.
 void AddFace(std::vector<Vector3d> corners,
              const Vector3d& normal,
              const std::string& name,
@@ -48,6 +45,8 @@ void AddFace(std::vector<Vector3d> corners,
     std::reverse(model->faces.back().vertices.begin(), model->faces.back().vertices.end());
   }
 }
+
+namespace {
 
 /// Appends a corner to an outline unless it repeats the last one (a door at the wall's end).
 void AddCorner(const Vector3d& corner, std::vector<Vector3d>* outline) {

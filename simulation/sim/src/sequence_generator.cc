@@ -178,7 +178,11 @@ nlohmann::json DescribeWorld(const WorldChanges& w, const WorldChangeReport& don
       {"model_wall_offset_m", w.model_wall_offset_m},
       {"model_error_wall",
        w.model_wall_offset_m != 0.0 ? nlohmann::json(w.model_error_wall) : nlohmann::json(nullptr)},
-      {"model_faces_moved", done.moved_faces}};
+      {"model_faces_moved", done.moved_faces},
+      {"model_missing_door",
+       w.model_missing_door.empty() ? nlohmann::json(nullptr)
+                                    : nlohmann::json(w.model_missing_door)},
+      {"model_extra_wall_faces", done.extra_wall_faces}};
 }
 
 nlohmann::json DescribeRun(const GeneratorOptions& o,

@@ -130,6 +130,57 @@ int MoveModelWall(const std::string& name, double offset_m, PolygonModel* model)
   return faces;
 }
 
+/// Takes the door `name` out of the model: its face goes, and its wall's outline, which ran up
+/// and around the opening, runs straight along the floor past it (the head's two corners go).
+void RemoveModelDoor(const std::string& name, PolygonModel* model) {
+  const auto door = std::find_if(model->faces.begin(),
+                                 model->faces.end(),
+                                 [&](const PolygonFace& f) { return f.name == name; });
+  if (name.rfind("door_", 0) != 0 || door == model->faces.end())
+    throw std::invalid_argument("model_missing_door: the model has no door named '" + name + "'");
+  std::vector<Vector3d> head;  // The door's two top corners.
+  const double top = [&] {
+    double z = -1e9;
+    for (int v : door->vertices) z = std::max(z, model->points[static_cast<size_t>(v)].z());
+    return z;
+  }();
+  for (int v : door->vertices) {
+    if (model->points[static_cast<size_t>(v)].z() > top - 1e-9)
+      head.push_back(model->points[static_cast<size_t>(v)]);
+  }
+  model->faces.erase(door);
+  auto is_head = [&](int v) {
+    return std::any_of(head.begin(), head.end(), [&](const Vector3d& h) {
+      return (model->points[static_cast<size_t>(v)] - h).norm() < 1e-9;
+    });
+  };
+  for (PolygonFace& face : model->faces) {
+    if (std::count_if(face.vertices.begin(), face.vertices.end(), is_head) != 2)
+      continue;
+    face.vertices.erase(std::remove_if(face.vertices.begin(), face.vertices.end(), is_head),
+                        face.vertices.end());
+    return;
+  }
+  throw std::logic_error("model_missing_door: no wall runs around " + name);
+}
+
+/// The model's partition stub: from the south outer wall (y = 0) into the corridor, midway
+/// between the wall's second and third doors (x 9.5 and 14.0 m), 0.1 m thick, floor to ceiling.
+int AddModelWallStub(const BuildingOptions& o, PolygonModel* model) {
+  constexpr double kX = 11.75;
+  constexpr double kHalfThickness = 0.05;
+  const double d = kExtraWallDepthM;
+  const double h = o.height_m;
+  const double w = kX - kHalfThickness;
+  const double e = kX + kHalfThickness;
+  AddFace(
+      {{w, 0, 0}, {w, d, 0}, {w, d, h}, {w, 0, h}}, -Vector3d::UnitX(), "extra_wall_west", model);
+  AddFace(
+      {{e, 0, 0}, {e, d, 0}, {e, d, h}, {e, 0, h}}, Vector3d::UnitX(), "extra_wall_east", model);
+  AddFace({{w, d, 0}, {e, d, 0}, {e, d, h}, {w, d, h}}, Vector3d::UnitY(), "extra_wall_end", model);
+  return 3;
+}
+
 }  // namespace
 
 WorldChangeReport ApplyWorldChanges(const WorldChanges& changes,
@@ -146,6 +197,10 @@ WorldChangeReport ApplyWorldChanges(const WorldChanges& changes,
   if (changes.clutter_boxes > 0 && !building->storeys.empty())
     throw std::invalid_argument(
         "clutter boxes go in the synthetic building; an imported one has --furniture");
+  if ((!changes.model_missing_door.empty() || changes.model_extra_wall) &&
+      !building->storeys.empty())
+    throw std::invalid_argument(
+        "a missing door or an extra wall goes in the synthetic building's model");
   WorldChangeReport report;
   if (changes.plain_wall_fraction > 0.0)
     PaintPlainWalls(changes.plain_wall_fraction, seed, building, &report);
@@ -154,6 +209,10 @@ WorldChangeReport ApplyWorldChanges(const WorldChanges& changes,
   if (changes.model_wall_offset_m != 0.0)
     report.moved_faces =
         MoveModelWall(changes.model_error_wall, changes.model_wall_offset_m, &building->wireframe);
+  if (!changes.model_missing_door.empty())
+    RemoveModelDoor(changes.model_missing_door, &building->wireframe);
+  if (changes.model_extra_wall)
+    report.extra_wall_faces = AddModelWallStub(building->options, &building->wireframe);
   return report;
 }
 

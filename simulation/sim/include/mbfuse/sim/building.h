@@ -78,4 +78,11 @@ void AddRectangle(const Eigen::Vector3d& corner,
                   Material material,
                   TriangleMesh* mesh);
 
+/// Adds a planar polygon face named `name` to the wireframe, oriented so that its normal is
+/// `normal`.
+void AddFace(std::vector<Eigen::Vector3d> corners,
+             const Eigen::Vector3d& normal,
+             const std::string& name,
+             PolygonModel* model);
+
 }  // namespace mbfuse
