@@ -152,7 +152,8 @@ if(MBFUSE_BUILD_FRONTENDS)
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)
-  mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc)
+  mbfuse_add_test_suite(odometry_test LABEL unit SOURCES frontends/odometry_test.cc
+    frontends/odometry_moving_object_test.cc)
   target_link_libraries(odometry_test PRIVATE mbfuse::odometry mbfuse::sim mbfuse::evaluation)
   mbfuse_add_test_suite(odometry_slow_test LABEL slow SOURCES frontends/odometry_calibration_test.cc)
   mbfuse_add_test_suite(depth_alignment_slow_test LABEL slow SOURCES

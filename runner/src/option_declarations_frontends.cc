@@ -62,6 +62,8 @@ void DeclareOdometryOptions(std::vector<OptionDeclaration>* t) {
            "degenerate above this position sigma: no odometry")
       .Add("max_sigma_rotation_deg", &Odo::max_sigma_rotation_deg, "deg", 0, 180,
            "degenerate above this rotation sigma")
+      .Add("min_static_depth_agreement", &Odo::min_static_depth_agreement, "", 0, 1,
+           "less of the depth moving with the features: something moves (0: not checked)")
       .Add("max_failures_in_a_row", &Odo::max_failures_in_a_row, "frames", 1, kIntMax,
            "then the chain restarts from the current frame")
       .Add("keyframes", &Odo::keyframes, "", 0, kIntMax,

@@ -21,7 +21,49 @@ struct FrameFeatures {
   cv::Mat descriptors;
   std::vector<Eigen::Vector3d> points;  // Camera frame.
   Pose3 T_odom_C;                       // Chained odometry, to pick closure candidates.
+  cv::Mat coarse_depth;                 // Depth at every kCoarse-th pixel (the nearest).
 };
+
+constexpr int kCoarse = 4;
+
+/// The share of the current frame's depth that the estimated motion carries onto the reference
+/// frame's depth, within 3 sigma of the sensor's noise plus 5 cm: near 1 for the camera's own
+/// motion in a world that stands still. Features on one object that moves (a person walking by,
+/// where nothing else has texture) give the object's motion, and the walls' depth disagrees.
+/// Negative when too few pixels could be compared.
+double StaticDepthAgreement(const FrameFeatures& ref,
+                            const FrameFeatures& cur,
+                            const Pose3& T_ref_cur,
+                            const PinholeCamera& camera,
+                            const OdometryOptions& o) {
+  const Eigen::Matrix3d R = T_ref_cur.rotation().toRotationMatrix();
+  const Eigen::Vector3d& t = T_ref_cur.translation();
+  int compared = 0;
+  int agreed = 0;
+  for (int y = 0; y < cur.coarse_depth.rows; y += 2) {
+    for (int x = 0; x < cur.coarse_depth.cols; x += 2) {
+      const double z = cur.coarse_depth.at<float>(y, x);
+      if (!(z >= o.min_depth_m && z <= o.max_depth_m))
+        continue;
+      const Eigen::Vector3d p_ref = R * (z * camera.Ray(kCoarse * x, kCoarse * y)) + t;
+      if (p_ref.z() <= o.min_depth_m)
+        continue;
+      const Eigen::Vector2d uv = camera.Project(p_ref) / kCoarse;
+      const int u = static_cast<int>(std::lround(uv.x()));
+      const int v = static_cast<int>(std::lround(uv.y()));
+      if (u < 0 || v < 0 || u >= ref.coarse_depth.cols || v >= ref.coarse_depth.rows)
+        continue;
+      const double z_ref = ref.coarse_depth.at<float>(v, u);
+      if (!(z_ref >= o.min_depth_m && z_ref <= o.max_depth_m))
+        continue;
+      const double sigma = o.depth_sigma_coefficient * z_ref * z_ref + o.depth_sigma_floor_m;
+      ++compared;
+      agreed += std::abs(z_ref - p_ref.z()) < 3.0 * sigma + 0.01 ? 1 : 0;
+    }
+  }
+  constexpr int kMinCompared = 200;
+  return compared >= kMinCompared ? static_cast<double>(agreed) / compared : -1.0;
+}
 
 class FeatureOdometry final : public RgbdOdometry {
  public:
@@ -72,7 +114,8 @@ class FeatureOdometry final : public RgbdOdometry {
       result.failure = "first frame";
       return finish();
     }
-    const internal::MotionEstimate motion = Match(*reference_, current, &result.matches);
+    internal::MotionEstimate motion = Match(*reference_, current, &result.matches);
+    CheckStaticDepth(*reference_, current, &motion);
     if (!motion.ok) {
       result.failure = motion.failure;
       if (++failures_in_a_row_ >= options_.max_failures_in_a_row) {
@@ -116,6 +159,12 @@ class FeatureOdometry final : public RgbdOdometry {
     detector_->detectAndCompute(gray, cv::noArray(), keypoints, descriptors);
     FrameFeatures features;
     features.t_ns = frame.t_ns;
+    cv::resize(frame.depth_m,
+               features.coarse_depth,
+               cv::Size(frame.depth_m.cols / kCoarse, frame.depth_m.rows / kCoarse),
+               0,
+               0,
+               cv::INTER_NEAREST);
     for (size_t i = 0; i < keypoints.size(); ++i) {
       const int u = static_cast<int>(std::lround(keypoints[i].pt.x));
       const int v = static_cast<int>(std::lround(keypoints[i].pt.y));
@@ -159,6 +208,22 @@ class FeatureOdometry final : public RgbdOdometry {
     // shifted stamps (a rosbag's) draws the same samples and gives the same motion.
     return internal::EstimateMotion(
         matches, camera_, options_, options_.seed ^ static_cast<uint64_t>(cur.t_ns - *first_t_ns_));
+  }
+
+  /// Refuses a motion that the depth of what stands still does not follow (the chained odometry
+  /// only: a closure to an older keyframe sees people in other places, and its own gate follows).
+  void CheckStaticDepth(const FrameFeatures& ref,
+                        const FrameFeatures& cur,
+                        internal::MotionEstimate* motion) const {
+    if (!motion->ok || !(options_.min_static_depth_agreement > 0.0))
+      return;
+    const double agreement = StaticDepthAgreement(ref, cur, motion->T_ref_cur, camera_, options_);
+    if (agreement >= 0.0 && agreement < options_.min_static_depth_agreement) {
+      motion->ok = false;
+      motion->failure = "the depth does not move as the features do (" +
+                        std::to_string(static_cast<int>(std::lround(100.0 * agreement))) +
+                        " % agrees): they are on something that moves";
+    }
   }
 
   std::vector<RelativePose> CloseLoops(const FrameFeatures& current) {

@@ -39,6 +39,13 @@ struct OdometryOptions {
   /// Beyond these standard deviations the geometry is degenerate: no measurement.
   double max_sigma_position_m = 0.05;
   double max_sigma_rotation_deg = 2.0;
+  /// The motion must carry at least this share of the current frame's depth onto the reference
+  /// frame's (within 3 sigma of the depth noise and 1 cm): features on one thing that moves (a
+  /// person walking by where nothing else has texture) give its motion, and the walls' depth
+  /// disagrees. Measured (benchmarks/README.md, "People crossing"): 0.95-1.0 for right motions,
+  /// 0.74 beside people crossing the view, 0.45 for a person's own motion, 0.49 for a 5 cm wrong
+  /// step after a blank stretch. 0: not checked.
+  double min_static_depth_agreement = 0.6;
   /// After this many failed frames in a row the chain restarts from the current frame.
   int max_failures_in_a_row = 15;
   // Keyframes and small loop closures.
