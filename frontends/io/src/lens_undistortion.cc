@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/io/lens_undistortion.h"
 
+#include <array>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,8 +12,8 @@ LensUndistortion::LensUndistortion(const PinholeCamera& distorted) : pinhole_(di
   ValidateCamera(distorted, "lens undistortion");
   pinhole_.distortion = {};
   const cv::Matx33d K(distorted.fx, 0, distorted.cx, 0, distorted.fy, distorted.cy, 0, 0, 1);
-  const cv::Mat coefficients(
-      distorted.distortion.size(), 1, CV_64F, const_cast<double*>(distorted.distortion.data()));
+  const std::array<double, 5>& d = distorted.distortion;
+  const cv::Vec<double, 5> coefficients(d[0], d[1], d[2], d[3], d[4]);
   const cv::Size size(distorted.width, distorted.height);
   // The undistorted image keeps K: each of its pixels looks up where the lens put its ray.
   cv::Mat map_x;

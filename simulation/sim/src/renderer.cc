@@ -2,6 +2,7 @@
 #include "mbfuse/sim/renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -36,8 +37,8 @@ std::vector<Eigen::Vector2d> Renderer::DistortedRays(const PinholeCamera& camera
     for (int u = 0; u < camera.width; ++u) pixels.emplace_back(u, v);
   }
   const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-  const cv::Mat coefficients(
-      camera.distortion.size(), 1, CV_64F, const_cast<double*>(camera.distortion.data()));
+  const std::array<double, 5>& d = camera.distortion;
+  const cv::Vec<double, 5> coefficients(d[0], d[1], d[2], d[3], d[4]);
   // OpenCV's default five fixed-point iterations leave pixels of error in a Kinect's corners;
   // iterate until the ray reprojects to its pixel.
   std::vector<cv::Point2d> normalised;
