@@ -108,7 +108,7 @@ TEST(LensDistortionTest, ARenderThroughTheLensUndistortedIsThePinholeRender) {
   EXPECT_GT(raw.depth_outliers, 5.0 * undistorted.depth_outliers);
   // ...and undistorted it is, but for the bilinear colour and nearest depth on the way back.
   EXPECT_GT(undistorted.compared, 250000);
-  EXPECT_LT(undistorted.median_depth_m, 2e-3);  // Measured 1.2 mm: the nearest pixel.
+  EXPECT_LT(undistorted.median_depth_m, 2e-3);   // Measured 1.2 mm: the nearest pixel.
   EXPECT_LT(undistorted.depth_outliers, 0.002);  // Measured 0.04 %, raw 4.7 %.
 }
 
@@ -120,6 +120,21 @@ TEST(LensDistortionTest, AFoldingLensIsRefusedByTheRenderer) {
     ADD_FAILURE() << "a lens no ray reaches every pixel of was rendered";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("cannot be inverted"), std::string::npos) << e.what();
+  }
+}
+
+// camera.yaml may hold any finite coefficients: a lens no camera has gives frames with nothing
+// in them (which the pipeline then reports), not a crash or NaN depth.
+TEST(LensDistortionTest, AnAbsurdLensGivesEmptyFramesNotACrash) {
+  for (double k : {1e300, -1e300, 50.0}) {
+    PinholeCamera camera = KinectCamera();
+    camera.distortion = {k, k, k, k, k};
+    RgbdFrame frame;
+    frame.bgr = cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar::all(100));
+    frame.depth_m = cv::Mat(camera.height, camera.width, CV_32FC1, cv::Scalar(2.0f));
+    ASSERT_TRUE(LensUndistortion(camera).Apply(&frame)) << k;
+    EXPECT_TRUE(cv::checkRange(frame.depth_m)) << k;  // No NaN, no infinity.
+    EXPECT_LT(cv::countNonZero(frame.depth_m), camera.width * camera.height / 10) << k;
   }
 }
 
