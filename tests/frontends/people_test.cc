@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// People crossing the view: placed in free space ahead of the camera, walking across it, in the
-// images and the depth only where a person is the surface seen, and gone when they are not walking.
+// People crossing the view: placed in free space ahead of the camera and out of its way, walking
+// across it, in the images and the depth only where a person is the surface seen, and gone when
+// they are not walking.
 #include "mbfuse/sim/people.h"
 
 #include <gtest/gtest.h>
@@ -38,6 +39,14 @@ TEST(PeopleTest, EveryoneCrossesTheFreeSpaceAheadOfTheCamera) {
               person.from + f * (person.to - person.from) + Eigen::Vector3d(0, 0, 1.2);
           EXPECT_TRUE(building.InCorridor(chest, 0.1)) << name << " seed " << seed;
           EXPECT_FALSE(index.Closest(chest, 0.34).found) << name << " seed " << seed;
+        }
+        // Never in the camera's way: it stays 0.8 m from them while they walk.
+        for (double t = person.start_s; t <= person.end_s; t += 0.01) {
+          Eigen::Vector3d at;
+          ASSERT_TRUE(PersonAt(person, t, &at));
+          Eigen::Vector3d apart = ScenarioPose(scenario, t, seed).translation() - at;
+          apart.z() = 0.0;
+          EXPECT_GE(apart.norm(), 0.8 - 0.05) << name << " seed " << seed << " at " << t << " s";
         }
         // Ahead of the camera when it sets off, 1.2-2.5 m away.
         const Pose3 T_C_M = ScenarioPose(scenario, person.start_s, seed).Inverse();

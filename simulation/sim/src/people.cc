@@ -22,6 +22,7 @@ constexpr double kMaxHalfCrossing = 3.0;  // Not endless across an open hall.
 constexpr double kStep = 0.05;
 constexpr double kMinCrossing = 1.0;
 constexpr double kRetryS = 0.5;
+constexpr double kCameraClearance = 0.8;  // No closer to the camera than this, all the way.
 
 double FreeDistance(const TriangleIndex& building, const Vector3d& from, const Vector3d& along) {
   const RayHit hit = building.Intersect(from, along, 1e3);
@@ -79,6 +80,22 @@ bool CrossingAt(const TriangleIndex& building,
   return true;
 }
 
+/// Whether the camera stays kCameraClearance from the person (level distance) all the way
+/// across: a camera that walks on fast would otherwise run into someone crossing ahead of it.
+bool ClearOfTheCamera(const Person& person, const Scenario& scenario, uint64_t seed) {
+  constexpr double kStepS = 0.05;
+  for (double t = person.start_s; t <= person.end_s + 1e-9; t += kStepS) {
+    Vector3d at;
+    if (!PersonAt(person, std::min(t, person.end_s), &at))
+      continue;
+    Vector3d apart = ScenarioPose(scenario, t, seed).translation() - at;
+    apart.z() = 0.0;
+    if (apart.norm() < kCameraClearance)
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool PersonAt(const Person& person, double t_s, Vector3d* position) {
@@ -102,7 +119,8 @@ std::vector<Person> PlacePeople(int count,
     const bool left_first = rng.Uniform() < 0.5;
     for (double t = duration * (k + 1) / (count + 1); t < duration; t += kRetryS) {
       Person person;
-      if (CrossingAt(building, ScenarioPose(scenario, t, seed), t, left_first, &person)) {
+      if (CrossingAt(building, ScenarioPose(scenario, t, seed), t, left_first, &person) &&
+          ClearOfTheCamera(person, scenario, seed)) {
         people.push_back(person);
         break;
       }

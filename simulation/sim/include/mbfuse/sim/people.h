@@ -30,7 +30,8 @@ bool PersonAt(const Person& person, double t_s, Eigen::Vector3d* position);
 /// `count` people spread over the scenario: the k-th sets off at (k + 1) / (count + 1) of it, 2.5 m
 /// ahead of the camera (less where a surface is nearer, none nearer than 1.2 m), and walks across
 /// the camera's view (perpendicular to it, level) at 1.3 m/s, as far as every surface stays 0.35 m
-/// away (at most 3 m to either side). A person with no room to cross there (under 1 m) is tried
+/// away (at most 3 m to either side), and the camera, walking on, stays 0.8 m from them all the
+/// way. A person with no room to cross there (under 1 m), or in the camera's way, is tried
 /// 0.5 s later, up to the
 /// scenario's end. The floor is found by a ray cast down from the crossing; drawn from the seed:
 /// the side each sets off from.
