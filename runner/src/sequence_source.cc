@@ -49,12 +49,6 @@ fs::path VispImagesModel(const fs::path& p) {
   return {};
 }
 
-std::string NameOf(const fs::path& path) {
-  const fs::path normal = path.lexically_normal();
-  return normal.filename().empty() ? normal.parent_path().filename().string()
-                                   : normal.filename().string();
-}
-
 }  // namespace
 
 const char* SequenceKinds() {
@@ -64,6 +58,14 @@ const char* SequenceKinds() {
          "(mbt/cube: "
          "image%04d.pgm, with cube.cao and cube.xml beside the folder), an OpenNI2 recording "
          "(.oni), or openni2:// for a live device";
+}
+
+std::string SequenceName(const std::string& path) {
+  if (path.rfind(kDevicePrefix, 0) == 0)
+    return "openni2";
+  const fs::path normal = fs::path(path).lexically_normal();
+  return normal.filename().empty() ? normal.parent_path().filename().string()
+                                   : normal.filename().string();
 }
 
 std::string DefaultModelPath(const std::string& path) {
@@ -85,12 +87,12 @@ OpenedSequence OpenSequenceAsRecorded(const std::string& path) {
   OpenedSequence out;
   if (path.rfind(kDevicePrefix, 0) == 0) {
     out.kind = "openni2";
-    out.name = "openni2";
+    out.name = SequenceName(path);
     out.source = OpenNI2(path.substr(std::string(kDevicePrefix).size()));
     return out;
   }
   const fs::path p(path);
-  out.name = NameOf(p);
+  out.name = SequenceName(path);
   if (p.extension() == ".oni") {
     if (!fs::is_regular_file(p))
       throw std::runtime_error(path + ": no such OpenNI2 recording");

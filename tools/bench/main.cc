@@ -212,7 +212,7 @@ int main(int argc, char** argv) try {
     for (const std::string& sequence : sequences) {
       if (interrupt.Requested())
         break;
-      const std::string dir = out + "/" + mbfuse::OpenSequence(sequence).name;
+      const std::string dir = out + "/" + mbfuse::SequenceName(sequence);
       mbfuse::RunOptions for_sequence = defaults;
       mbfuse::ReadSensorConfig(sequence, &for_sequence);
       mbfuse::ApplyCommandLine(app, config, &for_sequence);
@@ -221,8 +221,8 @@ int main(int argc, char** argv) try {
       SequenceRuns runs = RunModes(sequence, dir, parsed_modes, for_sequence, interrupt);
       for (const auto& summary : runs.summaries) results.push_back(summary);
       failures.insert(failures.end(), runs.failures.begin(), runs.failures.end());
-      const std::vector<std::string> written =
-          WritePlots(sequence, mbfuse::SequenceModelPath(sequence, options), dir, std::move(runs));
+      const std::vector<std::string> written = WritePlots(
+          sequence, mbfuse::SequenceModelPath(sequence, for_sequence), dir, std::move(runs));
       plots.insert(plots.end(), written.begin(), written.end());
     }
     return WriteResults(out, results, plots, failures, interrupt);

@@ -21,13 +21,13 @@ struct FrameFeatures {
   cv::Mat descriptors;
   std::vector<Eigen::Vector3d> points;  // Camera frame.
   Pose3 T_odom_C;                       // Chained odometry, to pick closure candidates.
-  cv::Mat coarse_depth;                 // Depth at every kCoarse-th pixel (the nearest).
+  cv::Mat coarse_depth;  // Depth at every kCoarse-th pixel (the nearest); for the depth check only.
 };
 
 constexpr int kCoarse = 4;
 
 /// The share of the current frame's depth that the estimated motion carries onto the reference
-/// frame's depth, within 3 sigma of the sensor's noise plus 5 cm: near 1 for the camera's own
+/// frame's depth, within 3 sigma of the sensor's noise plus 1 cm: near 1 for the camera's own
 /// motion in a world that stands still. Features on one object that moves (a person walking by,
 /// where nothing else has texture) give the object's motion, and the walls' depth disagrees.
 /// Negative when too few pixels could be compared.
@@ -159,12 +159,13 @@ class FeatureOdometry final : public RgbdOdometry {
     detector_->detectAndCompute(gray, cv::noArray(), keypoints, descriptors);
     FrameFeatures features;
     features.t_ns = frame.t_ns;
-    cv::resize(frame.depth_m,
-               features.coarse_depth,
-               cv::Size(frame.depth_m.cols / kCoarse, frame.depth_m.rows / kCoarse),
-               0,
-               0,
-               cv::INTER_NEAREST);
+    if (options_.min_static_depth_agreement > 0.0)
+      cv::resize(frame.depth_m,
+                 features.coarse_depth,
+                 cv::Size(frame.depth_m.cols / kCoarse, frame.depth_m.rows / kCoarse),
+                 0,
+                 0,
+                 cv::INTER_NEAREST);
     for (size_t i = 0; i < keypoints.size(); ++i) {
       const int u = static_cast<int>(std::lround(keypoints[i].pt.x));
       const int v = static_cast<int>(std::lround(keypoints[i].pt.y));

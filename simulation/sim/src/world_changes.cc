@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -106,10 +107,14 @@ void PlaceClutter(int count, uint64_t seed, Building* b, WorldChangeReport* repo
   }
 }
 
+std::vector<PolygonFace>::iterator FaceNamed(const std::string& name, PolygonModel* model) {
+  return std::find_if(model->faces.begin(), model->faces.end(), [&](const PolygonFace& f) {
+    return f.name == name;
+  });
+}
+
 int MoveModelWall(const std::string& name, double offset_m, PolygonModel* model) {
-  const auto named = std::find_if(model->faces.begin(),
-                                  model->faces.end(),
-                                  [&](const PolygonFace& f) { return f.name == name; });
+  const auto named = FaceNamed(name, model);
   if (named == model->faces.end())
     throw std::invalid_argument("model_error_wall: the model has no face named '" + name + "'");
   const size_t index = static_cast<size_t>(named - model->faces.begin());
@@ -133,21 +138,19 @@ int MoveModelWall(const std::string& name, double offset_m, PolygonModel* model)
 /// Takes the door `name` out of the model: its face goes, and its wall's outline, which ran up
 /// and around the opening, runs straight along the floor past it (the head's two corners go).
 void RemoveModelDoor(const std::string& name, PolygonModel* model) {
-  const auto door = std::find_if(model->faces.begin(),
-                                 model->faces.end(),
-                                 [&](const PolygonFace& f) { return f.name == name; });
+  const auto door = FaceNamed(name, model);
   if (name.rfind("door_", 0) != 0 || door == model->faces.end())
     throw std::invalid_argument("model_missing_door: the model has no door named '" + name + "'");
+  std::vector<Vector3d> corners;
+  for (int v : door->vertices) corners.push_back(model->points[static_cast<size_t>(v)]);
+  const double top =
+      std::max_element(corners.begin(), corners.end(), [](const Vector3d& a, const Vector3d& b) {
+        return a.z() < b.z();
+      })->z();
   std::vector<Vector3d> head;  // The door's two top corners.
-  const double top = [&] {
-    double z = -1e9;
-    for (int v : door->vertices) z = std::max(z, model->points[static_cast<size_t>(v)].z());
-    return z;
-  }();
-  for (int v : door->vertices) {
-    if (model->points[static_cast<size_t>(v)].z() > top - 1e-9)
-      head.push_back(model->points[static_cast<size_t>(v)]);
-  }
+  std::copy_if(corners.begin(), corners.end(), std::back_inserter(head), [&](const Vector3d& p) {
+    return p.z() > top - 1e-9;
+  });
   model->faces.erase(door);
   auto is_head = [&](int v) {
     return std::any_of(head.begin(), head.end(), [&](const Vector3d& h) {

@@ -31,6 +31,9 @@ OpenedSequence OpenSequence(const std::string& path);
 /// <folder>/model/building.cao for a TUM folder, Models/chateau.cao for Castle-simu, else "".
 std::string DefaultModelPath(const std::string& path);
 
+/// OpenedSequence::name from the path alone, without opening it.
+std::string SequenceName(const std::string& path);
+
 /// The kinds, for --help.
 const char* SequenceKinds();
 
