@@ -112,7 +112,7 @@ double Ate(const std::vector<StampedPose>& trajectory, const std::vector<Stamped
 
 nlohmann::json Latency(const std::vector<double>& ms) {
   const SampleSummary s = Summarize(ms);
-  return {{"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+  return {{"median", s.median}, {"p95", s.p95}, {"p99", Percentile(ms, 99)}, {"max", s.max}};
 }
 
 double DiskRunSeconds(const std::string& folder, bool threads, RunOutput* out) {
@@ -204,7 +204,8 @@ int main(int argc, char** argv) {
       const nlohmann::json& r = results.back();
       std::printf(
           "%-14s memory %5.1f -> %5.1f fps (x%.2f), Process() median %4.1f -> %4.1f ms; live %.0f "
-          "Hz latency median %4.1f p95 %4.1f ms; disk %5.1f -> %5.1f fps; bit-identical %s; ATE "
+          "Hz latency median %4.1f p95 %4.1f p99 %4.1f max %4.1f ms; disk %5.1f -> %5.1f fps; "
+          "bit-identical %s; ATE "
           "%.4f m\n",
           r["sequence"].get<std::string>().c_str(),
           r["memory"]["one_thread_fps"].get<double>(),
@@ -215,6 +216,8 @@ int main(int argc, char** argv) {
           rate_hz,
           r["live"]["latency_ms"]["median"].get<double>(),
           r["live"]["latency_ms"]["p95"].get<double>(),
+          r["live"]["latency_ms"]["p99"].get<double>(),
+          r["live"]["latency_ms"]["max"].get<double>(),
           r["disk"]["one_thread_fps"].get<double>(),
           r["disk"]["two_threads_fps"].get<double>(),
           r["bit_identical"].get<bool>() ? "yes" : "NO",

@@ -12,6 +12,7 @@ mbfuse_add_library(estimator
   src/sliding_window_smoother.cc
   src/sliding_window_smoother_imu.cc
   src/sliding_window_smoother_absolute.cc
+  src/sliding_window_smoother_closures.cc
   src/sliding_window_marginalization.cc
   src/types.cc
   src/validation.cc)

@@ -104,20 +104,6 @@ Verdict SlidingWindowSmoother::AddFactor(int64_t t_ns, std::unique_ptr<ceres::Co
   return verdict;
 }
 
-Verdict SlidingWindowSmoother::AddLoopClosure(const RelativePose& closure) {
-  const RelativePose valid = ValidatedRelativePose(closure);
-  if (StateIndex(valid.t_from_ns) < 0 || StateIndex(valid.t_to_ns) < 0)
-    return Verdict::kTooOld;
-  Factor factor;
-  factor.cost =
-      RelativePoseFactor::Create(valid.T_from_to, SqrtInformationFromCovariance(valid.covariance));
-  factor.stamps = {valid.t_from_ns, valid.t_to_ns};
-  factor.robust = loss_ != nullptr;
-  const Verdict verdict = GateAddAndSolve(std::move(factor));
-  mutable_diagnostics().factors_gated += verdict == Verdict::kGated ? 1 : 0;
-  return verdict;
-}
-
 std::vector<int64_t> SlidingWindowSmoother::WindowStamps() const {
   std::vector<int64_t> stamps;
   for (const State& state : states_) {
@@ -391,18 +377,25 @@ std::optional<internal::Linearization> SlidingWindowSmoother::LinearizeAlone(
 }
 
 Verdict SlidingWindowSmoother::Gate(const Factor& factor) {
-  const std::optional<internal::Linearization> linearization = LinearizeAlone(factor);
   const bool at_latest = factor.stamps.size() == 1 && factor.stamps[0] == states_.back().t_ns;
   const std::optional<Eigen::MatrixXd> P = at_latest
                                                ? std::optional<Eigen::MatrixXd>(latest_covariance_)
                                                : JointCovariance(factor.stamps);
-  if (!linearization || !P) {
+  if (!P) {
+    return Verdict::kSolveFailed;
+  }
+  return GateWith(factor, *P);
+}
+
+Verdict SlidingWindowSmoother::GateWith(const Factor& factor, const Eigen::MatrixXd& P) {
+  const std::optional<internal::Linearization> linearization = LinearizeAlone(factor);
+  if (!linearization) {
     return Verdict::kSolveFailed;
   }
   const Eigen::MatrixXd J(linearization->J);
   const Eigen::VectorXd& r = linearization->r;
   const Eigen::MatrixXd innovation_covariance =
-      J * *P * J.transpose() + Eigen::MatrixXd::Identity(r.size(), r.size());
+      J * P * J.transpose() + Eigen::MatrixXd::Identity(r.size(), r.size());
   const Eigen::LLT<Eigen::MatrixXd> llt(innovation_covariance);
   if (llt.info() != Eigen::Success ||
       !PassesGate(r.dot(llt.solve(r)), static_cast<int>(r.size()))) {

@@ -52,6 +52,11 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
     if (f.track.status != TrackStatus::kValid && !f.track.reason.empty())
       row["tracker_reason"] = f.track.reason;
   }
+  // Where a slow frame's time went: the p95 frames are not the median ones (benchmarks/README.md).
+  row["ms"] = {{"odometry", f.odometry_ms},
+               {"tracker", f.tracker_ms},
+               {"alignment", f.alignment_ms},
+               {"fuser", f.fuser_ms - f.alignment_ms}};
   if (f.alignment) {
     row["alignment_rank"] = f.alignment->rank;
     if (f.alignment_verdict)

@@ -121,5 +121,47 @@ TEST(LoopClosure, OutsideTheWindowIsTooOldAndFiltersIgnoreIt) {
   EXPECT_THROW(smoothing->AddLoopClosure(closure), std::invalid_argument);
 }
 
+// A frame's closures together (AddLoopClosures): the same optimum as one by one (the solve is of
+// the same factors), with one covariance and one solve instead of one each.
+TEST(LoopClosure, AFramesClosuresTogetherReachWhatOneByOneReaches) {
+  SlidingWindowSmoother together(FuserOptions(), Converged(30));
+  SlidingWindowSmoother one_by_one(FuserOptions(), Converged(30));
+  RunWalk(together);
+  RunWalk(one_by_one);
+  const std::vector<Verdict> verdicts = together.AddLoopClosures({Closure(35), Closure(45)});
+  EXPECT_EQ(verdicts, std::vector<Verdict>(2, Verdict::kAccepted));
+  EXPECT_EQ(one_by_one.AddLoopClosure(Closure(35)), Verdict::kAccepted);
+  EXPECT_EQ(one_by_one.AddLoopClosure(Closure(45)), Verdict::kAccepted);
+  for (const int64_t t_ns : together.WindowStamps()) {
+    const auto k = static_cast<std::size_t>(t_ns / kStep);
+    EXPECT_LT(PoseMinus(together.Trajectory()[k].T_M_C, one_by_one.Trajectory()[k].T_M_C).norm(),
+              1e-9)
+        << k;
+  }
+  // The newest covariance is the window's after both.
+  EXPECT_LT((together.Latest()->covariance - one_by_one.Latest()->covariance).norm(),
+            1e-9 * one_by_one.Latest()->covariance.norm());
+}
+
+// Each is gated on its own: a wrong one is refused and the right one beside it taken; one out of
+// the window is too old; a malformed one throws before anything changes.
+TEST(LoopClosure, AFramesClosuresAreGatedEachOnItsOwn) {
+  SlidingWindowSmoother smoothing(FuserOptions(), Converged(30));
+  SlidingWindowSmoother open(FuserOptions(), Converged(30));
+  RunWalk(smoothing);
+  RunWalk(open);
+  const PoseEstimate before = *smoothing.Latest();
+  RelativePose malformed = Closure(40);
+  malformed.covariance(0, 0) = -1.0;
+  EXPECT_THROW(smoothing.AddLoopClosures({Closure(35), malformed}), std::invalid_argument);
+  EXPECT_EQ(PoseMinus(smoothing.Latest()->T_M_C, before.T_M_C).norm(), 0.0);
+  const std::vector<Verdict> verdicts = smoothing.AddLoopClosures(
+      {Closure(35, Eigen::Vector3d(1.0, 0, 0)), Closure(10), Closure(40)});
+  EXPECT_EQ(verdicts,
+            (std::vector<Verdict>{Verdict::kGated, Verdict::kTooOld, Verdict::kAccepted}));
+  EXPECT_EQ(smoothing.diagnostics().factors_gated, 1);
+  EXPECT_LT(RelativeError(smoothing, 40), 0.5 * RelativeError(open, 40));
+}
+
 }  // namespace
 }  // namespace mbfuse

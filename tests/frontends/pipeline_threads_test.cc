@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "mbfuse/model/polygon_model.h"
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/sequence_source.h"
 #include "odometry_ahead.h"
@@ -37,7 +38,10 @@ RunOutput RunWithThreads(const std::string& folder, RunOptions options, bool thr
 nlohmann::json WithoutTimes(nlohmann::json report) {
   for (const char* key : {"timing_ms", "peak_rss_mb", "frame_ms_median_by_quarter", "threads"})
     report.erase(key);
-  for (auto& row : report["per_frame"]) row.erase("search_ms");
+  for (auto& row : report["per_frame"]) {
+    row.erase("search_ms");
+    row.erase("ms");
+  }
   report["localization"].erase("search_ms");
   report["config"].erase("threads");  // The settings the runs differ in.
   return report;
@@ -166,6 +170,44 @@ TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothin
     ASSERT_EQ(without.size(), frames.size());
     ExpectSamePoses(with, without);
   }
+}
+
+// A live sensor's frames come one at a time: the next one is rarely there when a frame is
+// processed, and then the idle second thread matches the loop closures the next frame's fuser
+// takes (RgbdOdometry::Prepare). Every pose is the one-thread pipeline's, bit for bit, whether
+// the next frame is given (every third frame here) or not.
+TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  std::vector<RgbdFrame> frames;
+  for (FrameResult r = opened.source->Next(); r.status != FrameStatus::kEnd;
+       r = opened.source->Next())
+    if (r.status == FrameStatus::kFrame)
+      frames.push_back(std::move(r.frame));
+  const auto run = [&](bool threads) {
+    PipelineOptions options;
+    options.concurrent = threads;
+    Pipeline pipeline(opened.default_model, opened.source->camera(), options);
+    const std::filesystem::path model = std::filesystem::path(opened.default_model).parent_path();
+    pipeline.SetInitialization(InitMode::kPoints,
+                               ReadVispInitFile((model / "door.init").string()),
+                               ReadImagePoints((model / "door.2d.txt").string()));
+    int closures = 0;
+    for (size_t k = 0; k < frames.size(); ++k) {
+      const bool next = threads && k % 3 == 2 && k + 1 < frames.size();
+      closures +=
+          pipeline.Process(frames[k], next ? &frames[k + 1] : nullptr).loop_closures_accepted;
+    }
+    std::vector<StampedPose> poses;
+    for (const PoseEstimate& e : pipeline.Trajectory())
+      poses.push_back({e.t_ns, e.T_M_C, e.covariance});
+    return std::make_pair(poses, closures);
+  };
+  const auto one = run(false);
+  const auto two = run(true);
+  EXPECT_GT(one.second, 3);  // Closures were matched and fused.
+  EXPECT_EQ(one.second, two.second);
+  ASSERT_EQ(one.first.size(), frames.size());
+  ExpectSamePoses(one.first, two.first);
 }
 
 // An odometry that throws on one frame, as OpenCV may on input nobody foresaw.

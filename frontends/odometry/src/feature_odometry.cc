@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/features2d.hpp>
@@ -22,6 +23,13 @@ struct FrameFeatures {
   std::vector<Eigen::Vector3d> points;  // Camera frame.
   Pose3 T_odom_C;                       // Chained odometry, to pick closure candidates.
   cv::Mat coarse_depth;  // Depth at every kCoarse-th pixel (the nearest); for the depth check only.
+};
+
+/// A frame that closes loops and the keyframes it tries, picked when it is processed (their
+/// features are shared, not copied); the matching waits for FeatureOdometry::Prepare().
+struct ClosingFrame {
+  FrameFeatures current;
+  std::vector<FrameFeatures> candidates;
 };
 
 constexpr int kCoarse = 4;
@@ -89,8 +97,11 @@ class FeatureOdometry final : public RgbdOdometry {
 
   OdometryResult Process(const RgbdFrame& frame) override {
     const Stopwatch timer;
+    Prepare();
     OdometryResult result;
     auto finish = [&]() {
+      result.loop_closures = std::move(closures_);
+      closures_.clear();
       result.time_ms = timer.ElapsedMs();
       return result;
     };
@@ -139,10 +150,30 @@ class FeatureOdometry final : public RgbdOdometry {
     result.odometry = odometry;
     current.T_odom_C = reference_->T_odom_C * motion.T_ref_cur;
     if (++successes_ % options_.loop_every_n_frames == 0)
-      result.loop_closures = CloseLoops(current);
+      closing_ = ClosureCandidates(current);
     reference_ = current;
     MaybeAddKeyframe(current);
     return finish();
+  }
+
+  /// The last closing frame's loop closures, for the next result.
+  void Prepare() override {
+    if (!closing_)
+      return;
+    const ClosingFrame closing = std::move(*closing_);
+    closing_.reset();  // Before the matching: what throws there is not tried again.
+    for (const FrameFeatures& keyframe : closing.candidates) {
+      int matches = 0;
+      internal::MotionEstimate motion;
+      try {
+        motion = Match(keyframe, closing.current, &matches);
+      } catch (const std::exception&) {
+        continue;  // No closure: on whichever thread this runs, the frames go on the same.
+      }
+      if (motion.ok)
+        closures_.push_back(
+            {keyframe.t_ns, closing.current.t_ns, motion.T_ref_cur, motion.covariance});
+    }
   }
 
  private:
@@ -227,12 +258,12 @@ class FeatureOdometry final : public RgbdOdometry {
     }
   }
 
-  std::vector<RelativePose> CloseLoops(const FrameFeatures& current) {
-    std::vector<RelativePose> closures;
-    int tried = 0;
+  ClosingFrame ClosureCandidates(const FrameFeatures& current) const {
+    ClosingFrame closing{current, {}};
     // Newest keyframes first; skip the reference frame itself (odometry already links it).
     for (auto it = keyframes_.rbegin();
-         it != keyframes_.rend() && tried < options_.max_loop_candidates;
+         it != keyframes_.rend() &&
+         static_cast<int>(closing.candidates.size()) < options_.max_loop_candidates;
          ++it) {
       if (it->t_ns == reference_->t_ns)
         continue;
@@ -242,14 +273,9 @@ class FeatureOdometry final : public RgbdOdometry {
               options_.loop_candidate_angle_deg) {
         continue;
       }
-      ++tried;
-      int matches = 0;
-      const internal::MotionEstimate motion = Match(*it, current, &matches);
-      if (!motion.ok)
-        continue;
-      closures.push_back({it->t_ns, current.t_ns, motion.T_ref_cur, motion.covariance});
+      closing.candidates.push_back(*it);
     }
-    return closures;
+    return closing;
   }
 
   void MaybeAddKeyframe(const FrameFeatures& current) {
@@ -273,6 +299,8 @@ class FeatureOdometry final : public RgbdOdometry {
   std::optional<FrameFeatures> reference_;
   std::optional<int64_t> first_t_ns_;  // The first frame's stamp: the RANSAC seeds' origin.
   std::deque<FrameFeatures> keyframes_;
+  std::optional<ClosingFrame> closing_;  // The last closing frame, until Prepare() matches it.
+  std::vector<RelativePose> closures_;   // Its closures, for the next result.
   int failures_in_a_row_ = 0;
   int successes_ = 0;
 };

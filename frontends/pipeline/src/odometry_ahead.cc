@@ -11,6 +11,7 @@ OdometryAhead::OdometryAhead(std::unique_ptr<RgbdOdometry> odometry)
 OdometryAhead::~OdometryAhead() { thread_.reset(); }
 
 OdometryResult OdometryAhead::Take(const RgbdFrame& frame, double* ms, bool* ahead) {
+  FinishPreparing();
   *ahead = running_;
   if (!running_) {
     const Stopwatch time;
@@ -25,6 +26,7 @@ OdometryResult OdometryAhead::Take(const RgbdFrame& frame, double* ms, bool* ahe
 }
 
 void OdometryAhead::Abandon() {
+  FinishPreparing();
   if (!running_)
     return;
   running_ = false;
@@ -35,6 +37,7 @@ void OdometryAhead::Abandon() {
 }
 
 void OdometryAhead::Start(const RgbdFrame& next) {
+  FinishPreparing();
   if (!thread_)
     thread_ = std::make_unique<WorkerThread>();
   frame_ = next;
@@ -44,6 +47,26 @@ void OdometryAhead::Start(const RgbdFrame& next) {
     result_ = odometry_->Process(frame_);
     ms_ = time.ElapsedMs();
   });
+}
+
+void OdometryAhead::Prepare() {
+  if (running_ || preparing_)
+    return;
+  if (!thread_)
+    thread_ = std::make_unique<WorkerThread>();
+  preparing_ = true;
+  thread_->Start([this] { odometry_->Prepare(); });
+}
+
+void OdometryAhead::FinishPreparing() {
+  if (!preparing_)
+    return;
+  preparing_ = false;
+  try {
+    thread_->Wait();
+  } catch (const std::exception&) {
+    // Lost with the closures it was making: extra measurements, which no frame waits for.
+  }
 }
 
 }  // namespace mbfuse

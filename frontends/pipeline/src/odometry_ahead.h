@@ -27,13 +27,20 @@ class OdometryAhead {
   void Abandon();
   /// Starts `next`'s odometry on the thread. The next Take() must be for that frame.
   void Start(const RgbdFrame& next);
+  /// Where the next frame is not here yet: runs what its odometry will need first
+  /// (RgbdOdometry::Prepare) on the thread meanwhile. Take() and Start() wait for it.
+  void Prepare();
 
  private:
+  /// Waits for Prepare()'s task; what it threw comes out of the next Process() instead.
+  void FinishPreparing();
+
   std::unique_ptr<RgbdOdometry> odometry_;
   RgbdFrame frame_;  // The frame run ahead; its images are shared, not copied.
   OdometryResult result_;
   double ms_ = 0.0;
   bool running_ = false;
+  bool preparing_ = false;
   // Last, so that the worker stops (and its task ends) before what the task uses goes.
   std::unique_ptr<WorkerThread> thread_;
 };

@@ -133,6 +133,8 @@ OdometryResult Pipeline::Impl::RunOdometry(const RgbdFrame& frame,
   if (next && options_.concurrent && (tracker_->initialized() || init_mode_ == InitMode::kAuto) &&
       Unfit(*next).empty())
     odometry_->Start(*next);
+  else if (options_.concurrent)
+    odometry_->Prepare();  // A live frame: the closures wait for it, not this frame's pose.
   return result;
 }
 
@@ -164,8 +166,6 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
         if (step.t_from_ns == previous_ns_)
           motion = step.T_from_to;
       }
-      for (const RelativePose& closure : odometry.loop_closures)
-        out->loop_closures_accepted += fuser_->AddLoopClosure(closure) == Verdict::kAccepted;
     }
   } catch (const std::invalid_argument& e) {
     out->odometry_ok = false;
@@ -174,7 +174,22 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   if (!out->odometry_ok)
     CarryOn(frame.t_ns, out);  // No texture: carry the estimate on.
   out->fuser_ms += fuse_time.ElapsedMs();
+  FuseLoopClosures(odometry.loop_closures, out);
   return motion;
+}
+
+void Pipeline::Impl::FuseLoopClosures(const std::vector<RelativePose>& closures,
+                                      PipelineFrame* out) {
+  if (closures.empty())
+    return;
+  const Stopwatch fuse_time;
+  try {
+    for (const Verdict verdict : fuser_->AddLoopClosures(closures))
+      out->loop_closures_accepted += verdict == Verdict::kAccepted;
+  } catch (const std::invalid_argument&) {
+    // A malformed closure: the frame's closures are dropped, its odometry stands.
+  }
+  out->fuser_ms += fuse_time.ElapsedMs();
 }
 
 void Pipeline::Impl::FuseTrack(PipelineFrame* out) {

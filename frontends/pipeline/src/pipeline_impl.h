@@ -46,6 +46,8 @@ class Pipeline::Impl {
   std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
                                     const OdometryResult& odometry,
                                     PipelineFrame* out);
+  /// Fuses the odometry's loop closures (the last closing frame's), together.
+  void FuseLoopClosures(const std::vector<RelativePose>& closures, PipelineFrame* out);
   /// Carries the fuser's latest state to t_ns, if there is a gap: with the IMU alone where it can
   /// (out->inertial), else with the motion prior (out->motion_prior).
   void CarryOn(int64_t t_ns, PipelineFrame* out);

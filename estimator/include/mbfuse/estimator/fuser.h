@@ -42,6 +42,13 @@ class Fuser {
     (void)closure;
     return Verdict::kIgnored;
   }
+  /// Several closures at once (one frame's), a verdict each as AddLoopClosure's. The smoother
+  /// gates them against the same window and solves once; here they are added one by one.
+  virtual std::vector<Verdict> AddLoopClosures(const std::vector<RelativePose>& closures) {
+    std::vector<Verdict> verdicts;
+    for (const RelativePose& closure : closures) verdicts.push_back(AddLoopClosure(closure));
+    return verdicts;
+  }
   /// Adds an absolute pose that observes only some directions (PartialAbsolutePose), at the stamp
   /// of an existing state; it never initialises. The smoother (and batch) fuse it behind a
   /// chi-squared gate with as many degrees of freedom as the information's rank; kTooOld if no

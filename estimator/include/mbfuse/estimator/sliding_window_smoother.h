@@ -69,6 +69,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// (off by default). kTooOld if either stamp is not a window state, kGated, kSolveFailed if the
   /// solve fails.
   Verdict AddLoopClosure(const RelativePose& closure) override;
+  /// A frame's closures: each gated as AddLoopClosure gates it, against the window before any of
+  /// them (one joint covariance), then one solve for all that pass (kSolveFailed for all of them
+  /// if it fails) and one newest covariance. One closure is AddLoopClosure.
+  std::vector<Verdict> AddLoopClosures(const std::vector<RelativePose>& closures) override;
   /// A PartialAbsolutePoseFactor on the state at the measurement's stamp, through AddFactor.
   Verdict AddPartialAbsolute(const PartialAbsolutePose& measurement) override;
   /// Stamps of the states in the window, oldest first.
@@ -143,6 +147,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// The chi-squared gate of the class comment. kAccepted if it passes, kGated if not, kSolveFailed
   /// if the factor or the window's covariance cannot be evaluated.
   Verdict Gate(const Factor& factor);
+  /// Gate against a given covariance P of the factor's states (6 per state, in its order).
+  Verdict GateWith(const Factor& factor, const Eigen::MatrixXd& P);
+  /// A RelativePoseFactor for a validated closure, robust as SmootherOptions says.
+  [[nodiscard]] Factor ClosureFactor(const RelativePose& closure) const;
   /// Gates a factor, adds it and solves; on failure removes it again.
   Verdict GateAddAndSolve(Factor factor);
   /// Gates `gated`, then adds `fused` in its place and solves (a correlated pose is gated by its

@@ -31,6 +31,10 @@ class ThreadSafeFuser final : public Fuser {
     const std::lock_guard<std::mutex> lock(mutex_);
     return fuser_->AddLoopClosure(closure);
   }
+  std::vector<Verdict> AddLoopClosures(const std::vector<RelativePose>& closures) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return fuser_->AddLoopClosures(closures);
+  }
   void AddImu(const ImuSample& sample) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     fuser_->AddImu(sample);

@@ -61,7 +61,9 @@ struct OdometryOptions {
 struct OdometryResult {
   /// From the last frame that chained (normally the previous one) to this frame; unset on failure.
   std::optional<RelativePose> odometry;
-  /// Extra relative poses from older keyframes to this frame (for Fuser::AddLoopClosure).
+  /// Extra relative poses from older keyframes to an earlier frame (for Fuser::AddLoopClosure):
+  /// the feature odometry delivers a closing frame's closures with the next frame's result, so
+  /// that the closing frame's pose does not wait for them (RgbdOdometry::Prepare).
   std::vector<RelativePose> loop_closures;
   std::string failure;     ///< Why there is no odometry (empty when there is).
   bool restarted = false;  ///< The chain restarted at this frame after repeated failures.
@@ -77,6 +79,11 @@ class RgbdOdometry {
  public:
   virtual ~RgbdOdometry() = default;
   virtual OdometryResult Process(const RgbdFrame& frame) = 0;
+  /// Work that the next Process() needs and that the last one's result did not (the feature
+  /// odometry's loop closures). A caller with a thread idle between frames runs it there, so that
+  /// neither frame's pose waits for it; Process() does it first where nobody has. The results are
+  /// the same either way. Never call it while a Process() runs.
+  virtual void Prepare() {}
 };
 
 /// Feature-based odometry (OpenCV ORB or SIFT, RANSAC, Ceres refinement, keyframe closures).
