@@ -3,6 +3,7 @@
 // features), with one thread and with two, on the same frames in one run; and whether the results
 // are the same bit for bit. Frames come from memory (decoded once, as a live sensor delivers them)
 // and from the recording on disk (PNGs decoded during the run).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -38,6 +39,7 @@ struct MemoryRun {
   // Frame arrival to its pose. Back to back, a frame arrives when the pipeline asks for it, so
   // this is the Process() call's time; live, it includes any wait behind the frame before.
   std::vector<double> latency_ms;
+  std::vector<nlohmann::json> stages;  // Each frame's time by stage (PipelineFrame's).
   double wall_s = 0.0;
   int frames = 0;
 };
@@ -80,6 +82,11 @@ MemoryRun RunFromMemory(const std::string& folder,
         (feed == Feed::kTwoThreads || (feed == Feed::kLive && Clock::now() >= arrival(i + 1)));
     const PipelineFrame f = pipeline.Process(frames[i], has_next ? &frames[i + 1] : nullptr);
     run.latency_ms.push_back(MsBetween(came, Clock::now()));
+    run.stages.push_back({{"odometry", f.odometry_ms},
+                          {"tracker", f.tracker_ms},
+                          {"alignment", f.alignment_ms},
+                          {"fuser", f.fuser_ms - f.alignment_ms},
+                          {"closures", f.loop_closures_accepted}});
     run.frames += f.estimate.has_value();
   }
   run.wall_s = MsBetween(start, Clock::now()) * 1e-3;
@@ -124,6 +131,21 @@ double DiskRunSeconds(const std::string& folder, bool threads, RunOutput* out) {
   return MsBetween(start, Clock::now()) * 1e-3;
 }
 
+/// The slowest frames of a run, slowest first, with where their time went: the tail's causes.
+nlohmann::json SlowestFrames(const MemoryRun& run, size_t count) {
+  std::vector<size_t> order(run.latency_ms.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return run.latency_ms[a] > run.latency_ms[b];
+  });
+  nlohmann::json slowest = nlohmann::json::array();
+  for (size_t k = 0; k < std::min(count, order.size()); ++k)
+    slowest.push_back({{"frame", order[k]},
+                       {"latency_ms", run.latency_ms[order[k]]},
+                       {"stages_ms", run.stages[order[k]]}});
+  return slowest;
+}
+
 nlohmann::json BenchSequence(const std::string& folder, double rate_hz) {
   OpenedSequence opened = OpenSequence(folder);
   const std::vector<StampedPose> truth = opened.source->groundtruth();
@@ -163,7 +185,10 @@ nlohmann::json BenchSequence(const std::string& folder, double rate_hz) {
         {"one_thread_process_ms", Latency(one.latency_ms)},
         {"two_threads_process_ms", Latency(two.latency_ms)}}},
       {"live",
-       {{"rate_hz", rate_hz}, {"latency_ms", Latency(live.latency_ms)}, {"poses", live.frames}}},
+       {{"rate_hz", rate_hz},
+        {"latency_ms", Latency(live.latency_ms)},
+        {"poses", live.frames},
+        {"slowest", SlowestFrames(live, 10)}}},
       {"disk",
        {{"one_thread_fps", n / disk_one_s},
         {"two_threads_fps", n / disk_two_s},

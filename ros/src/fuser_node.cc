@@ -297,7 +297,6 @@ void FuserNode::ProcessFrames() {
       continue;
     }
     ++counts_["frames_processed"];
-    pipeline_diagnostics_ = pipeline->diagnostics();
     if (result.track.valid())
       ++counts_["tracker_valid"];
     if (result.verdict)
@@ -308,6 +307,12 @@ void FuserNode::ProcessFrames() {
       PublishEstimate(*result.estimate);
     else
       ++counts_["frames_without_pose"];
+    // After the pose is out, and unlocked: the diagnostics wait for the loop closures that the
+    // pipeline fuses after the frame on its second thread.
+    lock.unlock();
+    const Diagnostics diagnostics = pipeline->diagnostics();
+    lock.lock();
+    pipeline_diagnostics_ = diagnostics;
   }
 }
 

@@ -127,7 +127,8 @@ int Run(const BenchOptions& options) {
     return counts.count(key) ? std::stoll(counts[key]) : 0LL;
   };
   std::printf(
-      "%s: %zu frames sent at %.0f Hz, %zu poses; latency ms median %.1f p95 %.1f max %.1f; "
+      "%s: %zu frames sent at %.0f Hz, %zu poses; latency ms median %.1f p95 %.1f p99 %.1f max "
+      "%.1f; "
       "node: %lld processed, %lld dropped\n",
       opened.name.c_str(),
       frames.size(),
@@ -135,7 +136,8 @@ int Run(const BenchOptions& options) {
       latency_ms.size(),
       summary.median,
       summary.p95,
-      *std::max_element(latency_ms.begin(), latency_ms.end()),
+      mbfuse::Percentile(latency_ms, 99),
+      summary.max,
       count("frames_processed"),
       count("frames_dropped"));
   if (!options.json.empty()) {
@@ -145,6 +147,8 @@ int Run(const BenchOptions& options) {
                                    {"poses", latency_ms.size()},
                                    {"latency_ms_median", summary.median},
                                    {"latency_ms_p95", summary.p95},
+                                   {"latency_ms_p99", mbfuse::Percentile(latency_ms, 99)},
+                                   {"latency_ms_max", summary.max},
                                    {"frames_processed", count("frames_processed")},
                                    {"frames_dropped", count("frames_dropped")}};
     std::ofstream(options.json) << report.dump(2) << "\n";

@@ -117,32 +117,33 @@ TEST_F(OdometryTest, ChainsPastAFailedFrameAndClosesSmallLoopsAgainstKeyframes) 
   EXPECT_GT(closures, 3);
 }
 
-// Prepare() between frames (a live pipeline's idle second thread) changes nothing: the same
-// closures, bit for bit, come with the same next results as where Process() does the matching.
-TEST_F(OdometryTest, ClosuresMatchedBetweenFramesAreTheSameAsMatchedInTheNextFrame) {
+// Closures taken between frames (a live pipeline's idle second thread) are those the next
+// Process() returns where nobody takes them, bit for bit, and that Process() then returns none.
+TEST_F(OdometryTest, ClosuresTakenBetweenFramesAreThoseTheNextFrameReturns) {
   OdometryOptions options;
   options.loop_every_n_frames = 3;
-  auto prepared = MakeFeatureOdometry(KinectCamera(), options);
-  auto unprepared = MakeFeatureOdometry(KinectCamera(), options);
+  auto taking = MakeFeatureOdometry(KinectCamera(), options);
+  auto returning = MakeFeatureOdometry(KinectCamera(), options);
   const Scenario hallway = MakeScenario("hallway", scene_.building());
+  std::vector<RelativePose> taken;  // After the last frame.
   int closures = 0;
   for (int i = 0; i < 16; ++i) {
     const int64_t t_ns = 1'000'000'000 + int64_t{66'000'000} * i;
     const RgbdFrame frame = Frame(ScenarioPose(hallway, t_ns * 1e-9, 1), t_ns);
-    const OdometryResult a = prepared->Process(frame);
-    prepared->Prepare();
-    prepared->Prepare();  // A second call has nothing left to do.
-    const OdometryResult b = unprepared->Process(frame);
-    ASSERT_EQ(a.loop_closures.size(), b.loop_closures.size()) << i;
-    for (size_t c = 0; c < a.loop_closures.size(); ++c) {
-      EXPECT_EQ(a.loop_closures[c].t_from_ns, b.loop_closures[c].t_from_ns);
-      EXPECT_EQ(a.loop_closures[c].t_to_ns, b.loop_closures[c].t_to_ns);
-      EXPECT_LT(a.loop_closures[c].t_to_ns, t_ns);  // Never this frame's own.
-      EXPECT_TRUE(a.loop_closures[c].T_from_to.translation() ==
-                  b.loop_closures[c].T_from_to.translation());
-      EXPECT_TRUE(a.loop_closures[c].covariance == b.loop_closures[c].covariance);
+    EXPECT_TRUE(taking->Process(frame).loop_closures.empty()) << i;
+    const OdometryResult returned = returning->Process(frame);
+    ASSERT_EQ(taken.size(), returned.loop_closures.size()) << i;
+    for (size_t c = 0; c < taken.size(); ++c) {
+      EXPECT_EQ(taken[c].t_from_ns, returned.loop_closures[c].t_from_ns);
+      EXPECT_EQ(taken[c].t_to_ns, returned.loop_closures[c].t_to_ns);
+      EXPECT_LT(taken[c].t_to_ns, t_ns);  // Never this frame's own.
+      EXPECT_TRUE(taken[c].T_from_to.translation() ==
+                  returned.loop_closures[c].T_from_to.translation());
+      EXPECT_TRUE(taken[c].covariance == returned.loop_closures[c].covariance);
     }
-    closures += static_cast<int>(a.loop_closures.size());
+    closures += static_cast<int>(taken.size());
+    taken = taking->TakeLoopClosures();
+    EXPECT_TRUE(taking->TakeLoopClosures().empty());  // Taken once.
   }
   EXPECT_GT(closures, 2);
 }

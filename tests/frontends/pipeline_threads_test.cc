@@ -173,9 +173,9 @@ TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothin
 }
 
 // A live sensor's frames come one at a time: the next one is rarely there when a frame is
-// processed, and then the idle second thread matches the loop closures the next frame's fuser
-// takes (RgbdOdometry::Prepare). Every pose is the one-thread pipeline's, bit for bit, whether
-// the next frame is given (every third frame here) or not.
+// processed, and then the idle second thread matches the closing frame's loop closures and fuses
+// them after its pose (RgbdOdometry::TakeLoopClosures). Every pose is the one-thread pipeline's,
+// bit for bit, whether the next frame is given (every third frame here) or not.
 TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
   OpenedSequence opened = OpenSequence(*folder_);
   std::vector<RgbdFrame> frames;

@@ -3,6 +3,7 @@
 #include <deque>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -26,7 +27,7 @@ struct FrameFeatures {
 };
 
 /// A frame that closes loops and the keyframes it tries, picked when it is processed (their
-/// features are shared, not copied); the matching waits for FeatureOdometry::Prepare().
+/// features are shared, not copied); the matching waits until the closures are asked for.
 struct ClosingFrame {
   FrameFeatures current;
   std::vector<FrameFeatures> candidates;
@@ -156,8 +157,14 @@ class FeatureOdometry final : public RgbdOdometry {
     return finish();
   }
 
-  /// The last closing frame's loop closures, for the next result.
-  void Prepare() override {
+  std::vector<RelativePose> TakeLoopClosures() override {
+    Prepare();
+    return std::exchange(closures_, {});
+  }
+
+ private:
+  /// Matches the last closing frame's loop closures, for whoever takes them first.
+  void Prepare() {
     if (!closing_)
       return;
     const ClosingFrame closing = std::move(*closing_);
@@ -176,7 +183,6 @@ class FeatureOdometry final : public RgbdOdometry {
     }
   }
 
- private:
   FrameFeatures Extract(const RgbdFrame& frame) {
     cv::Mat gray;
     cv::cvtColor(frame.bgr, gray, cv::COLOR_BGR2GRAY);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "odometry_ahead.h"
 
+#include <stdexcept>
+
 #include "mbfuse/common/stopwatch.h"
 
 namespace mbfuse {
@@ -11,7 +13,7 @@ OdometryAhead::OdometryAhead(std::unique_ptr<RgbdOdometry> odometry)
 OdometryAhead::~OdometryAhead() { thread_.reset(); }
 
 OdometryResult OdometryAhead::Take(const RgbdFrame& frame, double* ms, bool* ahead) {
-  FinishPreparing();
+  FinishBetweenFrames();
   *ahead = running_;
   if (!running_) {
     const Stopwatch time;
@@ -26,7 +28,7 @@ OdometryResult OdometryAhead::Take(const RgbdFrame& frame, double* ms, bool* ahe
 }
 
 void OdometryAhead::Abandon() {
-  FinishPreparing();
+  FinishBetweenFrames();
   if (!running_)
     return;
   running_ = false;
@@ -37,7 +39,7 @@ void OdometryAhead::Abandon() {
 }
 
 void OdometryAhead::Start(const RgbdFrame& next) {
-  FinishPreparing();
+  FinishBetweenFrames();
   if (!thread_)
     thread_ = std::make_unique<WorkerThread>();
   frame_ = next;
@@ -49,23 +51,24 @@ void OdometryAhead::Start(const RgbdFrame& next) {
   });
 }
 
-void OdometryAhead::Prepare() {
-  if (running_ || preparing_)
-    return;
+void OdometryAhead::RunBetweenFrames(std::function<void()> task) {
+  if (running_)
+    throw std::logic_error("OdometryAhead::RunBetweenFrames: the next frame's odometry runs");
+  FinishBetweenFrames();
   if (!thread_)
     thread_ = std::make_unique<WorkerThread>();
-  preparing_ = true;
-  thread_->Start([this] { odometry_->Prepare(); });
+  between_frames_ = true;
+  thread_->Start(std::move(task));
 }
 
-void OdometryAhead::FinishPreparing() {
-  if (!preparing_)
+void OdometryAhead::FinishBetweenFrames() {
+  if (!between_frames_)
     return;
-  preparing_ = false;
+  between_frames_ = false;
   try {
     thread_->Wait();
   } catch (const std::exception&) {
-    // Lost with the closures it was making: extra measurements, which no frame waits for.
+    // The task's own failures are caught in it; this is what it could not foresee (memory).
   }
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "mbfuse/common/worker_thread.h"
@@ -27,20 +28,22 @@ class OdometryAhead {
   void Abandon();
   /// Starts `next`'s odometry on the thread. The next Take() must be for that frame.
   void Start(const RgbdFrame& next);
-  /// Where the next frame is not here yet: runs what its odometry will need first
-  /// (RgbdOdometry::Prepare) on the thread meanwhile. Take() and Start() wait for it.
-  void Prepare();
+  /// Where the next frame is not here yet: runs `task` (work that belongs between this frame and
+  /// the next) on the thread meanwhile. Take(), Start(), Abandon() and FinishBetweenFrames() wait
+  /// for it; nothing else may touch what the task does until then.
+  void RunBetweenFrames(std::function<void()> task);
+  /// Waits for RunBetweenFrames' task; what it threw is dropped (the task catches what it means).
+  void FinishBetweenFrames();
+  /// The odometry itself, for a task between frames (nothing runs ahead then).
+  RgbdOdometry& odometry() { return *odometry_; }
 
  private:
-  /// Waits for Prepare()'s task; what it threw comes out of the next Process() instead.
-  void FinishPreparing();
-
   std::unique_ptr<RgbdOdometry> odometry_;
   RgbdFrame frame_;  // The frame run ahead; its images are shared, not copied.
   OdometryResult result_;
   double ms_ = 0.0;
   bool running_ = false;
-  bool preparing_ = false;
+  bool between_frames_ = false;  // RunBetweenFrames()' task was started and not waited for.
   // Last, so that the worker stops (and its task ends) before what the task uses goes.
   std::unique_ptr<WorkerThread> thread_;
 };

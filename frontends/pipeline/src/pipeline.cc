@@ -2,7 +2,9 @@
 #include "mbfuse/pipeline/pipeline.h"
 
 #include <cmath>
+#include <future>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -134,7 +136,7 @@ OdometryResult Pipeline::Impl::RunOdometry(const RgbdFrame& frame,
       Unfit(*next).empty())
     odometry_->Start(*next);
   else if (options_.concurrent)
-    odometry_->Prepare();  // A live frame: the closures wait for it, not this frame's pose.
+    MatchClosuresBetweenFrames();
   return result;
 }
 
@@ -144,6 +146,9 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   std::optional<Pose3> motion;
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
+  // Closures the odometry run ahead brought (the last frame's): fused as they would have been
+  // after the last frame (FuseClosuresAfterFrame).
+  out->loop_closures_accepted += FuseLoopClosures(odometry.loop_closures);
   try {
     if (odometry.odometry) {
       const RelativePose& step = *odometry.odometry;
@@ -174,22 +179,48 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   if (!out->odometry_ok)
     CarryOn(frame.t_ns, out);  // No texture: carry the estimate on.
   out->fuser_ms += fuse_time.ElapsedMs();
-  FuseLoopClosures(odometry.loop_closures, out);
   return motion;
 }
 
-void Pipeline::Impl::FuseLoopClosures(const std::vector<RelativePose>& closures,
-                                      PipelineFrame* out) {
+int Pipeline::Impl::FuseLoopClosures(const std::vector<RelativePose>& closures) {
+  int accepted = 0;
   if (closures.empty())
-    return;
-  const Stopwatch fuse_time;
+    return accepted;
   try {
     for (const Verdict verdict : fuser_->AddLoopClosures(closures))
-      out->loop_closures_accepted += verdict == Verdict::kAccepted;
+      accepted += verdict == Verdict::kAccepted;
   } catch (const std::invalid_argument&) {
     // A malformed closure: the frame's closures are dropped, its odometry stands.
   }
-  out->fuser_ms += fuse_time.ElapsedMs();
+  return accepted;
+}
+
+void Pipeline::Impl::MatchClosuresBetweenFrames() {
+  frame_done_.emplace();
+  // The keyframe matches run beside this frame's tracker and fuser; the solve waits for its pose.
+  odometry_->RunBetweenFrames([this, done = frame_done_->get_future().share()] {
+    const std::vector<RelativePose> closures = odometry_->odometry().TakeLoopClosures();
+    done.wait();
+    closures_accepted_after_frame_ += FuseLoopClosures(closures);
+  });
+}
+
+void Pipeline::Impl::FuseClosuresAfterFrame(PipelineFrame* out) {
+  if (frame_done_) {
+    frame_done_->set_value();  // The thread fuses them while the caller waits for a frame.
+    frame_done_.reset();
+    return;
+  }
+  if (!odometry_ || odometry_->running())
+    return;  // The next frame's odometry, run ahead, brings them to its FuseOdometry.
+  const Stopwatch time;
+  closures_accepted_after_frame_ += FuseLoopClosures(odometry_->odometry().TakeLoopClosures());
+  out->fuser_ms += time.ElapsedMs();
+}
+
+void Pipeline::Impl::WaitBetweenFrames() const {
+  if (odometry_)
+    odometry_->FinishBetweenFrames();
 }
 
 void Pipeline::Impl::FuseTrack(PipelineFrame* out) {
@@ -234,6 +265,21 @@ std::string Pipeline::Impl::Unfit(const RgbdFrame& frame) const {
 }
 
 PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* next) {
+  WaitBetweenFrames();
+  PipelineFrame out;
+  try {
+    out = ProcessFrame(frame, next);
+  } catch (...) {
+    FuseClosuresAfterFrame(&out);  // Never leaves the thread waiting for this frame's end.
+    throw;
+  }
+  // The last frame's closures, fused after it, count here (as those the odometry ahead brings).
+  out.loop_closures_accepted += std::exchange(closures_accepted_after_frame_, 0);
+  FuseClosuresAfterFrame(&out);
+  return out;
+}
+
+PipelineFrame Pipeline::Impl::ProcessFrame(const RgbdFrame& frame, const RgbdFrame* next) {
   PipelineFrame out;
   out.t_ns = frame.t_ns;
   out.skipped = Unfit(frame);
@@ -284,6 +330,7 @@ PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* n
 }
 
 std::vector<PoseEstimate> Pipeline::Impl::Trajectory() const {
+  WaitBetweenFrames();
   std::vector<PoseEstimate> trajectory = before_kidnaps_;
   for (const PoseEstimate& e : fuser_->Trajectory()) trajectory.push_back(e);
   return trajectory;

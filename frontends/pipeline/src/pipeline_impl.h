@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,14 +28,35 @@ class Pipeline::Impl {
   std::vector<PoseEstimate> Trajectory() const;
 
   const PipelineOptions& options() const { return options_; }
-  const Fuser& fuser() const { return *fuser_; }
-  void AddImu(const ImuSample& sample) { fuser_->AddImu(sample); }
+  /// The fuser, once nothing runs between frames on the second thread.
+  const Fuser& fuser() const {
+    WaitBetweenFrames();
+    return *fuser_;
+  }
+  void AddImu(const ImuSample& sample) {
+    WaitBetweenFrames();
+    fuser_->AddImu(sample);
+  }
   int motion_priors() const { return motion_priors_; }
   int inertial_states() const { return inertial_states_; }
   int relocalisations() const { return relocalisations_; }
   int kidnaps() const { return kidnaps_; }
 
  private:
+  /// Process() once the last frame's work between frames is done.
+  PipelineFrame ProcessFrame(const RgbdFrame& frame, const RgbdFrame* next);
+  /// Where the next frame has not come: matches the closing frame's loop closures
+  /// (RgbdOdometry::TakeLoopClosures) on the second thread now, and fuses them there once
+  /// FuseClosuresAfterFrame() says this frame is done.
+  void MatchClosuresBetweenFrames();
+  /// Fuses the closing frame's loop closures after it: lets the second thread do it (above), or
+  /// does it now on one thread; where the next frame's odometry runs ahead, they come with it
+  /// instead. Every way, the fuser takes them at the same point: after this frame, before the
+  /// next one's odometry.
+  void FuseClosuresAfterFrame(PipelineFrame* out);
+  /// Waits for the work between frames on the second thread, if any (every entry that touches
+  /// the fuser or the odometry does).
+  void WaitBetweenFrames() const;
   void Initialize(const RgbdFrame& frame);
   /// Why the frame's images do not fit the camera, or "" when they do.
   std::string Unfit(const RgbdFrame& frame) const;
@@ -46,8 +68,8 @@ class Pipeline::Impl {
   std::optional<Pose3> FuseOdometry(const RgbdFrame& frame,
                                     const OdometryResult& odometry,
                                     PipelineFrame* out);
-  /// Fuses the odometry's loop closures (the last closing frame's), together.
-  void FuseLoopClosures(const std::vector<RelativePose>& closures, PipelineFrame* out);
+  /// Fuses the odometry's loop closures (the last closing frame's) together; how many it took.
+  int FuseLoopClosures(const std::vector<RelativePose>& closures);
   /// Carries the fuser's latest state to t_ns, if there is a gap: with the IMU alone where it can
   /// (out->inertial), else with the motion prior (out->motion_prior).
   void CarryOn(int64_t t_ns, PipelineFrame* out);
@@ -86,6 +108,8 @@ class Pipeline::Impl {
   int motion_priors_ = 0;
   int inertial_states_ = 0;
   MotionPrior motion_prior_;
+  int closures_accepted_after_frame_ = 0;  // Fused after the last frame, counted in the next.
+  std::optional<std::promise<void>> frame_done_;  // Set when the thread may fuse the closures.
   // The depth alignment: the tracker's surface (.cao models), for the partial fixes.
   const ModelSurface* surface_ = nullptr;
   // The search for the pose.

@@ -63,7 +63,7 @@ struct OdometryResult {
   std::optional<RelativePose> odometry;
   /// Extra relative poses from older keyframes to an earlier frame (for Fuser::AddLoopClosure):
   /// the feature odometry delivers a closing frame's closures with the next frame's result, so
-  /// that the closing frame's pose does not wait for them (RgbdOdometry::Prepare).
+  /// that the closing frame's pose does not wait for them (RgbdOdometry::TakeLoopClosures).
   std::vector<RelativePose> loop_closures;
   std::string failure;     ///< Why there is no odometry (empty when there is).
   bool restarted = false;  ///< The chain restarted at this frame after repeated failures.
@@ -79,11 +79,12 @@ class RgbdOdometry {
  public:
   virtual ~RgbdOdometry() = default;
   virtual OdometryResult Process(const RgbdFrame& frame) = 0;
-  /// Work that the next Process() needs and that the last one's result did not (the feature
-  /// odometry's loop closures). A caller with a thread idle between frames runs it there, so that
-  /// neither frame's pose waits for it; Process() does it first where nobody has. The results are
-  /// the same either way. Never call it while a Process() runs.
-  virtual void Prepare() {}
+  /// The loop closures of the last closing frame, matched now if they have not been, which the
+  /// next Process() then does not return. The feature odometry matches a closing frame's closures
+  /// after its result, so that its pose does not wait for them: a caller with a thread idle
+  /// between frames takes them there; Process() returns those nobody took. The closures are the
+  /// same either way. Never call it while a Process() runs.
+  virtual std::vector<RelativePose> TakeLoopClosures() { return {}; }
 };
 
 /// Feature-based odometry (OpenCV ORB or SIFT, RANSAC, Ceres refinement, keyframe closures).
