@@ -210,6 +210,28 @@ TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
   ExpectSamePoses(one.first, two.first);
 }
 
+// A pipeline dropped right after a live frame, while the second thread may still be fusing that
+// frame's loop closures, waits for it: no use of what is gone (ASan would say), no hang.
+TEST_F(PipelineThreadsTest, APipelineDroppedWhileFusingBetweenFramesWaitsForIt) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  const std::vector<StampedPose> truth = opened.source->groundtruth();
+  std::vector<RgbdFrame> frames;
+  while (frames.size() < 12) {
+    FrameResult r = opened.source->Next();
+    ASSERT_NE(r.status, FrameStatus::kEnd);
+    if (r.status == FrameStatus::kFrame)
+      frames.push_back(std::move(r.frame));
+  }
+  for (size_t last = 5; last < frames.size(); last += 3) {  // Closing frames and others.
+    PipelineOptions options;
+    auto pipeline =
+        std::make_unique<Pipeline>(opened.default_model, opened.source->camera(), options);
+    pipeline->SetInitialization(InitMode::kPose, {}, {}, truth.front().T_M_C);
+    for (size_t k = 0; k <= last; ++k) EXPECT_TRUE(pipeline->Process(frames[k]).estimate) << k;
+    pipeline.reset();
+  }
+}
+
 // An odometry that throws on one frame, as OpenCV may on input nobody foresaw.
 class ThrowingOdometry : public RgbdOdometry {
  public:
