@@ -22,6 +22,7 @@
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
 #include "mbfuse/model/polygon_model.h"
+#include "mbfuse/runner/report_recorder.h"
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/sequence_source.h"
 
@@ -39,7 +40,7 @@ struct MemoryRun {
   // Frame arrival to its pose. Back to back, a frame arrives when the pipeline asks for it, so
   // this is the Process() call's time; live, it includes any wait behind the frame before.
   std::vector<double> latency_ms;
-  std::vector<nlohmann::json> stages;  // Each frame's time by stage (PipelineFrame's).
+  std::vector<nlohmann::json> stages;  // Each frame's StageTimesMs, with its closures.
   double wall_s = 0.0;
   int frames = 0;
 };
@@ -82,11 +83,8 @@ MemoryRun RunFromMemory(const std::string& folder,
         (feed == Feed::kTwoThreads || (feed == Feed::kLive && Clock::now() >= arrival(i + 1)));
     const PipelineFrame f = pipeline.Process(frames[i], has_next ? &frames[i + 1] : nullptr);
     run.latency_ms.push_back(MsBetween(came, Clock::now()));
-    run.stages.push_back({{"odometry", f.odometry_ms},
-                          {"tracker", f.tracker_ms},
-                          {"alignment", f.alignment_ms},
-                          {"fuser", f.fuser_ms - f.alignment_ms},
-                          {"closures", f.loop_closures_accepted}});
+    run.stages.push_back(StageTimesMs(f));
+    run.stages.back()["closures"] = f.loop_closures_accepted;
     run.frames += f.estimate.has_value();
   }
   run.wall_s = MsBetween(start, Clock::now()) * 1e-3;
@@ -135,11 +133,12 @@ double DiskRunSeconds(const std::string& folder, bool threads, RunOutput* out) {
 nlohmann::json SlowestFrames(const MemoryRun& run, size_t count) {
   std::vector<size_t> order(run.latency_ms.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+  count = std::min(count, order.size());
+  std::partial_sort(order.begin(), order.begin() + count, order.end(), [&](size_t a, size_t b) {
     return run.latency_ms[a] > run.latency_ms[b];
   });
   nlohmann::json slowest = nlohmann::json::array();
-  for (size_t k = 0; k < std::min(count, order.size()); ++k)
+  for (size_t k = 0; k < count; ++k)
     slowest.push_back({{"frame", order[k]},
                        {"latency_ms", run.latency_ms[order[k]]},
                        {"stages_ms", run.stages[order[k]]}});

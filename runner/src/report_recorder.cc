@@ -36,6 +36,13 @@ std::vector<double> QuarterMedians(const std::vector<double>& ms) {
 
 }  // namespace
 
+nlohmann::json StageTimesMs(const PipelineFrame& f) {
+  return {{"odometry", f.odometry_ms},
+          {"tracker", f.tracker_ms},
+          {"alignment", f.alignment_ms},
+          {"fuser", f.fuser_ms - f.alignment_ms}};  // fuser_ms holds the alignment's too.
+}
+
 nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
   nlohmann::json row = {{"t", f.t_ns * 1e-9}, {"held_by", f.HeldBy()}};
   if (UsesOdometry(mode))
@@ -53,10 +60,7 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
       row["tracker_reason"] = f.track.reason;
   }
   // Where a slow frame's time went: the p95 frames are not the median ones (benchmarks/README.md).
-  row["ms"] = {{"odometry", f.odometry_ms},
-               {"tracker", f.tracker_ms},
-               {"alignment", f.alignment_ms},
-               {"fuser", f.fuser_ms - f.alignment_ms}};
+  row["ms"] = StageTimesMs(f);
   if (f.alignment) {
     row["alignment_rank"] = f.alignment->rank;
     if (f.alignment_verdict)

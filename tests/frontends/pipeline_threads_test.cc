@@ -47,6 +47,16 @@ nlohmann::json WithoutTimes(nlohmann::json report) {
   return report;
 }
 
+// Up to `count` frames the source gives, in order (the unreadable one is not among them).
+std::vector<RgbdFrame> ReadFrames(FrameSource* source, size_t count) {
+  std::vector<RgbdFrame> frames;
+  for (FrameResult r = source->Next(); r.status != FrameStatus::kEnd && frames.size() < count;
+       r = source->Next())
+    if (r.status == FrameStatus::kFrame)
+      frames.push_back(std::move(r.frame));
+  return frames;
+}
+
 class PipelineThreadsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -123,13 +133,8 @@ TEST_F(PipelineThreadsTest, AFrameOtherThanTheAnnouncedOneIsRefused) {
 TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothing) {
   OpenedSequence opened = OpenSequence(*folder_);
   const std::vector<StampedPose> truth = opened.source->groundtruth();
-  std::vector<RgbdFrame> frames;
-  while (frames.size() < 12) {
-    FrameResult r = opened.source->Next();
-    ASSERT_NE(r.status, FrameStatus::kEnd);
-    if (r.status == FrameStatus::kFrame)
-      frames.push_back(std::move(r.frame));
-  }
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), 12);
+  ASSERT_EQ(frames.size(), 12u);
   RgbdFrame smaller = frames[6];  // Depth and colour agree with each other, not with the camera.
   cv::resize(frames[6].bgr, smaller.bgr, cv::Size(320, 240));
   cv::resize(frames[6].depth_m, smaller.depth_m, cv::Size(320, 240), 0, 0, cv::INTER_NEAREST);
@@ -178,11 +183,7 @@ TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothin
 // bit for bit, whether the next frame is given (every third frame here) or not.
 TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
   OpenedSequence opened = OpenSequence(*folder_);
-  std::vector<RgbdFrame> frames;
-  for (FrameResult r = opened.source->Next(); r.status != FrameStatus::kEnd;
-       r = opened.source->Next())
-    if (r.status == FrameStatus::kFrame)
-      frames.push_back(std::move(r.frame));
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), SIZE_MAX);
   const auto run = [&](bool threads) {
     PipelineOptions options;
     options.concurrent = threads;
@@ -215,13 +216,8 @@ TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
 TEST_F(PipelineThreadsTest, APipelineDroppedWhileFusingBetweenFramesWaitsForIt) {
   OpenedSequence opened = OpenSequence(*folder_);
   const std::vector<StampedPose> truth = opened.source->groundtruth();
-  std::vector<RgbdFrame> frames;
-  while (frames.size() < 12) {
-    FrameResult r = opened.source->Next();
-    ASSERT_NE(r.status, FrameStatus::kEnd);
-    if (r.status == FrameStatus::kFrame)
-      frames.push_back(std::move(r.frame));
-  }
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), 12);
+  ASSERT_EQ(frames.size(), 12u);
   for (size_t last = 5; last < frames.size(); last += 3) {  // Closing frames and others.
     PipelineOptions options;
     auto pipeline =

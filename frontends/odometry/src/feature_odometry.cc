@@ -101,8 +101,7 @@ class FeatureOdometry final : public RgbdOdometry {
     Prepare();
     OdometryResult result;
     auto finish = [&]() {
-      result.loop_closures = std::move(closures_);
-      closures_.clear();
+      result.loop_closures = std::exchange(closures_, {});  // Those nobody took.
       result.time_ms = timer.ElapsedMs();
       return result;
     };

@@ -40,11 +40,9 @@ void OdometryAhead::Abandon() {
 
 void OdometryAhead::Start(const RgbdFrame& next) {
   FinishBetweenFrames();
-  if (!thread_)
-    thread_ = std::make_unique<WorkerThread>();
   frame_ = next;
   running_ = true;
-  thread_->Start([this] {
+  Thread().Start([this] {
     const Stopwatch time;
     result_ = odometry_->Process(frame_);
     ms_ = time.ElapsedMs();
@@ -55,10 +53,14 @@ void OdometryAhead::RunBetweenFrames(std::function<void()> task) {
   if (running_)
     throw std::logic_error("OdometryAhead::RunBetweenFrames: the next frame's odometry runs");
   FinishBetweenFrames();
-  if (!thread_)
-    thread_ = std::make_unique<WorkerThread>();
   between_frames_ = true;
-  thread_->Start(std::move(task));
+  Thread().Start(std::move(task));
+}
+
+WorkerThread& OdometryAhead::Thread() {
+  if (!thread_)
+    thread_ = std::make_unique<WorkerThread>();  // Only once there is work for it.
+  return *thread_;
 }
 
 void OdometryAhead::FinishBetweenFrames() {

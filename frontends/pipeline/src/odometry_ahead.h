@@ -38,6 +38,8 @@ class OdometryAhead {
   RgbdOdometry& odometry() { return *odometry_; }
 
  private:
+  WorkerThread& Thread();
+
   std::unique_ptr<RgbdOdometry> odometry_;
   RgbdFrame frame_;  // The frame run ahead; its images are shared, not copied.
   OdometryResult result_;

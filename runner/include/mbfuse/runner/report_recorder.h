@@ -20,6 +20,9 @@ constexpr int64_t kTruthMatchNs = 10'000'000;
 
 inline StampedPose ToStamped(const PoseEstimate& e) { return {e.t_ns, e.T_M_C, e.covariance}; }
 
+/// A frame's time by stage (report.json's per-frame `ms`): where a slow frame's time went.
+nlohmann::json StageTimesMs(const PipelineFrame& f);
+
 /// What a run did, for report.json (docs/executables.md lists its keys): frame results go in one
 /// at a time, the report comes out at the end. A new per-frame number is a field of PipelineFrame
 /// (pipeline.h) and a line of Row() or Add() here, nothing else (docs/architecture.md).
