@@ -35,12 +35,23 @@ double MsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+/// What every run of a sequence shares: how it starts, and with which model.
+struct BenchSetup {
+  double rate_hz = 30.0;
+  InitMode init = InitMode::kPoints;
+  std::string model;      // Empty: the sequence's own.
+  size_t max_frames = 0;  // 0: all.
+};
+
 struct MemoryRun {
   std::vector<PoseEstimate> trajectory;
   // Frame arrival to its pose. Back to back, a frame arrives when the pipeline asks for it, so
   // this is the Process() call's time; live, it includes any wait behind the frame before.
   std::vector<double> latency_ms;
   std::vector<nlohmann::json> stages;  // Each frame's StageTimesMs, with its closures.
+  // The frames after which the search stepped (--init auto, relocalisation): their latency, and
+  // the step's own time (on the second thread where the next frame had not come).
+  std::vector<double> search_frame_latency_ms, search_step_ms;
   double wall_s = 0.0;
   int frames = 0;
 };
@@ -52,18 +63,45 @@ enum class Feed {
   kLive,        // At the sensor's rate; the next frame is told only if it has already come.
 };
 
+/// Starts the pipeline as mbfuse_run would: clicked points (<model>.init + <model>.2d.txt, else
+/// door.init + door.2d.txt), the search, or the first ground-truth pose.
+void SetUpStart(const OpenedSequence& opened,
+                const std::string& model,
+                InitMode init,
+                Pipeline* pipeline) {
+  if (init == InitMode::kAuto) {
+    pipeline->SetInitialization(InitMode::kAuto);
+    return;
+  }
+  if (init == InitMode::kGroundTruth) {
+    const std::vector<StampedPose> truth = opened.source->groundtruth();
+    if (truth.empty())
+      throw std::runtime_error(opened.name + ": --init groundtruth needs groundtruth.txt");
+    pipeline->SetInitialization(InitMode::kPose, {}, {}, truth.front().T_M_C);
+    return;
+  }
+  const std::filesystem::path beside = std::filesystem::path(model).parent_path();
+  const std::string stem = std::filesystem::path(model).stem().string();
+  std::filesystem::path points = beside / (stem + ".init"), clicks = beside / (stem + ".2d.txt");
+  if (!std::filesystem::exists(points) || !std::filesystem::exists(clicks)) {
+    points = beside / "door.init";
+    clicks = beside / "door.2d.txt";
+  }
+  pipeline->SetInitialization(
+      InitMode::kPoints, ReadVispInitFile(points.string()), ReadImagePoints(clicks.string()));
+}
+
 MemoryRun RunFromMemory(const std::string& folder,
                         const std::vector<RgbdFrame>& frames,
                         Feed feed,
-                        double rate_hz) {
+                        const BenchSetup& setup) {
+  const double rate_hz = setup.rate_hz;
   const OpenedSequence opened = OpenSequence(folder);
   PipelineOptions options;
   options.concurrent = feed != Feed::kOneThread;
-  Pipeline pipeline(opened.default_model, opened.source->camera(), options);
-  const std::filesystem::path model_dir = std::filesystem::path(opened.default_model).parent_path();
-  pipeline.SetInitialization(InitMode::kPoints,
-                             ReadVispInitFile((model_dir / "door.init").string()),
-                             ReadImagePoints((model_dir / "door.2d.txt").string()));
+  const std::string model = setup.model.empty() ? opened.default_model : setup.model;
+  Pipeline pipeline(model, opened.source->camera(), options);
+  SetUpStart(opened, model, setup.init, &pipeline);
   MemoryRun run;
   const Clock::time_point start = Clock::now();
   const auto arrival = [&](size_t i) {
@@ -86,6 +124,10 @@ MemoryRun RunFromMemory(const std::string& folder,
     run.stages.push_back(StageTimesMs(f));
     run.stages.back()["closures"] = f.loop_closures_accepted;
     run.frames += f.estimate.has_value();
+    if (f.searched) {
+      run.search_frame_latency_ms.push_back(run.latency_ms.back());
+      run.search_step_ms.push_back(f.localization_ms);
+    }
   }
   run.wall_s = MsBetween(start, Clock::now()) * 1e-3;
   run.trajectory = pipeline.Trajectory();
@@ -120,8 +162,14 @@ nlohmann::json Latency(const std::vector<double>& ms) {
   return {{"median", s.median}, {"p95", s.p95}, {"p99", Percentile(ms, 99)}, {"max", s.max}};
 }
 
-double DiskRunSeconds(const std::string& folder, bool threads, RunOutput* out) {
+double DiskRunSeconds(const std::string& folder,
+                      const BenchSetup& setup,
+                      bool threads,
+                      RunOutput* out) {
   RunOptions options;
+  options.init = setup.init;
+  options.model_path = setup.model;
+  options.max_frames = static_cast<int>(setup.max_frames);
   options.read_ahead_frames = threads ? 2 : 0;
   options.pipeline.concurrent = threads;
   const Clock::time_point start = Clock::now();
@@ -145,7 +193,8 @@ nlohmann::json SlowestFrames(const MemoryRun& run, size_t count) {
   return slowest;
 }
 
-nlohmann::json BenchSequence(const std::string& folder, double rate_hz) {
+nlohmann::json BenchSequence(const std::string& folder, const BenchSetup& setup) {
+  const double rate_hz = setup.rate_hz;
   OpenedSequence opened = OpenSequence(folder);
   const std::vector<StampedPose> truth = opened.source->groundtruth();
   std::vector<RgbdFrame> frames;
@@ -153,21 +202,23 @@ nlohmann::json BenchSequence(const std::string& folder, double rate_hz) {
        r = opened.source->Next()) {
     if (r.status == FrameStatus::kFrame)
       frames.push_back(std::move(r.frame));
+    if (setup.max_frames > 0 && frames.size() == setup.max_frames)
+      break;
   }
   if (frames.empty())
     throw std::runtime_error(folder + ": no frames");
   const double n = static_cast<double>(frames.size());
   std::fprintf(
       stderr, "%s: %zu frames in memory; one thread...\n", opened.name.c_str(), frames.size());
-  const MemoryRun one = RunFromMemory(folder, frames, Feed::kOneThread, rate_hz);
+  const MemoryRun one = RunFromMemory(folder, frames, Feed::kOneThread, setup);
   std::fprintf(stderr, "  two threads...\n");
-  const MemoryRun two = RunFromMemory(folder, frames, Feed::kTwoThreads, rate_hz);
+  const MemoryRun two = RunFromMemory(folder, frames, Feed::kTwoThreads, setup);
   std::fprintf(stderr, "  live at %.0f Hz...\n", rate_hz);
-  const MemoryRun live = RunFromMemory(folder, frames, Feed::kLive, rate_hz);
+  const MemoryRun live = RunFromMemory(folder, frames, Feed::kLive, setup);
   std::fprintf(stderr, "  from disk, one thread and two...\n");
   RunOutput disk_one, disk_two;
-  const double disk_one_s = DiskRunSeconds(folder, false, &disk_one);
-  const double disk_two_s = DiskRunSeconds(folder, true, &disk_two);
+  const double disk_one_s = DiskRunSeconds(folder, setup, false, &disk_one);
+  const double disk_two_s = DiskRunSeconds(folder, setup, true, &disk_two);
 
   const std::vector<StampedPose> reference = Stamped(one.trajectory);
   const bool identical = Identical(reference, Stamped(two.trajectory)) &&
@@ -187,7 +238,11 @@ nlohmann::json BenchSequence(const std::string& folder, double rate_hz) {
        {{"rate_hz", rate_hz},
         {"latency_ms", Latency(live.latency_ms)},
         {"poses", live.frames},
-        {"slowest", SlowestFrames(live, 10)}}},
+        {"slowest", SlowestFrames(live, 10)},
+        {"search",
+         {{"frames", live.search_step_ms.size()},
+          {"frame_latency_ms", Latency(live.search_frame_latency_ms)},
+          {"step_ms", Latency(live.search_step_ms)}}}}},
       {"disk",
        {{"one_thread_fps", n / disk_one_s},
         {"two_threads_fps", n / disk_two_s},
@@ -206,25 +261,38 @@ int main(int argc, char** argv) {
       "frames), and whether their results are bit-identical."};
   std::vector<std::string> sequences;
   std::string json_path;
-  double rate_hz = 30.0;
+  BenchSetup setup;
   app.add_option("--sequences", sequences, "TUM folders (mbfuse_gen's output)")->required();
   app.add_option("--json", json_path, "Write the results here");
-  app.add_option("--rate", rate_hz, "Sensor rate of the live run, Hz")
+  app.add_option("--rate", setup.rate_hz, "Sensor rate of the live run, Hz")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  std::string init = "points";
+  app.add_option("--init",
+                 init,
+                 "points (<model>.init + <model>.2d.txt, or door.init + door.2d.txt), auto (the "
+                 "search; its steps are timed apart), or groundtruth")
+      ->check(CLI::IsMember({"points", "auto", "groundtruth"}))
+      ->capture_default_str();
+  app.add_option("--model", setup.model, "Another model than the sequence's (e.g. a bigger one)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--frames", setup.max_frames, "At most this many frames (0: all)");
   bool default_malloc = false;
   app.add_flag("--default-malloc",
                default_malloc,
                "Leave glibc's malloc thresholds as they are (to measure what KeepFreedImageMemory "
                "gains)");
   CLI11_PARSE(app, argc, argv);
+  setup.init = init == "auto"          ? InitMode::kAuto
+               : init == "groundtruth" ? InitMode::kGroundTruth
+                                       : InitMode::kPoints;
   cv::setNumThreads(1);  // As mbfuse_run: OpenCV's own pool contends with the pipeline's threads.
   if (!default_malloc)
     mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.
   nlohmann::json results = nlohmann::json::array();
   try {
     for (const std::string& folder : sequences) {
-      results.push_back(BenchSequence(folder, rate_hz));
+      results.push_back(BenchSequence(folder, setup));
       const nlohmann::json& r = results.back();
       std::printf(
           "%-14s memory %5.1f -> %5.1f fps (x%.2f), Process() median %4.1f -> %4.1f ms; live %.0f "
@@ -237,7 +305,7 @@ int main(int argc, char** argv) {
           r["memory"]["speedup"].get<double>(),
           r["memory"]["one_thread_process_ms"]["median"].get<double>(),
           r["memory"]["two_threads_process_ms"]["median"].get<double>(),
-          rate_hz,
+          setup.rate_hz,
           r["live"]["latency_ms"]["median"].get<double>(),
           r["live"]["latency_ms"]["p95"].get<double>(),
           r["live"]["latency_ms"]["p99"].get<double>(),
@@ -246,6 +314,17 @@ int main(int argc, char** argv) {
           r["disk"]["two_threads_fps"].get<double>(),
           r["bit_identical"].get<bool>() ? "yes" : "NO",
           r["ate_m"].get<double>());
+      const nlohmann::json& search = r["live"]["search"];
+      if (search["frames"].get<size_t>() > 0)
+        std::printf(
+            "%-14s live search: %zu steps, each p95 %4.1f max %4.1f ms; the frames after "
+            "them: latency p95 %4.1f max %4.1f ms\n",
+            "",
+            search["frames"].get<size_t>(),
+            search["step_ms"]["p95"].get<double>(),
+            search["step_ms"]["max"].get<double>(),
+            search["frame_latency_ms"]["p95"].get<double>(),
+            search["frame_latency_ms"]["max"].get<double>());
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

@@ -177,6 +177,12 @@ void DeclareLocalizationOptions(std::vector<OptionDeclaration>* t) {
            "the candidates with the best edge fit refined")
       .Add("refine_per_frame", &Loc::refine_per_frame, "", 1, kIntMax,
            "refined this many a frame")
+      .Add("coarse_checks_per_frame", &Loc::coarse_checks_per_frame, "", 1, kIntMax,
+           "a search's coarse depth checks a frame, at most")
+      .Add("edge_faces_per_frame", &Loc::edge_faces_per_frame, "", 1, kIntMax,
+           "model faces its edge ranking projects a frame, at most")
+      .Add("edges_within_m", &Loc::edges_within_m, "m", 0.1, kInf,
+           "in a big model, the edge fit projects the faces this near")
       .Add("coarse_truncate_px", &Loc::coarse_truncate_px, "px", 0, kInf,
            "the coarse edge fit's truncation")
       .Add("distinct_m", &Loc::distinct_m, "m", 0, kInf,
@@ -234,7 +240,9 @@ void DeclareLocalizationOptions(std::vector<OptionDeclaration>* t) {
       .Add("parallel_tolerance_deg", &Cand::parallel_tolerance_deg, "deg", 0, 90,
            "a model wall this parallel to a seen one is a match")
       .Add("second_wall_min_angle_deg", &Cand::second_wall_min_angle_deg, "deg", 0, 90,
-           "a second wall at least this far from the first");
+           "a second wall at least this far from the first")
+      .Add("storey_tolerance_m", &Cand::storey_tolerance_m, "m", 0, kInf,
+           "a wall is matched from floors whose eye height is this near its heights");
   OptionGroup<EdgeFitOptions>(
       "localization.edges",
       [](RunOptions& o) -> auto& { return o.pipeline.localization.edges; },

@@ -89,6 +89,32 @@ TEST_F(LocalizationTest, CandidatesIncludeTheTruePose) {
   }
 }
 
+TEST_F(LocalizationTest, CandidatesComeOnlyFromTheStoreysWhoseWallsTheCameraIsBeside) {
+  // The building and a copy of it one storey up: each storey's walls give candidates at its own
+  // eye height only (matched from the other floor, they would repeat or float), so twice as many
+  // as in one storey, not four times.
+  const PolygonModel& one = scene_->building().wireframe;
+  const PolygonModel two = TiledModel(one, 1, 2, 1.0, 0.0);
+  const ModelLayout layout_one = AnalyseModel(one), layout_two = AnalyseModel(two);
+  ASSERT_EQ(layout_two.floor_heights.size(), 2u);
+  const double storey = layout_two.floor_heights[1] - layout_two.floor_heights[0];
+  const Place place = Places().front();
+  const RgbdFrame frame = scene_->Frame(place.T_M_C, 0);
+  const ScenePlanes planes = FindScenePlanes(frame.depth_m, frame.camera, ScenePlaneOptions{});
+  const std::vector<PoseCandidate> below = GenerateCandidates(planes, layout_one, {});
+  const std::vector<PoseCandidate> both = GenerateCandidates(planes, layout_two, {});
+  ASSERT_FALSE(below.empty());
+  ASSERT_EQ(both.size(), 2 * below.size());
+  size_t upstairs = 0;
+  for (const PoseCandidate& c : both) {
+    const double z = c.T_M_C.translation().z();
+    const bool up = z > storey;
+    upstairs += up;
+    EXPECT_NEAR(z - (up ? storey : 0.0), planes.height_m + layout_one.floor_heights[0], 1e-9);
+  }
+  EXPECT_EQ(upstairs, below.size());
+}
+
 /// Steps a localizer over `frames` frames of a camera standing at T_M_C (fresh noise each frame).
 LocalizationStep Follow(Localizer* localizer,
                         const testing::RenderedScene& scene,
@@ -132,6 +158,38 @@ TEST_F(LocalizationTest, RanksTheTruePoseFirstAndFindsItWhereTheViewIsUnambiguou
   // Three of the four views decide within 14 frames of a camera standing still (measured); the
   // door_sweep start's margin (0.047) is just under decide_margin, so it stays ambiguous.
   EXPECT_GE(found, 3);
+}
+
+TEST_F(LocalizationTest, ASearchSpreadOverFramesFindsWhatOneFrameFindsLater) {
+  // The hallway's start, where the search decides (above). With budgets this small, the search's
+  // cuts take many frames; no winner comes while they run, and the one that comes is as good.
+  const Place place = Places().front();
+  LocalizerOptions small = LocalizerOptions{};
+  small.coarse_checks_per_frame = 100;
+  small.edge_faces_per_frame = 2000;
+  const auto frames_to_decide = [&](const LocalizerOptions& options, Pose3* winner) {
+    Localizer localizer(scene_->building().wireframe, *surface_, KinectCamera(), options);
+    for (int i = 0; i < 80; ++i) {
+      const LocalizationStep step =
+          localizer.Step(scene_->Frame(place.T_M_C, i * 33'333'333LL), Pose3());
+      EXPECT_EQ(step.searched, i == 0) << i;  // One search, however many frames it takes.
+      if (step.winner) {
+        *winner = *step.winner;
+        return i + 1;
+      }
+    }
+    return -1;
+  };
+  Pose3 whole, spread;
+  const int at_once = frames_to_decide(LocalizerOptions{}, &whole);
+  const int over_frames = frames_to_decide(small, &spread);
+  ASSERT_GT(at_once, 0);
+  ASSERT_GT(over_frames, 0);
+  // 800 candidates at 100 a frame, then the edge ranking at 2,000 faces (87 candidates) a frame.
+  EXPECT_GE(over_frames, at_once + 10);
+  EXPECT_LT(PositionError(spread, place.T_M_C), 0.05);
+  EXPECT_LT(AngleError(spread, place.T_M_C), 2.0 * kDeg);
+  EXPECT_LT(PositionError(spread, whole), 0.02);
 }
 
 TEST_F(LocalizationTest, ReportsAmbiguityBetweenIdenticalDoorsInsteadOfPicking) {

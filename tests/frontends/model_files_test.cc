@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The .cao reader on sub-models: found in review, before the fuzzers could reach it (they cannot
 // guess the scratch file's name): a model that loads itself recursed until the stack overflowed.
-// And a model's parts: the faces near a point, a building tiled from copies.
+// And a model's parts: the faces near a point, a building tiled from copies, parts cut and kept by
+// cell and storey.
 #include <filesystem>
 #include <string>
 #include <utility>
 
 #include <gtest/gtest.h>
 
+#include "mbfuse/model/model_parts.h"
 #include "mbfuse/model/polygon_model.h"
 #include "testing/temp_dir.h"
 
@@ -157,6 +159,46 @@ TEST(ModelPartTest, TilesCopiesBesideAndAboveTheOriginal) {
   EXPECT_EQ(building.points[8 * 5], model.points[0] + Eigen::Vector3d(0, 0, 3));
   ValidatePolygonModel(building, "the building");
   EXPECT_THROW(TiledModel(PolygonModel(), 1, 1, 1.0, 0.0), std::invalid_argument);
+}
+
+TEST(ModelPartTest, ABigModelIsCutByCellAndStoreyAndEachPartIsKept) {
+  // 120 copies of the two squares on each of two storeys, 3 m apart: 480 faces.
+  const PolygonModel building = TiledModel(TwoSquares(), 120, 2, 1.0, 3.0);
+  const ModelSurface surface(building);
+  const PolygonModel small = TwoSquares();
+  const ModelParts whole(small, surface, 5.0);
+  EXPECT_FALSE(whole.cuts());
+  EXPECT_EQ(whole.Around(Eigen::Vector3d(100, 100, 100)).get(), &small);  // Its own part.
+
+  const ModelParts parts(building, surface, 5.0, 4.0, 2);
+  ASSERT_TRUE(parts.cuts());
+  // Above the lower squares, below the upper ones: the slabs at 0 and 3 m bound the storey.
+  const VerticalBand storey = StoreyAround(surface, Eigen::Vector3d(0.5, 0.5, 1.0));
+  EXPECT_NEAR(storey.z_low, -0.05, 1e-9);
+  EXPECT_NEAR(storey.z_high, 3.05, 1e-9);
+  // Above the upper squares nothing is higher, and the lower ones are beyond the slab.
+  const Eigen::Vector3d roof(0.5, 0.5, 4.0);
+  EXPECT_TRUE(std::isinf(StoreyAround(surface, roof).z_high));
+  const std::shared_ptr<const PolygonModel> part = parts.Around(roof);
+  ASSERT_FALSE(part->faces.empty());
+  const PolygonModel expected = PartNear(building,
+                                         Eigen::Vector3d(2.0, 2.0, 4.0),
+                                         5.0 + 4.0 * std::sqrt(0.5),
+                                         VerticalBand{2.95, INFINITY});
+  EXPECT_EQ(part->faces.size(), expected.faces.size());
+  EXPECT_LT(part->faces.size(), building.faces.size() / 10);
+  for (const Eigen::Vector3d& p : part->points) EXPECT_EQ(p.z(), 3.0);
+  // Anywhere in the same cell and storey: the same part, cut once.
+  EXPECT_EQ(parts.Around(Eigen::Vector3d(0.9, 0.1, 5.0)).get(), part.get());
+  // The storey below, and another cell: other parts; the oldest of three goes (at most two).
+  const std::shared_ptr<const PolygonModel> below = parts.Around(Eigen::Vector3d(0.5, 0.5, 1.0));
+  EXPECT_NE(below.get(), part.get());
+  EXPECT_LT(below->points.front().z(), 3.0 + 1e-9);
+  EXPECT_NE(parts.Around(Eigen::Vector3d(40.5, 0.5, 4.0)).get(), part.get());
+  const std::shared_ptr<const PolygonModel> again = parts.Around(roof);
+  EXPECT_NE(again.get(), part.get());  // Cut again, the same faces.
+  EXPECT_EQ(again->faces.size(), part->faces.size());
+  EXPECT_THROW(ModelParts(building, surface, 0.0), std::invalid_argument);
 }
 
 }  // namespace

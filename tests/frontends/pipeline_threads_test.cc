@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The second thread (the next frame's odometry) and the reader thread change no result: every
 // pose, covariance and count is the same, bit for bit, as the one-thread pipeline's.
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -181,34 +182,69 @@ TEST_F(PipelineThreadsTest, FramesThatDoNotFitTheCameraAreSkippedAndChangeNothin
 // processed, and then the idle second thread matches the closing frame's loop closures and fuses
 // them after its pose (RgbdOdometry::TakeLoopClosures). Every pose is the one-thread pipeline's,
 // bit for bit, whether the next frame is given (every third frame here) or not.
-TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
-  OpenedSequence opened = OpenSequence(*folder_);
-  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), SIZE_MAX);
-  const auto run = [&](bool threads) {
-    PipelineOptions options;
-    options.concurrent = threads;
-    Pipeline pipeline(opened.default_model, opened.source->camera(), options);
-    const std::filesystem::path model = std::filesystem::path(opened.default_model).parent_path();
+// What a run of frames that come one at a time gives (a live sensor; with `threads`, every third
+// frame brings the next, as a queue behind the sensor may).
+struct LiveRun {
+  std::vector<StampedPose> poses;
+  int closures = 0;
+  std::vector<std::string> localization;  // Each frame's.
+  int searched = 0;
+};
+
+LiveRun RunLive(const OpenedSequence& opened,
+                const std::vector<RgbdFrame>& frames,
+                bool threads,
+                InitMode init) {
+  PipelineOptions options;
+  options.concurrent = threads;
+  Pipeline pipeline(opened.default_model, opened.source->camera(), options);
+  const std::filesystem::path model = std::filesystem::path(opened.default_model).parent_path();
+  if (init == InitMode::kAuto)
+    pipeline.SetInitialization(InitMode::kAuto);
+  else
     pipeline.SetInitialization(InitMode::kPoints,
                                ReadVispInitFile((model / "door.init").string()),
                                ReadImagePoints((model / "door.2d.txt").string()));
-    int closures = 0;
-    for (size_t k = 0; k < frames.size(); ++k) {
-      const bool next = threads && k % 3 == 2 && k + 1 < frames.size();
-      closures +=
-          pipeline.Process(frames[k], next ? &frames[k + 1] : nullptr).loop_closures_accepted;
-    }
-    std::vector<StampedPose> poses;
-    for (const PoseEstimate& e : pipeline.Trajectory())
-      poses.push_back({e.t_ns, e.T_M_C, e.covariance});
-    return std::make_pair(poses, closures);
-  };
-  const auto one = run(false);
-  const auto two = run(true);
-  EXPECT_GT(one.second, 3);  // Closures were matched and fused.
-  EXPECT_EQ(one.second, two.second);
-  ASSERT_EQ(one.first.size(), frames.size());
-  ExpectSamePoses(one.first, two.first);
+  LiveRun run;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const bool next = threads && k % 3 == 2 && k + 1 < frames.size();
+    const PipelineFrame out = pipeline.Process(frames[k], next ? &frames[k + 1] : nullptr);
+    run.closures += out.loop_closures_accepted;
+    run.localization.push_back(ToString(out.localization));
+    run.searched += out.searched;
+  }
+  for (const PoseEstimate& e : pipeline.Trajectory())
+    run.poses.push_back({e.t_ns, e.T_M_C, e.covariance});
+  return run;
+}
+
+TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), SIZE_MAX);
+  const LiveRun one = RunLive(opened, frames, false, InitMode::kPoints);
+  const LiveRun two = RunLive(opened, frames, true, InitMode::kPoints);
+  EXPECT_GT(one.closures, 3);  // Closures were matched and fused.
+  EXPECT_EQ(one.closures, two.closures);
+  ASSERT_EQ(one.poses.size(), frames.size());
+  ExpectSamePoses(one.poses, two.poses);
+}
+
+// The search's step after each frame runs on the second thread where the next frame has not come
+// (and on the frame's own where it has): the same search, the same first pose, the same poses.
+TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeWhileSearchingGiveTheOneThreadResults) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), SIZE_MAX);
+  const LiveRun one = RunLive(opened, frames, false, InitMode::kAuto);
+  const LiveRun two = RunLive(opened, frames, true, InitMode::kAuto);
+  EXPECT_GT(one.searched, 3);
+  ASSERT_FALSE(one.poses.empty());
+  EXPECT_EQ(one.localization, two.localization);
+  EXPECT_EQ(one.searched, two.searched);
+  ExpectSamePoses(one.poses, two.poses);
+  // The first frame has no step before it; the first pose comes the frame after the winner.
+  EXPECT_EQ(one.localization.front(), "searching");
+  EXPECT_EQ(std::count(one.localization.begin(), one.localization.end(), "relocalised"), 1);
+  EXPECT_EQ(one.localization.back(), "tracking");
 }
 
 // A pipeline dropped right after a live frame, while the second thread may still be fusing that

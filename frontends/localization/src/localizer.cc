@@ -8,6 +8,7 @@
 
 #include "mbfuse/common/stopwatch.h"
 #include "mbfuse/estimator/chi_squared.h"
+#include "search_work.h"
 
 namespace mbfuse {
 namespace {
@@ -66,16 +67,17 @@ Localizer::Localizer(const PolygonModel& model,
                      const ModelSurface& surface,
                      const PinholeCamera& camera,
                      const LocalizerOptions& options)
-    : model_(model),
-      surface_(surface),
+    : surface_(surface),
       camera_(camera),
       options_(options),
-      layout_(AnalyseModel(model)) {}
+      layout_(AnalyseModel(model)),
+      parts_(model, surface, options.edges_within_m) {}
 
 void Localizer::Start(const std::optional<SearchRegion>& region) {
   region_ = region;
   hypotheses_.clear();
   pending_.clear();
+  search_.reset();
   reference_ = Hypothesis();
   frames_since_search_ = 0;
 }
@@ -101,12 +103,13 @@ double Localizer::SlideToEdges(const EdgeDistanceImage& edges,
   const int n = static_cast<int>(std::lround(half_range_m / step_m));
   double best_cost = INFINITY;
   int best_k = 0;
+  const std::shared_ptr<const PolygonModel> part = parts_.Around(T->translation());
   // From the centre out, so that equal costs keep the smallest move.
   for (int i = 0; i <= 2 * n; ++i) {
     const int k = (i % 2 == 0 ? 1 : -1) * ((i + 1) / 2);
     const Pose3 moved(T->translation() + k * step_m * along, T->rotation());
     const EdgeFit fit =
-        FitEdges(edges, model_, surface_, camera_, moved, truncate_px, options_.edges);
+        FitEdges(edges, *part, surface_, camera_, moved, truncate_px, options_.edges);
     if (fit.samples > 0 && fit.mean_distance_px < best_cost) {
       best_cost = fit.mean_distance_px;
       best_k = k;
@@ -141,79 +144,19 @@ void Localizer::Refine(const RgbdFrame& frame,
   }
   const DepthAgreement depth =
       CheckDepth(surface_, frame.depth_m, camera_, h->T_M_C, options_.depth);
-  const EdgeFit fit =
-      FitEdges(edges, model_, surface_, camera_, h->T_M_C, 4.0, options_.edges, true);
+  const EdgeFit fit = FitEdges(edges,
+                               *parts_.Around(h->T_M_C.translation()),
+                               surface_,
+                               camera_,
+                               h->T_M_C,
+                               4.0,
+                               options_.edges,
+                               true);
   h->depth = depth.checked(options_.depth) ? depth.score() : 0.0;
   h->edges = fit.fraction();
   h->explained = fit.explained_fraction();
   h->score_sum += (h->depth + h->edges + h->explained) / 3.0;
   ++h->frames;
-}
-
-int Localizer::Search(const RgbdFrame& frame,
-                      const EdgeDistanceImage& edges,
-                      LocalizationStep* step) {
-  const ScenePlanes planes = FindScenePlanes(frame.depth_m, camera_, options_.planes);
-  if (!planes.floor) {
-    step->why = "no floor in view";
-    return 0;
-  }
-  if (planes.walls.empty()) {
-    step->why = "no wall in view";
-    return 0;
-  }
-  std::vector<PoseCandidate> candidates = GenerateCandidates(planes, layout_, options_.candidates);
-  const int generated = static_cast<int>(candidates.size());
-  // The cheap cut: the model's depth from each candidate on a coarse grid of rays.
-  DepthCheckOptions coarse = options_.depth;
-  coarse.grid_step_px = options_.coarse_grid_px;
-  coarse.min_compared = std::max(10, options_.depth.min_compared / 8);
-  std::vector<double> coarse_score(candidates.size(), -INFINITY);
-  double best = -INFINITY;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const DepthAgreement a =
-        CheckDepth(surface_, frame.depth_m, camera_, candidates[i].T_M_C, coarse);
-    if (!a.checked(coarse))
-      continue;
-    coarse_score[i] = static_cast<double>(a.agree - 2 * a.farther) / a.compared;
-    best = std::max(best, coarse_score[i]);
-  }
-  if (best < options_.min_score) {
-    step->why = generated == 0 ? "no candidate pose" : "nothing fits the depth";
-    return generated;
-  }
-  std::vector<std::pair<double, size_t>> by_edges;
-  EdgeFitOptions sparse = options_.edges;
-  sparse.sample_step_px *= 2.0;  // A blurred fit needs fewer samples.
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    if (coarse_score[i] < best - options_.coarse_margin)
-      continue;
-    const EdgeFit fit = FitEdges(
-        edges, model_, surface_, camera_, candidates[i].T_M_C, options_.coarse_truncate_px, sparse);
-    by_edges.emplace_back(fit.mean_distance_px, i);
-  }
-  std::sort(by_edges.begin(), by_edges.end());
-  // The best everywhere, and within a region the best inside it too: they compete.
-  std::vector<std::pair<double, size_t>> chosen;
-  int inside = 0;
-  for (const auto& entry : by_edges) {
-    const bool in = region_ && region_->Contains(candidates[entry.second].T_M_C);
-    if (static_cast<int>(chosen.size()) < options_.refine_candidates ||
-        (in && inside < options_.refine_candidates / 2)) {
-      chosen.push_back(entry);
-      inside += in;
-    }
-  }
-  by_edges = std::move(chosen);
-  // Refined over the next frames (followed with the camera meanwhile), a few a frame.
-  pending_.clear();
-  for (const auto& [cost, i] : by_edges) {
-    Hypothesis h;
-    h.T_M_C = candidates[i].T_M_C;
-    h.along_M = candidates[i].along_M;
-    pending_.push_back(h);
-  }
-  return generated;
 }
 
 void Localizer::RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& edges) {
@@ -280,7 +223,7 @@ void Localizer::Decide(LocalizationStep* step) {
       second = &h;
     }
   }
-  if (region_ && pending_.empty() &&
+  if (region_ && pending_.empty() && !search_ &&
       (!best || (best && outside && outside->frames >= options_.min_frames &&
                  best->frames >= options_.min_frames && outside->mean() > best->mean()))) {
     region_->radius_m *= 2.0;
@@ -300,8 +243,8 @@ void Localizer::Decide(LocalizationStep* step) {
       (!second || best->mean() - second->mean() >= options_.decide_margin) &&
       (!outside || (region_ ? outside->mean() <= best->mean()
                             : best->mean() - outside->mean() >= options_.decide_margin));
-  // Not while candidates wait: the true pose may be among them.
-  const bool found = pending_.empty() && best->frames >= options_.min_frames &&
+  // Not while candidates wait or a search runs: the true pose may be among them.
+  const bool found = pending_.empty() && !search_ && best->frames >= options_.min_frames &&
                      best->mean() >= options_.min_score && clear;
   step->state = found ? LocalizationState::kFound : LocalizationState::kAmbiguous;
   if (found)
@@ -346,12 +289,16 @@ LocalizationStep Localizer::Step(const RgbdFrame& frame,
         kept.push_back(h);
     }
     hypotheses_ = std::move(kept);
-    if (pending_.empty() &&
+    if (search_ && motion)
+      search_->MoveBy(*motion);
+    if (!search_ && pending_.empty() &&
         (hypotheses_.empty() || ++frames_since_search_ >= options_.search_every_frames)) {
-      step.candidates = Search(frame, edges, &step);
+      step.candidates = BeginSearch(frame, edges, &step);
       step.searched = true;
       frames_since_search_ = 0;
     }
+    if (search_)
+      ContinueSearch(&step);
     RefinePending(frame, edges);
     if (reference) {
       // Refined from the caller's pose each frame (not followed: the caller's estimate moves on).

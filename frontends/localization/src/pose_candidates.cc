@@ -53,12 +53,15 @@ ModelLayout AnalyseModel(const PolygonModel& model) {
       wall.normal = Eigen::Vector3d(n.x(), n.y(), 0.0).normalized();
       wall.offset = wall.normal.dot(p0);
       wall.axis = up.cross(wall.normal);
-      wall.along_min = INFINITY;
-      wall.along_max = -INFINITY;
+      wall.along_min = wall.z_min = INFINITY;
+      wall.along_max = wall.z_max = -INFINITY;
       for (int v : model.faces[i].vertices) {
-        const double s = wall.axis.dot(model.points[static_cast<size_t>(v)]);
+        const Eigen::Vector3d& p = model.points[static_cast<size_t>(v)];
+        const double s = wall.axis.dot(p);
         wall.along_min = std::min(wall.along_min, s);
         wall.along_max = std::max(wall.along_max, s);
+        wall.z_min = std::min(wall.z_min, p.z());
+        wall.z_max = std::max(wall.z_max, p.z());
       }
       if (wall.along_max - wall.along_min > 0.3)  // Door openings are faces too; keep them out.
         layout.walls.push_back(wall);
@@ -82,6 +85,17 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
       Eigen::Quaterniond::FromTwoVectors(planes.up_C, Eigen::Vector3d::UnitZ());
   const double cos_parallel = std::cos(o.parallel_tolerance_deg * kDegToRad);
   const double cos_second = std::cos(o.second_wall_min_angle_deg * kDegToRad);
+  const auto reaches = [&](const WallFace& wall, double eye) {
+    return eye >= wall.z_min - o.storey_tolerance_m && eye <= wall.z_max + o.storey_tolerance_m;
+  };
+  // Each floor's walls: those that reach the camera's eye height above it.
+  std::vector<std::vector<const WallFace*>> walls_of_floor(layout.floor_heights.size());
+  for (size_t f = 0; f < layout.floor_heights.size(); ++f) {
+    for (const WallFace& wall : layout.walls) {
+      if (reaches(wall, layout.floor_heights[f] + planes.height_m))
+        walls_of_floor[f].push_back(&wall);
+    }
+  }
   // Each seen wall in turn: the strongest may be a blend of a wall and a door recess just behind
   // its plane, tilted by a few degrees; another seen wall is then the clean one.
   for (size_t primary = 0; primary < planes.walls.size(); ++primary) {
@@ -98,7 +112,10 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
       if (hi < lo)
         continue;
       const Eigen::Vector3d across = (wall.offset + seen.distance_m) * wall.normal;
-      for (double floor : layout.floor_heights) {
+      for (size_t f = 0; f < layout.floor_heights.size(); ++f) {
+        const double floor = layout.floor_heights[f];
+        if (!reaches(wall, floor + planes.height_m))
+          continue;
         const Eigen::Vector3d base = across + (floor + planes.height_m) * Eigen::Vector3d::UnitZ();
         auto add = [&](double s) {
           out.push_back({Pose3(base + s * wall.axis, R.normalized()), wall.axis});
@@ -109,7 +126,8 @@ std::vector<PoseCandidate> GenerateCandidates(const ScenePlanes& planes,
           if (std::abs(other.normal_C.dot(seen.normal_C)) > cos_second)
             continue;
           const Eigen::Vector3d other_M = R * other.normal_C;
-          for (const WallFace& face : layout.walls) {
+          for (const WallFace* other_face : walls_of_floor[f]) {
+            const WallFace& face = *other_face;
             if (face.normal.dot(other_M) < cos_parallel)
               continue;
             const double s = (face.offset + other.distance_m - face.normal.dot(base)) /

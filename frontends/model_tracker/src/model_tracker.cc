@@ -17,6 +17,7 @@
 #include "hidden_sites.h"
 #include "mbfuse/common/statistics.h"
 #include "mbfuse/common/stopwatch.h"
+#include "mbfuse/model/model_parts.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/pose_from_points.h"
 #include "model_edges.h"
@@ -86,12 +87,12 @@ struct ModelTracker::Impl {
   std::optional<PolygonModel> model;  // Our own copy (not of a .wrl) for visibility at any pose.
   std::optional<internal::FaceOcclusion> occlusion;  // Of `model`'s faces, for the covariance.
   std::unique_ptr<ModelSurface> surface;             // Of `model`'s faces, for the depth check.
-  // A building with more than kPartMinFaces faces: ViSP, the visible length and the covariance
-  // see only the part within far_clip_m + kPartMarginM of where it was taken, taken again once
-  // the start pose is kPartMarginM from there; so every face within far_clip_m of the camera is
-  // in it. ViSP walks every face it holds each frame (2.5 ms for 23 faces, 48 ms for 2,300:
-  // benchmarks/README.md, "A bigger building"). The depth check and the hidden sites cast rays
-  // into the whole model (`surface`: an index, no cost per face).
+  // A building with more than ModelParts::kMinFaces faces: ViSP, the visible length and the
+  // covariance see only the part within far_clip_m + kPartMarginM of where it was taken, taken
+  // again once the start pose is kPartMarginM from there; so every face within far_clip_m of the
+  // camera is in it. ViSP walks every face it holds each frame (2.5 ms for 23 faces, 48 ms for
+  // 2,300: benchmarks/README.md, "A bigger building"). The depth check and the hidden sites cast
+  // rays into the whole model (`surface`: an index, no cost per face).
   struct Part {
     Eigen::Vector3d center;
     VerticalBand storey;  ///< Taken again when the camera leaves it (stairs).
@@ -107,8 +108,6 @@ struct ModelTracker::Impl {
   }
   /// Whether the model is big enough to go to ViSP a part at a time.
   bool ByParts() const;
-  /// The heights between the slabs above and below `center`.
-  VerticalBand StoreyAround(const Eigen::Vector3d& center) const;
   /// Takes the part around T_M_C when it is due; true when ViSP's tracker was made again (start
   /// it with initFromPose).
   bool UpdatePart(const Pose3& T_M_C);
@@ -264,30 +263,12 @@ double ModelSize(const PolygonModel& model) {
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
-constexpr int kPartMinFaces = 200;
 constexpr double kPartMarginM = 5.0;
 
 }  // namespace
 
 bool ModelTracker::Impl::ByParts() const {
-  return model && static_cast<int>(model->faces.size()) > kPartMinFaces;
-}
-
-VerticalBand ModelTracker::Impl::StoreyAround(const Eigen::Vector3d& center) const {
-  // The slabs straight above and below the camera hide every face beyond them: the part keeps
-  // what lies between (and the slabs themselves). Under an open stairwell the ray meets the next
-  // slab it reaches, so the part keeps as much. No slab (an object, a roofless model): no band.
-  constexpr double kSlabMarginM = 0.05;
-  VerticalBand band;
-  if (!surface)
-    return band;
-  const RayHit up = surface->index().Intersect(center, Eigen::Vector3d::UnitZ());
-  const RayHit down = surface->index().Intersect(center, -Eigen::Vector3d::UnitZ());
-  if (up.hit)
-    band.z_high = center.z() + up.distance + kSlabMarginM;
-  if (down.hit)
-    band.z_low = center.z() - down.distance - kSlabMarginM;
-  return band;
+  return model && static_cast<int>(model->faces.size()) > ModelParts::kMinFaces;
 }
 
 bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
@@ -296,7 +277,9 @@ bool ModelTracker::Impl::UpdatePart(const Pose3& T_M_C) {
   const Eigen::Vector3d center = T_M_C.translation();
   if (part && (center - part->center).norm() <= kPartMarginM && part->storey.Contains(center.z()))
     return false;
-  const VerticalBand storey = StoreyAround(center);
+  // The slabs straight above and below the camera hide every face beyond them: the part keeps
+  // what lies between (and the slabs themselves). No slab (an object, a roofless model): no band.
+  const VerticalBand storey = surface ? StoreyAround(*surface, center) : VerticalBand{};
   PolygonModel near = PartNear(*model, center, options.far_clip_m + kPartMarginM, storey);
   if (near.faces.empty())
     return false;  // Nothing to track here; what it holds projects nothing either.

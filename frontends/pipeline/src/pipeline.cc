@@ -146,9 +146,10 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   std::optional<Pose3> motion;
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
-  // Closures the odometry run ahead brought (the last frame's): fused as they would have been
-  // after the last frame (FuseClosuresAfterFrame).
+  // Closures the odometry run ahead brought (the last frame's), then the search's step on the
+  // last frame: as they would have been after it (WorkAfterFrame).
   out->loop_closures_accepted += FuseLoopClosures(odometry.loop_closures);
+  StepSearch();
   try {
     if (odometry.odometry) {
       const RelativePose& step = *odometry.odometry;
@@ -202,20 +203,24 @@ void Pipeline::Impl::MatchClosuresBetweenFrames() {
     const std::vector<RelativePose> closures = odometry_->odometry().TakeLoopClosures();
     done.wait();
     closures_accepted_after_frame_ += FuseLoopClosures(closures);
+    StepSearch();
   });
 }
 
-void Pipeline::Impl::FuseClosuresAfterFrame(PipelineFrame* out) {
+void Pipeline::Impl::WorkAfterFrame(PipelineFrame* out) {
   if (frame_done_) {
-    frame_done_->set_value();  // The thread fuses them while the caller waits for a frame.
+    frame_done_->set_value();  // The thread does it while the caller waits for a frame.
     frame_done_.reset();
     return;
   }
-  if (!odometry_ || odometry_->running())
-    return;  // The next frame's odometry, run ahead, brings them to its FuseOdometry.
-  const Stopwatch time;
-  closures_accepted_after_frame_ += FuseLoopClosures(odometry_->odometry().TakeLoopClosures());
-  out->fuser_ms += time.ElapsedMs();
+  if (odometry_ && odometry_->running())
+    return;  // The next frame's odometry, run ahead, brings the closures to its FuseOdometry.
+  if (odometry_) {
+    const Stopwatch time;
+    closures_accepted_after_frame_ += FuseLoopClosures(odometry_->odometry().TakeLoopClosures());
+    out->fuser_ms += time.ElapsedMs();
+  }
+  StepSearch();
 }
 
 void Pipeline::Impl::WaitBetweenFrames() const {
@@ -270,12 +275,13 @@ PipelineFrame Pipeline::Impl::Process(const RgbdFrame& frame, const RgbdFrame* n
   try {
     out = ProcessFrame(frame, next);
   } catch (...) {
-    FuseClosuresAfterFrame(&out);  // Never leaves the thread waiting for this frame's end.
+    WorkAfterFrame(&out);  // Never leaves the thread waiting for this frame's end.
     throw;
   }
-  // The last frame's closures, fused after it, count here (as those the odometry ahead brings).
+  // The last frame's closures and search step, done after it, count here.
   out.loop_closures_accepted += std::exchange(closures_accepted_after_frame_, 0);
-  FuseClosuresAfterFrame(&out);
+  ReportSearch(&out);
+  WorkAfterFrame(&out);
   return out;
 }
 
@@ -299,9 +305,8 @@ PipelineFrame Pipeline::Impl::ProcessFrame(const RgbdFrame& frame, const RgbdFra
     motion = FuseOdometry(frame, RunOdometry(frame, next, &out), &out);
   previous_ns_ = frame.t_ns;
   if (!tracker_->initialized() && init_mode_ == InitMode::kAuto) {
-    Localize(frame, motion, &out);
-    if (!tracker_->initialized())
-      return out;
+    Localize(frame, motion, &out);  // A winner starts the tracker after this frame.
+    return out;
   }
   // 2. Model tracker, started from the fuser's prediction for this frame (the paper's hint).
   Track(frame, index, &out);
@@ -321,7 +326,7 @@ PipelineFrame Pipeline::Impl::ProcessFrame(const RgbdFrame& frame, const RgbdFra
       motion_prior_.RestartGap();  // Not after a partial fix: along what it does not observe,
                                    // the held velocity's error goes on adding up.
   }
-  // 5. Lost for too long: look for the pose again.
+  // 5. Lost for too long: look for the pose again (after the pose, WorkAfterFrame).
   if (Relocalizes())
     WatchForLoss(frame, motion, &out);
   if (out.localization == LocalizationStatus::kNoPose && out.estimate)

@@ -39,21 +39,27 @@ class Pipeline::Impl {
   }
   int motion_priors() const { return motion_priors_; }
   int inertial_states() const { return inertial_states_; }
-  int relocalisations() const { return relocalisations_; }
-  int kidnaps() const { return kidnaps_; }
+  int relocalisations() const {
+    WaitBetweenFrames();
+    return relocalisations_;
+  }
+  int kidnaps() const {
+    WaitBetweenFrames();
+    return kidnaps_;
+  }
 
  private:
   /// Process() once the last frame's work between frames is done.
   PipelineFrame ProcessFrame(const RgbdFrame& frame, const RgbdFrame* next);
   /// Where the next frame has not come: matches the closing frame's loop closures
   /// (RgbdOdometry::TakeLoopClosures) on the second thread now, and fuses them there once
-  /// FuseClosuresAfterFrame() says this frame is done.
+  /// WorkAfterFrame() says this frame is done, then steps the search if one is due (StepSearch).
   void MatchClosuresBetweenFrames();
-  /// Fuses the closing frame's loop closures after it: lets the second thread do it (above), or
-  /// does it now on one thread; where the next frame's odometry runs ahead, they come with it
-  /// instead. Every way, the fuser takes them at the same point: after this frame, before the
-  /// next one's odometry.
-  void FuseClosuresAfterFrame(PipelineFrame* out);
+  /// The work that comes after a frame's pose: the closing frame's loop closures, then the
+  /// search's step. Lets the second thread do it (above), or does it now on one thread; where the
+  /// next frame's odometry runs ahead, the next frame does it before its odometry. Every way, it
+  /// happens at the same point: after this frame, before the next one's odometry.
+  void WorkAfterFrame(PipelineFrame* out);
   /// Waits for the work between frames on the second thread, if any (every entry that touches
   /// the fuser or the odometry does).
   void WaitBetweenFrames() const;
@@ -79,16 +85,38 @@ class Pipeline::Impl {
   /// Fuses the tracker's pose in out->track, if valid.
   void FuseTrack(PipelineFrame* out);
   void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
-  // pipeline_localization.cc: the search before the first pose and after a loss.
+  // pipeline_localization.cc: the search before the first pose and after a loss. Its step on a
+  // frame runs after the frame's pose (WorkAfterFrame), and the next frame reports it.
+  /// What a search step after a frame needs of it.
+  struct SearchDue {
+    RgbdFrame frame;                       // Its images copied.
+    std::optional<Pose3> motion;           // From the frame before, for the hypotheses.
+    std::optional<PoseEstimate> estimate;  // The frame's, when relocalising; none before a pose.
+    bool depth_fused = false;              // The frame's depth fix was accepted.
+  };
   Localizer& EnsureLocalizer();
   bool Relocalizes() const;
-  /// Before the first pose (kAuto): one search step; initialises on a winner.
+  /// Before the first pose (kAuto): a search step is due after the frame.
   void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
-  /// After the estimate: starts a search after a loss, steps it, and recovers on a winner.
+  /// After the estimate: starts a search after a loss; a step is due after the frame.
   void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  void DueAfterFrame(const RgbdFrame& frame,
+                     const std::optional<Pose3>& motion,
+                     const std::optional<PoseEstimate>& estimate,
+                     bool depth_fused);
+  /// The due step, if any (on either thread): the search, and on a winner the tracker and the
+  /// fuser started from it. What it says waits in search_report_ for the next frame.
+  void StepSearch();
+  /// The last step's report into the frame after it.
+  void ReportSearch(PipelineFrame* out);
+  /// Initialises on a winner.
+  void StepInitialisation(const SearchDue& due, PipelineFrame* report);
+  /// Recovers on a winner: one more absolute pose, or a kidnap.
+  void StepRelocalisation(const SearchDue& due, PipelineFrame* report);
   void Recover(const RgbdFrame& frame,
                const LocalizationStep& step,
                bool kidnap,
+               bool depth_fused,
                PipelineFrame* out);
   /// Starts the tracker at T_M_C after a recovery; false, with the reason in `out`, if it cannot.
   bool StartTracker(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out);
@@ -115,8 +143,10 @@ class Pipeline::Impl {
   // The search for the pose.
   std::unique_ptr<Localizer> localizer_;
   bool relocalizing_ = false;
-  int64_t last_held_ns_ = -1;                 // The last frame the tracker held.
-  std::vector<PoseEstimate> before_kidnaps_;  // Trajectories of windows a kidnap restarted.
+  int64_t last_held_ns_ = -1;                   // The last frame the tracker held.
+  std::vector<PoseEstimate> before_kidnaps_;    // Trajectories of windows a kidnap restarted.
+  std::optional<SearchDue> search_due_;         // A step due after the last frame.
+  std::optional<PipelineFrame> search_report_;  // What that step said, for the next frame.
   int relocalisations_ = 0;
   int kidnaps_ = 0;
   // Null where the mode uses no odometry (model). Last, so that its thread stops before

@@ -107,28 +107,15 @@ bool Pipeline::Impl::Relocalizes() const {
 void Pipeline::Impl::Localize(const RgbdFrame& frame,
                               const std::optional<Pose3>& motion,
                               PipelineFrame* out) {
-  const LocalizationStep step = EnsureLocalizer().Step(frame, motion);
-  Describe(step, out);
-  if (!step.winner)
-    return;
-  // The winner starts the tracker and, as an absolute pose, the estimator.
-  try {
-    tracker_->InitFromPose(frame, *step.winner);
-  } catch (const std::exception& e) {
-    out->track.reason = std::string("initialisation failed: ") + e.what();
-    return;  // Still searching: the winner comes again on the next frames.
-  }
-  const Stopwatch time;
-  fuser_->AddAbsolute(FoundPose(frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
-  out->fuser_ms += time.ElapsedMs();
-  last_held_ns_ = frame.t_ns;
+  EnsureLocalizer();
+  DueAfterFrame(frame, motion, std::nullopt, false);
+  if (out->localization == LocalizationStatus::kNoPose)
+    out->localization = LocalizationStatus::kSearching;  // The first frame: nothing stepped yet.
 }
 
 void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
                                   const std::optional<Pose3>& motion,
                                   PipelineFrame* out) {
-  if (out->localization == LocalizationStatus::kRelocalised)
-    return;  // Localize() found the first pose this frame.
   const RelocalizationOptions& o = options_.relocalization;
   if (out->TrackerHeld()) {
     last_held_ns_ = frame.t_ns;
@@ -147,18 +134,92 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
     EnsureLocalizer().Start(RegionAround(*out->estimate, o));
     relocalizing_ = true;
   }
-  const LocalizationStep step = localizer_->Step(frame, motion, out->estimate->T_M_C);
-  Describe(step, out);
+  DueAfterFrame(frame, motion, out->estimate, out->alignment_verdict == Verdict::kAccepted);
+}
+
+void Pipeline::Impl::DueAfterFrame(const RgbdFrame& frame,
+                                   const std::optional<Pose3>& motion,
+                                   const std::optional<PoseEstimate>& estimate,
+                                   bool depth_fused) {
+  SearchDue due;
+  due.frame = frame;  // Copied: once Process() returns, the caller may write to its images.
+  due.frame.bgr = frame.bgr.clone();
+  due.frame.depth_m = frame.depth_m.clone();
+  due.motion = motion;
+  due.estimate = estimate;
+  due.depth_fused = depth_fused;
+  search_due_ = std::move(due);
+}
+
+void Pipeline::Impl::StepSearch() {
+  if (!search_due_)
+    return;
+  const SearchDue due = std::move(*search_due_);
+  search_due_.reset();
+  const Stopwatch time;
+  PipelineFrame report;
+  try {
+    if (due.estimate)
+      StepRelocalisation(due, &report);
+    else
+      StepInitialisation(due, &report);
+  } catch (const std::exception& e) {
+    // The fuser refused the winner (a covariance it cannot take): no pose from this step.
+    report.track.reason = std::string("the search's pose was refused: ") + e.what();
+  }
+  report.localization_ms = time.ElapsedMs();  // The step, and what its winner started.
+  search_report_ = std::move(report);
+}
+
+void Pipeline::Impl::ReportSearch(PipelineFrame* out) {
+  if (!search_report_)
+    return;
+  const PipelineFrame report = std::move(*search_report_);
+  search_report_.reset();
+  out->searched = report.searched;
+  out->hypotheses = report.hypotheses;
+  out->localization_ms = report.localization_ms;
+  out->kidnapped = report.kidnapped;
+  if (report.searched || report.localization != LocalizationStatus::kNoPose)
+    out->localization = report.localization;
+  if (out->track.reason.empty())
+    out->track.reason = report.track.reason;
+}
+
+void Pipeline::Impl::StepInitialisation(const SearchDue& due, PipelineFrame* report) {
+  const RgbdFrame& frame = due.frame;
+  const LocalizationStep step = localizer_->Step(frame, due.motion);
+  Describe(step, report);
+  if (!step.winner)
+    return;
+  // The winner starts the tracker and, as an absolute pose, the estimator; the next frame is
+  // tracked from it.
+  try {
+    tracker_->InitFromPose(frame, *step.winner);
+  } catch (const std::exception& e) {
+    report->track.reason = std::string("initialisation failed: ") + e.what();
+    report->localization = LocalizationStatus::kAmbiguous;  // The winner comes again.
+    return;
+  }
+  fuser_->AddAbsolute(FoundPose(frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
+  last_held_ns_ = frame.t_ns;
+}
+
+void Pipeline::Impl::StepRelocalisation(const SearchDue& due, PipelineFrame* report) {
+  const RgbdFrame& frame = due.frame;
+  const PoseEstimate& estimate = *due.estimate;
+  const LocalizationStep step = localizer_->Step(frame, due.motion, estimate.T_M_C);
+  Describe(step, report);
   if (!step.winner)
     return;
   // Against where the search placed the winner, not the fuser's covariance of it: that one is
   // 1 m along a corridor's axis (the depth does not see it), and a jump of 4.5 m along it would
   // pass as consistent and be fused as a 4.5 cm correction.
-  const bool contradicts = Contradicts(out->estimate->T_M_C,
-                                       out->estimate->covariance,
+  const bool contradicts = Contradicts(estimate.T_M_C,
+                                       estimate.covariance,
                                        *step.winner,
                                        localizer_->ResolutionCovariance(),
-                                       o.kidnap_quantile);
+                                       options_.relocalization.kidnap_quantile);
   // A kidnap needs the frames to say that the estimate is wrong, not only that another pose fits
   // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
   // (Measured on door_sweep: a correct estimate replaced by a pose 13.9 m away, whose score had
@@ -167,27 +228,26 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
       !(step.reference_score < step.best_score - options_.localization.decide_margin)) {
     relocalizing_ = false;
     last_held_ns_ = frame.t_ns;  // The estimate stands; look again after another after_lost_s.
-    out->localization = LocalizationStatus::kTracking;
+    report->localization = LocalizationStatus::kTracking;
     return;
   }
-  Recover(frame, step, contradicts, out);
+  Recover(frame, step, contradicts, due.depth_fused, report);
 }
 
 void Pipeline::Impl::Recover(const RgbdFrame& frame,
                              const LocalizationStep& step,
                              bool kidnap,
+                             bool depth_fused,
                              PipelineFrame* out) {
   const Pose3& T_M_C = *step.winner;
   relocalizing_ = false;
   last_held_ns_ = frame.t_ns;
-  const Stopwatch time;
   bool started = false;
   if (!kidnap) {
     // Consistent with the estimate: one more absolute pose, and the tracker starts from the fused
     // pose (along what the depth does not observe, the estimate knows better than the winner). If
     // the tracker cannot start, the pose stays fused: it agreed with the estimate.
-    // This frame's depth fix, when accepted, holds the depth the winner's covariance counts.
-    const bool depth_fused = out->alignment_verdict == Verdict::kAccepted;
+    // The frame's depth fix, when accepted, holds the depth the winner's covariance counts.
     fuser_->AddAbsolute(
         FoundPose(frame.t_ns,
                   T_M_C,
@@ -207,11 +267,7 @@ void Pipeline::Impl::Recover(const RgbdFrame& frame,
     fuser_->SetPose(frame.t_ns, T_M_C, step.winner_covariance);  // The depth fix went with it.
     motion_prior_.Reset();
   }
-  out->fuser_ms += time.ElapsedMs();
   relocalisations_ += started;
-  const std::optional<PoseEstimate> latest = fuser_->Latest();
-  if (latest && latest->t_ns == frame.t_ns)
-    out->estimate = latest;
 }
 
 bool Pipeline::Impl::StartTracker(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out) {

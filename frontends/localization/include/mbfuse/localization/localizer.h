@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "mbfuse/localization/edge_fit.h"
 #include "mbfuse/localization/pose_candidates.h"
 #include "mbfuse/localization/scene_planes.h"
+#include "mbfuse/model/model_parts.h"
 
 namespace mbfuse {
 
@@ -25,6 +27,9 @@ struct LocalizerOptions {
   ScenePlaneOptions planes;
   CandidateOptions candidates;
   EdgeFitOptions edges;
+  /// In a model of more than ModelParts::kMinFaces faces, the edge fit projects only the faces
+  /// within this of the camera, on its storey: its cost then stays that of one storey's corner.
+  double edges_within_m = 25.0;
   /// The first, cheap cut: rays on a grid this coarse (192 at 640 x 480) against each candidate...
   int coarse_grid_px = 40;
   /// ...keeping those within this of the best agreement (seeing through a wall counts against).
@@ -33,6 +38,12 @@ struct LocalizerOptions {
   int refine_candidates = 32;
   /// Refined this many a frame (the rest wait, followed with the camera), to bound a frame's cost.
   int refine_per_frame = 6;
+  /// A search's cuts are spread over frames in a big building, to bound a frame's cost: at most
+  /// this many coarse depth checks a frame...
+  int coarse_checks_per_frame = 2000;
+  /// ...and this many model faces projected by the edge ranking (each candidate costs the faces
+  /// of its part of the model). One of the project's corridors searches within one frame.
+  int edge_faces_per_frame = 30000;
   double coarse_truncate_px = 30.0;
   /// Hypotheses are poses this far apart (else one is a duplicate of the other).
   double distinct_m = 0.4;
@@ -121,6 +132,7 @@ class Localizer {
             const ModelSurface& surface,
             const PinholeCamera& camera,
             const LocalizerOptions& options);
+  ~Localizer();
 
   /// Starts a new search, global or within `region` (which moves with the camera, and doubles each
   /// time nothing fits in it or a pose outside fits clearly better). Poses outside the region are
@@ -152,9 +164,14 @@ class Localizer {
   }
 
  private:
-  /// Candidates from this frame's planes, cut down and refined into new hypotheses. Returns how
-  /// many candidates the planes allowed.
-  int Search(const RgbdFrame& frame, const EdgeDistanceImage& edges, LocalizationStep* step);
+  /// A search over frames: its frame's depth and edges, its candidates, how far its cuts got.
+  struct SearchWork;
+  /// Candidates from this frame's planes (search_ holds them); returns how many the planes
+  /// allowed.
+  int BeginSearch(const RgbdFrame& frame, const EdgeDistanceImage& edges, LocalizationStep* step);
+  /// The search's cuts, as far as this frame's budget goes: the coarse depth check, the blurred
+  /// edge ranking, then the best candidates (moved with the camera since) wait to be refined.
+  void ContinueSearch(LocalizationStep* step);
   void RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& edges);
   /// Aligns to the depth, slides along the least observed direction to the best edge fit, scores.
   void Refine(const RgbdFrame& frame, const EdgeDistanceImage& edges, Hypothesis* h) const;
@@ -169,14 +186,15 @@ class Localizer {
   /// The winner's covariance: what the depth observes at it, the resolution, the weak rest.
   Matrix6d WinnerCovariance(const RgbdFrame& frame, const Pose3& T_M_C) const;
 
-  const PolygonModel& model_;
   const ModelSurface& surface_;
   PinholeCamera camera_;
   LocalizerOptions options_;
   ModelLayout layout_;
+  ModelParts parts_;  ///< What the edge fit projects, around each pose.
   std::optional<SearchRegion> region_;
   std::vector<Hypothesis> hypotheses_;
-  std::deque<Hypothesis> pending_;  ///< Candidates of the last search not yet refined.
+  std::deque<Hypothesis> pending_;      ///< Candidates of the last search not yet refined.
+  std::unique_ptr<SearchWork> search_;  ///< The search under way, if any.
   int frames_since_search_ = 0;
   Hypothesis reference_;  ///< Scores of the reference poses since Start().
 };

@@ -18,6 +18,7 @@ struct WallFace {
   double offset = 0.0;                               ///< normal . x on the face.
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();    ///< Horizontal, along the face: up x normal.
   double along_min = 0.0, along_max = 0.0;           ///< axis . x over the face's vertices.
+  double z_min = 0.0, z_max = 0.0;                   ///< Its heights.
 };
 
 /// The model's floors and walls. M's z axis is up (docs/localization.md: the building's floors are
@@ -53,6 +54,10 @@ struct CandidateOptions {
   double extent_tolerance_m = 0.3;  ///< The seen stretch of a wall may overhang its face this much.
   double parallel_tolerance_deg = 4.0;
   double second_wall_min_angle_deg = 30.0;
+  /// A wall is matched only from a floor whose eye height (the floor's height plus the camera's
+  /// above the seen floor) is within this of the wall's heights: the storeys above and below give
+  /// no candidate beside it (they would float, or repeat another storey's).
+  double storey_tolerance_m = 1.0;
 };
 
 /// A pose the depth's planes allow: height, roll and pitch from the floor, the heading from a wall
