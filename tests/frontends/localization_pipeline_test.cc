@@ -52,13 +52,16 @@ TEST(AutoInitTest, FindsTheFirstPoseWithoutClicksAndTracksAsWellAsFromThem) {
   EXPECT_LE(loc["first_pose_error_m"].get<double>(), 0.05);
   EXPECT_LE(loc["first_pose_error_deg"].get<double>(), 2.0);
   EXPECT_GE(loc["max_hypotheses"].get<int>(), 2);  // The building repeats: it had to choose.
-  // Before the first pose the frames say what the search is doing (its step after the frame
-  // before: the first frame has none yet); then they track.
+  // Before the first pose the frames say what the search is doing: its step on the frame two
+  // before (it runs beside the next frame, and joins after it), so the first two have none yet.
+  // Then they track.
   const nlohmann::json& rows = automatic.report["per_frame"];
-  EXPECT_EQ(rows[0]["localization"].get<std::string>(), "searching");
-  EXPECT_FALSE(rows[0].contains("hypotheses"));
-  EXPECT_NE(rows[1]["localization"].get<std::string>(), "tracking");
-  EXPECT_TRUE(rows[1].contains("hypotheses"));
+  for (int i : {0, 1}) {
+    EXPECT_EQ(rows[i]["localization"].get<std::string>(), "searching");
+    EXPECT_FALSE(rows[i].contains("hypotheses"));
+  }
+  EXPECT_NE(rows[2]["localization"].get<std::string>(), "tracking");
+  EXPECT_TRUE(rows[2].contains("hypotheses"));
   EXPECT_EQ(rows.back()["localization"].get<std::string>(), "tracking");
   EXPECT_EQ(loc["states"]["relocalised"].get<int>(), 1);
   EXPECT_EQ(loc["kidnaps"].get<int>(), 0);

@@ -229,8 +229,8 @@ TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeGiveTheOneThreadResults) {
   ExpectSamePoses(one.poses, two.poses);
 }
 
-// The search's step after each frame runs on the second thread where the next frame has not come
-// (and on the frame's own where it has): the same search, the same first pose, the same poses.
+// The search's step on each frame runs on a thread of its own beside the next frame and joins
+// after it (on one thread: at the end of the frame): the same search, first pose and poses.
 TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeWhileSearchingGiveTheOneThreadResults) {
   OpenedSequence opened = OpenSequence(*folder_);
   const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), SIZE_MAX);
@@ -241,7 +241,7 @@ TEST_F(PipelineThreadsTest, FramesThatComeOneAtATimeWhileSearchingGiveTheOneThre
   EXPECT_EQ(one.localization, two.localization);
   EXPECT_EQ(one.searched, two.searched);
   ExpectSamePoses(one.poses, two.poses);
-  // The first frame has no step before it; the first pose comes the frame after the winner.
+  // The first frame has no step before it; the first pose comes two frames after the winner's.
   EXPECT_EQ(one.localization.front(), "searching");
   EXPECT_EQ(std::count(one.localization.begin(), one.localization.end(), "relocalised"), 1);
   EXPECT_EQ(one.localization.back(), "tracking");

@@ -146,10 +146,11 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   std::optional<Pose3> motion;
   out->odometry_failure = odometry.failure;
   const Stopwatch fuse_time;
-  // Closures the odometry run ahead brought (the last frame's), then the search's step on the
-  // last frame: as they would have been after it (WorkAfterFrame).
+  // Where the odometry ran ahead, the work after the last frame comes now (WorkAfterFrame left
+  // it): the closures it brought, then the search's step.
   out->loop_closures_accepted += FuseLoopClosures(odometry.loop_closures);
-  StepSearch();
+  if (out->odometry_ahead)
+    StepSearch();
   try {
     if (odometry.odometry) {
       const RelativePose& step = *odometry.odometry;

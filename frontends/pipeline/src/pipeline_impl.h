@@ -86,38 +86,48 @@ class Pipeline::Impl {
   void FuseTrack(PipelineFrame* out);
   void AlignDepth(const RgbdFrame& frame, PipelineFrame* out);
   // pipeline_localization.cc: the search before the first pose and after a loss. Its step on a
-  // frame runs after the frame's pose (WorkAfterFrame), and the next frame reports it.
+  // frame runs on a thread of its own beside the next frame, and its winner joins after that
+  // frame's pose (WorkAfterFrame), as a measurement one frame late; the frame after reports it.
   /// What a search step after a frame needs of it.
   struct SearchDue {
     RgbdFrame frame;                       // Its images copied.
     std::optional<Pose3> motion;           // From the frame before, for the hypotheses.
     std::optional<PoseEstimate> estimate;  // The frame's, when relocalising; none before a pose.
     bool depth_fused = false;              // The frame's depth fix was accepted.
+    std::optional<SearchRegion> start;     // A new search starts here first.
+  };
+  /// A step launched, and once done, what it said.
+  struct SearchRun {
+    SearchDue due;
+    LocalizationStep step;
   };
   Localizer& EnsureLocalizer();
   bool Relocalizes() const;
-  /// Before the first pose (kAuto): a search step is due after the frame.
+  /// Before the first pose (kAuto): a search step is due on the frame.
   void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
-  /// After the estimate: starts a search after a loss; a step is due after the frame.
+  /// After the estimate: decides to search after a loss; a step is due on the frame.
   void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
   void DueAfterFrame(const RgbdFrame& frame,
                      const std::optional<Pose3>& motion,
                      const std::optional<PoseEstimate>& estimate,
-                     bool depth_fused);
-  /// The due step, if any (on either thread): the search, and on a winner the tracker and the
-  /// fuser started from it. What it says waits in search_report_ for the next frame.
+                     bool depth_fused,
+                     const std::optional<SearchRegion>& start);
+  /// After a frame (on either thread): applies the step launched after the frame before, then
+  /// launches this frame's if the search goes on (on search_thread_, or now on one thread).
   void StepSearch();
-  /// The last step's report into the frame after it.
+  /// The last applied step's report into the frame after it.
   void ReportSearch(PipelineFrame* out);
-  /// Initialises on a winner.
-  void StepInitialisation(const SearchDue& due, PipelineFrame* report);
-  /// Recovers on a winner: one more absolute pose, or a kidnap.
-  void StepRelocalisation(const SearchDue& due, PipelineFrame* report);
-  void Recover(const RgbdFrame& frame,
-               const LocalizationStep& step,
-               bool kidnap,
-               bool depth_fused,
-               PipelineFrame* out);
+  /// A step's winner: the estimator and the tracker started from it, at the frame after its own.
+  void ApplySearch(const SearchRun& run, PipelineFrame* report);
+  void InitialiseFromSearch(const SearchRun& run,
+                            const Pose3& winner_now,
+                            const SearchDue& now,
+                            PipelineFrame* report);
+  /// One more absolute pose, or a kidnap.
+  void Relocalise(const SearchRun& run,
+                  const Pose3& winner_now,
+                  const SearchDue& now,
+                  PipelineFrame* report);
   /// Starts the tracker at T_M_C after a recovery; false, with the reason in `out`, if it cannot.
   bool StartTracker(const RgbdFrame& frame, const Pose3& T_M_C, PipelineFrame* out);
 
@@ -145,12 +155,16 @@ class Pipeline::Impl {
   bool relocalizing_ = false;
   int64_t last_held_ns_ = -1;                   // The last frame the tracker held.
   std::vector<PoseEstimate> before_kidnaps_;    // Trajectories of windows a kidnap restarted.
-  std::optional<SearchDue> search_due_;         // A step due after the last frame.
-  std::optional<PipelineFrame> search_report_;  // What that step said, for the next frame.
+  std::optional<SearchDue> search_due_;         // A step due on the last frame.
+  std::optional<SearchRun> search_run_;         // Launched after the frame before it.
+  std::optional<PipelineFrame> search_report_;  // What the last applied step said.
   int relocalisations_ = 0;
   int kidnaps_ = 0;
+  // The search's own thread (made at its first step), after the localizer and the search run it
+  // uses, so that it stops before they go.
+  std::unique_ptr<WorkerThread> search_thread_;
   // Null where the mode uses no odometry (model). Last, so that its thread stops before
-  // anything else goes.
+  // anything else goes (its task may wait for the search's).
   std::unique_ptr<OdometryAhead> odometry_;
 };
 

@@ -108,9 +108,9 @@ void Pipeline::Impl::Localize(const RgbdFrame& frame,
                               const std::optional<Pose3>& motion,
                               PipelineFrame* out) {
   EnsureLocalizer();
-  DueAfterFrame(frame, motion, std::nullopt, false);
+  DueAfterFrame(frame, motion, std::nullopt, false, std::nullopt);
   if (out->localization == LocalizationStatus::kNoPose)
-    out->localization = LocalizationStatus::kSearching;  // The first frame: nothing stepped yet.
+    out->localization = LocalizationStatus::kSearching;  // No step has reported yet.
 }
 
 void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
@@ -124,6 +124,7 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
   }
   if (!out->estimate)
     return;
+  std::optional<SearchRegion> start;
   if (!relocalizing_) {
     const bool lost_long =
         last_held_ns_ >= 0 && (frame.t_ns - last_held_ns_) * 1e-9 > o.after_lost_s;
@@ -131,16 +132,18 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
         LargestSigma(out->estimate->covariance.topLeftCorner<3, 3>()) > o.max_position_sigma_m;
     if (!lost_long && !uncertain)
       return;
-    EnsureLocalizer().Start(RegionAround(*out->estimate, o));
+    EnsureLocalizer();
+    start = RegionAround(*out->estimate, o);  // Started by the step: the last may still run.
     relocalizing_ = true;
   }
-  DueAfterFrame(frame, motion, out->estimate, out->alignment_verdict == Verdict::kAccepted);
+  DueAfterFrame(frame, motion, out->estimate, out->alignment_verdict == Verdict::kAccepted, start);
 }
 
 void Pipeline::Impl::DueAfterFrame(const RgbdFrame& frame,
                                    const std::optional<Pose3>& motion,
                                    const std::optional<PoseEstimate>& estimate,
-                                   bool depth_fused) {
+                                   bool depth_fused,
+                                   const std::optional<SearchRegion>& start) {
   SearchDue due;
   due.frame = frame;  // Copied: once Process() returns, the caller may write to its images.
   due.frame.bgr = frame.bgr.clone();
@@ -148,27 +151,49 @@ void Pipeline::Impl::DueAfterFrame(const RgbdFrame& frame,
   due.motion = motion;
   due.estimate = estimate;
   due.depth_fused = depth_fused;
+  due.start = start;
   search_due_ = std::move(due);
 }
 
 void Pipeline::Impl::StepSearch() {
-  if (!search_due_)
-    return;
-  const SearchDue due = std::move(*search_due_);
-  search_due_.reset();
-  const Stopwatch time;
-  PipelineFrame report;
-  try {
-    if (due.estimate)
-      StepRelocalisation(due, &report);
-    else
-      StepInitialisation(due, &report);
-  } catch (const std::exception& e) {
-    // The fuser refused the winner (a covariance it cannot take): no pose from this step.
-    report.track.reason = std::string("the search's pose was refused: ") + e.what();
+  // The step on the frame before: its winner joins now, as a measurement one frame late.
+  if (search_run_) {
+    if (search_thread_)
+      search_thread_->Wait();  // Step() never throws.
+    SearchRun run = std::move(*search_run_);
+    search_run_.reset();
+    const Stopwatch time;
+    PipelineFrame report;
+    try {
+      ApplySearch(run, &report);
+    } catch (const std::exception& e) {
+      // The fuser refused the winner (a covariance it cannot take): no pose from this step.
+      report.track.reason = std::string("the search's pose was refused: ") + e.what();
+    }
+    report.localization_ms = run.step.time_ms + time.ElapsedMs();
+    search_report_ = std::move(report);
   }
-  report.localization_ms = time.ElapsedMs();  // The step, and what its winner started.
-  search_report_ = std::move(report);
+  // This frame's step, if the search goes on: on its own thread until after the next frame.
+  std::optional<SearchDue> due = std::exchange(search_due_, std::nullopt);
+  const bool searching = due && (due->estimate ? relocalizing_ : !tracker_->initialized());
+  if (!searching)
+    return;
+  search_run_.emplace(SearchRun{std::move(*due), LocalizationStep()});
+  const auto compute = [this] {
+    SearchRun& run = *search_run_;
+    if (run.due.start)
+      localizer_->Start(*run.due.start);
+    run.step = run.due.estimate
+                   ? localizer_->Step(run.due.frame, run.due.motion, run.due.estimate->T_M_C)
+                   : localizer_->Step(run.due.frame, run.due.motion);
+  };
+  if (!options_.concurrent) {
+    compute();
+    return;
+  }
+  if (!search_thread_)
+    search_thread_ = std::make_unique<WorkerThread>();
+  search_thread_->Start(compute);
 }
 
 void Pipeline::Impl::ReportSearch(PipelineFrame* out) {
@@ -186,32 +211,47 @@ void Pipeline::Impl::ReportSearch(PipelineFrame* out) {
     out->track.reason = report.track.reason;
 }
 
-void Pipeline::Impl::StepInitialisation(const SearchDue& due, PipelineFrame* report) {
-  const RgbdFrame& frame = due.frame;
-  const LocalizationStep step = localizer_->Step(frame, due.motion);
+void Pipeline::Impl::ApplySearch(const SearchRun& run, PipelineFrame* report) {
+  const LocalizationStep& step = run.step;
   Describe(step, report);
-  if (!step.winner)
+  // The frame after the step's, which the tracker starts on: the due step's, when the search
+  // went on to it (else it ended: the tracker held again, or the frame was skipped).
+  const SearchDue* now = search_due_ ? &*search_due_ : nullptr;
+  if (!step.winner || !now || (now->estimate ? !relocalizing_ : tracker_->initialized()))
     return;
-  // The winner starts the tracker and, as an absolute pose, the estimator; the next frame is
-  // tracked from it.
+  // Where the winner is at that frame: moved as odometry measured (else the camera stood).
+  const Pose3 winner_now = *step.winner * now->motion.value_or(Pose3());
+  if (run.due.estimate)
+    Relocalise(run, winner_now, *now, report);
+  else
+    InitialiseFromSearch(run, winner_now, *now, report);
+}
+
+void Pipeline::Impl::InitialiseFromSearch(const SearchRun& run,
+                                          const Pose3& winner_now,
+                                          const SearchDue& now,
+                                          PipelineFrame* report) {
+  const LocalizationStep& step = run.step;
+  // The winner starts the tracker, and, as an absolute pose at its frame, the estimator (which
+  // takes on the odometry it kept since); the next frame is tracked from the prediction.
   try {
-    tracker_->InitFromPose(frame, *step.winner);
+    tracker_->InitFromPose(now.frame, winner_now);
   } catch (const std::exception& e) {
     report->track.reason = std::string("initialisation failed: ") + e.what();
     report->localization = LocalizationStatus::kAmbiguous;  // The winner comes again.
     return;
   }
-  fuser_->AddAbsolute(FoundPose(frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
-  last_held_ns_ = frame.t_ns;
+  fuser_->AddAbsolute(
+      FoundPose(run.due.frame.t_ns, *step.winner, step.winner_covariance, step.best_score));
+  last_held_ns_ = now.frame.t_ns;
 }
 
-void Pipeline::Impl::StepRelocalisation(const SearchDue& due, PipelineFrame* report) {
-  const RgbdFrame& frame = due.frame;
-  const PoseEstimate& estimate = *due.estimate;
-  const LocalizationStep step = localizer_->Step(frame, due.motion, estimate.T_M_C);
-  Describe(step, report);
-  if (!step.winner)
-    return;
+void Pipeline::Impl::Relocalise(const SearchRun& run,
+                                const Pose3& winner_now,
+                                const SearchDue& now,
+                                PipelineFrame* report) {
+  const LocalizationStep& step = run.step;
+  const PoseEstimate& estimate = *run.due.estimate;
   // Against where the search placed the winner, not the fuser's covariance of it: that one is
   // 1 m along a corridor's axis (the depth does not see it), and a jump of 4.5 m along it would
   // pass as consistent and be fused as a 4.5 cm correction.
@@ -224,47 +264,38 @@ void Pipeline::Impl::StepRelocalisation(const SearchDue& due, PipelineFrame* rep
   // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
   // (Measured on door_sweep: a correct estimate replaced by a pose 13.9 m away, whose score had
   // overtaken the true one's while the camera turned fast.)
+  relocalizing_ = false;
+  last_held_ns_ = now.frame.t_ns;  // If the estimate stands: look again after after_lost_s.
   if (contradicts &&
       !(step.reference_score < step.best_score - options_.localization.decide_margin)) {
-    relocalizing_ = false;
-    last_held_ns_ = frame.t_ns;  // The estimate stands; look again after another after_lost_s.
     report->localization = LocalizationStatus::kTracking;
     return;
   }
-  Recover(frame, step, contradicts, due.depth_fused, report);
-}
-
-void Pipeline::Impl::Recover(const RgbdFrame& frame,
-                             const LocalizationStep& step,
-                             bool kidnap,
-                             bool depth_fused,
-                             PipelineFrame* out) {
-  const Pose3& T_M_C = *step.winner;
-  relocalizing_ = false;
-  last_held_ns_ = frame.t_ns;
   bool started = false;
-  if (!kidnap) {
-    // Consistent with the estimate: one more absolute pose, and the tracker starts from the fused
-    // pose (along what the depth does not observe, the estimate knows better than the winner). If
-    // the tracker cannot start, the pose stays fused: it agreed with the estimate.
-    // The frame's depth fix, when accepted, holds the depth the winner's covariance counts.
-    fuser_->AddAbsolute(
-        FoundPose(frame.t_ns,
-                  T_M_C,
-                  depth_fused ? localizer_->WinnerCovarianceWithoutDepth() : step.winner_covariance,
-                  1.0));
+  if (!contradicts) {
+    // Consistent with the estimate: one more absolute pose (at the step's frame, one late), and
+    // the tracker starts from the fused pose (along what the depth does not observe, the estimate
+    // knows better than the winner). If the tracker cannot start, the pose stays fused: it agreed
+    // with the estimate. The frame's depth fix, when accepted, holds the depth the winner's
+    // covariance counts.
+    fuser_->AddAbsolute(FoundPose(
+        run.due.frame.t_ns,
+        *step.winner,
+        run.due.depth_fused ? localizer_->WinnerCovarianceWithoutDepth() : step.winner_covariance,
+        1.0));
     const std::optional<PoseEstimate> fused = fuser_->Latest();
-    started = StartTracker(frame, fused && fused->t_ns == frame.t_ns ? fused->T_M_C : T_M_C, out);
-  } else if ((started = StartTracker(frame, T_M_C, out))) {
-    // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose,
-    // with no velocity from before the jump.
-    out->kidnapped = true;
+    started = StartTracker(
+        now.frame, fused && fused->t_ns == now.frame.t_ns ? fused->T_M_C : winner_now, report);
+  } else if ((started = StartTracker(now.frame, winner_now, report))) {
+    // A kidnap: the estimate so far stays as it was, and a new window starts at the found pose
+    // (at the frame after the step's, where it was moved to), with no velocity from before.
+    report->kidnapped = true;
     ++kidnaps_;
     for (const PoseEstimate& e : fuser_->Trajectory()) {
-      if (e.t_ns < frame.t_ns)
+      if (e.t_ns < now.frame.t_ns)
         before_kidnaps_.push_back(e);
     }
-    fuser_->SetPose(frame.t_ns, T_M_C, step.winner_covariance);  // The depth fix went with it.
+    fuser_->SetPose(now.frame.t_ns, winner_now, step.winner_covariance);
     motion_prior_.Reset();
   }
   relocalisations_ += started;
