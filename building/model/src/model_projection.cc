@@ -98,14 +98,36 @@ std::vector<std::array<Eigen::Vector3d, 2>> MergeCollinear(
   return merged;
 }
 
+// Whether every corner lies beyond one plane bounding the view: the near plane, or a plane
+// through the camera centre and an image border (a pixel wider, so that what the clip keeps is
+// never left out). The face, their convex hull, is then wholly outside.
+bool OutOfView(const PolygonModel& model,
+               const std::vector<int>& vertices,
+               const PinholeCamera& camera,
+               double near,
+               const Pose3& T_C_M) {
+  bool all_near = true, all_left = true, all_right = true, all_top = true, all_bottom = true;
+  const double right = camera.width, bottom = camera.height;  // A pixel past the last ones.
+  for (const int i : vertices) {
+    const Eigen::Vector3d p = T_C_M * model.points[static_cast<size_t>(i)];
+    // u = fx x / z + cx lies left of -1 where fx x + (cx + 1) z < 0 (for z > 0), and so on.
+    all_near = all_near && p.z() < near;
+    all_left = all_left && camera.fx * p.x() + (camera.cx + 1.0) * p.z() < 0.0;
+    all_right = all_right && camera.fx * p.x() + (camera.cx - right) * p.z() > 0.0;
+    all_top = all_top && camera.fy * p.y() + (camera.cy + 1.0) * p.z() < 0.0;
+    all_bottom = all_bottom && camera.fy * p.y() + (camera.cy - bottom) * p.z() > 0.0;
+  }
+  return all_near || all_left || all_right || all_top || all_bottom;
+}
+
 }  // namespace
 
-// Computed here, not by ViSP, because ViSP's getModelForDisplay reuses the scanline z-buffer of
-// the last tracked pose (measured: 0 px of model at the next frame's true pose).
 std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
                                       const PinholeCamera& camera,
                                       double near,
-                                      const Pose3& T_M_C) {
+                                      const Pose3& T_M_C,
+                                      bool skip_faces_out_of_view) {
+  const Pose3 T_C_M = T_M_C.Inverse();
   std::vector<std::array<Eigen::Vector3d, 2>> segments_M;
   size_t corners = 0;
   for (const PolygonFace& face : model.faces) corners += face.vertices.size();
@@ -115,13 +137,14 @@ std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
     const Eigen::Vector3d& p0 = model.points[vertices[0]];
     if (model.Normal(f).dot(T_M_C.translation() - p0) <= 0.0)
       continue;  // Seen from behind.
+    if (skip_faces_out_of_view && OutOfView(model, vertices, camera, near, T_C_M))
+      continue;
     for (size_t k = 0; k < vertices.size(); ++k) {
       segments_M.push_back(
           {model.points[vertices[k]], model.points[vertices[(k + 1) % vertices.size()]]});
     }
   }
   std::vector<VisibleEdge> edges;
-  const Pose3 T_C_M = T_M_C.Inverse();
   for (const auto& [a_M, b_M] : MergeCollinear(segments_M)) {
     Eigen::Vector3d a = T_C_M.rotation() * a_M + T_C_M.translation();
     Eigen::Vector3d b = T_C_M.rotation() * b_M + T_C_M.translation();

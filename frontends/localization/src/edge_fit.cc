@@ -119,7 +119,8 @@ EdgeFit FitEdges(const EdgeDistanceImage& edges,
     }
     lanes = 0;
   };
-  for (const VisibleEdge& edge : VisibleEdges(model, camera, o.near_m, T_M_C)) {
+  for (const VisibleEdge& edge :
+       VisibleEdges(model, camera, o.near_m, T_M_C, o.skip_faces_out_of_view)) {
     const double length_px = (edge.b_px - edge.a_px).norm();
     const Eigen::Vector2d along = edge.b_px - edge.a_px;
     const Eigen::Vector2d normal =

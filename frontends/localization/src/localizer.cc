@@ -71,7 +71,9 @@ Localizer::Localizer(const PolygonModel& model,
       camera_(camera),
       options_(options),
       layout_(AnalyseModel(model)),
-      parts_(model, surface, options.edges_within_m) {}
+      parts_(model, surface, options.edges_within_m) {
+  options_.edges.skip_faces_out_of_view = parts_.cuts();  // A small model: as it always was.
+}
 
 void Localizer::Start(const std::optional<SearchRegion>& region) {
   region_ = region;

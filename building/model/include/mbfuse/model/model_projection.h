@@ -23,10 +23,14 @@ struct VisibleEdge {
 /// Edges of the faces turned towards the camera at T_M_C, clipped at z = near_m (so nothing behind
 /// the camera is ever projected) and to the image; occlusion is ignored. Collinear edges that
 /// overlap (a door's edges on its wall's outline) are one edge. For visibility checks,
-/// information matrices and overlays.
+/// information matrices and overlays. With `skip_faces_out_of_view`, faces wholly outside the
+/// view (every corner beyond one side of it) are left out before the merge: the same edges, but
+/// an edge merged from more pieces may end a rounding error apart; for big models, where the
+/// merge of every facing face's edges is most of the cost.
 std::vector<VisibleEdge> VisibleEdges(const PolygonModel& model,
                                       const PinholeCamera& camera,
                                       double near_m,
-                                      const Pose3& T_M_C);
+                                      const Pose3& T_M_C,
+                                      bool skip_faces_out_of_view = false);
 
 }  // namespace mbfuse

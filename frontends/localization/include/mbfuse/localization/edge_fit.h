@@ -31,6 +31,9 @@ struct EdgeFitOptions {
   double explain_px =
       4.0;  ///< A line sample this near a model sample of its orientation is explained.
   double explain_deg = 30.0;
+  /// Leave out the faces wholly outside the view before projecting (VisibleEdges): set by the
+  /// localizer for a big model, where the projection is most of a fit's cost.
+  bool skip_faces_out_of_view = false;
 };
 
 /// A point on a straight edge (the image's or a projected model edge's) and the edge's unit normal.
