@@ -264,6 +264,23 @@ TEST_F(PipelineThreadsTest, APipelineDroppedWhileFusingBetweenFramesWaitsForIt) 
   }
 }
 
+// The same while searching: a pipeline dropped while its search's step runs on its own thread
+// (beside what would have been the next frame) waits for it.
+TEST_F(PipelineThreadsTest, APipelineDroppedWhileSearchingWaitsForTheSearch) {
+  OpenedSequence opened = OpenSequence(*folder_);
+  const std::vector<RgbdFrame> frames = ReadFrames(opened.source.get(), 6);
+  ASSERT_EQ(frames.size(), 6u);
+  for (size_t last = 0; last < frames.size(); last += 2) {
+    PipelineOptions options;
+    auto pipeline =
+        std::make_unique<Pipeline>(opened.default_model, opened.source->camera(), options);
+    pipeline->SetInitialization(InitMode::kAuto);
+    for (size_t k = 0; k <= last; ++k)
+      EXPECT_NE(pipeline->Process(frames[k]).localization, LocalizationStatus::kTracking) << k;
+    pipeline.reset();
+  }
+}
+
 // An odometry that throws on one frame, as OpenCV may on input nobody foresaw.
 class ThrowingOdometry : public RgbdOdometry {
  public:
