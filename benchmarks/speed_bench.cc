@@ -63,32 +63,19 @@ enum class Feed {
   kLive,        // At the sensor's rate; the next frame is told only if it has already come.
 };
 
-/// Starts the pipeline as mbfuse_run would: clicked points (<model>.init + <model>.2d.txt, else
-/// door.init + door.2d.txt), the search, or the first ground-truth pose.
-void SetUpStart(const OpenedSequence& opened,
+/// Starts the pipeline as mbfuse_run does (SetUpInitialization); the ground truth at the first
+/// frame for kGroundTruth.
+void SetUpStart(const std::string& folder,
+                const OpenedSequence& opened,
                 const std::string& model,
                 InitMode init,
                 Pipeline* pipeline) {
-  if (init == InitMode::kAuto) {
-    pipeline->SetInitialization(InitMode::kAuto);
-    return;
-  }
-  if (init == InitMode::kGroundTruth) {
-    const std::vector<StampedPose> truth = opened.source->groundtruth();
-    if (truth.empty())
-      throw std::runtime_error(opened.name + ": --init groundtruth needs groundtruth.txt");
+  RunOptions options;
+  options.init = init;
+  const std::vector<StampedPose> truth = opened.source->groundtruth();
+  std::string described;
+  if (!SetUpInitialization(folder, model, options, *opened.source, truth, pipeline, &described))
     pipeline->SetInitialization(InitMode::kPose, {}, {}, truth.front().T_M_C);
-    return;
-  }
-  const std::filesystem::path beside = std::filesystem::path(model).parent_path();
-  const std::string stem = std::filesystem::path(model).stem().string();
-  std::filesystem::path points = beside / (stem + ".init"), clicks = beside / (stem + ".2d.txt");
-  if (!std::filesystem::exists(points) || !std::filesystem::exists(clicks)) {
-    points = beside / "door.init";
-    clicks = beside / "door.2d.txt";
-  }
-  pipeline->SetInitialization(
-      InitMode::kPoints, ReadVispInitFile(points.string()), ReadImagePoints(clicks.string()));
 }
 
 MemoryRun RunFromMemory(const std::string& folder,
@@ -99,9 +86,11 @@ MemoryRun RunFromMemory(const std::string& folder,
   const OpenedSequence opened = OpenSequence(folder);
   PipelineOptions options;
   options.concurrent = feed != Feed::kOneThread;
-  const std::string model = setup.model.empty() ? opened.default_model : setup.model;
+  RunOptions run_options;
+  run_options.model_path = setup.model;
+  const std::string model = SequenceModelPath(folder, run_options);
   Pipeline pipeline(model, opened.source->camera(), options);
-  SetUpStart(opened, model, setup.init, &pipeline);
+  SetUpStart(folder, opened, model, setup.init, &pipeline);
   MemoryRun run;
   const Clock::time_point start = Clock::now();
   const auto arrival = [&](size_t i) {
@@ -270,9 +259,9 @@ int main(int argc, char** argv) {
   std::string init = "points";
   app.add_option("--init",
                  init,
-                 "points (<model>.init + <model>.2d.txt, or door.init + door.2d.txt), auto (the "
-                 "search; its steps are timed apart), or groundtruth")
-      ->check(CLI::IsMember({"points", "auto", "groundtruth"}))
+                 "points (<model>.init + <model>.2d.txt, or door.init + door.2d.txt), pose "
+                 "(<model>.0.pos), auto (the search; its steps are timed apart), or groundtruth")
+      ->check(CLI::IsMember({"points", "pose", "auto", "groundtruth"}))
       ->capture_default_str();
   app.add_option("--model", setup.model, "Another model than the sequence's (e.g. a bigger one)")
       ->check(CLI::ExistingFile);
@@ -283,9 +272,7 @@ int main(int argc, char** argv) {
                "Leave glibc's malloc thresholds as they are (to measure what KeepFreedImageMemory "
                "gains)");
   CLI11_PARSE(app, argc, argv);
-  setup.init = init == "auto"          ? InitMode::kAuto
-               : init == "groundtruth" ? InitMode::kGroundTruth
-                                       : InitMode::kPoints;
+  setup.init = ParseInitMode(init);
   cv::setNumThreads(1);  // As mbfuse_run: OpenCV's own pool contends with the pipeline's threads.
   if (!default_malloc)
     mbfuse::KeepFreedImageMemory();  // Fresh pages for every image cost more than decoding.

@@ -21,8 +21,52 @@ namespace mbfuse {
 namespace fs = std::filesystem;
 namespace {
 
-/// Sets the pipeline's initialisation from --init; checks the files it needs now, before the
-/// first frame. Returns false when the pose comes from the ground truth at the first frame.
+/// The frames of a sequence, each with the one after it when the pipeline may start on that one
+/// now (Pipeline::Process's `next`). A recording is always read ahead; a live device only when
+/// its next frame has already come (waiting for it would delay this frame's pose by a sensor
+/// period).
+class FrameFeed {
+ public:
+  FrameFeed(FrameSource* source, ReadAheadSource* reader, bool announce, int total)
+      : source_(*source), reader_(reader), announce_(announce), total_(total) {}
+
+  /// Frame `index`, and the time its read took.
+  FrameResult Take(double* read_ms) {
+    if (ahead_) {
+      FrameResult read = std::move(*ahead_);
+      ahead_.reset();
+      *read_ms = ahead_read_ms_;
+      return read;
+    }
+    const Stopwatch timer;
+    FrameResult read = source_.Next();
+    *read_ms = timer.ElapsedMs();
+    return read;
+  }
+
+  /// The frame after frame `index`, read now, if the pipeline may start on it.
+  const RgbdFrame* Announce(int index) {
+    const bool live = source_.size() < 0;
+    if (!announce_ || (total_ >= 0 && index + 1 >= total_) ||
+        (live && !(reader_ && reader_->Ready())))
+      return nullptr;
+    const Stopwatch timer;
+    ahead_ = source_.Next();
+    ahead_read_ms_ = timer.ElapsedMs();
+    return ahead_->status == FrameStatus::kFrame ? &ahead_->frame : nullptr;
+  }
+
+ private:
+  FrameSource& source_;
+  ReadAheadSource* reader_;
+  bool announce_;
+  int total_;
+  std::optional<FrameResult> ahead_;
+  double ahead_read_ms_ = 0.0;
+};
+
+}  // namespace
+
 bool SetUpInitialization(const std::string& folder,
                          const std::string& model,
                          const RunOptions& options,
@@ -87,52 +131,6 @@ bool SetUpInitialization(const std::string& folder,
   *described = "first ground-truth pose";
   return false;
 }
-
-/// The frames of a sequence, each with the one after it when the pipeline may start on that one
-/// now (Pipeline::Process's `next`). A recording is always read ahead; a live device only when
-/// its next frame has already come (waiting for it would delay this frame's pose by a sensor
-/// period).
-class FrameFeed {
- public:
-  FrameFeed(FrameSource* source, ReadAheadSource* reader, bool announce, int total)
-      : source_(*source), reader_(reader), announce_(announce), total_(total) {}
-
-  /// Frame `index`, and the time its read took.
-  FrameResult Take(double* read_ms) {
-    if (ahead_) {
-      FrameResult read = std::move(*ahead_);
-      ahead_.reset();
-      *read_ms = ahead_read_ms_;
-      return read;
-    }
-    const Stopwatch timer;
-    FrameResult read = source_.Next();
-    *read_ms = timer.ElapsedMs();
-    return read;
-  }
-
-  /// The frame after frame `index`, read now, if the pipeline may start on it.
-  const RgbdFrame* Announce(int index) {
-    const bool live = source_.size() < 0;
-    if (!announce_ || (total_ >= 0 && index + 1 >= total_) ||
-        (live && !(reader_ && reader_->Ready())))
-      return nullptr;
-    const Stopwatch timer;
-    ahead_ = source_.Next();
-    ahead_read_ms_ = timer.ElapsedMs();
-    return ahead_->status == FrameStatus::kFrame ? &ahead_->frame : nullptr;
-  }
-
- private:
-  FrameSource& source_;
-  ReadAheadSource* reader_;
-  bool announce_;
-  int total_;
-  std::optional<FrameResult> ahead_;
-  double ahead_read_ms_ = 0.0;
-};
-
-}  // namespace
 
 InitMode ParseInitMode(const std::string& name) {
   if (name == "points")

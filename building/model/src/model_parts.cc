@@ -61,11 +61,11 @@ std::shared_ptr<const PolygonModel> ModelParts::Around(const Eigen::Vector3d& po
   auto part = std::make_shared<const PolygonModel>(
       PartNear(model_, center, radius_m_ + cell_m_ * std::sqrt(0.5), storey));
   if (static_cast<int>(parts_.size()) >= max_parts_) {
-    parts_.erase(order_.begin()->second);
-    order_.erase(order_.begin());
+    parts_.erase(order_.front());
+    order_.pop_front();
   }
   parts_.emplace(key, part);
-  order_.emplace(cut_++, key);
+  order_.push_back(key);
   return part;
 }
 

@@ -97,6 +97,7 @@ bool Localizer::Duplicate(const Pose3& a, const Pose3& b) const {
 }
 
 double Localizer::SlideToEdges(const EdgeDistanceImage& edges,
+                               const PolygonModel& part,
                                Pose3* T,
                                const Eigen::Vector3d& along,
                                double half_range_m,
@@ -105,13 +106,12 @@ double Localizer::SlideToEdges(const EdgeDistanceImage& edges,
   const int n = static_cast<int>(std::lround(half_range_m / step_m));
   double best_cost = INFINITY;
   int best_k = 0;
-  const std::shared_ptr<const PolygonModel> part = parts_.Around(T->translation());
   // From the centre out, so that equal costs keep the smallest move.
   for (int i = 0; i <= 2 * n; ++i) {
     const int k = (i % 2 == 0 ? 1 : -1) * ((i + 1) / 2);
     const Pose3 moved(T->translation() + k * step_m * along, T->rotation());
     const EdgeFit fit =
-        FitEdges(edges, *part, surface_, camera_, moved, truncate_px, options_.edges);
+        FitEdges(edges, part, surface_, camera_, moved, truncate_px, options_.edges);
     if (fit.samples > 0 && fit.mean_distance_px < best_cost) {
       best_cost = fit.mean_distance_px;
       best_k = k;
@@ -136,24 +136,20 @@ void Localizer::Refine(const RgbdFrame& frame,
     along = eigen.eigenvectors().col(0);
     slide = aligned.rank < 6;
   }
+  // The slides move it centimetres: the faces around the aligned pose serve them all.
+  const std::shared_ptr<const PolygonModel> part = parts_.Around(h->T_M_C.translation());
   if (slide) {
     // A new candidate may be a few centimetres off along it; a followed one only what the
     // odometry drifted since the last frame.
     if (h->frames == 0)
-      SlideToEdges(edges, &h->T_M_C, along, 0.06, 0.02, 10.0);
-    SlideToEdges(edges, &h->T_M_C, along, 0.015, 0.005, 4.0);
+      SlideToEdges(edges, *part, &h->T_M_C, along, 0.06, 0.02, 10.0);
+    SlideToEdges(edges, *part, &h->T_M_C, along, 0.015, 0.005, 4.0);
     h->along_M = along;
   }
   const DepthAgreement depth =
       CheckDepth(surface_, frame.depth_m, camera_, h->T_M_C, options_.depth);
-  const EdgeFit fit = FitEdges(edges,
-                               *parts_.Around(h->T_M_C.translation()),
-                               surface_,
-                               camera_,
-                               h->T_M_C,
-                               4.0,
-                               options_.edges,
-                               true);
+  const EdgeFit fit =
+      FitEdges(edges, *part, surface_, camera_, h->T_M_C, 4.0, options_.edges, true);
   h->depth = depth.checked(options_.depth) ? depth.score() : 0.0;
   h->edges = fit.fraction();
   h->explained = fit.explained_fraction();
@@ -166,7 +162,8 @@ void Localizer::RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& e
   for (size_t k = 0; k < count; ++k) {
     Hypothesis h = pending_.front();
     pending_.pop_front();
-    SlideToEdges(edges, &h.T_M_C, h.along_M, 0.12, 0.04, 15.0);
+    SlideToEdges(
+        edges, *parts_.Around(h.T_M_C.translation()), &h.T_M_C, h.along_M, 0.12, 0.04, 15.0);
     Refine(frame, edges, &h);
     const bool known =
         std::any_of(hypotheses_.begin(), hypotheses_.end(), [&](const Hypothesis& o) {

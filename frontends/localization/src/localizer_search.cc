@@ -32,8 +32,7 @@ int Localizer::BeginSearch(const RgbdFrame& frame,
     step->why = "no candidate pose";
     return generated;
   }
-  search_ = std::make_unique<SearchWork>(SearchWork{frame.depth_m, edges, std::move(candidates)});
-  search_->coarse_score.assign(search_->candidates.size(), -INFINITY);
+  search_ = std::make_unique<SearchWork>(frame.depth_m, edges, std::move(candidates));
   return generated;
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -12,6 +13,12 @@ namespace mbfuse {
 
 /// A search under way (localizer_search.cc).
 struct Localizer::SearchWork {
+  SearchWork(cv::Mat depth, EdgeDistanceImage frame_edges, std::vector<PoseCandidate> poses)
+      : depth_m(std::move(depth)),
+        edges(std::move(frame_edges)),
+        candidates(std::move(poses)),
+        coarse_score(candidates.size(), -INFINITY) {}
+
   cv::Mat depth_m;          // The search frame's (shared, not copied: nobody writes to it).
   EdgeDistanceImage edges;  // Its edges.
   std::vector<PoseCandidate> candidates;

@@ -145,12 +145,14 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
                                                   PipelineFrame* out) {
   std::optional<Pose3> motion;
   out->odometry_failure = odometry.failure;
-  const Stopwatch fuse_time;
   // Where the odometry ran ahead, the work after the last frame comes now (WorkAfterFrame left
-  // it): the closures it brought, then the search's step.
+  // it): the closures it brought, then the search's step (its time is the search's own).
+  const Stopwatch closure_time;
   out->loop_closures_accepted += FuseLoopClosures(odometry.loop_closures);
+  out->fuser_ms += closure_time.ElapsedMs();
   if (out->odometry_ahead)
     StepSearch();
+  const Stopwatch odometry_time;
   try {
     if (odometry.odometry) {
       const RelativePose& step = *odometry.odometry;
@@ -180,7 +182,7 @@ std::optional<Pose3> Pipeline::Impl::FuseOdometry(const RgbdFrame& frame,
   }
   if (!out->odometry_ok)
     CarryOn(frame.t_ns, out);  // No texture: carry the estimate on.
-  out->fuser_ms += fuse_time.ElapsedMs();
+  out->fuser_ms += odometry_time.ElapsedMs();
   return motion;
 }
 

@@ -112,6 +112,8 @@ class Pipeline::Impl {
                      const std::optional<PoseEstimate>& estimate,
                      bool depth_fused,
                      const std::optional<SearchRegion>& start);
+  /// Whether the search a step is due for still goes on (the tracker has not found the model).
+  bool SearchGoesOn(const SearchDue& due) const;
   /// After a frame (on either thread): applies the step launched after the frame before, then
   /// launches this frame's if the search goes on (on search_thread_, or now on one thread).
   void StepSearch();

@@ -155,6 +155,10 @@ void Pipeline::Impl::DueAfterFrame(const RgbdFrame& frame,
   search_due_ = std::move(due);
 }
 
+bool Pipeline::Impl::SearchGoesOn(const SearchDue& due) const {
+  return due.estimate ? relocalizing_ : !tracker_->initialized();
+}
+
 void Pipeline::Impl::StepSearch() {
   // The step on the frame before: its winner joins now, as a measurement one frame late.
   if (search_run_) {
@@ -175,8 +179,7 @@ void Pipeline::Impl::StepSearch() {
   }
   // This frame's step, if the search goes on: on its own thread until after the next frame.
   std::optional<SearchDue> due = std::exchange(search_due_, std::nullopt);
-  const bool searching = due && (due->estimate ? relocalizing_ : !tracker_->initialized());
-  if (!searching)
+  if (!due || !SearchGoesOn(*due))
     return;
   search_run_.emplace(SearchRun{std::move(*due), LocalizationStep()});
   const auto compute = [this] {
@@ -201,12 +204,11 @@ void Pipeline::Impl::ReportSearch(PipelineFrame* out) {
     return;
   const PipelineFrame report = std::move(*search_report_);
   search_report_.reset();
-  out->searched = report.searched;
+  out->searched = report.searched;  // Every report is a step's (Describe).
   out->hypotheses = report.hypotheses;
   out->localization_ms = report.localization_ms;
   out->kidnapped = report.kidnapped;
-  if (report.searched || report.localization != LocalizationStatus::kNoPose)
-    out->localization = report.localization;
+  out->localization = report.localization;
   if (out->track.reason.empty())
     out->track.reason = report.track.reason;
 }
@@ -217,7 +219,7 @@ void Pipeline::Impl::ApplySearch(const SearchRun& run, PipelineFrame* report) {
   // The frame after the step's, which the tracker starts on: the due step's, when the search
   // went on to it (else it ended: the tracker held again, or the frame was skipped).
   const SearchDue* now = search_due_ ? &*search_due_ : nullptr;
-  if (!step.winner || !now || (now->estimate ? !relocalizing_ : tracker_->initialized()))
+  if (!step.winner || !now || !SearchGoesOn(*now))
     return;
   // Where the winner is at that frame: moved as odometry measured (else the camera stood).
   const Pose3 winner_now = *step.winner * now->motion.value_or(Pose3());
@@ -260,12 +262,12 @@ void Pipeline::Impl::Relocalise(const SearchRun& run,
                                        *step.winner,
                                        localizer_->ResolutionCovariance(),
                                        options_.relocalization.kidnap_quantile);
+  relocalizing_ = false;
+  last_held_ns_ = now.frame.t_ns;  // If the estimate stands: look again after after_lost_s.
   // A kidnap needs the frames to say that the estimate is wrong, not only that another pose fits
   // them: the estimate itself, aligned and scored as the winner was, must score clearly worse.
   // (Measured on door_sweep: a correct estimate replaced by a pose 13.9 m away, whose score had
   // overtaken the true one's while the camera turned fast.)
-  relocalizing_ = false;
-  last_held_ns_ = now.frame.t_ns;  // If the estimate stands: look again after after_lost_s.
   if (contradicts &&
       !(step.reference_score < step.best_score - options_.localization.decide_margin)) {
     report->localization = LocalizationStatus::kTracking;

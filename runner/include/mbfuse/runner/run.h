@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mbfuse/common/stamped_pose.h"
+#include "mbfuse/io/frame_source.h"
 #include "mbfuse/io/imu_file.h"
 #include "mbfuse/pipeline/pipeline.h"
 
@@ -64,6 +65,18 @@ RunOutput RunSequence(const std::string& folder,
 /// The wireframe a run of `folder` uses: options.model_path, else the sequence's own
 /// (DefaultModelPath: <folder>/model/building.cao for a TUM folder).
 std::string SequenceModelPath(const std::string& folder, const RunOptions& options);
+
+/// Sets how `pipeline` starts from options.init, as a run does: the clicks beside `model`
+/// (<model>.init + <model>.2d.txt, else door.init + door.2d.txt), <model>.0.pos, or the search;
+/// checks the files it needs now, before the first frame, and says which in `described`. Returns
+/// false for kGroundTruth: the caller sets the ground-truth pose at the first frame.
+bool SetUpInitialization(const std::string& folder,
+                         const std::string& model,
+                         const RunOptions& options,
+                         const FrameSource& sequence,
+                         const std::vector<StampedPose>& truth,
+                         Pipeline* pipeline,
+                         std::string* described);
 
 /// Parses a mode-independent init name: "points", "groundtruth", "auto".
 InitMode ParseInitMode(const std::string& name);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -50,8 +51,7 @@ class ModelParts {
   std::shared_ptr<const PolygonModel> whole_;
   mutable std::mutex mutex_;
   mutable std::map<Key, std::shared_ptr<const PolygonModel>> parts_;
-  mutable std::map<long, Key> order_;  // Cut order -> key, to drop the oldest.
-  mutable long cut_ = 0;
+  mutable std::deque<Key> order_;  // In the order they were cut, to drop the oldest.
 };
 
 }  // namespace mbfuse

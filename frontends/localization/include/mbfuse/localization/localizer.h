@@ -175,7 +175,9 @@ class Localizer {
   void RefinePending(const RgbdFrame& frame, const EdgeDistanceImage& edges);
   /// Aligns to the depth, slides along the least observed direction to the best edge fit, scores.
   void Refine(const RgbdFrame& frame, const EdgeDistanceImage& edges, Hypothesis* h) const;
+  /// `part`: the faces around T (ModelParts).
   double SlideToEdges(const EdgeDistanceImage& edges,
+                      const PolygonModel& part,
                       Pose3* T,
                       const Eigen::Vector3d& along,
                       double half_range_m,
