@@ -30,6 +30,7 @@ fuser:
   gate_quantile: 0.999        # chi-squared gate of absolute poses
   fused_timeout_s: 1.0        # estimates older than this since an accepted absolute are "dead reckoning"
   absolute_correlation_time_s: 0.19  # the tracker's errors of frames dt apart correlate at exp(-dt / this)
+  partial_correlation_time_s: 0.0    # the depth fixes' errors dt apart correlate at exp(-dt / this); 0: independent
 smoother:
   window_size: 90             # states in the fixed-lag window (3 s at 30 Hz)
   window_duration_s: 0.0      # 0: no bound by time

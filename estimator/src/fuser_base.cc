@@ -222,16 +222,29 @@ void FuserBase::ProcessDeferred() {
   }
 }
 
-double FuserBase::AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const {
+namespace {
+
+// A first-order Gauss-Markov process's correlation over |t - from| for the correlation time tau_s
+// (0: independent).
+double GaussMarkovCorrelation(int64_t from_ns, int64_t t_ns, double tau_s) {
   constexpr double kIndependent = 1e-3;
-  if (options_.absolute_correlation_time_s <= 0.0) {
+  if (tau_s <= 0.0) {
     return 0.0;
   }
-  const double rho = std::exp(-std::abs(static_cast<double>(t_ns - from_ns)) * 1e-9 /
-                              options_.absolute_correlation_time_s);
+  const double rho = std::exp(-std::abs(static_cast<double>(t_ns - from_ns)) * 1e-9 / tau_s);
   // Two poses at one stamp would be one error twice: the second then holds almost nothing.
   constexpr double kAlmostTheSame = 0.99;
   return rho < kIndependent ? 0.0 : std::min(rho, kAlmostTheSame);
+}
+
+}  // namespace
+
+double FuserBase::AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const {
+  return GaussMarkovCorrelation(from_ns, t_ns, options_.absolute_correlation_time_s);
+}
+
+double FuserBase::PartialErrorCorrelation(int64_t from_ns, int64_t t_ns) const {
+  return GaussMarkovCorrelation(from_ns, t_ns, options_.partial_correlation_time_s);
 }
 
 AbsolutePose FuserBase::AsIndependent(const AbsolutePose& measurement) const {

@@ -35,6 +35,9 @@ bool FuserOptions::IsValid(std::string* why) const {
   if (!(absolute_correlation_time_s >= 0.0) || !std::isfinite(absolute_correlation_time_s)) {
     return Fail(why, "absolute_correlation_time_s must be finite and >= 0");
   }
+  if (!(partial_correlation_time_s >= 0.0) || !std::isfinite(partial_correlation_time_s)) {
+    return Fail(why, "partial_correlation_time_s must be finite and >= 0");
+  }
   std::string imu_why;
   if (!imu.IsValid(&imu_why)) {
     return Fail(why, "imu: " + imu_why);

@@ -182,6 +182,7 @@ void SlidingWindowSmoother::AppendState(State next, std::vector<Factor> factors,
 void SlidingWindowSmoother::DoClear() {
   // The IMU's readings stay: they are measurements, not state, and a new start may need them.
   last_absolute_.reset();
+  last_partial_.reset();
   latest_state_covariance_.reset();
   newest_pair_covariance_.reset();
   states_.clear();

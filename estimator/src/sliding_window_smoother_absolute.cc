@@ -22,13 +22,44 @@ Verdict SlidingWindowSmoother::AddPartialAbsolute(const PartialAbsolutePose& mea
     return Verdict::kIgnored;
   if (StateIndex(measurement.t_ns) < 0)
     return Verdict::kTooOld;
+  Factor own;
+  own.cost = PartialAbsolutePoseFactor::Create(measurement.T_M_C, S);
+  own.stamps = {measurement.t_ns};
+  // A correlated fix is gated by its own error, and fused with what the last one's does not
+  // explain.
+  std::optional<Factor> correlated = CorrelatedPartialFactor(measurement, S);
   const Verdict verdict =
-      AddFactor(measurement.t_ns, PartialAbsolutePoseFactor::Create(measurement.T_M_C, S));
+      correlated ? GateByAddAndSolve(own, std::move(*correlated)) : GateAddAndSolve(std::move(own));
+  mutable_diagnostics().factors_gated += verdict == Verdict::kGated ? 1 : 0;
   if (verdict == Verdict::kAccepted) {
     ++mutable_diagnostics().partial_accepted;
     NoteAccepted(measurement.t_ns);
+    if (!last_partial_ || last_partial_->t_ns < measurement.t_ns)
+      last_partial_ = AcceptedPartial{measurement.t_ns, measurement.T_M_C, S};
   }
   return verdict;
+}
+
+std::optional<SlidingWindowSmoother::Factor> SlidingWindowSmoother::CorrelatedPartialFactor(
+    const PartialAbsolutePose& measurement,
+    const Eigen::Matrix<double, Eigen::Dynamic, 6>& S) const {
+  // Along a direction the last fix did not observe, its pose is the prediction, not a
+  // measurement: its error there says nothing of this one's. About 10 degrees of the pose
+  // tangent's directions.
+  constexpr double kMaxSine = 0.17;
+  if (!last_partial_ || last_partial_->t_ns >= measurement.t_ns ||
+      StateIndex(last_partial_->t_ns) < 0) {
+    return std::nullopt;
+  }
+  const double rho = PartialErrorCorrelation(last_partial_->t_ns, measurement.t_ns);
+  if (rho <= 0.0 || !ObservesWithin(S, last_partial_->S, kMaxSine)) {
+    return std::nullopt;
+  }
+  Factor factor;
+  factor.stamps = {last_partial_->t_ns, measurement.t_ns};
+  factor.cost =
+      CorrelatedPartialAbsolutePoseFactor::Create(last_partial_->T_M_C, measurement.T_M_C, rho, S);
+  return factor;
 }
 
 Verdict SlidingWindowSmoother::DoAbsolute(const AbsolutePose& measurement) {

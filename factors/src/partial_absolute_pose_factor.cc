@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 namespace mbfuse {
 
@@ -45,6 +46,43 @@ std::unique_ptr<ceres::CostFunction> PartialAbsolutePoseFactor::Create(
   cost->AddParameterBlock(kPoseSize);
   cost->SetNumResiduals(static_cast<int>(S.rows()));
   return cost;
+}
+
+std::unique_ptr<ceres::CostFunction> CorrelatedPartialAbsolutePoseFactor::Create(
+    const Pose3& T_prev_meas,
+    const Pose3& T_now_meas,
+    double rho,
+    const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_now) {
+  if (S_now.rows() == 0)
+    throw std::invalid_argument(
+        "CorrelatedPartialAbsolutePoseFactor: the measurement observes nothing");
+  if (!(rho >= 0.0 && rho < 1.0))
+    throw std::invalid_argument("CorrelatedPartialAbsolutePoseFactor: rho must be in [0, 1)");
+  auto cost =
+      std::make_unique<ceres::DynamicAutoDiffCostFunction<CorrelatedPartialAbsolutePoseFactor, 7>>(
+          new CorrelatedPartialAbsolutePoseFactor(
+              T_prev_meas, T_now_meas, rho, S_now / std::sqrt(1.0 - rho * rho)));
+  cost->AddParameterBlock(kPoseSize);
+  cost->AddParameterBlock(kPoseSize);
+  cost->SetNumResiduals(static_cast<int>(S_now.rows()));
+  return cost;
+}
+
+bool ObservesWithin(const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_now,
+                    const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_earlier,
+                    double max_sine) {
+  if (S_earlier.rows() == 0)
+    return S_now.rows() == 0;
+  // An orthonormal basis of what S_earlier observes (its rows' span), then each of S_now's
+  // directions' part outside it.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(S_earlier.transpose(), Eigen::ComputeThinU);
+  const Eigen::MatrixXd basis = svd.matrixU().leftCols(svd.rank());
+  for (Eigen::Index i = 0; i < S_now.rows(); ++i) {
+    const Eigen::VectorXd direction = S_now.row(i).transpose().normalized();
+    if ((direction - basis * (basis.transpose() * direction)).norm() > max_sine)
+      return false;
+  }
+  return true;
 }
 
 }  // namespace mbfuse

@@ -7,8 +7,10 @@
 #include <Eigen/Cholesky>
 
 #include "mbfuse/common/statistics.h"
+#include "mbfuse/estimator/chi_squared.h"
 #include "mbfuse/evaluation/association.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
+#include "mbfuse/factors/partial_absolute_pose_factor.h"
 
 namespace mbfuse {
 namespace {
@@ -37,6 +39,31 @@ struct ClassErrors {
     return out;
   }
 };
+
+/// The correlation of whitened errors pooled over the pairs `lag` frames apart that `pair` gives
+/// (the newer's and the older's error, seen along the same directions); nullopt without a pair.
+template <typename Pair>
+std::optional<double> LaggedCorrelation(const std::vector<int>& frames,
+                                        int lag,
+                                        Pair pair,
+                                        int* pairs_out) {
+  double lagged = 0.0, now_sq = 0.0, before_sq = 0.0;
+  int pairs = 0;
+  for (const int frame : frames) {
+    Eigen::VectorXd now, before;
+    if (!pair(frame, frame - lag, &now, &before))
+      continue;
+    lagged += now.dot(before);
+    now_sq += now.squaredNorm();
+    before_sq += before.squaredNorm();
+    ++pairs;
+  }
+  if (pairs_out)
+    *pairs_out = pairs;
+  if (pairs == 0 || now_sq <= 0.0 || before_sq <= 0.0)
+    return std::nullopt;
+  return lagged / std::sqrt(now_sq * before_sq);
+}
 
 }  // namespace
 
@@ -93,27 +120,82 @@ nlohmann::json TrackerErrorReport(const std::vector<TrackedPose>& tracked,
   // keeps over the run shows here and in correlations that do not fall off with the lag.
   const Vector6d mean = sum / static_cast<double>(whitened.size());
   out["whitened_mean"] = std::vector<double>(mean.data(), mean.data() + 6);
+  std::vector<int> frames;
+  for (const auto& [frame, w] : whitened) frames.push_back(frame);
+  const auto pair = [&](int now, int before, Eigen::VectorXd* w_now, Eigen::VectorXd* w_before) {
+    const auto a = whitened.find(now), b = whitened.find(before);
+    if (a == whitened.end() || b == whitened.end())
+      return false;
+    *w_now = a->second;
+    *w_before = b->second;
+    return true;
+  };
   nlohmann::json by_lag = nlohmann::json::object();
   for (const int lag : {1, 2, 5, 10, 30}) {
-    double lagged = 0.0, now_sq = 0.0, before_sq = 0.0;
     int pairs = 0;
-    for (const auto& [frame, w] : whitened) {
-      const auto before = whitened.find(frame - lag);
-      if (before == whitened.end())
-        continue;
-      lagged += w.dot(before->second);
-      now_sq += w.squaredNorm();
-      before_sq += before->second.squaredNorm();
-      ++pairs;
-    }
+    const std::optional<double> correlation = LaggedCorrelation(frames, lag, pair, &pairs);
     if (lag == 1)
       out["consecutive_pairs"] = pairs;
-    if (pairs == 0 || now_sq <= 0.0 || before_sq <= 0.0)
+    if (!correlation)
       continue;
-    const double correlation = lagged / std::sqrt(now_sq * before_sq);
-    by_lag[std::to_string(lag)] = correlation;
+    by_lag[std::to_string(lag)] = *correlation;
     if (lag == 1)
-      out["lag1_correlation"] = correlation;
+      out["lag1_correlation"] = *correlation;
+  }
+  out["correlation_by_lag"] = by_lag;
+  return out;
+}
+
+nlohmann::json DepthFixErrorReport(const std::vector<DepthFix>& fixes,
+                                   const std::vector<StampedPose>& truth,
+                                   int64_t max_difference_ns) {
+  if (truth.empty())
+    return nlohmann::json::object();
+  struct Seen {
+    Vector6d error;  ///< PoseMinus(truth, fix): the factor's e at the true state.
+    Eigen::Matrix<double, Eigen::Dynamic, 6> S;
+  };
+  std::map<int, Seen> seen;  // By frame.
+  std::vector<double> nees_per_rank;
+  std::map<std::string, int> by_rank;
+  int outside_999 = 0;
+  for (const DepthFix& fix : fixes) {
+    const std::optional<PoseError> error =
+        ErrorAgainstTruth({fix.t_ns, fix.T_M_C, Matrix6d::Identity()}, truth, max_difference_ns);
+    if (!error || fix.rank < 1)
+      continue;
+    const double nees = error->tangent.dot(fix.information * error->tangent);
+    nees_per_rank.push_back(nees / fix.rank);
+    outside_999 += nees > ChiSquaredQuantile(fix.rank, 0.999);
+    ++by_rank[std::to_string(fix.rank)];
+    seen[fix.frame] = {error->tangent, SqrtOfSingularInformation(fix.information)};
+  }
+  nlohmann::json out = {
+      {"fixes", nees_per_rank.size()}, {"by_rank", by_rank}, {"outside_999_frames", outside_999}};
+  if (nees_per_rank.empty())
+    return out;
+  double sum = 0.0;
+  for (double n : nees_per_rank) sum += n;
+  out["nees_per_rank_mean"] = sum / nees_per_rank.size();
+  out["nees_per_rank_median"] = Percentile(nees_per_rank, 50.0);
+  std::vector<int> frames;
+  for (const auto& [frame, s] : seen) frames.push_back(frame);
+  const auto pair = [&](int now, int before, Eigen::VectorXd* w_now, Eigen::VectorXd* w_before) {
+    const auto a = seen.find(now), b = seen.find(before);
+    if (a == seen.end() || b == seen.end() || a->second.S.rows() != b->second.S.rows())
+      return false;
+    *w_now = a->second.S * a->second.error;
+    *w_before = a->second.S * b->second.error;
+    return true;
+  };
+  nlohmann::json by_lag = nlohmann::json::object();
+  for (const int lag : {1, 2, 5, 10, 30}) {
+    int pairs = 0;
+    const std::optional<double> correlation = LaggedCorrelation(frames, lag, pair, &pairs);
+    if (lag == 1)
+      out["consecutive_pairs"] = pairs;
+    if (correlation)
+      by_lag[std::to_string(lag)] = *correlation;
   }
   out["correlation_by_lag"] = by_lag;
   return out;

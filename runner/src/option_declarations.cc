@@ -142,6 +142,8 @@ void DeclareFusion(std::vector<OptionDeclaration>* t) {
            "odometry kept to replay a late absolute pose")
       .Add("absolute_correlation_time_s", &FuserOpts::absolute_correlation_time_s, "s", 0, kInf,
            "the tracker's errors of frames dt apart correlate at exp(-dt / this); 0: independent")
+      .Add("partial_correlation_time_s", &FuserOpts::partial_correlation_time_s, "s", 0, kInf,
+           "the depth fixes' errors dt apart correlate at exp(-dt / this); 0: independent")
       .Add("keep_trajectory", &FuserOpts::keep_trajectory, "", 0, 1,
            "keep every estimate for the trajectory (0: memory stays bounded)");
   Group<SmootherOptions>(

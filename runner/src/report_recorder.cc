@@ -99,6 +99,9 @@ void ReportRecorder::Add(const PipelineFrame& f,
     ++alignment_ranks_[std::to_string(f.alignment->rank)];
     alignment_accepted_ += f.alignment_verdict == Verdict::kAccepted;
     alignment_gated_ += f.alignment_verdict == Verdict::kGated;
+    if (f.alignment->ok)
+      depth_fixes_.push_back(
+          {frames_, f.t_ns, f.alignment->T_M_C, f.alignment->information, f.alignment->rank});
   }
   per_frame_.push_back(Row(f, mode_));
   AddTracking(f);
@@ -222,6 +225,8 @@ nlohmann::json ReportRecorder::Consistency(const std::vector<StampedPose>& truth
   nlohmann::json out = ConsistencyReport(held_estimates_, truth, kTruthMatchNs);
   if (!out.empty())
     out["tracker"] = TrackerErrorReport(tracked_poses_, truth, kTruthMatchNs);
+  if (!out.empty())
+    out["depth"] = DepthFixErrorReport(depth_fixes_, truth, kTruthMatchNs);
   return out;
 }
 

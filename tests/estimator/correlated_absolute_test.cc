@@ -95,11 +95,71 @@ INSTANTIATE_TEST_SUITE_P(Modes,
                                            ModeBand{FusionMode::kEkf, 3.5}),
                          [](const auto& test) { return std::string(ToString(test.param.mode)); });
 
+// Depth fixes of a still camera in a corridor along x (rank 5: nothing along x), their errors a
+// Gauss-Markov process in the observed directions: the 5-DoF NEES of the last estimate (over
+// what the fixes observe; along x the estimate keeps its prior and its error is nil), with the
+// smoother modelling the correlation or taking the fixes as independent.
+double StillCameraInACorridor(double modelled_time_s, int frames, int trials) {
+  FuserOptions options;
+  options.partial_correlation_time_s = modelled_time_s;
+  const double rho = std::exp(-kFrameNs * 1e-9 / 1.0);  // 0.97 between frames, for 1 s.
+  Vector6d sigma;
+  sigma << 0.0, 0.004, 0.003, 0.002, 0.003, 0.002;  // Nothing along x.
+  Vector6d information = Vector6d::Zero();
+  for (int i = 1; i < 6; ++i) information[i] = 1.0 / (sigma[i] * sigma[i]);
+  std::mt19937 rng(78);
+  std::normal_distribution<double> unit;
+  const Pose3 truth(Eigen::Vector3d(4.0, 1.2, 1.5), Eigen::Quaterniond::Identity());
+  double nees = 0.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    auto fuser = MakeFuser(FusionMode::kSmoothing, options);
+    int64_t t = 1'000'000'000;
+    fuser->SetPose(t, truth, Matrix6d::Identity());
+    Vector6d error = Vector6d::Zero();
+    for (int k = 0; k < frames; ++k) {
+      fuser->AddOdometry({t, t + kFrameNs, Pose3::Identity(), 1e-10 * Matrix6d::Identity()});
+      t += kFrameNs;
+      Vector6d w;
+      for (int i = 0; i < 6; ++i) w[i] = sigma[i] * unit(rng);
+      error = k == 0 ? w : Vector6d(rho * error + std::sqrt(1.0 - rho * rho) * w);
+      PartialAbsolutePose fix;
+      fix.t_ns = t;
+      fix.T_M_C = PosePlus(truth, error);
+      fix.information = information.asDiagonal();
+      fuser->AddPartialAbsolute(fix);
+    }
+    const PoseEstimate last = *fuser->Latest();
+    const Vector6d e = PoseMinus(last.T_M_C, truth);
+    const Eigen::Matrix<double, 5, 1> observed = e.tail<5>();
+    nees += observed.dot(last.covariance.bottomRightCorner<5, 5>().ldlt().solve(observed)) / trials;
+  }
+  return nees;
+}
+
+// chi2(5): mean 5, and over 80 trials a standard error of 0.35. Taken as independent, 40 fixes
+// correlated at 0.97 count as 40 instead of about 1.6.
+TEST(CorrelatedAbsoluteTest, TheEstimateIsConsistentWithCorrelatedDepthFixes) {
+  const double modelled = StillCameraInACorridor(1.0, kFrames, kTrials);
+  EXPECT_GT(modelled, 4.0);
+  EXPECT_LT(modelled, 6.2);
+  const double independent = StillCameraInACorridor(0.0, kFrames, kTrials);
+  EXPECT_GT(independent, 25.0);
+  std::printf(
+      "smoothing NEES (5 DoF), 40 corridor fixes correlated at 0.97: %.2f modelled, %.2f "
+      "independent\n",
+      modelled,
+      independent);
+}
+
 TEST(CorrelatedAbsoluteTest, ANegativeOrInfiniteCorrelationTimeIsRefused) {
   FuserOptions options;
   for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::nan("")}) {
     options.absolute_correlation_time_s = bad;
     EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, options), std::invalid_argument) << bad;
+    options.absolute_correlation_time_s = 0.0;
+    options.partial_correlation_time_s = bad;
+    EXPECT_THROW(MakeFuser(FusionMode::kSmoothing, options), std::invalid_argument) << bad;
+    options.partial_correlation_time_s = 0.0;
   }
 }
 

@@ -118,5 +118,91 @@ TEST(PartialAbsolutePoseFactor, NoPullAlongTheNullSpace) {
   EXPECT_LT(solved.rotation().angularDistance(fix.rotation()), 1e-3);
 }
 
+// The correlated partial pose: with rho = 0 the newer fix's own factor; the innovation
+// e_now - rho e_prev whitened by S / sqrt(1 - rho^2); nothing along what the newer fix does not
+// observe, whatever either state does there.
+TEST(CorrelatedPartialAbsolutePoseFactor, WhitensWhatThePreviousErrorDoesNotExplainWhereObserved) {
+  std::mt19937 rng(9);
+  const Matrix6d W = CorridorInformation(rng);
+  const auto S = SqrtOfSingularInformation(W);
+  const Pose3 z_prev = RandomPose(rng), z_now = RandomPose(rng);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Pose3 prev = PosePlus(z_prev, 0.05 * testing::RandomVector(rng, 1.0).replicate<2, 1>());
+    const Pose3 now = PosePlus(z_now, 0.05 * testing::RandomVector(rng, 1.0).replicate<2, 1>());
+    const auto independent = CorrelatedPartialAbsolutePoseFactor::Create(z_prev, z_now, 0.0, S);
+    const auto own = PartialAbsolutePoseFactor::Create(z_now, S);
+    EXPECT_LT((Residuals(*independent, {prev, now}) - Residuals(*own, {now})).norm(), 1e-9);
+  }
+  const double rho = 0.9;
+  const auto cost = CorrelatedPartialAbsolutePoseFactor::Create(z_prev, z_now, rho, S);
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(W);
+  for (int i = 0; i < 6; ++i) {
+    const Vector6d v = eigen.eigenvectors().col(i);
+    const double lambda = eigen.eigenvalues()[i];
+    const Vector6d e = 1e-4 * v;
+    // e_now = rho e_prev: nothing new, along every direction.
+    EXPECT_LT(Residuals(*cost, {PosePlus(z_prev, e), PosePlus(z_now, Vector6d(rho * e))}).norm(),
+              1e-9 * std::max(1.0, std::sqrt(lambda)));
+    if (lambda < 1e-6 * eigen.eigenvalues().maxCoeff()) {
+      // Along the corridor: either state anywhere, no residual.
+      EXPECT_LT(Residuals(*cost, {PosePlus(z_prev, 2.0 * v), PosePlus(z_now, -3.0 * v)}).norm(),
+                1e-9);
+    } else {
+      EXPECT_NEAR(Residuals(*cost, {z_prev, PosePlus(z_now, e)}).norm(),
+                  1e-4 * std::sqrt(lambda / (1 - rho * rho)),
+                  1e-3 * 1e-4 * std::sqrt(lambda / (1 - rho * rho)));
+    }
+  }
+  EXPECT_THROW(CorrelatedPartialAbsolutePoseFactor::Create(z_prev, z_now, 1.0, S),
+               std::invalid_argument);
+  EXPECT_THROW(CorrelatedPartialAbsolutePoseFactor::Create(z_prev, z_now, -0.1, S),
+               std::invalid_argument);
+  EXPECT_THROW(CorrelatedPartialAbsolutePoseFactor::Create(
+                   z_prev, z_now, 0.5, SqrtOfSingularInformation(Matrix6d::Zero())),
+               std::invalid_argument);
+}
+
+TEST(CorrelatedPartialAbsolutePoseFactor, JacobiansMatchNumeric) {
+  std::mt19937 rng(10);
+  std::vector<std::pair<Pose3, Pose3>> cases;
+  for (int i = 0; i < 30; ++i) cases.emplace_back(RandomPose(rng), RandomPose(rng));
+  for (const Pose3& edge : EdgePoses()) cases.emplace_back(edge, edge);
+  int k = 0;
+  for (const auto& [prev, now] : cases) {
+    const Matrix6d W =
+        k++ % 2 ? CorridorInformation(rng) : testing::RandomCovariance<6>(rng).inverse().eval();
+    for (const double rho : {0.0, 0.5, 0.95}) {
+      const Pose3 z_prev = PosePlus(prev, 0.3 * testing::RandomVector(rng, 1.0).replicate<2, 1>());
+      const Pose3 z_now =
+          k % 3 ? PosePlus(now, 0.3 * testing::RandomVector(rng, 1.0).replicate<2, 1>())
+                : RandomPose(rng);
+      const auto cost = CorrelatedPartialAbsolutePoseFactor::Create(
+          z_prev, z_now, rho, SqrtOfSingularInformation(W));
+      testing::ExpectJacobiansMatchNumeric(*cost, {prev, now});
+    }
+  }
+}
+
+// What a corridor fix observes lies within what a corner's fix observes, not the other way round;
+// a corridor along y observes the position along x, which one along x does not.
+TEST(CorrelatedPartialAbsolutePoseFactor, ObservesWithinComparesTheObservedDirections) {
+  std::mt19937 rng(11);
+  const auto corridor = SqrtOfSingularInformation(CorridorInformation(rng));
+  const auto corner = SqrtOfSingularInformation(testing::RandomCovariance<6>(rng).inverse());
+  EXPECT_TRUE(ObservesWithin(corridor, corner, 0.01));
+  EXPECT_FALSE(ObservesWithin(corner, corridor, 0.5));
+  EXPECT_TRUE(
+      ObservesWithin(corridor, SqrtOfSingularInformation(2.0 * CorridorInformation(rng)), 0.01));
+  // The corridor turned 90 degrees about z: its walls' normal is x now.
+  Matrix6d turn = Matrix6d::Identity();
+  turn.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+  const auto turned = SqrtOfSingularInformation(turn * CorridorInformation(rng) * turn.transpose());
+  EXPECT_FALSE(ObservesWithin(turned, corridor, 0.5));
+  EXPECT_FALSE(ObservesWithin(corridor, SqrtOfSingularInformation(Matrix6d::Zero()), 0.5));
+  EXPECT_TRUE(ObservesWithin(SqrtOfSingularInformation(Matrix6d::Zero()),
+                             SqrtOfSingularInformation(Matrix6d::Zero()),
+                             0.5));
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -95,8 +95,71 @@ TEST(ConsistencyTest, TheTrackersLagOneCorrelationIsMeasuredOverConsecutiveFrame
   for (const auto& mean : independent["whitened_mean"]) EXPECT_NEAR(mean.get<double>(), 0.0, 0.05);
 }
 
+// Depth fixes of a corridor along x (rank 5: nothing along x), with AR(1) errors of the
+// covariance they claim in the directions they observe, and every third run of 100 frames a
+// corner's (rank 6). The pairs of different ranks are no pair.
+nlohmann::json DepthFixErrors(double rho, int frames, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit;
+  const double sigma = 0.003;
+  std::vector<StampedPose> truth;
+  std::vector<DepthFix> fixes;
+  Vector6d e = Vector6d::Zero();
+  for (int i = 0; i < frames; ++i) {
+    Vector6d w;
+    for (int k = 0; k < 6; ++k) w[k] = sigma * unit(rng);
+    e = i == 0 ? w : Vector6d(rho * e + std::sqrt(1 - rho * rho) * w);
+    const bool corner = (i / 100) % 3 == 2;
+    Vector6d information = Vector6d::Constant(1.0 / (sigma * sigma));
+    Vector6d error = e;
+    if (!corner) {
+      information[0] = 0.0;
+      error[0] = 0.0;  // Along the corridor the fix is the prediction: here the truth.
+    }
+    const int64_t t = 1'000'000 + i * 33'000'000LL;
+    truth.push_back({t, Pose3::Identity(), Matrix6d::Zero()});
+    // PoseMinus(truth, fix) = error: the fix is the truth moved by -error.
+    fixes.push_back({i,
+                     t,
+                     PosePlus(Pose3::Identity(), Vector6d(-error)),
+                     Matrix6d(information.asDiagonal()),
+                     corner ? 6 : 5});
+  }
+  return DepthFixErrorReport(fixes, truth, 1'000'000);
+}
+
+TEST(ConsistencyTest, DepthFixesAreCalibratedOverTheirRankAndCorrelatedOverConsecutiveFrames) {
+  const int frames = 6000;
+  const nlohmann::json correlated = DepthFixErrors(0.9, frames, 7);
+  EXPECT_EQ(correlated["fixes"], frames);
+  EXPECT_EQ(correlated["by_rank"]["5"], 4000);
+  EXPECT_EQ(correlated["by_rank"]["6"], 2000);
+  EXPECT_NEAR(correlated["nees_per_rank_mean"].get<double>(), 1.0, 0.1);
+  // chi2(5) / 5 and chi2(6) / 6 have medians of 0.87 and 0.89.
+  EXPECT_NEAR(correlated["nees_per_rank_median"].get<double>(), 0.88, 0.06);
+  EXPECT_NEAR(correlated["outside_999_frames"].get<double>(), 6.0, 8.0);
+  EXPECT_NEAR(correlated["correlation_by_lag"]["1"].get<double>(), 0.9, 0.03);
+  EXPECT_NEAR(correlated["correlation_by_lag"]["10"].get<double>(), std::pow(0.9, 10), 0.08);
+  // Ranks 5, 5, 6 in each three runs of 100 frames: 39 changes of rank, no pair across them.
+  EXPECT_EQ(correlated["consecutive_pairs"], frames - 1 - 39);
+  const nlohmann::json independent = DepthFixErrors(0.0, frames, 8);
+  EXPECT_NEAR(independent["correlation_by_lag"]["1"].get<double>(), 0.0, 0.04);
+  // Fixes 10 times as far off as they claim: NEES / rank 100, each outside its ellipsoid.
+  std::vector<DepthFix> wrong = {{0,
+                                  1'000'000,
+                                  PosePlus(Pose3::Identity(), Vector6d::Constant(0.03)),
+                                  Matrix6d::Identity() / (0.003 * 0.003),
+                                  6}};
+  const nlohmann::json off =
+      DepthFixErrorReport(wrong, {{1'000'000, Pose3::Identity(), Matrix6d::Zero()}}, 1'000'000);
+  EXPECT_GT(off["nees_per_rank_mean"].get<double>(), 90.0);
+  EXPECT_EQ(off["outside_999_frames"], 1);
+}
+
 TEST(ConsistencyTest, NoTruthGivesNoSection) {
   EXPECT_TRUE(ConsistencyReport({{At(1, Vector6d::Zero(), 0.1), "tracker"}}, {}, 10).empty());
+  EXPECT_TRUE(
+      DepthFixErrorReport({{0, 1, Pose3::Identity(), Matrix6d::Identity(), 6}}, {}, 10).empty());
 }
 
 }  // namespace

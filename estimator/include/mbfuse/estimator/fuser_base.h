@@ -60,6 +60,8 @@ class FuserBase : public Fuser {
   /// exp(-|t - from| / absolute_correlation_time_s), 0 for independent errors. Below 1e-3 it is 0
   /// (the poses are independent for all a fuser can tell), and at most 0.99.
   [[nodiscard]] double AbsoluteErrorCorrelation(int64_t from_ns, int64_t t_ns) const;
+  /// The same for partial absolute poses, with partial_correlation_time_s.
+  [[nodiscard]] double PartialErrorCorrelation(int64_t from_ns, int64_t t_ns) const;
   /// For fusers that keep no past state: `measurement` as an independent pose, given the newest
   /// absolute pose accepted so far (if older): its covariance times (1 + rho) / (1 - rho), what a
   /// run of poses correlated at rho holds per pose.

@@ -68,6 +68,13 @@ struct FuserOptions {
   /// the ekf, which keeps no past state, as an independent pose of (1 + rho) / (1 - rho) times
   /// the variance (what a run of them holds); reset takes each pose as it comes.
   double absolute_correlation_time_s = 0.0;
+  /// Partial absolute poses (depth aligned to the model's walls) whose errors are correlated in
+  /// time alike: rho = exp(-dt / this) between two accepted ones [s], 0: independent. The walls
+  /// that one fix aligns to are off the model (or the depth is biased) the same way at the next
+  /// frame. The smoother (and batch) fuses a fix with what the last one's error does not explain
+  /// (CorrelatedPartialAbsolutePoseFactor) where the last one observed its directions; the other
+  /// fusers take no partial poses.
+  double partial_correlation_time_s = 0.0;
   /// Keep every estimate for Trajectory(). A long-running navigation stack that only reads
   /// Latest() sets this to false, so memory stays bounded.
   bool keep_trajectory = true;

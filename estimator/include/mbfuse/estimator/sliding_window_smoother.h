@@ -73,7 +73,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// them (one joint covariance), then one solve for all that pass (kSolveFailed for all of them
   /// if it fails) and one newest covariance. One closure is AddLoopClosure.
   std::vector<Verdict> AddLoopClosures(const std::vector<RelativePose>& closures) override;
-  /// A PartialAbsolutePoseFactor on the state at the measurement's stamp, through AddFactor.
+  /// A PartialAbsolutePoseFactor on the state at the measurement's stamp, gated as AddFactor
+  /// gates it. With FuserOptions::partial_correlation_time_s, fused with what the last accepted
+  /// partial pose's error does not explain (CorrelatedPartialAbsolutePoseFactor) where that one is
+  /// on a window state and observed the directions this one does.
   Verdict AddPartialAbsolute(const PartialAbsolutePose& measurement) override;
   /// Stamps of the states in the window, oldest first.
   [[nodiscard]] std::vector<int64_t> WindowStamps() const;
@@ -163,6 +166,10 @@ class SlidingWindowSmoother final : public FuserBase {
   /// state of the window; nullopt where the pose stands alone.
   [[nodiscard]] std::optional<Factor> CorrelatedFactor(const AbsolutePose& measurement,
                                                        const Matrix6d& S) const;
+  /// The same for a partial absolute pose (FuserOptions::partial_correlation_time_s).
+  [[nodiscard]] std::optional<Factor> CorrelatedPartialFactor(
+      const PartialAbsolutePose& measurement,
+      const Eigen::Matrix<double, Eigen::Dynamic, 6>& S) const;
   /// The prior that the factors `touching` the oldest state leave on the states they link it to
   /// (none where they name it alone or say nothing of the others); nullopt if they cannot be
   /// linearised.
@@ -183,6 +190,13 @@ class SlidingWindowSmoother final : public FuserBase {
   int covariance_folds_ = 0;  ///< Solves folded into it since it was last taken from the window.
   /// The last accepted absolute pose that fell on a state (for correlated errors).
   std::optional<AbsolutePose> last_absolute_;
+  /// The last accepted partial absolute pose, with its square-root information (likewise).
+  struct AcceptedPartial {
+    int64_t t_ns = 0;
+    Pose3 T_M_C;
+    Eigen::Matrix<double, Eigen::Dynamic, 6> S;
+  };
+  std::optional<AcceptedPartial> last_partial_;
 };
 
 }  // namespace mbfuse

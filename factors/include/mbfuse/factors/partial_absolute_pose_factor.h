@@ -47,4 +47,54 @@ class PartialAbsolutePoseFactor {
   Eigen::Matrix<double, Eigen::Dynamic, 6> S_;
 };
 
+/// A partial absolute pose whose error is correlated with an earlier partial one's, as
+/// CorrelatedAbsolutePoseFactor's (a first-order Gauss-Markov process), seen along the newer
+/// measurement's observed directions:
+///   r = S_w * (e_now - rho * e_prev),   S_w = S_now / sqrt(1 - rho^2)
+/// e_j = T_j [-] T_j_meas. Only meaningful where the earlier measurement observed the directions
+/// the newer one does (along the others its T_meas is no measurement): the caller checks that.
+/// Depth aligned to the same walls from nearby poses makes the same error again: each fix then
+/// adds what the last one's error does not explain. Blocks: T_prev, T_now (Pose3).
+class CorrelatedPartialAbsolutePoseFactor {
+ public:
+  CorrelatedPartialAbsolutePoseFactor(const Pose3& T_prev_meas,
+                                      const Pose3& T_now_meas,
+                                      double rho,
+                                      const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_w)
+      : T_prev_meas_(T_prev_meas), T_now_meas_(T_now_meas), rho_(rho), S_w_(S_w) {}
+
+  template <typename T>
+  bool operator()(T const* const* blocks, T* residuals) const {
+    const Vector6T<T> e_prev = PoseMinus<T>(Pose3T<T>::Map(blocks[0]), T_prev_meas_.Cast<T>());
+    const Vector6T<T> e_now = PoseMinus<T>(Pose3T<T>::Map(blocks[1]), T_now_meas_.Cast<T>());
+    const Vector6T<T> innovation = e_now - T(rho_) * e_prev;
+    for (Eigen::Index i = 0; i < S_w_.rows(); ++i) {
+      residuals[i] = T(0);
+      for (int k = 0; k < 6; ++k) residuals[i] += T(S_w_(i, k)) * innovation[k];
+    }
+    return true;
+  }
+
+  /// S_now: the newer measurement's own square-root information (SqrtOfSingularInformation);
+  /// rho in [0, 1). Throws std::invalid_argument when S_now has no row or rho is out of range.
+  static std::unique_ptr<ceres::CostFunction> Create(
+      const Pose3& T_prev_meas,
+      const Pose3& T_now_meas,
+      double rho,
+      const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_now);
+
+ private:
+  Pose3 T_prev_meas_;
+  Pose3 T_now_meas_;
+  double rho_;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> S_w_;
+};
+
+/// Whether every direction that S_now observes is (within `max_sine`, the sine of the angle
+/// between a direction and the space) one that S_earlier observed too: both are
+/// SqrtOfSingularInformation rows, over the pose tangent (a radian counts as a metre).
+bool ObservesWithin(const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_now,
+                    const Eigen::Matrix<double, Eigen::Dynamic, 6>& S_earlier,
+                    double max_sine);
+
 }  // namespace mbfuse

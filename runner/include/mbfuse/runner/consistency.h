@@ -46,4 +46,22 @@ nlohmann::json TrackerErrorReport(const std::vector<TrackedPose>& tracked,
                                   const std::vector<StampedPose>& truth,
                                   int64_t max_difference_ns);
 
+/// A depth fix the alignment gave (fused or not), at the run's frame number `frame`.
+struct DepthFix {
+  int frame = 0;
+  int64_t t_ns = 0;
+  Pose3 T_M_C;
+  Matrix6d information = Matrix6d::Zero();
+  int rank = 0;
+};
+
+/// report.json's "consistency.depth": the depth alignment's own calibration in the pipeline. Each
+/// fix's NEES over its observed directions (e^T W e, chi^2 of its rank if the information is
+/// right) divided by its rank, and the correlation of consecutive fixes' errors, each pair
+/// whitened by the newer fix's square-root information (so that both errors are seen along the
+/// same directions; pairs of different ranks are left out), pooled. Empty without truth.
+nlohmann::json DepthFixErrorReport(const std::vector<DepthFix>& fixes,
+                                   const std::vector<StampedPose>& truth,
+                                   int64_t max_difference_ns);
+
 }  // namespace mbfuse

@@ -83,6 +83,7 @@ class ReportRecorder {
   std::vector<HeldEstimate> held_estimates_;  // For the NEES by what held each frame.
   // The tracker's valid poses: its false-valid count and its calibration in the pipeline.
   std::vector<TrackedPose> tracked_poses_;
+  std::vector<DepthFix> depth_fixes_;  // The depth alignment's fixes: their calibration.
   // The localizer.
   std::map<std::string, int> localization_states_;
   std::vector<double> search_ms_;

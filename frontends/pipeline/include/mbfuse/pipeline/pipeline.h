@@ -53,7 +53,9 @@ const char* ToString(LocalizationStatus status);
 /// The model tracker's error correlation time in the pipeline [s] (docs/model_tracker.md).
 inline constexpr double kTrackerErrorCorrelationTimeS = 0.19;
 
-/// FuserOptions' defaults with the tracker's error correlation.
+/// FuserOptions' defaults with the tracker's error correlation. The depth fixes' correlation
+/// (FuserOptions::partial_correlation_time_s) stays 0: modelled, it cost accuracy on the
+/// project's scenes (benchmarks/README.md, "Depth fixes fused as correlated").
 inline FuserOptions FuserOptionsForTracker() {
   FuserOptions options;
   options.absolute_correlation_time_s = kTrackerErrorCorrelationTimeS;
