@@ -172,6 +172,8 @@ if(MBFUSE_BUILD_FRONTENDS)
     frontends/localization_pipeline_test.cc)
   target_link_libraries(localization_pipeline_test PRIVATE mbfuse::runner mbfuse::sim
     mbfuse::evaluation)
+  target_compile_definitions(localization_pipeline_test PRIVATE
+    MBFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(MBFUSE_BUILD_FRONTENDS)

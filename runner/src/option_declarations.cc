@@ -120,7 +120,9 @@ void DeclareDepthAlignment(OptionGroup<DepthAlignmentOptions> g) {
       .Add("min_points", &Align::min_points, "", 0, kIntMax,
            "fewer: no fix")
       .Add("max_rms_sigmas", &Align::max_rms_sigmas, "sigma", 0, kInf,
-           "a fit whose residuals' rms is more sensor sigmas than this: no fix (0: not checked)");
+           "a fit whose residuals' rms is more sensor sigmas than this: no fix (0: not checked)")
+      .Add("min_model_share", &Align::min_model_share, "", 0, 1,
+           "a fit with fewer of the depth points on the model's faces: no fix (0: not checked)");
 }
 
 void DeclareFusion(std::vector<OptionDeclaration>* t) {

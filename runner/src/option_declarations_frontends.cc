@@ -279,7 +279,9 @@ void DeclareRelocalizationOptions(std::vector<OptionDeclaration>* t) {
       .Add("after_lost_s", &Reloc::after_lost_s, "s", 0, kInf,
            "search once the tracker has held no frame for this long...")
       .Add("max_position_sigma_m", &Reloc::max_position_sigma_m, "m", 0, kInf,
-           "...or the fused position is this uncertain")
+           "...or the fused position is this uncertain...")
+      .Add("after_misfit_frames", &Reloc::after_misfit_frames, "frames", 0, kIntMax,
+           "...or the depth fitted the model too little this many frames in a row (0: never)")
       .Add("region_sigmas", &Reloc::region_sigmas, "sigma", 0, kInf,
            "look this many sigmas around the estimate first")
       .Add("min_radius_m", &Reloc::min_radius_m, "m", 0, kInf,

@@ -63,6 +63,8 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
   row["ms"] = StageTimesMs(f);
   if (f.alignment) {
     row["alignment_rank"] = f.alignment->rank;
+    if (f.alignment->depth_points > 0)
+      row["alignment_share"] = static_cast<double>(f.alignment->points) / f.alignment->depth_points;
     if (f.alignment_verdict)
       row["alignment"] = ToString(*f.alignment_verdict);
   }

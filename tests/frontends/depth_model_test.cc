@@ -209,6 +209,38 @@ TEST(DepthAlignmentTest, RankSixInACornerFiveInACorridorNullAlongItsAxis) {
   }
 }
 
+// A fit that explains too little of the depth has aligned the wrong place (after a kidnap into
+// another room, 15-29 % of the depth fitted the model from the old pose). Here a board the model
+// does not hold, 0.8 m from the camera, covers the top of the view: with 30 % of the depth left
+// on the corner's walls the fit is refused, with 55 % it is a fix, and unchecked it is one either
+// way.
+TEST(DepthAlignmentTest, AFitThatExplainsTooLittleOfTheDepthIsNoFix) {
+  const testing::RenderedScene scene;
+  const ModelSurface surface(scene.building().wireframe);
+  const Pose3 truth(Eigen::Vector3d(1.4, 1.6, 1.5), LookRotation(-135, -35));
+  for (const double covered : {0.7, 0.45}) {
+    SCOPED_TRACE(covered);
+    RgbdFrame frame = scene.Frame(truth, 1000);
+    frame.depth_m.rowRange(0, static_cast<int>(covered * frame.depth_m.rows)).setTo(0.8f);
+    DepthAlignmentOptions options;
+    const DepthAlignment checked =
+        AlignDepthToModel(surface, frame.depth_m, frame.camera, truth, options);
+    const double share = static_cast<double>(checked.points) / checked.depth_points;
+    EXPECT_NEAR(share, 1.0 - covered, 0.1);
+    if (covered > 0.5) {
+      EXPECT_FALSE(checked.ok);
+      EXPECT_NE(checked.why.find("% of the depth"), std::string::npos) << checked.why;
+    } else {
+      EXPECT_TRUE(checked.ok) << checked.why;
+    }
+    options.min_model_share = 0.0;
+    const DepthAlignment unchecked =
+        AlignDepthToModel(surface, frame.depth_m, frame.camera, truth, options);
+    EXPECT_TRUE(unchecked.ok) << unchecked.why;
+    EXPECT_LT((unchecked.T_M_C.translation() - truth.translation()).norm(), 0.01);
+  }
+}
+
 TEST(DepthCheckTest, ADepthImageOfTheWrongSizeIsRefused) {
   const Building building = MakeBuilding();
   const ModelSurface surface(building.wireframe);

@@ -158,5 +158,47 @@ TEST(RelocalizationTest, AJumpAlongACorridorIsAKidnapAndIsRecovered) {
               1e3 * error.position_m);
 }
 
+// A kidnap into another room of the IFC house, 2.6 m across a wall. The depth, aligned from the
+// old pose, fits the model too little (15-29 % of it, where right fixes fit 47 % or more), so the
+// search starts after 5 such frames instead of after the tracker has been lost for a second.
+TEST(RelocalizationTest, DepthThatDoesNotFitTheModelStartsTheSearchBeforeTheLossTimeout) {
+  GeneratorOptions gen;
+  gen.building_file = std::string(MBFUSE_SOURCE_DIR) + "/tests/data/buildings/AC20-FZK-Haus.ifc";
+  gen.walk.duration_s = 10.0;
+  gen.cut_at_s = 2.0;
+  gen.resume_at_s = 6.5;
+  const std::string folder = Generate(gen, "rooms");
+  RunOptions options;
+  options.init = InitMode::kGroundTruth;
+  options.pipeline.relocalization.enabled = true;
+  const RunOutput run = RunSequence(folder, options);
+  options.pipeline.relocalization.after_misfit_frames = 0;
+  const RunOutput timeout_only = RunSequence(folder, options);
+  std::filesystem::remove_all(folder);
+
+  const int64_t cut_ns = 2'000'000'000;
+  const int64_t t_ns = KidnapFoundAfter(run, cut_ns);
+  ASSERT_GE(t_ns, 0);
+  EXPECT_LT((t_ns - cut_ns) * 1e-9, 1.0);
+  // A third of a second later the estimate is where the camera is.
+  int64_t later_ns = -1;
+  for (const StampedPose& p : run.online) {
+    if (p.t_ns >= t_ns + 300'000'000) {
+      later_ns = p.t_ns;
+      break;
+    }
+  }
+  const PoseError error = ErrorAt(run, later_ns);
+  EXPECT_LE(error.position_m, 0.05);
+  EXPECT_LE(error.rotation_deg, 2.0);
+  // Waiting for the loss alone: a second of it, then the search.
+  const int64_t late_ns = KidnapFoundAfter(timeout_only, cut_ns);
+  ASSERT_GE(late_ns, 0);
+  EXPECT_GE((late_ns - cut_ns) * 1e-9, 1.0);
+  std::printf("kidnap into another room found %.2f s after the cut (%.2f s on the timeout alone)\n",
+              (t_ns - cut_ns) * 1e-9,
+              (late_ns - cut_ns) * 1e-9);
+}
+
 }  // namespace
 }  // namespace mbfuse

@@ -123,6 +123,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
       }
     }
   }
+  out.depth_points = static_cast<int>(points.size());
   if (static_cast<int>(points.size()) < options.min_points)
     return finish("too few depth pixels (" + std::to_string(points.size()) + ")");
   Pose3 T = T_M_C_predicted;
@@ -132,6 +133,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   for (int iteration = 0; iteration < options.iterations; ++iteration) {
     const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
     const Normal normal = Linearize(surface, points, T, options, gate);
+    out.points = normal.points;
     if (normal.points < options.min_points)
       return finish("too few depth points on the model (" + std::to_string(normal.points) + ")");
     // A Gauss-Newton step within the observed directions only: nothing moves along the others.
@@ -145,6 +147,7 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
     T = PosePlus(T, Vector6d(observed.basis * coordinates));
   }
   const Normal final_normal = Linearize(surface, points, T, options, options.max_residual_m);
+  out.points = final_normal.points;
   if (final_normal.points < options.min_points)
     return finish("too few depth points on the model (" + std::to_string(final_normal.points) +
                   ")");
@@ -157,6 +160,10 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   if (options.max_rms_sigmas > 0.0 && out.rms_sigmas > options.max_rms_sigmas)
     return finish("the aligned depth does not fit the model (rms " +
                   std::to_string(out.rms_sigmas) + " sigma)");
+  const double share = static_cast<double>(out.points) / out.depth_points;
+  if (share < options.min_model_share)
+    return finish("the model explains " + std::to_string(static_cast<int>(100.0 * share)) +
+                  " % of the depth");
   const Observed observed =
       ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
   out.T_M_C = T;

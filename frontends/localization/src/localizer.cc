@@ -38,6 +38,7 @@ DepthAlignmentOptions CoarseDepthAlignment() {
   options.min_points = 60;
   // The search scores its hypotheses by how well they fit: a misfit is a low score, not no fix.
   options.max_rms_sigmas = 0.0;  // Not checked.
+  options.min_model_share = 0.0;
   return options;
 }
 

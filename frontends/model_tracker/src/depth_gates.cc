@@ -30,6 +30,7 @@ std::optional<std::string> DepthMismatch(const ModelSurface& surface,
   alignment.noise = options.noise;
   // This alignment measures how far the depth moves the pose, however well it fits.
   alignment.max_rms_sigmas = 0.0;  // Not checked.
+  alignment.min_model_share = 0.0;
   const DepthAlignment aligned = AlignDepthToModel(
       surface, frame.depth_m, camera, T_M_C, alignment, 2.0 * options.unhinted_max_correction_m);
   if (!aligned.ok)

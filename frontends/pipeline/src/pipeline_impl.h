@@ -107,6 +107,8 @@ class Pipeline::Impl {
   void Localize(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
   /// After the estimate: decides to search after a loss; a step is due on the frame.
   void WatchForLoss(const RgbdFrame& frame, const std::optional<Pose3>& motion, PipelineFrame* out);
+  /// Whether the frame's depth, aligned from the estimate, fitted the model too little.
+  bool DepthMisfits(const PipelineFrame& f) const;
   void DueAfterFrame(const RgbdFrame& frame,
                      const std::optional<Pose3>& motion,
                      const std::optional<PoseEstimate>& estimate,
@@ -155,7 +157,8 @@ class Pipeline::Impl {
   // The search for the pose.
   std::unique_ptr<Localizer> localizer_;
   bool relocalizing_ = false;
-  int64_t last_held_ns_ = -1;                   // The last frame the tracker held.
+  int64_t last_held_ns_ = -1;  // The last frame the tracker held.
+  int misfit_frames_ = 0;      // Frames in a row whose depth fitted the model too little.
   std::vector<PoseEstimate> before_kidnaps_;    // Trajectories of windows a kidnap restarted.
   std::optional<SearchDue> search_due_;         // A step due on the last frame.
   std::optional<SearchRun> search_run_;         // Launched after the frame before it.

@@ -113,15 +113,26 @@ void Pipeline::Impl::Localize(const RgbdFrame& frame,
     out->localization = LocalizationStatus::kSearching;  // No step has reported yet.
 }
 
+bool Pipeline::Impl::DepthMisfits(const PipelineFrame& f) const {
+  const double min_share = options_.depth_alignment.min_model_share;
+  // Without enough depth the alignment says nothing of where the camera is.
+  if (!f.alignment || f.alignment->ok || min_share <= 0.0 ||
+      f.alignment->depth_points < options_.depth_alignment.min_points)
+    return false;
+  return static_cast<double>(f.alignment->points) / f.alignment->depth_points < min_share;
+}
+
 void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
                                   const std::optional<Pose3>& motion,
                                   PipelineFrame* out) {
   const RelocalizationOptions& o = options_.relocalization;
   if (out->TrackerHeld()) {
     last_held_ns_ = frame.t_ns;
+    misfit_frames_ = 0;
     relocalizing_ = false;  // The tracker found the model again by itself.
     return;
   }
+  misfit_frames_ = DepthMisfits(*out) ? misfit_frames_ + 1 : 0;
   if (!out->estimate)
     return;
   std::optional<SearchRegion> start;
@@ -130,7 +141,8 @@ void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,
         last_held_ns_ >= 0 && (frame.t_ns - last_held_ns_) * 1e-9 > o.after_lost_s;
     const bool uncertain =
         LargestSigma(out->estimate->covariance.topLeftCorner<3, 3>()) > o.max_position_sigma_m;
-    if (!lost_long && !uncertain)
+    const bool elsewhere = o.after_misfit_frames > 0 && misfit_frames_ >= o.after_misfit_frames;
+    if (!lost_long && !uncertain && !elsewhere)
       return;
     EnsureLocalizer();
     start = RegionAround(*out->estimate, o);  // Started by the step: the last may still run.

@@ -37,6 +37,11 @@ struct DepthAlignmentOptions {
   /// onto the wrong surfaces: no fix. Around the loop (DepthAlignmentCalibration) the right fixes
   /// had 0.9-2.0 and the locks onto door leaves 2.8-4.6. 0: not checked.
   double max_rms_sigmas = 2.5;
+  /// A fit in which fewer than this share of the depth points lie on the model's faces has
+  /// aligned the wrong place: after a kidnap into another room the alignment from the old pose
+  /// fitted 15-29 % of the depth, and right fixes fitted 47 % or more (1st percentile, with
+  /// clutter and people crossing the view; benchmarks/README.md). 0: not checked.
+  double min_model_share = 0.35;
   DepthNoiseModel noise;
 };
 
@@ -50,7 +55,10 @@ struct DepthAlignment {
   /// corridor gives 5: nothing along its axis.
   Matrix6d information = Matrix6d::Zero();
   int rank = 0;
-  int points = 0;           ///< Depth points on a model face within max_residual_m at the end.
+  /// Depth points on a model face within max_residual_m at the end (where the fit stopped, when
+  /// it failed).
+  int points = 0;
+  int depth_points = 0;     ///< Depth points on the grid (with depth): what `points` are of.
   double rms_m = 0.0;       ///< Their point-to-plane residuals' root mean square.
   double rms_sigmas = 0.0;  ///< The same, each residual in its own sigma.
   double time_ms = 0.0;

@@ -28,8 +28,12 @@ struct RelocalizationOptions {
   bool enabled = false;  ///< Also without kAuto.
   /// Search when the tracker has held no frame for this long...
   double after_lost_s = 1.0;
-  /// ...or the fused position is this uncertain (largest sigma).
+  /// ...or the fused position is this uncertain (largest sigma)...
   double max_position_sigma_m = 0.5;
+  /// ...or, the tracker not holding, the depth aligned from the estimate has fitted the model
+  /// too little (DepthAlignmentOptions::min_model_share) this many frames in a row: the camera is
+  /// not where the estimate says (a kidnap into another room). 0: not this way.
+  int after_misfit_frames = 5;
   /// The search looks within this many sigmas of the fused estimate, at least this far and this
   /// much off its heading, and doubles the region each time nothing fits.
   double region_sigmas = 3.0;
