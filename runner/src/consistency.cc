@@ -65,6 +65,25 @@ std::optional<double> LaggedCorrelation(const std::vector<int>& frames,
   return lagged / std::sqrt(now_sq * before_sq);
 }
 
+/// `consecutive_pairs`, `correlation_by_lag` (lags 1, 2, 5, 10 and 30 frames) and
+/// `lag1_correlation` of the pairs `pair` gives, into `out`.
+template <typename Pair>
+void AddCorrelationsByLag(const std::vector<int>& frames, Pair pair, nlohmann::json* out) {
+  nlohmann::json by_lag = nlohmann::json::object();
+  for (const int lag : {1, 2, 5, 10, 30}) {
+    int pairs = 0;
+    const std::optional<double> correlation = LaggedCorrelation(frames, lag, pair, &pairs);
+    if (lag == 1)
+      (*out)["consecutive_pairs"] = pairs;
+    if (!correlation)
+      continue;
+    by_lag[std::to_string(lag)] = *correlation;
+    if (lag == 1)
+      (*out)["lag1_correlation"] = *correlation;
+  }
+  (*out)["correlation_by_lag"] = by_lag;
+}
+
 }  // namespace
 
 std::string ConsistencyClass(const PipelineFrame& f) {
@@ -130,19 +149,7 @@ nlohmann::json TrackerErrorReport(const std::vector<TrackedPose>& tracked,
     *w_before = b->second;
     return true;
   };
-  nlohmann::json by_lag = nlohmann::json::object();
-  for (const int lag : {1, 2, 5, 10, 30}) {
-    int pairs = 0;
-    const std::optional<double> correlation = LaggedCorrelation(frames, lag, pair, &pairs);
-    if (lag == 1)
-      out["consecutive_pairs"] = pairs;
-    if (!correlation)
-      continue;
-    by_lag[std::to_string(lag)] = *correlation;
-    if (lag == 1)
-      out["lag1_correlation"] = *correlation;
-  }
-  out["correlation_by_lag"] = by_lag;
+  AddCorrelationsByLag(frames, pair, &out);
   return out;
 }
 
@@ -188,16 +195,7 @@ nlohmann::json DepthFixErrorReport(const std::vector<DepthFix>& fixes,
     *w_before = a->second.S * b->second.error;
     return true;
   };
-  nlohmann::json by_lag = nlohmann::json::object();
-  for (const int lag : {1, 2, 5, 10, 30}) {
-    int pairs = 0;
-    const std::optional<double> correlation = LaggedCorrelation(frames, lag, pair, &pairs);
-    if (lag == 1)
-      out["consecutive_pairs"] = pairs;
-    if (correlation)
-      by_lag[std::to_string(lag)] = *correlation;
-  }
-  out["correlation_by_lag"] = by_lag;
+  AddCorrelationsByLag(frames, pair, &out);
   return out;
 }
 

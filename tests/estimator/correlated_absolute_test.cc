@@ -10,6 +10,7 @@
 
 #include "mbfuse/estimator/fuser.h"
 #include "mbfuse/evaluation/trajectory_metrics.h"
+#include "testing/random_poses.h"
 
 namespace mbfuse {
 namespace {
@@ -45,9 +46,7 @@ StillCameraResult StillCamera(FusionMode mode, double modelled_time_s, int frame
     for (int k = 0; k < frames; ++k) {
       fuser->AddOdometry({t, t + kFrameNs, Pose3::Identity(), 1e-10 * Matrix6d::Identity()});
       t += kFrameNs;
-      Vector6d w;
-      for (int i = 0; i < 6; ++i) w[i] = sigma[i] * unit(rng);
-      error = k == 0 ? w : Vector6d(rho * error + std::sqrt(1.0 - rho * rho) * w);
+      error = testing::NextGaussMarkovError(error, sigma, rho, k == 0, rng, unit);
       gated += fuser->AddAbsolute({t, PosePlus(truth, error), covariance}) == Verdict::kGated;
     }
     const PoseEstimate last = *fuser->Latest();
@@ -119,9 +118,7 @@ double StillCameraInACorridor(double modelled_time_s, int frames, int trials) {
     for (int k = 0; k < frames; ++k) {
       fuser->AddOdometry({t, t + kFrameNs, Pose3::Identity(), 1e-10 * Matrix6d::Identity()});
       t += kFrameNs;
-      Vector6d w;
-      for (int i = 0; i < 6; ++i) w[i] = sigma[i] * unit(rng);
-      error = k == 0 ? w : Vector6d(rho * error + std::sqrt(1.0 - rho * rho) * w);
+      error = testing::NextGaussMarkovError(error, sigma, rho, k == 0, rng, unit);
       PartialAbsolutePose fix;
       fix.t_ns = t;
       fix.T_M_C = PosePlus(truth, error);

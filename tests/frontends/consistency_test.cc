@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "testing/random_poses.h"
+
 namespace mbfuse {
 namespace {
 
@@ -70,9 +72,7 @@ nlohmann::json TrackerErrors(double rho, int frames, uint32_t seed) {
   std::vector<TrackedPose> tracked;
   Vector6d e = Vector6d::Zero();
   for (int i = 0; i < frames; ++i) {
-    Vector6d w;
-    for (int k = 0; k < 6; ++k) w[k] = unit(rng);
-    e = i == 0 ? Vector6d(sigma * w) : Vector6d(rho * e + std::sqrt(1 - rho * rho) * sigma * w);
+    e = testing::NextGaussMarkovError(e, Vector6d::Constant(sigma), rho, i == 0, rng, unit);
     const int64_t t = 1'000'000 + i * 33'000'000LL;
     truth.push_back({t, Pose3::Identity(), Matrix6d::Zero()});
     if (i % 50 != 49)  // Every 50th frame the tracker has nothing.
@@ -106,9 +106,7 @@ nlohmann::json DepthFixErrors(double rho, int frames, uint32_t seed) {
   std::vector<DepthFix> fixes;
   Vector6d e = Vector6d::Zero();
   for (int i = 0; i < frames; ++i) {
-    Vector6d w;
-    for (int k = 0; k < 6; ++k) w[k] = sigma * unit(rng);
-    e = i == 0 ? w : Vector6d(rho * e + std::sqrt(1 - rho * rho) * w);
+    e = testing::NextGaussMarkovError(e, Vector6d::Constant(sigma), rho, i == 0, rng, unit);
     const bool corner = (i / 100) % 3 == 2;
     Vector6d information = Vector6d::Constant(1.0 / (sigma * sigma));
     Vector6d error = e;

@@ -35,6 +35,15 @@ PoseError ErrorAt(const RunOutput& run, int64_t t_ns) {
   return {INFINITY, INFINITY, Vector6d::Zero()};
 }
 
+// The stamp of the first online estimate at or after t_ns; -1 if none.
+int64_t FirstOnlineFrom(const RunOutput& run, int64_t t_ns) {
+  for (const StampedPose& p : run.online) {
+    if (p.t_ns >= t_ns)
+      return p.t_ns;
+  }
+  return -1;
+}
+
 TEST(AutoInitTest, FindsTheFirstPoseWithoutClicksAndTracksAsWellAsFromThem) {
   GeneratorOptions gen;
   gen.scenario = "hallway";
@@ -141,14 +150,7 @@ TEST(RelocalizationTest, AJumpAlongACorridorIsAKidnapAndIsRecovered) {
   const int64_t t_ns = KidnapFoundAfter(run, cut_ns);
   ASSERT_GE(t_ns, 0);
   // Recovered, and held: a second after the recovery the estimate is where the camera is.
-  const int64_t later_ns = t_ns + 1'000'000'000;
-  int64_t checked_ns = -1;
-  for (const StampedPose& p : run.online) {
-    if (p.t_ns >= later_ns) {
-      checked_ns = p.t_ns;
-      break;
-    }
-  }
+  const int64_t checked_ns = FirstOnlineFrom(run, t_ns + 1'000'000'000);
   ASSERT_GE(checked_ns, 0);
   const PoseError error = ErrorAt(run, checked_ns);
   EXPECT_LE(error.position_m, 0.05);
@@ -181,14 +183,7 @@ TEST(RelocalizationTest, DepthThatDoesNotFitTheModelStartsTheSearchBeforeTheLoss
   ASSERT_GE(t_ns, 0);
   EXPECT_LT((t_ns - cut_ns) * 1e-9, 1.0);
   // A third of a second later the estimate is where the camera is.
-  int64_t later_ns = -1;
-  for (const StampedPose& p : run.online) {
-    if (p.t_ns >= t_ns + 300'000'000) {
-      later_ns = p.t_ns;
-      break;
-    }
-  }
-  const PoseError error = ErrorAt(run, later_ns);
+  const PoseError error = ErrorAt(run, FirstOnlineFrom(run, t_ns + 300'000'000));
   EXPECT_LE(error.position_m, 0.05);
   EXPECT_LE(error.rotation_deg, 2.0);
   // Waiting for the loss alone: a second of it, then the search.

@@ -16,6 +16,21 @@ inline Eigen::Vector3d RandomVector(std::mt19937& rng, double scale) {
   return {n(rng), n(rng), n(rng)};
 }
 
+/// The next error of a first-order Gauss-Markov process, e_k = rho e_{k-1} + sqrt(1 - rho^2) w_k
+/// with w_k ~ N(0, diag(sigma^2)), so that each error alone is N(0, diag(sigma^2)); the first
+/// (`first`) is w_k itself. `unit` is the caller's N(0, 1), so that a run draws one stream.
+inline Eigen::Matrix<double, 6, 1> NextGaussMarkovError(const Eigen::Matrix<double, 6, 1>& previous,
+                                                        const Eigen::Matrix<double, 6, 1>& sigma,
+                                                        double rho,
+                                                        bool first,
+                                                        std::mt19937& rng,
+                                                        std::normal_distribution<double>& unit) {
+  Eigen::Matrix<double, 6, 1> w;
+  for (int i = 0; i < 6; ++i) w[i] = unit(rng);
+  w = w.cwiseProduct(sigma);
+  return first ? w : Eigen::Matrix<double, 6, 1>(rho * previous + std::sqrt(1.0 - rho * rho) * w);
+}
+
 inline Eigen::Quaterniond RandomRotation(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
