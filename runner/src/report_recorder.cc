@@ -64,7 +64,7 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
   if (f.alignment) {
     row["alignment_rank"] = f.alignment->rank;
     if (f.alignment->depth_points > 0)
-      row["alignment_share"] = static_cast<double>(f.alignment->points) / f.alignment->depth_points;
+      row["alignment_share"] = f.alignment->ModelShare();
     if (f.alignment_verdict)
       row["alignment"] = ToString(*f.alignment_verdict);
   }
@@ -225,10 +225,10 @@ nlohmann::json ReportRecorder::Localization(const std::vector<StampedPose>& trut
 
 nlohmann::json ReportRecorder::Consistency(const std::vector<StampedPose>& truth) const {
   nlohmann::json out = ConsistencyReport(held_estimates_, truth, kTruthMatchNs);
-  if (!out.empty())
+  if (!out.empty()) {
     out["tracker"] = TrackerErrorReport(tracked_poses_, truth, kTruthMatchNs);
-  if (!out.empty())
     out["depth"] = DepthFixErrorReport(depth_fixes_, truth, kTruthMatchNs);
+  }
   return out;
 }
 

@@ -160,10 +160,9 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   if (options.max_rms_sigmas > 0.0 && out.rms_sigmas > options.max_rms_sigmas)
     return finish("the aligned depth does not fit the model (rms " +
                   std::to_string(out.rms_sigmas) + " sigma)");
-  const double share = static_cast<double>(out.points) / out.depth_points;
-  if (share < options.min_model_share)
-    return finish("the model explains " + std::to_string(static_cast<int>(100.0 * share)) +
-                  " % of the depth");
+  if (out.ModelShare() < options.min_model_share)
+    return finish("the model explains " +
+                  std::to_string(static_cast<int>(100.0 * out.ModelShare())) + " % of the depth");
   const Observed observed =
       ObservedDirections(options.information_scale * final_normal.H, options.max_sigma);
   out.T_M_C = T;

@@ -119,7 +119,7 @@ bool Pipeline::Impl::DepthMisfits(const PipelineFrame& f) const {
   if (!f.alignment || f.alignment->ok || min_share <= 0.0 ||
       f.alignment->depth_points < options_.depth_alignment.min_points)
     return false;
-  return static_cast<double>(f.alignment->points) / f.alignment->depth_points < min_share;
+  return f.alignment->ModelShare() < min_share;
 }
 
 void Pipeline::Impl::WatchForLoss(const RgbdFrame& frame,

@@ -62,6 +62,11 @@ struct DepthAlignment {
   double rms_m = 0.0;       ///< Their point-to-plane residuals' root mean square.
   double rms_sigmas = 0.0;  ///< The same, each residual in its own sigma.
   double time_ms = 0.0;
+
+  /// The share of the depth points that lie on the model's faces (0 without depth points).
+  double ModelShare() const {
+    return depth_points > 0 ? static_cast<double>(points) / depth_points : 0.0;
+  }
 };
 
 /// Aligns depth_m (CV_32FC1, metres, 0 = none) to the model from T_M_C_predicted, which may be
