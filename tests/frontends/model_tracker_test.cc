@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -414,20 +415,32 @@ TEST(ModelTrackerTest, AnObjectsModelIsTrackedWithDenseDepth) {
   EXPECT_FALSE(ModelTracker(dir / "building.cao", KinectCamera()).uses_depth());
 }
 
-// ViSP's parser chatter is silenced by redirecting std::cout (process-wide) while the model loads;
-// whatever happens, std::cout must point back where it did. A .cao that declares more points than
-// it holds is refused by our reader before ViSP sees it; a .wrl that Coin cannot parse is refused
-// inside the redirected scope, by a std::runtime_error rather than a vpException.
-TEST(ModelTrackerTest, RestoresStdCoutWhenTheModelCannotLoad) {
+// std::cout belongs to the whole process: loading a model must not point it elsewhere, or what
+// another thread writes meanwhile is lost. ViSP's own lines ("> 4 points", whatever its verbose
+// flag) show where std::cout pointed while the model loaded: they must reach the caller's buffer.
+// A model that cannot load leaves std::cout where it was too.
+TEST(ModelTrackerTest, LoadingAModelLeavesStdCoutWhereTheCallerPointedIt) {
   const testing::TempDir dir;
+  testing::WriteText(dir / "square.cao", "V1\n4\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n0\n0\n1\n4 0 1 2 3\n");
   testing::WriteText(dir / "huge.cao", "V1\n999999999999\n0 0 0\n");
   testing::WriteText(dir / "broken.wrl", "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n");
-  std::streambuf* const before = std::cout.rdbuf();
-  for (const char* file : {"huge.cao", "missing.cao", "broken.wrl", "missing.wrl"}) {
-    SCOPED_TRACE(file);
-    MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / file, KinectCamera()), std::runtime_error, file);
-    EXPECT_EQ(std::cout.rdbuf(), before);
+  std::ostringstream callers_buffer;
+  std::streambuf* const before = std::cout.rdbuf(callers_buffer.rdbuf());
+  std::string loaded;
+  try {
+    ModelTracker tracker(dir / "square.cao", KinectCamera());
+    loaded = callers_buffer.str();
+    for (const char* file : {"huge.cao", "missing.cao", "broken.wrl", "missing.wrl"}) {
+      SCOPED_TRACE(file);
+      MBFUSE_EXPECT_THROW_WITH(ModelTracker(dir / file, KinectCamera()), std::runtime_error, file);
+      EXPECT_EQ(std::cout.rdbuf(), callers_buffer.rdbuf());
+    }
+  } catch (...) {
+    std::cout.rdbuf(before);
+    throw;
   }
+  std::cout.rdbuf(before);
+  EXPECT_NE(loaded.find("> 4 points"), std::string::npos) << "std::cout got: '" << loaded << "'";
 }
 
 // Found by the fuzz harness visp_model: ViSP 3.5 dereferenced Coin's null scene for any .wrl that

@@ -2,8 +2,6 @@
 #include "model_file.h"
 
 #include <filesystem>
-#include <iostream>
-#include <sstream>
 #include <stdexcept>
 
 #include <stdlib.h>
@@ -16,18 +14,6 @@
 namespace mbfuse {
 namespace internal {
 namespace {
-
-// Points std::cout at another buffer for its lifetime and restores it however the scope ends.
-class CoutRedirect {
- public:
-  explicit CoutRedirect(std::streambuf* target) : previous_(std::cout.rdbuf(target)) {}
-  ~CoutRedirect() { std::cout.rdbuf(previous_); }
-  CoutRedirect(const CoutRedirect&) = delete;
-  CoutRedirect& operator=(const CoutRedirect&) = delete;
-
- private:
-  std::streambuf* previous_;
-};
 
 /// A .cao of the model in the temporary directory for ViSP's loader, removed when done.
 class TemporaryCao {
@@ -66,11 +52,10 @@ std::optional<PolygonModel> ReadTrackerModel(const std::string& path) {
 namespace {
 
 void LoadCao(const std::string& cao, const std::string& named, vpMbGenericTracker* tracker) {
-  // ViSP's .cao parser prints "> N points" and so on to std::cout even when not verbose; keep
-  // our tools' output clean. std::cout is process-wide, so it is silenced only while the model
-  // loads and restored on every way out of that scope, exceptions included.
-  std::ostringstream parser_chatter;
-  const CoutRedirect silence(parser_chatter.rdbuf());
+  // ViSP 3.5's .cao parser prints six "> N points" lines per tracker to std::cout whatever its
+  // verbose flag, and nothing in its interface turns that off. They are left alone: std::cout
+  // belongs to the whole process, and pointing it elsewhere while a model loads would swallow
+  // what the caller's other threads write meanwhile.
   try {
     tracker->loadModel(cao);
   } catch (const vpException& e) {
