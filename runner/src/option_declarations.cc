@@ -122,7 +122,9 @@ void DeclareDepthAlignment(OptionGroup<DepthAlignmentOptions> g) {
       .Add("max_rms_sigmas", &Align::max_rms_sigmas, "sigma", 0, kInf,
            "a fit whose residuals' rms is more sensor sigmas than this: no fix (0: not checked)")
       .Add("min_model_share", &Align::min_model_share, "", 0, 1,
-           "a fit with fewer of the depth points on the model's faces: no fix (0: not checked)");
+           "a fit with fewer of the depth points on the model's faces: no fix (0: not checked)")
+      .Add("see_through_share", &Align::see_through_share, "", 0.05, 1,
+           "a face with this share of its rays' depth beyond it is not there (1: not checked)");
 }
 
 void DeclareFusion(std::vector<OptionDeclaration>* t) {

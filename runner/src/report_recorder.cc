@@ -65,6 +65,8 @@ nlohmann::json ReportRecorder::Row(const PipelineFrame& f, FusionMode mode) {
     row["alignment_rank"] = f.alignment->rank;
     if (f.alignment->depth_points > 0)
       row["alignment_share"] = f.alignment->ModelShare();
+    if (f.alignment->faces_seen_through > 0)
+      row["alignment_faces_seen_through"] = f.alignment->faces_seen_through;
     if (f.alignment_verdict)
       row["alignment"] = ToString(*f.alignment_verdict);
   }

@@ -241,6 +241,65 @@ TEST(DepthAlignmentTest, AFitThatExplainsTooLittleOfTheDepthIsNoFix) {
   }
 }
 
+// A wall the model has and the building lacks: a partition stub from the west wall into the
+// corridor, 0.1 m thick and 0.5 m deep, 2.5 m ahead of a camera looking along the corridor. The
+// depth passes through the stub's faces to what lies beyond, except at its root, where the rays
+// reach the west wall within the inlier band behind the stub's face. Fitted as if the stub were
+// there, those few points pin the direction along the corridor, which the real walls leave
+// free, and pull it; left out with the stub, the fix observes what the building shows: rank 5,
+// nothing along the corridor, the prediction's error there kept.
+TEST(DepthAlignmentTest, AFaceTheDepthSeesThroughIsLeftOut) {
+  const testing::RenderedScene scene;
+  PolygonModel model = scene.building().wireframe;
+  const double y0 = 5.45;
+  const double y1 = 5.55;
+  const double depth = 0.5;
+  const double h = 2.0;
+  auto add_face = [&model](const std::vector<Eigen::Vector3d>& corners) {
+    PolygonFace face;
+    for (const Eigen::Vector3d& c : corners) {
+      face.vertices.push_back(static_cast<int>(model.points.size()));
+      model.points.push_back(c);
+    }
+    model.faces.push_back(face);
+  };
+  add_face({{0, y0, 0}, {depth, y0, 0}, {depth, y0, h}, {0, y0, h}});
+  add_face({{0, y1, 0}, {0, y1, h}, {depth, y1, h}, {depth, y1, 0}});
+  add_face({{depth, y0, 0}, {depth, y1, 0}, {depth, y1, h}, {depth, y0, h}});
+  const ModelSurface with_stub(model);
+  const ModelSurface without_stub(scene.building().wireframe);
+  const Pose3 truth(Eigen::Vector3d(1.2, 3.0, 1.5), LookRotation(90, -5));
+  const RgbdFrame frame = scene.Frame(truth, 1000);
+  Vector6d error;
+  error << 0.01, -0.025, 0.01, 0.005, -0.005, 0.005;
+  const Pose3 predicted = PosePlus(truth, error);
+  DepthAlignmentOptions options;
+  options.see_through_share = 0.5;
+  const DepthAlignment checked =
+      AlignDepthToModel(with_stub, frame.depth_m, frame.camera, predicted, options);
+  const DepthAlignment building =
+      AlignDepthToModel(without_stub, frame.depth_m, frame.camera, predicted, options);
+  options.see_through_share = 1.0;
+  const DepthAlignment unchecked =
+      AlignDepthToModel(with_stub, frame.depth_m, frame.camera, predicted, options);
+  for (const DepthAlignment* a : {&checked, &building, &unchecked}) {
+    ASSERT_TRUE(a->ok) << a->why;
+    std::printf("rank %d, %d points, %d faces seen through: %.1f mm along the corridor\n",
+                a->rank,
+                a->points,
+                a->faces_seen_through,
+                1e3 * (a->T_M_C.translation().y() - truth.translation().y()));
+  }
+  // Measured: the stub's face was seen through and left out; fitted, it pulled the fix 0.33 m.
+  EXPECT_GE(checked.faces_seen_through, 1);
+  EXPECT_EQ(checked.rank, 5);
+  EXPECT_NEAR(checked.T_M_C.translation().y() - truth.translation().y(), error[1], 1e-9);
+  EXPECT_LT((checked.T_M_C.translation() - building.T_M_C.translation()).norm(), 0.002);
+  EXPECT_EQ(building.faces_seen_through, 0);
+  EXPECT_EQ(unchecked.rank, 6);
+  EXPECT_GT(std::abs(unchecked.T_M_C.translation().y() - predicted.translation().y()), 0.1);
+}
+
 TEST(DepthCheckTest, ADepthImageOfTheWrongSizeIsRefused) {
   const Building building = MakeBuilding();
   const ModelSurface surface(building.wireframe);

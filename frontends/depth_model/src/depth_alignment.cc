@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/depth_model/depth_alignment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -25,13 +26,23 @@ struct Normal {
   double whitened_squared = 0.0;  ///< Sum of (r / sigma)^2.
 };
 
+/// Per face, over the rays that hit it: how many, how many found depth farther than `behind_m`
+/// behind its plane, and how many were inliers.
+struct FaceTally {
+  double behind_m = 0.0;
+  std::vector<int> hits, beyond, inliers;
+};
+
 // Point-to-plane terms at pose T: r = n . (R p_C + t) - d, J = n^T [I, -R Hat(p_C)] over the
 // tangent (dp in M, dtheta in C). Each point's sigma along the face normal comes from its depth.
+// Faces marked in `left_out` take no points; `tally`, when given, counts what each face saw.
 Normal Linearize(const ModelSurface& surface,
                  const std::vector<DepthPoint>& points,
                  const Pose3& T,
                  const DepthAlignmentOptions& o,
-                 double max_residual_m) {
+                 double max_residual_m,
+                 const std::vector<bool>& left_out,
+                 FaceTally* tally = nullptr) {
   Normal out;
   const Eigen::Matrix3d R = T.rotation().toRotationMatrix();
   Eigen::Matrix<double, 3, 8> directions;
@@ -45,14 +56,27 @@ Normal Linearize(const ModelSurface& surface,
         continue;
       const DepthPoint& point = points[begin + k];
       const int face = surface.FaceOf(hits[k].triangle);
+      const size_t f = static_cast<size_t>(face);
       const Eigen::Vector3d& n = surface.FaceNormal(face);
+      const double along_normal = std::abs(n.dot(directions.col(k)));
+      const double sigma =
+          std::max(o.noise.min_sigma_m, o.noise.SensorSigma(point.z) * along_normal);
+      if (tally != nullptr) {
+        // The rays have z = 1 in the camera: the hit's distance is the model's depth there, and
+        // the depth's excess over it, times the ray's slope to the face, is the point's
+        // distance behind the face's plane; far depth is noisy, so 3 sigma more.
+        ++tally->hits[f];
+        if ((point.z - hits[k].distance) * along_normal > tally->behind_m + 3.0 * sigma)
+          ++tally->beyond[f];
+      }
+      if (left_out[f])
+        continue;
       const Eigen::Vector3d p_C = point.z * point.ray_C;
       const double r = n.dot(R * p_C + T.translation()) - surface.FaceOffset(face);
       if (!(std::abs(r) <= max_residual_m))
         continue;
-      const double along_normal = std::abs(n.dot(directions.col(k)));
-      const double sigma =
-          std::max(o.noise.min_sigma_m, o.noise.SensorSigma(point.z) * along_normal);
+      if (tally != nullptr)
+        ++tally->inliers[f];
       const double whitened = std::abs(r) / sigma;
       const double huber = whitened <= o.huber_sigmas ? 1.0 : o.huber_sigmas / whitened;
       const double w = huber / (sigma * sigma);
@@ -91,6 +115,52 @@ Observed ObservedDirections(const Matrix6d& H, double max_sigma) {
   return out;
 }
 
+/// Where the Gauss-Newton steps from a prediction ended, and the terms there; `why` when they
+/// did not get there.
+struct Fit {
+  Pose3 T;
+  Normal normal;
+  std::string why;
+};
+
+Fit FitFromPrediction(const ModelSurface& surface,
+                      const std::vector<DepthPoint>& points,
+                      const Pose3& T_M_C_predicted,
+                      const DepthAlignmentOptions& options,
+                      double search,
+                      const std::vector<bool>& left_out,
+                      FaceTally* tally) {
+  Fit fit;
+  fit.T = T_M_C_predicted;
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
+    fit.normal = Linearize(surface, points, fit.T, options, gate, left_out);
+    if (fit.normal.points < options.min_points) {
+      fit.why = "too few depth points on the model (" + std::to_string(fit.normal.points) + ")";
+      return fit;
+    }
+    // A Gauss-Newton step within the observed directions only: nothing moves along the others.
+    const Observed observed =
+        ObservedDirections(options.information_scale * fit.normal.H, options.max_sigma);
+    if (observed.values.size() == 0) {
+      fit.why = "the depth observes no direction of the pose";
+      return fit;
+    }
+    const Eigen::VectorXd coordinates =
+        -(options.information_scale * observed.basis.transpose() * fit.normal.g)
+             .cwiseQuotient(observed.values);
+    fit.T = PosePlus(fit.T, Vector6d(observed.basis * coordinates));
+  }
+  const size_t faces = static_cast<size_t>(surface.faces());
+  tally->hits.assign(faces, 0);
+  tally->beyond.assign(faces, 0);
+  tally->inliers.assign(faces, 0);
+  fit.normal = Linearize(surface, points, fit.T, options, options.max_residual_m, left_out, tally);
+  if (fit.normal.points < options.min_points)
+    fit.why = "too few depth points on the model (" + std::to_string(fit.normal.points) + ")";
+  return fit;
+}
+
 }  // namespace
 
 DepthAlignment AlignDepthToModel(const ModelSurface& surface,
@@ -126,32 +196,34 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   out.depth_points = static_cast<int>(points.size());
   if (static_cast<int>(points.size()) < options.min_points)
     return finish("too few depth pixels (" + std::to_string(points.size()) + ")");
-  Pose3 T = T_M_C_predicted;
   // Coarse to fine: the first steps take points as far from their face as the prediction may be
   // off, so that a prediction some decimetres or degrees off still finds its walls.
   const double search = std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    const double gate = std::max(options.max_residual_m, search / std::pow(2.0, iteration));
-    const Normal normal = Linearize(surface, points, T, options, gate);
-    out.points = normal.points;
-    if (normal.points < options.min_points)
-      return finish("too few depth points on the model (" + std::to_string(normal.points) + ")");
-    // A Gauss-Newton step within the observed directions only: nothing moves along the others.
-    const Observed observed =
-        ObservedDirections(options.information_scale * normal.H, options.max_sigma);
-    if (observed.values.size() == 0)
-      return finish("the depth observes no direction of the pose");
-    const Eigen::VectorXd coordinates =
-        -(options.information_scale * observed.basis.transpose() * normal.g)
-             .cwiseQuotient(observed.values);
-    T = PosePlus(T, Vector6d(observed.basis * coordinates));
+  std::vector<bool> left_out(static_cast<size_t>(surface.faces()), false);
+  FaceTally tally;
+  // Behind a face by more than the pose may be off at the end (the inlier band) and the band
+  // itself: neither the pose's error nor the sensor's puts a point there.
+  tally.behind_m = 2.0 * options.max_residual_m;
+  Fit fit = FitFromPrediction(surface, points, T_M_C_predicted, options, search, left_out, &tally);
+  if (fit.why.empty() && options.see_through_share < 1.0) {
+    // Seen from where the fit ended; then fitted again from the prediction without those faces,
+    // since on the way they may have pulled the pose along directions nothing else observes.
+    bool any = false;
+    for (size_t f = 0; f < left_out.size(); ++f) {
+      left_out[f] = tally.hits[f] >= kMinSeeThroughRays &&
+                    tally.beyond[f] >= options.see_through_share * tally.hits[f] &&
+                    tally.inliers[f] > 0;
+      any = any || left_out[f];
+    }
+    if (any)
+      fit = FitFromPrediction(surface, points, T_M_C_predicted, options, search, left_out, &tally);
+    out.faces_seen_through = static_cast<int>(std::count(left_out.begin(), left_out.end(), true));
   }
-  const Normal final_normal = Linearize(surface, points, T, options, options.max_residual_m);
-  out.points = final_normal.points;
-  if (final_normal.points < options.min_points)
-    return finish("too few depth points on the model (" + std::to_string(final_normal.points) +
-                  ")");
-  out.points = final_normal.points;
+  out.points = fit.normal.points;
+  if (!fit.why.empty())
+    return finish(fit.why);
+  const Pose3& T = fit.T;
+  const Normal& final_normal = fit.normal;
   out.rms_m = std::sqrt(final_normal.squared / final_normal.points);
   out.rms_sigmas = std::sqrt(final_normal.whitened_squared / final_normal.points);
   // A lock onto the wrong surfaces (door leaves behind their flush model faces pulled fixes 20 cm

@@ -24,6 +24,7 @@ class ModelSurface {
   ModelSurface& operator=(const ModelSurface&) = delete;
 
   const TriangleIndex& index() const { return *index_; }
+  int faces() const { return static_cast<int>(normals_.size()); }
   /// The model face a triangle of index().mesh() belongs to.
   int FaceOf(int triangle) const { return face_of_triangle_[static_cast<size_t>(triangle)]; }
   /// Unit normal n and offset d of face i's plane: n . x = d for x on it (n as

@@ -12,6 +12,9 @@
 
 namespace mbfuse {
 
+/// A face needs this many rays with depth on it before it can be found seen through.
+inline constexpr int kMinSeeThroughRays = 20;
+
 struct DepthAlignmentOptions {
   bool enabled = true;
   int grid_step_px = 10;  ///< Depth pixels on a grid this coarse: ~3,000 at 640 x 480.
@@ -42,6 +45,15 @@ struct DepthAlignmentOptions {
   /// fitted 15-29 % of the depth, and right fixes fitted 47 % or more (1st percentile, with
   /// clutter and people crossing the view; benchmarks/README.md). 0: not checked.
   double min_model_share = 0.35;
+  /// A face that the depth sees through is not in the building (a wall the model has and the
+  /// building lacks; clutter and people stand in front of faces, never behind): where the fit
+  /// ended, at least this share of the rays that hit the face, and at least kMinSeeThroughRays,
+  /// found depth behind its plane by more than twice max_residual_m and 3 sensor sigmas, and
+  /// some of its points were inliers. The fit is then done again from the prediction without
+  /// such faces, so that the few points that happen to lie within the band behind one do not
+  /// pull the fix along directions nothing else observes. 1 (the default): not checked; in the
+  /// everything world it helped one run of four and made two worse (benchmarks/README.md).
+  double see_through_share = 1.0;
   DepthNoiseModel noise;
 };
 
@@ -58,9 +70,10 @@ struct DepthAlignment {
   /// Depth points on a model face within max_residual_m at the end (where the fit stopped, when
   /// it failed).
   int points = 0;
-  int depth_points = 0;     ///< Depth points on the grid (with depth): what `points` are of.
-  double rms_m = 0.0;       ///< Their point-to-plane residuals' root mean square.
-  double rms_sigmas = 0.0;  ///< The same, each residual in its own sigma.
+  int depth_points = 0;        ///< Depth points on the grid (with depth): what `points` are of.
+  double rms_m = 0.0;          ///< Their point-to-plane residuals' root mean square.
+  double rms_sigmas = 0.0;     ///< The same, each residual in its own sigma.
+  int faces_seen_through = 0;  ///< Faces left out of the fit (see_through_share).
   double time_ms = 0.0;
 
   /// The share of the depth points that lie on the model's faces (0 without depth points).
