@@ -2,11 +2,13 @@
 #include "mbfuse/model_tracker/model_tracker.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -441,6 +443,28 @@ TEST(ModelTrackerTest, LoadingAModelLeavesStdCoutWhereTheCallerPointedIt) {
   }
   std::cout.rdbuf(before);
   EXPECT_NE(loaded.find("> 4 points"), std::string::npos) << "std::cout got: '" << loaded << "'";
+}
+
+// ViSP reads a .wrl through Coin, whose scene database is one per process and not thread-safe,
+// and each tracker that read one tears that database down when it is destroyed. Trackers made
+// and destroyed on several threads at once (two estimators in one navigation stack) crashed the
+// process without a lock around Coin's use.
+TEST(ModelTrackerTest, VrmlModelsLoadOnSeveralThreadsAtOnce) {
+  const testing::TempDir dir;
+  WriteWrl(dir / "building.wrl", MakeBuilding().wireframe);
+  std::atomic<int> made{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&] {
+      for (int i = 0; i < 5; ++i) {
+        const ModelTracker tracker(dir / "building.wrl", KinectCamera());
+        if (!tracker.initialized() && !tracker.uses_depth())  // A building: edges, no pose yet.
+          made.fetch_add(1);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(made.load(), 20);
 }
 
 // Found by the fuzz harness visp_model: ViSP 3.5 dereferenced Coin's null scene for any .wrl that

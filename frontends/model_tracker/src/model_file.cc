@@ -56,6 +56,9 @@ void LoadCao(const std::string& cao, const std::string& named, vpMbGenericTracke
   // verbose flag, and nothing in its interface turns that off. They are left alone: std::cout
   // belongs to the whole process, and pointing it elsewhere while a model loads would swallow
   // what the caller's other threads write meanwhile.
+  std::unique_lock<std::mutex> coin;
+  if (!IsCaoFile(cao))
+    coin = LockCoin();  // A .wrl: ViSP reads it with Coin.
   try {
     tracker->loadModel(cao);
   } catch (const vpException& e) {

@@ -69,7 +69,7 @@ const char* ToString(TrackStatus status) {
 struct ModelTracker::Impl {
   PinholeCamera camera;
   ModelTrackerOptions options;
-  std::unique_ptr<vpMbGenericTracker> tracker;
+  internal::VispTracker tracker;
   std::string color_name;
   vpCameraParameters cam;
   vpImage<unsigned char> image;

@@ -5,23 +5,29 @@
 #include <stdexcept>
 
 #include "model_file.h"
+#include "vrml_check.h"
 
 namespace mbfuse::internal {
+
+void VispTrackerDelete::operator()(vpMbGenericTracker* tracker) const {
+  const std::unique_lock<std::mutex> coin = LockCoin();
+  delete tracker;
+}
 
 void MakeVispTracker(const std::string& model_path,
                      const std::optional<PolygonModel>& model,
                      const ModelTrackerOptions& options,
                      const vpCameraParameters& cam,
-                     std::unique_ptr<vpMbGenericTracker>* made,
+                     VispTracker* made,
                      const PolygonModel* part) {
   int color_type = vpMbGenericTracker::EDGE_TRACKER;
   if (options.use_klt)
     color_type |= vpMbGenericTracker::KLT_TRACKER;
   if (options.use_depth) {
-    *made = std::make_unique<vpMbGenericTracker>(
-        std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER});
+    made->reset(new vpMbGenericTracker(
+        std::vector<int>{color_type, vpMbGenericTracker::DEPTH_DENSE_TRACKER}));
   } else {
-    *made = std::make_unique<vpMbGenericTracker>(1, color_type);
+    made->reset(new vpMbGenericTracker(1, color_type));
   }
   vpMbGenericTracker& t = **made;
   if (options.use_depth) {

@@ -16,13 +16,20 @@ namespace mbfuse::internal {
 // alphabetically first is the reference (colour) camera.
 inline constexpr const char* kDepthCamera = "Camera2";
 
+/// Deletes ViSP's tracker under LockCoin(): its destructor calls SoDB::finish() once it read a
+/// .wrl.
+struct VispTrackerDelete {
+  void operator()(vpMbGenericTracker* tracker) const;
+};
+using VispTracker = std::unique_ptr<vpMbGenericTracker, VispTrackerDelete>;
+
 /// ViSP's tracker as the options set it up, the model file loaded into it (`model`: our copy of
 /// it, from ReadTrackerModel), or only `part` of it (a big building's, near the camera).
 void MakeVispTracker(const std::string& model_path,
                      const std::optional<PolygonModel>& model,
                      const ModelTrackerOptions& options,
                      const vpCameraParameters& cam,
-                     std::unique_ptr<vpMbGenericTracker>* made,
+                     VispTracker* made,
                      const PolygonModel* part = nullptr);
 
 }  // namespace mbfuse::internal

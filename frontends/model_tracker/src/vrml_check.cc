@@ -36,7 +36,14 @@ class ReadErrorCapture {
 
 }  // namespace
 
+std::unique_lock<std::mutex> LockCoin() {
+  // One lock for a library whose state is the process's own: it guards Coin, it holds no data.
+  static std::mutex coin;
+  return std::unique_lock<std::mutex>(coin);
+}
+
 void CheckVrmlReadable(const std::string& path) {
+  const std::unique_lock<std::mutex> lock = LockCoin();
   SoDB::init();  // Idempotent; ViSP calls it as well.
   std::string reasons;
   SoSeparator* root = nullptr;
