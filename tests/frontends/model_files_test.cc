@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -56,6 +57,46 @@ TEST(CaoSubModelTest, AMissingSubModelNamesTheLineThatLoadsIt) {
                            std::runtime_error,
                            (dir / "a.cao") + ":2",
                            std::string("missing.cao"));
+}
+
+// ViSP 3.5 places a sub-model by the load line's t=[x;y;z] and tu=[a;b;c] (theta-u, radians
+// unless "deg"), in either order, and reads an absolute path as it is; ours ignored both (the
+// part stayed where its file put it) and joined an absolute path to the folder. The points are
+// what ViSP's own loader gave for the same files (VispModelTest.PlacesSubModelsAsOurReaderDoes).
+TEST(CaoSubModelTest, ASubModelIsPlacedByItsLoadLine) {
+  const TempDir dir;
+  WriteText(dir / "square.cao", "V1\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0\n0\n1\n4 0 1 2 3\n");
+  WriteText(dir / "placed.cao",
+            "V1\nload(\"square.cao\", t=[1;2;3], tu=[0;0;90deg])\n0\n0\n0\n0\n");
+  const PolygonModel placed = ReadCao(dir / "placed.cao");
+  ASSERT_EQ(placed.points.size(), 4u);
+  const std::vector<Eigen::Vector3d> expected = {{1, 2, 3}, {1, 3, 3}, {0, 3, 3}, {0, 2, 3}};
+  for (size_t i = 0; i < 4; ++i) EXPECT_LT((placed.points[i] - expected[i]).norm(), 1e-12) << i;
+  WriteText(
+      dir / "absolute.cao",
+      "V1\nload(\"" + (dir / "square.cao") + "\", tu=[0.1;0.2rad;0.3], t=[0.5;0;0])\n0\n0\n0\n0\n");
+  const PolygonModel absolute = ReadCao(dir / "absolute.cao");
+  ASSERT_EQ(absolute.points.size(), 4u);
+  EXPECT_LT((absolute.points[1] - Eigen::Vector3d(1.43575, 0.302933, -0.18054)).norm(), 1e-5);
+  EXPECT_LT((absolute.points[2] - Eigen::Vector3d(1.15259, 1.25351, -0.0532055)).norm(), 1e-5);
+}
+
+TEST(CaoSubModelTest, AMalformedPlacementIsRefusedNamingTheLine) {
+  const TempDir dir;
+  WriteText(dir / "part.cao", std::string("V1\n") + kTriangle);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"load(\"part.cao\", t=[1;2])", "three values"},
+      {"load(\"part.cao\", tu=[0;x;0])", "not a number"},
+      {"load(\"part.cao\", t=[1;2;3)", "expected t=["},
+      {"load(\"part.cao\", s=[1;1;1])", "unknown placement"},
+      {"load(part.cao)", "double quotes"},
+  };
+  for (const auto& [line, why] : cases) {
+    SCOPED_TRACE(line);
+    WriteText(dir / "whole.cao", "V1\n" + line + "\n" + kTriangle);
+    MBFUSE_EXPECT_THROW_WITH(
+        ReadCao(dir / "whole.cao"), std::runtime_error, (dir / "whole.cao") + ":2", why);
+  }
 }
 
 // Found by fuzzing: "0F" was read as a count of 0 and "-0.08x" as a coordinate, so a file ViSP's

@@ -147,5 +147,32 @@ TEST(VispModelTest, VispLoadsEveryFaceOfTheCaoWrittenFromAnIfcFile) {
   }
 }
 
+// ViSP 3.5 reads a sub-model's placement from its load line (t=[..], tu=[..] in radians or deg);
+// our reader places every point where ViSP's tracker puts it.
+TEST(VispModelTest, PlacesSubModelsAsOurReaderDoes) {
+  const testing::TempDir dir;
+  testing::WriteText(dir / "square.cao", "V1\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0\n0\n1\n4 0 1 2 3\n");
+  testing::WriteText(dir / "whole.cao",
+                     "V1\nload(\"square.cao\", t=[1;2;3], tu=[0;0;90deg])\n"
+                     "load(\"" +
+                         (dir / "square.cao") +
+                         "\", tu=[0.1;0.2rad;0.3], t=[0.5;0;0])\n"
+                         "0\n0\n0\n0\n");
+  const PolygonModel ours = ReadCao(dir / "whole.cao");
+  vpMbGenericTracker tracker(1, vpMbGenericTracker::EDGE_TRACKER);
+  tracker.loadModel(dir / "whole.cao");
+  vpMbHiddenFaces<vpMbtPolygon>& faces = tracker.getFaces();
+  ASSERT_EQ(faces.size(), ours.faces.size());
+  for (unsigned f = 0; f < faces.size(); ++f) {
+    ASSERT_EQ(faces[f]->getNbPoint(), ours.faces[f].vertices.size());
+    for (unsigned j = 0; j < faces[f]->getNbPoint(); ++j) {
+      const vpPoint p = faces[f]->getPoint(j);
+      const Eigen::Vector3d& q = ours.points[static_cast<size_t>(ours.faces[f].vertices[j])];
+      EXPECT_LT((Eigen::Vector3d(p.get_oX(), p.get_oY(), p.get_oZ()) - q).norm(), 1e-9)
+          << "face " << f << " corner " << j;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mbfuse

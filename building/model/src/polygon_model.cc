@@ -14,6 +14,8 @@
 
 #include <Eigen/Geometry>
 
+#include "cao_load.h"
+
 namespace mbfuse {
 
 namespace {
@@ -299,20 +301,23 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
   }
   PolygonModel model;
   std::istringstream words = reader.NextOrThrow("the point count");
-  // load("part.cao") lines include sub-models, relative to this file's folder.
+  // load("part.cao", t=[..], tu=[..]) lines include sub-models, placed, relative to this file's
+  // folder unless absolute (as ViSP reads them: the probe in polygon_model_test).
   while (words.str().find("load(") != std::string::npos) {
     const std::string line = words.str();
-    const size_t open = line.find('"');
-    const size_t close = line.find('"', open + 1);
-    if (open == std::string::npos || close == std::string::npos) {
-      throw reader.Error("expected load(\"file.cao\")");
+    internal::CaoLoad load;
+    try {
+      load = internal::ParseCaoLoad(line);
+    } catch (const std::invalid_argument& e) {
+      throw reader.Error(e.what());
     }
-    const std::string part = line.substr(open + 1, close - open - 1);
-    const size_t slash = path.find_last_of('/');
-    const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    const std::filesystem::path part =
+        std::filesystem::path(path).parent_path() / std::filesystem::path(load.path);
     including->push_back(canonical);
     try {
-      AppendModel(ReadCaoIncludedFrom(folder + part, including), &model);
+      PolygonModel sub = ReadCaoIncludedFrom(part.string(), including);
+      for (Eigen::Vector3d& p : sub.points) p = load.placement * p;
+      AppendModel(sub, &model);
     } catch (const std::runtime_error& e) {
       throw reader.Error(std::string("in ") + line + ": " + e.what());
     }
