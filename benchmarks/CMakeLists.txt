@@ -30,7 +30,7 @@ if(MBFUSE_BUILD_FRONTENDS)
   mbfuse_set_warnings(mbfuse_tile_model)
   add_executable(mbfuse_tracker_bench tracker_bench.cc)
   target_link_libraries(mbfuse_tracker_bench PRIVATE mbfuse::model_tracker mbfuse::model
-    mbfuse::evaluation CLI11::CLI11 nlohmann_json::nlohmann_json)
+    mbfuse::evaluation mbfuse::runner CLI11::CLI11 nlohmann_json::nlohmann_json)
   mbfuse_set_warnings(mbfuse_tracker_bench)
   # ViSP's own tracker alone, as its example runs it: the reference for ViSP's RGB-D recordings.
   find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_io visp_mbt)

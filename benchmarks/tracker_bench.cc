@@ -20,6 +20,7 @@
 #include "mbfuse/io/visp_castle_sequence.h"
 #include "mbfuse/model/polygon_model.h"
 #include "mbfuse/model_tracker/model_tracker.h"
+#include "mbfuse/runner/sequence_source.h"
 
 namespace fs = std::filesystem;
 using namespace mbfuse;  // A benchmark's main: brevity over qualification.
@@ -53,16 +54,8 @@ Sequence Open(const std::string& what) {
   } else if (what == "castle-simu") {
     const std::string root = visp + "/mbt-depth/Castle-simu";
     s.source = std::make_unique<VispCastleSequence>(root);
-    // As ViSP's own test does: the castle plus the ViSP-logo cube beside it, placed by
-    // T = [[-1,0,0,-0.2],[0,0,1,0.12],[0,1,0,-0.15]] (cube frame to model frame).
-    PolygonModel model = ReadCao(root + "/Models/chateau.cao");
-    PolygonModel cube = ReadCao(root + "/Models/cube.cao");
-    Eigen::Matrix3d R;
-    R << -1, 0, 0, 0, 0, 1, 0, 1, 0;
-    for (Eigen::Vector3d& p : cube.points) p = R * p + Eigen::Vector3d(-0.2, 0.12, -0.15);
-    AppendModel(cube, &model);
-    s.model = (fs::temp_directory_path() / "mbfuse_castle_with_cube.cao").string();
-    WriteCao(s.model, model);
+    // As ViSP's own test does, and mbfuse_run's default: the castle with the logo cube beside it.
+    s.model = DefaultModelPath(root);
   } else {
     s.source = std::make_unique<TumSequence>(what);
     s.model = (fs::path(what) / "model/building.cao").string();

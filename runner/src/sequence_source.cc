@@ -1,8 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "mbfuse/runner/sequence_source.h"
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
+
+#include <stdlib.h>
+#include <unistd.h>
 
 #include "mbfuse/io/lens_undistortion.h"
 #include "mbfuse/io/tum_sequence.h"
@@ -32,6 +40,43 @@ std::unique_ptr<FrameSource> OpenNI2(const std::string& uri) {
 bool IsCastleSimu(const fs::path& p) {
   return fs::is_directory(p / "Images") && fs::is_directory(p / "CameraPose") &&
          fs::exists(p / "Config/chateau.xml");
+}
+
+/// Castle-simu's scene as ViSP's own test tracks it: the castle and the ViSP-logo cube beside it,
+/// which the images show (Models/chateau.cao alone leaves it out, and to a run it is clutter:
+/// smoothing 2.2 mm against 0.86 mm with it, benchmarks/README.md). A .cao of two load lines,
+/// placed as ViSP's test places the cube (T = [[-1,0,0,-0.2],[0,0,1,0.12],[0,1,0,-0.15]]: a half
+/// turn about (0,1,1)), written once per dataset folder to the temporary directory; a file,
+/// because every reader of a model (ViSP's, ours) takes one.
+std::string CastleSimuModel(const fs::path& root) {
+  const std::string models = fs::absolute(root / "Models").lexically_normal().string();
+  if (models.find_first_of("\",)") != std::string::npos)
+    return models + "/chateau.cao";  // A load line could not name it.
+  const double half_turn = M_PI / std::sqrt(2.0);
+  std::ostringstream text;
+  text << std::setprecision(17) << "V1\n# Castle-simu as ViSP's own test tracks it (mbfuse)\n"
+       << "load(\"" << models << "/chateau.cao\")\n"
+       << "load(\"" << models << "/cube.cao\", t=[-0.2;0.12;-0.15], tu=[0;" << half_turn << ";"
+       << half_turn << "])\n0\n0\n0\n0\n0\n0\n";
+  const fs::path path =
+      fs::temp_directory_path() /
+      ("mbfuse-castle-simu-v1-" + std::to_string(std::hash<std::string>{}(models)) + ".cao");
+  if (fs::exists(path))
+    return path.string();
+  // Written beside and renamed into place: another process reading it sees all of it or none.
+  std::string scratch = path.string() + ".XXXXXX";
+  const int fd = mkstemp(scratch.data());
+  if (fd < 0)
+    throw std::runtime_error("cannot write Castle-simu's model to " + path.string());
+  close(fd);
+  std::ofstream(scratch) << text.str();
+  std::error_code failed;
+  fs::rename(scratch, path, failed);
+  if (failed) {
+    fs::remove(scratch, failed);
+    throw std::runtime_error("cannot write Castle-simu's model to " + path.string());
+  }
+  return path.string();
 }
 
 /// ViSP's grey image sequences for model-based tracking (mbt/cube): <folder>/image%04d.pgm, with
@@ -73,7 +118,7 @@ std::string DefaultModelPath(const std::string& path) {
   if (path.rfind(kDevicePrefix, 0) == 0 || p.extension() == ".oni")
     return "";
   if (IsCastleSimu(p))
-    return (p / "Models/chateau.cao").string();
+    return CastleSimuModel(p);
   if (VispRgbdSequence::Holds(path))
     return VispRgbdSequence::ModelOf(path);
   if (!VispImagesModel(p).empty())

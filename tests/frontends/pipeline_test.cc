@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "mbfuse/model/polygon_model.h"
 #include "mbfuse/runner/run.h"
 #include "mbfuse/runner/sequence_source.h"
 #include "mbfuse/sim/sequence_generator.h"
@@ -198,7 +199,18 @@ TEST(SequenceSourceTest, EveryReaderIsPickedFromWhatThePathHolds) {
   const OpenedSequence opened = OpenSequence(castle);
   EXPECT_EQ(opened.kind, "visp_castle");
   EXPECT_EQ(opened.name, "Castle-simu");
-  EXPECT_EQ(opened.default_model, castle + "/Models/chateau.cao");
+  // The castle and the logo cube beside it, as ViSP's own test places it (the images show it).
+  const PolygonModel castle_only = ReadCao(castle + "/Models/chateau.cao");
+  PolygonModel cube = ReadCao(castle + "/Models/cube.cao");
+  const PolygonModel scene = ReadCao(opened.default_model);
+  ASSERT_EQ(scene.faces.size(), castle_only.faces.size() + cube.faces.size());
+  Eigen::Matrix3d R;
+  R << -1, 0, 0, 0, 0, 1, 0, 1, 0;
+  for (size_t i = 0; i < cube.points.size(); ++i) {
+    const Eigen::Vector3d placed = R * cube.points[i] + Eigen::Vector3d(-0.2, 0.12, -0.15);
+    EXPECT_LT((scene.points[castle_only.points.size() + i] - placed).norm(), 1e-12) << i;
+  }
+  EXPECT_EQ(DefaultModelPath(castle), opened.default_model);  // Written once, then the same.
   EXPECT_EQ(opened.source->size(), 40);
   RunOptions options;
   MBFUSE_EXPECT_THROW_WITH(RunSequence(castle, options), std::runtime_error, "--init groundtruth");

@@ -48,8 +48,8 @@ void AddRunOptions(CLI::App* app, CommandLine* cl, mbfuse::RunOptions* options) 
       "--model",
       options->model_path,
       "The building model (.cao or .wrl; or .ifc, .gltf/.glb, .obj, .ply, imported); default the "
-      "sequence's own (<sequence>/model/building.cao, "
-      "Castle-simu's Models/chateau.cao)");
+      "sequence's own (<sequence>/model/building.cao; Castle-simu's castle with the cube "
+      "beside it, as ViSP's own test tracks them)");
   app->add_option("--frames", options->max_frames, "Process at most this many frames")
       ->check(CLI::NonNegativeNumber);
   mbfuse::AddConfigOptions(app, &cl->config, /*with_mode=*/true);

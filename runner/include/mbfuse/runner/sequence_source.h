@@ -28,7 +28,8 @@ struct OpenedSequence {
 OpenedSequence OpenSequence(const std::string& path);
 
 /// The wireframe a sequence comes with, from its path alone (without opening it):
-/// <folder>/model/building.cao for a TUM folder, Models/chateau.cao for Castle-simu, else "".
+/// <folder>/model/building.cao for a TUM folder; for Castle-simu its castle and the cube beside it,
+/// as ViSP's own test tracks them (a .cao of two load lines, written to the temporary directory).
 std::string DefaultModelPath(const std::string& path);
 
 /// OpenedSequence::name from the path alone, without opening it.
