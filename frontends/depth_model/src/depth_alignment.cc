@@ -35,7 +35,8 @@ struct FaceTally {
 
 // Point-to-plane terms at pose T: r = n . (R p_C + t) - d, J = n^T [I, -R Hat(p_C)] over the
 // tangent (dp in M, dtheta in C). Each point's sigma along the face normal comes from its depth.
-// Faces marked in `left_out` take no points; `tally`, when given, counts what each face saw.
+// Faces marked in `left_out` (empty: none) take no points; `tally`, when given, counts what each
+// face saw.
 Normal Linearize(const ModelSurface& surface,
                  const std::vector<DepthPoint>& points,
                  const Pose3& T,
@@ -69,7 +70,7 @@ Normal Linearize(const ModelSurface& surface,
         if ((point.z - hits[k].distance) * along_normal > tally->behind_m + 3.0 * sigma)
           ++tally->beyond[f];
       }
-      if (left_out[f])
+      if (!left_out.empty() && left_out[f])
         continue;
       const Eigen::Vector3d p_C = point.z * point.ray_C;
       const double r = n.dot(R * p_C + T.translation()) - surface.FaceOffset(face);
@@ -151,10 +152,12 @@ Fit FitFromPrediction(const ModelSurface& surface,
              .cwiseQuotient(observed.values);
     fit.T = PosePlus(fit.T, Vector6d(observed.basis * coordinates));
   }
-  const size_t faces = static_cast<size_t>(surface.faces());
-  tally->hits.assign(faces, 0);
-  tally->beyond.assign(faces, 0);
-  tally->inliers.assign(faces, 0);
+  if (tally != nullptr) {
+    const size_t faces = static_cast<size_t>(surface.faces());
+    tally->hits.assign(faces, 0);
+    tally->beyond.assign(faces, 0);
+    tally->inliers.assign(faces, 0);
+  }
   fit.normal = Linearize(surface, points, fit.T, options, options.max_residual_m, left_out, tally);
   if (fit.normal.points < options.min_points)
     fit.why = "too few depth points on the model (" + std::to_string(fit.normal.points) + ")";
@@ -199,13 +202,21 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   // Coarse to fine: the first steps take points as far from their face as the prediction may be
   // off, so that a prediction some decimetres or degrees off still finds its walls.
   const double search = std::min(options.max_search_m, std::max(search_m, options.max_residual_m));
-  std::vector<bool> left_out(static_cast<size_t>(surface.faces()), false);
+  const bool check_see_through = options.see_through_share < 1.0;
+  std::vector<bool> left_out;
   FaceTally tally;
-  // Behind a face by more than the pose may be off at the end (the inlier band) and the band
-  // itself: neither the pose's error nor the sensor's puts a point there.
+  // Behind a face by more than the pose may be off at the end (the inlier band), the band itself
+  // and 3 sensor sigmas: neither the pose's error nor the sensor's puts a point there.
   tally.behind_m = 2.0 * options.max_residual_m;
-  Fit fit = FitFromPrediction(surface, points, T_M_C_predicted, options, search, left_out, &tally);
-  if (fit.why.empty() && options.see_through_share < 1.0) {
+  Fit fit = FitFromPrediction(surface,
+                              points,
+                              T_M_C_predicted,
+                              options,
+                              search,
+                              left_out,
+                              check_see_through ? &tally : nullptr);
+  if (fit.why.empty() && check_see_through) {
+    left_out.assign(tally.hits.size(), false);
     // Seen from where the fit ended; then fitted again from the prediction without those faces,
     // since on the way they may have pulled the pose along directions nothing else observes.
     bool any = false;
