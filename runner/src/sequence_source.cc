@@ -50,8 +50,8 @@ bool IsCastleSimu(const fs::path& p) {
 /// because every reader of a model (ViSP's, ours) takes one.
 std::string CastleSimuModel(const fs::path& root) {
   const std::string models = fs::absolute(root / "Models").lexically_normal().string();
-  if (models.find_first_of("\",)") != std::string::npos)
-    return models + "/chateau.cao";  // A load line could not name it.
+  if (models.find_first_of("\",)") != std::string::npos || !fs::exists(root / "Models/cube.cao"))
+    return models + "/chateau.cao";  // No cube, or a path that a load line could not name.
   const double half_turn = M_PI / std::sqrt(2.0);
   std::ostringstream text;
   text << std::setprecision(17) << "V1\n# Castle-simu as ViSP's own test tracks it (mbfuse)\n"
@@ -69,10 +69,13 @@ std::string CastleSimuModel(const fs::path& root) {
   if (fd < 0)
     throw std::runtime_error("cannot write Castle-simu's model to " + path.string());
   close(fd);
-  std::ofstream(scratch) << text.str();
+  std::ofstream file(scratch);
+  file << text.str();
+  file.close();
   std::error_code failed;
-  fs::rename(scratch, path, failed);
-  if (failed) {
+  if (file.good())
+    fs::rename(scratch, path, failed);
+  if (!file.good() || failed) {
     fs::remove(scratch, failed);
     throw std::runtime_error("cannot write Castle-simu's model to " + path.string());
   }
