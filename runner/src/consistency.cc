@@ -29,12 +29,11 @@ struct ClassErrors {
   }
 
   nlohmann::json Json() const {
-    double sum = 0.0;
-    for (double n : nees) sum += n;
     nlohmann::json out = {{"frames", matched}, {"confidently_wrong_frames", confidently_wrong}};
     if (!nees.empty()) {
-      out["nees_mean"] = sum / nees.size();
-      out["nees_median"] = Percentile(nees, 50.0);
+      const SampleSummary summary = Summarize(nees);
+      out["nees_mean"] = summary.mean;
+      out["nees_median"] = summary.median;
     }
     return out;
   }
@@ -181,10 +180,9 @@ nlohmann::json DepthFixErrorReport(const std::vector<DepthFix>& fixes,
       {"fixes", nees_per_rank.size()}, {"by_rank", by_rank}, {"outside_999_frames", outside_999}};
   if (nees_per_rank.empty())
     return out;
-  double sum = 0.0;
-  for (double n : nees_per_rank) sum += n;
-  out["nees_per_rank_mean"] = sum / nees_per_rank.size();
-  out["nees_per_rank_median"] = Percentile(nees_per_rank, 50.0);
+  const SampleSummary summary = Summarize(nees_per_rank);
+  out["nees_per_rank_mean"] = summary.mean;
+  out["nees_per_rank_median"] = summary.median;
   std::vector<int> frames;
   for (const auto& [frame, s] : seen) frames.push_back(frame);
   const auto pair = [&](int now, int before, Eigen::VectorXd* w_now, Eigen::VectorXd* w_before) {

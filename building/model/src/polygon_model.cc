@@ -302,7 +302,7 @@ PolygonModel ReadCaoIncludedFrom(const std::string& path, std::vector<std::strin
   PolygonModel model;
   std::istringstream words = reader.NextOrThrow("the point count");
   // load("part.cao", t=[..], tu=[..]) lines include sub-models, placed, relative to this file's
-  // folder unless absolute (as ViSP reads them: the probe in polygon_model_test).
+  // folder unless absolute (as ViSP reads them: VispModelTest.PlacesSubModelsAsOurReaderDoes).
   while (words.str().find("load(") != std::string::npos) {
     const std::string line = words.str();
     internal::CaoLoad load;

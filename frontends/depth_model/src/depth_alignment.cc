@@ -26,12 +26,28 @@ struct Normal {
   double whitened_squared = 0.0;  ///< Sum of (r / sigma)^2.
 };
 
-/// Per face, over the rays that hit it: how many, how many found depth farther than `behind_m`
-/// behind its plane, and how many were inliers.
+/// Per face, over the rays that hit it where a fit ended: how many, how many found depth behind
+/// its plane by more than the band twice and 3 sensor sigmas (neither the pose's error nor the
+/// sensor's puts a point there), and how many were inliers.
 struct FaceTally {
-  double behind_m = 0.0;
   std::vector<int> hits, beyond, inliers;
+
+  /// The faces seen through (DepthAlignmentOptions::see_through_share); empty when none is.
+  std::vector<bool> SeenThrough(double share) const {
+    std::vector<bool> seen(hits.size(), false);
+    bool any = false;
+    for (size_t f = 0; f < hits.size(); ++f) {
+      seen[f] = hits[f] >= kMinSeeThroughRays && beyond[f] >= share * hits[f] && inliers[f] > 0;
+      any = any || seen[f];
+    }
+    return any ? seen : std::vector<bool>();
+  }
 };
+
+/// A depth point's sigma along the face normal, from its depth and how squarely its ray meets it.
+double SigmaAlongNormal(const DepthAlignmentOptions& o, double z, double along_normal) {
+  return std::max(o.noise.min_sigma_m, o.noise.SensorSigma(z) * along_normal);
+}
 
 // Point-to-plane terms at pose T: r = n . (R p_C + t) - d, J = n^T [I, -R Hat(p_C)] over the
 // tangent (dp in M, dtheta in C). Each point's sigma along the face normal comes from its depth.
@@ -59,15 +75,14 @@ Normal Linearize(const ModelSurface& surface,
       const int face = surface.FaceOf(hits[k].triangle);
       const size_t f = static_cast<size_t>(face);
       const Eigen::Vector3d& n = surface.FaceNormal(face);
-      const double along_normal = std::abs(n.dot(directions.col(k)));
-      const double sigma =
-          std::max(o.noise.min_sigma_m, o.noise.SensorSigma(point.z) * along_normal);
       if (tally != nullptr) {
         // The rays have z = 1 in the camera: the hit's distance is the model's depth there, and
         // the depth's excess over it, times the ray's slope to the face, is the point's
-        // distance behind the face's plane; far depth is noisy, so 3 sigma more.
+        // distance behind the face's plane.
+        const double slope = std::abs(n.dot(directions.col(k)));
         ++tally->hits[f];
-        if ((point.z - hits[k].distance) * along_normal > tally->behind_m + 3.0 * sigma)
+        if ((point.z - hits[k].distance) * slope >
+            2.0 * o.max_residual_m + 3.0 * SigmaAlongNormal(o, point.z, slope))
           ++tally->beyond[f];
       }
       if (!left_out.empty() && left_out[f])
@@ -78,6 +93,7 @@ Normal Linearize(const ModelSurface& surface,
         continue;
       if (tally != nullptr)
         ++tally->inliers[f];
+      const double sigma = SigmaAlongNormal(o, point.z, std::abs(n.dot(directions.col(k))));
       const double whitened = std::abs(r) / sigma;
       const double huber = whitened <= o.huber_sigmas ? 1.0 : o.huber_sigmas / whitened;
       const double w = huber / (sigma * sigma);
@@ -205,9 +221,6 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
   const bool check_see_through = options.see_through_share < 1.0;
   std::vector<bool> left_out;
   FaceTally tally;
-  // Behind a face by more than the pose may be off at the end (the inlier band), the band itself
-  // and 3 sensor sigmas: neither the pose's error nor the sensor's puts a point there.
-  tally.behind_m = 2.0 * options.max_residual_m;
   Fit fit = FitFromPrediction(surface,
                               points,
                               T_M_C_predicted,
@@ -216,17 +229,10 @@ DepthAlignment AlignDepthToModel(const ModelSurface& surface,
                               left_out,
                               check_see_through ? &tally : nullptr);
   if (fit.why.empty() && check_see_through) {
-    left_out.assign(tally.hits.size(), false);
     // Seen from where the fit ended; then fitted again from the prediction without those faces,
     // since on the way they may have pulled the pose along directions nothing else observes.
-    bool any = false;
-    for (size_t f = 0; f < left_out.size(); ++f) {
-      left_out[f] = tally.hits[f] >= kMinSeeThroughRays &&
-                    tally.beyond[f] >= options.see_through_share * tally.hits[f] &&
-                    tally.inliers[f] > 0;
-      any = any || left_out[f];
-    }
-    if (any)
+    left_out = tally.SeenThrough(options.see_through_share);
+    if (!left_out.empty())
       fit = FitFromPrediction(surface, points, T_M_C_predicted, options, search, left_out, &tally);
     out.faces_seen_through = static_cast<int>(std::count(left_out.begin(), left_out.end(), true));
   }
